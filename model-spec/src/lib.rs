@@ -1,0 +1,64 @@
+//! The YAML language of whiplash neck models: schema, units and validation.
+//!
+//! A model is a planar serial chain of rigid links rooted at a pivot on the seat, with
+//! rotational springs and dampers at the pivots, rigid bodies (the head) fixed to links,
+//! an optional head restraint contact and a crash pulse.
+//! [`load`] reads a file and returns a validated [`Model`] in SI units, or every problem
+//! found, each with file, line, column and field path.
+//!
+//! ```
+//! let text = r#"
+//! links:
+//!   - { name: rod, mass: 1 kg, length: 50 cm, inertia: uniform rod, angle: 10 deg }
+//! pivots:
+//!   - name: base
+//!     below: seat
+//!     above: rod
+//!     spring: { flexion: 10 N*m/rad, extension: 20 N*m/rad }
+//! pulse:
+//!   half_sine: { delta_v: 20 km/h, duration: 100 ms }
+//! "#;
+//! let model = whiplash_spec::parse(text, "rod.yaml").unwrap();
+//! assert_eq!(model.links[0].length, 0.5);
+//! assert_eq!(model.pulse.half_sine(), Some((50.0 / 9.0, 0.1)));
+//! ```
+
+mod check;
+pub mod error;
+pub mod model;
+pub mod raw;
+pub mod source_map;
+pub mod units;
+mod write;
+
+pub use check::{
+    DEFAULT_DURATION, DEFAULT_GRAVITY, DEFAULT_SAMPLE_RATE, parse_model, piecewise_linear,
+};
+pub use error::{Diagnostic, Diagnostics, SpecError};
+pub use model::{Model, Parameter, ParameterError};
+pub use units::{Dimension, UnitError, parse_quantity, parse_quantity_with_unit};
+
+use std::path::Path;
+
+/// Read and check the model file at `path`; the model is named by the file's stem.
+pub fn load(path: &Path) -> Result<Model, SpecError> {
+    let text = std::fs::read_to_string(path).map_err(|source| SpecError::Read {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let name = model_name(path);
+    parse_model(&text, &path.display().to_string(), &name, path.parent())
+}
+
+/// Check a model from text; `file` names it in diagnostics and gives its name (the stem).
+pub fn parse(text: &str, file: &str) -> Result<Model, SpecError> {
+    let path = Path::new(file);
+    parse_model(text, file, &model_name(path), path.parent())
+}
+
+/// The name of the model in the file at `path`: its stem (`four-segment`).
+pub fn model_name(path: &Path) -> String {
+    path.file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "model".to_string())
+}

@@ -1,0 +1,493 @@
+//! The validated model, in SI units, with the chain in order from the seat upward.
+
+use crate::units::Dimension;
+
+/// A validated planar neck model: a serial chain of links rooted at the seat.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Model {
+    /// Model name: the YAML file's stem (`four-segment`).
+    pub name: String,
+    /// Free text from the file.
+    pub description: Option<String>,
+    /// Gravitational acceleration along −y (m/s²).
+    pub gravity: f64,
+    /// Links from the seat upward: `links[i]` sits on `pivots[i]`.
+    pub links: Vec<Link>,
+    /// Pivots from the seat upward: `pivots[0]` joins `links[0]` to the seat.
+    pub pivots: Vec<Pivot>,
+    /// Rigid bodies fixed to links.
+    pub bodies: Vec<Body>,
+    /// The head restraint contact, if the model has one.
+    pub head_restraint: Option<HeadRestraint>,
+    /// The crash pulse.
+    pub pulse: Pulse,
+    /// How the initial posture is held.
+    pub posture: Posture,
+    /// Scenario defaults.
+    pub scenario: Scenario,
+}
+
+/// A rigid link.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Link {
+    /// Name.
+    pub name: String,
+    /// Mass (kg).
+    pub mass: f64,
+    /// Length from the pivot below to the upper end (m).
+    pub length: f64,
+    /// Distance of the CG from the pivot below, along the link (m).
+    pub cg: f64,
+    /// Moment of inertia about the CG (kg·m²).
+    pub inertia: f64,
+    /// Initial absolute angle from the vertical, positive forward (rad).
+    pub angle: f64,
+}
+
+/// A pivot below a link.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Pivot {
+    /// Name.
+    pub name: String,
+    /// The rotational spring.
+    pub spring: Spring,
+    /// Rotational damping (N·m·s/rad).
+    pub damping: f64,
+    /// Pivot rotation φ at which the spring is relaxed (rad); `None` is the initial rotation.
+    pub neutral: Option<f64>,
+}
+
+/// A rotational spring law: the bending moment M(Δφ) it needs at deflection Δφ = φ − neutral.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Spring {
+    /// Linear with separate stiffness on each side of neutral.
+    Bilinear {
+        /// Stiffness for Δφ ≥ 0, flexion (N·m/rad).
+        flexion: f64,
+        /// Stiffness for Δφ < 0, extension (N·m/rad).
+        extension: f64,
+    },
+    /// Piecewise linear through `(Δφ rad, M N·m)` points with strictly increasing Δφ,
+    /// extended beyond the ends by the end segments' slopes.
+    Table {
+        /// The points.
+        points: Vec<(f64, f64)>,
+    },
+}
+
+/// A rigid body fixed to a link.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Body {
+    /// Name.
+    pub name: String,
+    /// Index of the link it is fixed to.
+    pub link: usize,
+    /// Mass (kg).
+    pub mass: f64,
+    /// Moment of inertia about its CG (kg·m²).
+    pub inertia: f64,
+    /// CG offset from the link's upper end along the link (m).
+    pub offset_along: f64,
+    /// CG offset from the link's upper end along its anterior normal (m).
+    pub offset_normal: f64,
+}
+
+/// The head restraint: the vertical plane `x = x_HR` behind the head.
+#[derive(Clone, Debug, PartialEq)]
+pub struct HeadRestraint {
+    /// Whether the contact force acts.
+    pub enabled: bool,
+    /// Index of the body that touches it.
+    pub body: usize,
+    /// Radius of the back of the head about the body's CG (m).
+    pub head_radius: f64,
+    /// Horizontal gap at t = 0 between the back of the head and the plane (m).
+    pub backset: f64,
+    /// Contact stiffness (N/m).
+    pub stiffness: f64,
+    /// Hunt–Crossley damping (N·s/m²).
+    pub damping: f64,
+}
+
+/// The crash pulse.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Pulse {
+    /// `a(t) = (π·Δv/(2T))·sin(πt/T)` for 0 ≤ t ≤ T, 0 after.
+    HalfSine {
+        /// Velocity change (m/s).
+        delta_v: f64,
+        /// Duration T (s).
+        duration: f64,
+    },
+    /// Elastic impact through a linear bumper; reduces to a half-sine.
+    TwoVehicle {
+        /// Bullet vehicle mass (kg).
+        bullet_mass: f64,
+        /// Target vehicle mass (kg).
+        target_mass: f64,
+        /// Bullet speed before impact (m/s).
+        bullet_speed: f64,
+        /// Bumper stiffness (N/m).
+        bumper_stiffness: f64,
+    },
+    /// Linear interpolation of `(t s, a m/s²)` points, zero outside them.
+    Table {
+        /// The points, strictly increasing in time.
+        points: Vec<(f64, f64)>,
+        /// The CSV file they came from, as written in the YAML (relative to it).
+        csv: Option<String>,
+    },
+}
+
+/// How the initial posture is held.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Posture {
+    /// Constant preloads make the initial posture a static equilibrium under gravity.
+    Equilibrium,
+    /// No preload.
+    None,
+}
+
+/// Scenario defaults.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scenario {
+    /// Simulated time (s).
+    pub duration: f64,
+    /// Output sample rate (Hz).
+    pub sample_rate: f64,
+    /// Factor on every pivot stiffness and damping (1.0 unaware).
+    pub awareness: f64,
+}
+
+impl Pulse {
+    /// The half-sine `(Δv m/s, T s)` this pulse is, if it is one.
+    pub fn half_sine(&self) -> Option<(f64, f64)> {
+        match *self {
+            Pulse::HalfSine { delta_v, duration } => Some((delta_v, duration)),
+            Pulse::TwoVehicle {
+                bullet_mass,
+                target_mass,
+                bullet_speed,
+                bumper_stiffness,
+            } => {
+                let total = bullet_mass + target_mass;
+                let reduced = bullet_mass * target_mass / total;
+                let delta_v = 2.0 * bullet_mass / total * bullet_speed;
+                let duration = std::f64::consts::PI * (reduced / bumper_stiffness).sqrt();
+                Some((delta_v, duration))
+            }
+            Pulse::Table { .. } => None,
+        }
+    }
+
+    /// Vehicle acceleration at time `t` (m/s², along +x).
+    pub fn acceleration(&self, t: f64) -> f64 {
+        if let Some((delta_v, duration)) = self.half_sine() {
+            return if (0.0..=duration).contains(&t) {
+                std::f64::consts::PI * delta_v / (2.0 * duration)
+                    * (std::f64::consts::PI * t / duration).sin()
+            } else {
+                0.0
+            };
+        }
+        let Pulse::Table { points, .. } = self else {
+            unreachable!("every pulse but a table is a half-sine")
+        };
+        interpolate_or_zero(points, t)
+    }
+
+    /// The times where the pulse has a kink or a jump (s), for the integrator's stop times.
+    pub fn breakpoints(&self) -> Vec<f64> {
+        match self.half_sine() {
+            Some((_, duration)) => vec![duration],
+            None => match self {
+                Pulse::Table { points, .. } => points.iter().map(|p| p.0).collect(),
+                _ => Vec::new(),
+            },
+        }
+    }
+
+    /// End of the pulse: after this time the acceleration is zero (s).
+    pub fn end(&self) -> f64 {
+        match self.half_sine() {
+            Some((_, duration)) => duration,
+            None => self.breakpoints().last().copied().unwrap_or(0.0),
+        }
+    }
+}
+
+fn interpolate_or_zero(points: &[(f64, f64)], t: f64) -> f64 {
+    let (Some(first), Some(last)) = (points.first(), points.last()) else {
+        return 0.0;
+    };
+    if t < first.0 || t > last.0 {
+        return 0.0;
+    }
+    let upper = points.partition_point(|p| p.0 <= t).min(points.len() - 1);
+    if upper == 0 {
+        return first.1;
+    }
+    let (t0, a0) = points[upper - 1];
+    let (t1, a1) = points[upper];
+    if t1 <= t0 {
+        return a1;
+    }
+    a0 + (a1 - a0) * (t - t0) / (t1 - t0)
+}
+
+/// One numeric value of the model that can be changed at run time, named by its path.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Parameter {
+    /// The path, mirroring the YAML with names for list items: `links.thoracic.mass`.
+    pub path: String,
+    /// The value (SI).
+    pub value: f64,
+    /// Its dimension.
+    pub dimension: Dimension,
+}
+
+/// Why a parameter could not be set.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum ParameterError {
+    /// No parameter has this path.
+    #[error("no parameter `{path}` in model `{model}` (see `whiplash params {model}`)")]
+    Unknown {
+        /// The path asked for.
+        path: String,
+        /// The model.
+        model: String,
+    },
+    /// The value is not finite.
+    #[error("parameter `{path}` must be finite, got {value}")]
+    NotFinite {
+        /// The path.
+        path: String,
+        /// The value.
+        value: f64,
+    },
+}
+
+impl Model {
+    /// Every numeric value of the model, in a fixed order: gravity, links, pivots, bodies,
+    /// head restraint, pulse, scenario.
+    pub fn parameters(&self) -> Vec<Parameter> {
+        let mut out = Vec::new();
+        self.clone().visit_parameters(&mut |path, value, dimension| {
+            out.push(Parameter {
+                path,
+                value: *value,
+                dimension,
+            })
+        });
+        out
+    }
+
+    /// Set the parameter at `path` to `value` (SI).
+    pub fn set_parameter(&mut self, path: &str, value: f64) -> Result<(), ParameterError> {
+        if !value.is_finite() {
+            return Err(ParameterError::NotFinite {
+                path: path.to_string(),
+                value,
+            });
+        }
+        let mut found = false;
+        self.visit_parameters(&mut |p, v, _| {
+            if p == path {
+                *v = value;
+                found = true;
+            }
+        });
+        // `enabled` is a flag, kept as a bool in the model.
+        if path == "head_restraint.enabled" {
+            if let Some(hr) = &mut self.head_restraint {
+                hr.enabled = value != 0.0;
+                found = true;
+            }
+        }
+        if found {
+            Ok(())
+        } else {
+            Err(ParameterError::Unknown {
+                path: path.to_string(),
+                model: self.name.clone(),
+            })
+        }
+    }
+
+    /// The dimension of the parameter at `path`, if there is one.
+    pub fn parameter_dimension(&self, path: &str) -> Option<Dimension> {
+        if path == "head_restraint.enabled" && self.head_restraint.is_some() {
+            return Some(Dimension::NONE);
+        }
+        self.parameters()
+            .into_iter()
+            .find(|p| p.path == path)
+            .map(|p| p.dimension)
+    }
+
+    fn visit_parameters(&mut self, visit: &mut dyn FnMut(String, &mut f64, Dimension)) {
+        use Dimension as D;
+        visit("gravity".into(), &mut self.gravity, D::ACCELERATION);
+        for link in &mut self.links {
+            let at = |field: &str| format!("links.{}.{field}", link.name);
+            visit(at("mass"), &mut link.mass, D::MASS);
+            visit(at("length"), &mut link.length, D::LENGTH);
+            visit(at("cg"), &mut link.cg, D::LENGTH);
+            visit(at("inertia"), &mut link.inertia, D::INERTIA);
+            visit(at("angle"), &mut link.angle, D::ANGLE);
+        }
+        for pivot in &mut self.pivots {
+            let at = |field: &str| format!("pivots.{}.{field}", pivot.name);
+            match &mut pivot.spring {
+                Spring::Bilinear { flexion, extension } => {
+                    visit(at("spring.flexion"), flexion, D::ROTATIONAL_STIFFNESS);
+                    visit(at("spring.extension"), extension, D::ROTATIONAL_STIFFNESS);
+                }
+                Spring::Table { points } => {
+                    for (i, (angle, moment)) in points.iter_mut().enumerate() {
+                        visit(at(&format!("spring.table.{i}.rotation")), angle, D::ANGLE);
+                        visit(at(&format!("spring.table.{i}.moment")), moment, D::MOMENT);
+                    }
+                }
+            }
+            visit(at("damping"), &mut pivot.damping, D::ROTATIONAL_DAMPING);
+            if let Some(neutral) = &mut pivot.neutral {
+                visit(at("neutral"), neutral, D::ANGLE);
+            }
+        }
+        for body in &mut self.bodies {
+            let at = |field: &str| format!("bodies.{}.{field}", body.name);
+            visit(at("mass"), &mut body.mass, D::MASS);
+            visit(at("inertia"), &mut body.inertia, D::INERTIA);
+            visit(at("offset_along"), &mut body.offset_along, D::LENGTH);
+            visit(at("offset_normal"), &mut body.offset_normal, D::LENGTH);
+        }
+        if let Some(hr) = &mut self.head_restraint {
+            visit("head_restraint.head_radius".into(), &mut hr.head_radius, D::LENGTH);
+            visit("head_restraint.backset".into(), &mut hr.backset, D::LENGTH);
+            visit("head_restraint.stiffness".into(), &mut hr.stiffness, D::STIFFNESS);
+            visit(
+                "head_restraint.damping".into(),
+                &mut hr.damping,
+                D::HUNT_CROSSLEY_DAMPING,
+            );
+        }
+        match &mut self.pulse {
+            Pulse::HalfSine { delta_v, duration } => {
+                visit("pulse.half_sine.delta_v".into(), delta_v, D::SPEED);
+                visit("pulse.half_sine.duration".into(), duration, D::TIME);
+            }
+            Pulse::TwoVehicle {
+                bullet_mass,
+                target_mass,
+                bullet_speed,
+                bumper_stiffness,
+            } => {
+                visit("pulse.two_vehicle.bullet_mass".into(), bullet_mass, D::MASS);
+                visit("pulse.two_vehicle.target_mass".into(), target_mass, D::MASS);
+                visit("pulse.two_vehicle.bullet_speed".into(), bullet_speed, D::SPEED);
+                visit(
+                    "pulse.two_vehicle.bumper_stiffness".into(),
+                    bumper_stiffness,
+                    D::STIFFNESS,
+                );
+            }
+            Pulse::Table { points, .. } => {
+                for (i, (t, a)) in points.iter_mut().enumerate() {
+                    visit(format!("pulse.table.points.{i}.time"), t, D::TIME);
+                    visit(format!("pulse.table.points.{i}.acceleration"), a, D::ACCELERATION);
+                }
+            }
+        }
+        let s = &mut self.scenario;
+        visit("scenario.duration".into(), &mut s.duration, D::TIME);
+        visit("scenario.sample_rate".into(), &mut s.sample_rate, D::FREQUENCY);
+        visit("scenario.awareness".into(), &mut s.awareness, D::NONE);
+    }
+
+    /// Initial pivot rotations φ_j(0) = θ_j(0) − θ_{j−1}(0), with θ_{−1} = 0 for the seat (rad).
+    pub fn initial_rotations(&self) -> Vec<f64> {
+        let mut below = 0.0;
+        self.links
+            .iter()
+            .map(|link| {
+                let phi = link.angle - below;
+                below = link.angle;
+                phi
+            })
+            .collect()
+    }
+
+    /// The neutral rotation of each pivot: the given one, or else the initial rotation (rad).
+    pub fn neutral_rotations(&self) -> Vec<f64> {
+        self.pivots
+            .iter()
+            .zip(self.initial_rotations())
+            .map(|(pivot, initial)| pivot.neutral.unwrap_or(initial))
+            .collect()
+    }
+
+    /// Position of a link's upper end at the initial posture (m, vehicle frame).
+    pub fn initial_tip(&self, link: usize) -> (f64, f64) {
+        self.links[..=link]
+            .iter()
+            .fold((0.0, 0.0), |(x, y), l| {
+                (x + l.length * l.angle.sin(), y + l.length * l.angle.cos())
+            })
+    }
+
+    /// Position of a body's CG at the initial posture (m, vehicle frame).
+    pub fn initial_body_cg(&self, body: usize) -> (f64, f64) {
+        let b = &self.bodies[body];
+        let (x, y) = self.initial_tip(b.link);
+        let angle = self.links[b.link].angle;
+        (
+            x + b.offset_along * angle.sin() + b.offset_normal * angle.cos(),
+            y + b.offset_along * angle.cos() - b.offset_normal * angle.sin(),
+        )
+    }
+}
+
+impl Model {
+    /// A one-line description of the model, for `whiplash check`.
+    pub fn summary(&self) -> String {
+        let plural = |n: usize, word: &str| {
+            format!("{n} {word}{}", if n == 1 { "" } else { "s" })
+        };
+        let bodies = if self.bodies.is_empty() {
+            String::new()
+        } else {
+            format!(", {}", plural(self.bodies.len(), "body").replace("bodys", "bodies"))
+        };
+        let restraint = match &self.head_restraint {
+            Some(hr) if hr.enabled => format!(
+                ", head restraint at {} mm backset",
+                round(hr.backset * 1000.0)
+            ),
+            Some(_) => ", head restraint off".to_string(),
+            None => ", no head restraint".to_string(),
+        };
+        let pulse = match (&self.pulse, self.pulse.half_sine()) {
+            (Pulse::Table { points, .. }, _) => format!("tabulated pulse of {} points", points.len()),
+            (_, Some((delta_v, duration))) => format!(
+                "half-sine pulse of {} km/h over {} ms",
+                round(delta_v * 3.6),
+                round(duration * 1000.0)
+            ),
+            _ => unreachable!("every non-table pulse is a half-sine"),
+        };
+        format!(
+            "{}: {}, {}{bodies}{restraint}, {pulse}",
+            self.name,
+            plural(self.links.len(), "link"),
+            plural(self.pivots.len(), "pivot"),
+        )
+    }
+}
+
+/// Round for display to 6 significant digits, dropping trailing zeros.
+fn round(value: f64) -> String {
+    let text = format!("{value:.6}");
+    let text = text.trim_end_matches('0').trim_end_matches('.');
+    text.to_string()
+}

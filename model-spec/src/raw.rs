@@ -1,0 +1,243 @@
+//! The YAML document as written: serde types that mirror the file one to one.
+//!
+//! Quantities stay as the researcher wrote them (`10 cm`) until [`crate::check`] converts
+//! them to SI with the dimension each field needs and reports every problem at once.
+
+use serde::{Deserialize, Serialize};
+use std::fmt;
+
+/// A quantity as written: a plain SI number or a string with a unit (`10 cm`).
+#[derive(Clone, Debug, PartialEq)]
+pub enum Quantity {
+    /// A bare number, SI.
+    Number(f64),
+    /// A number with a unit, e.g. `20 km/h`.
+    Text(String),
+}
+
+impl Quantity {
+    /// The text of the quantity, as written.
+    pub fn text(&self) -> String {
+        match self {
+            Quantity::Number(value) => format!("{value:?}"),
+            Quantity::Text(text) => text.clone(),
+        }
+    }
+}
+
+impl Serialize for Quantity {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        match self {
+            Quantity::Number(value) => serializer.serialize_f64(*value),
+            Quantity::Text(text) => serializer.serialize_str(text),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for Quantity {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct Visitor;
+        impl serde::de::Visitor<'_> for Visitor {
+            type Value = Quantity;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("a number (SI) or a quantity with a unit such as `10 cm`")
+            }
+            fn visit_f64<E>(self, v: f64) -> Result<Quantity, E> {
+                Ok(Quantity::Number(v))
+            }
+            fn visit_i64<E>(self, v: i64) -> Result<Quantity, E> {
+                Ok(Quantity::Number(v as f64))
+            }
+            fn visit_u64<E>(self, v: u64) -> Result<Quantity, E> {
+                Ok(Quantity::Number(v as f64))
+            }
+            fn visit_str<E>(self, v: &str) -> Result<Quantity, E> {
+                Ok(Quantity::Text(v.to_string()))
+            }
+        }
+        deserializer.deserialize_any(Visitor)
+    }
+}
+
+/// A whole model file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelFile {
+    /// Free text shown by `whiplash check`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub description: Option<String>,
+    /// Gravitational acceleration, along −y (default 9.81 m/s²).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gravity: Option<Quantity>,
+    /// The rigid links, in any order.
+    pub links: Vec<Link>,
+    /// The pivots joining the links to each other and the lowest one to the seat.
+    pub pivots: Vec<Pivot>,
+    /// Rigid bodies attached to links (the head).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub bodies: Vec<Body>,
+    /// The head restraint contact, if any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub head_restraint: Option<HeadRestraint>,
+    /// The crash pulse, written as a one-key map (`half_sine: {...}`).
+    #[serde(with = "serde_norway::with::singleton_map")]
+    pub pulse: Pulse,
+    /// How the initial posture is held.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub posture: Option<Posture>,
+    /// Default scenario values.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub scenario: Option<Scenario>,
+}
+
+/// A rigid link.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Link {
+    /// Unique snake_case name.
+    pub name: String,
+    /// Mass (kg); may be 0 for a massless link that carries a body.
+    pub mass: Quantity,
+    /// Length from the pivot below to the pivot (or end) above (m).
+    pub length: Quantity,
+    /// Distance of the CG from the pivot below, along the link (default: half the length).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cg: Option<Quantity>,
+    /// Moment of inertia about the CG (kg·m²), or the string `uniform rod` for m·L²/12.
+    pub inertia: Quantity,
+    /// Initial absolute angle from the vertical, positive forward.
+    pub angle: Quantity,
+}
+
+/// A pivot between a link and the link (or the seat) below it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Pivot {
+    /// Unique snake_case name.
+    pub name: String,
+    /// The link below, or `seat` for the root pivot.
+    pub below: String,
+    /// The link above.
+    pub above: String,
+    /// The rotational spring.
+    pub spring: Spring,
+    /// Rotational damping (N·m·s/rad).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub damping: Option<Quantity>,
+    /// Pivot rotation at which the spring is relaxed (default: the initial rotation).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub neutral: Option<Quantity>,
+}
+
+/// A rotational spring law.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Spring {
+    /// Stiffness when the pivot is flexed beyond neutral (N·m/rad).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub flexion: Option<Quantity>,
+    /// Stiffness when the pivot is extended beyond neutral (N·m/rad).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub extension: Option<Quantity>,
+    /// A piecewise-linear moment–rotation table instead of the two stiffnesses:
+    /// pairs `[rotation from neutral, bending moment]`, rotations strictly increasing.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub table: Option<Vec<(Quantity, Quantity)>>,
+}
+
+/// A rigid body fixed to a link.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Body {
+    /// Unique snake_case name.
+    pub name: String,
+    /// The link it is fixed to.
+    pub link: String,
+    /// Mass (kg).
+    pub mass: Quantity,
+    /// Moment of inertia about its CG (kg·m²).
+    pub inertia: Quantity,
+    /// CG offset from the link's upper end, along the link (m, default 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub offset_along: Option<Quantity>,
+    /// CG offset from the link's upper end, along its anterior normal (m, default 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub offset_normal: Option<Quantity>,
+}
+
+/// The head restraint: a vertical plane behind the head.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HeadRestraint {
+    /// Whether the contact acts (default true).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub enabled: Option<bool>,
+    /// The body that touches it.
+    pub body: String,
+    /// Radius of the back of the head, a circle about the body's CG (m).
+    pub head_radius: Quantity,
+    /// Horizontal gap between the back of the head and the restraint at t = 0 (m).
+    pub backset: Quantity,
+    /// Contact stiffness (N/m).
+    pub stiffness: Quantity,
+    /// Hunt–Crossley damping (N·s/m²).
+    pub damping: Quantity,
+}
+
+/// The crash pulse: the acceleration of the struck vehicle.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
+pub enum Pulse {
+    /// A half-sine of given velocity change and duration.
+    HalfSine {
+        /// Velocity change of the struck vehicle (m/s).
+        delta_v: Quantity,
+        /// Pulse duration (s).
+        duration: Quantity,
+    },
+    /// An elastic impact of two vehicles through a linear bumper spring.
+    TwoVehicle {
+        /// Mass of the striking (bullet) vehicle (kg).
+        bullet_mass: Quantity,
+        /// Mass of the struck (target) vehicle (kg).
+        target_mass: Quantity,
+        /// Speed of the bullet vehicle before impact (m/s).
+        bullet_speed: Quantity,
+        /// Bumper stiffness (N/m).
+        bumper_stiffness: Quantity,
+    },
+    /// A tabulated acceleration, linearly interpolated, zero outside the table.
+    Table {
+        /// Inline pairs `[time, acceleration]`.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        points: Option<Vec<(Quantity, Quantity)>>,
+        /// A CSV file of two columns, time (s) and acceleration (m/s²), relative to the YAML.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        csv: Option<String>,
+    },
+}
+
+/// How the initial posture is held.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Posture {
+    /// Constant pivot preloads make the initial posture a static equilibrium under gravity.
+    Equilibrium,
+    /// No preload.
+    None,
+}
+
+/// Scenario defaults.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Simulated time (s).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub duration: Option<Quantity>,
+    /// Output sample rate (Hz).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sample_rate: Option<Quantity>,
+    /// Factor on every stiffness and damping of the pivots (1.0 unaware).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub awareness: Option<Quantity>,
+}

@@ -1,0 +1,170 @@
+//! Line and column of every node of a YAML document, by field path (`links[2].mass`).
+//!
+//! serde reports positions only for the errors it finds itself; the semantic checks run on
+//! the deserialized values, so this second, event-level pass keeps where each value was.
+
+use std::collections::BTreeMap;
+use yaml_rust2::parser::{Event, MarkedEventReceiver, Parser};
+use yaml_rust2::scanner::Marker;
+
+/// A position in the source, 1-based.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub struct Location {
+    /// Line, from 1.
+    pub line: usize,
+    /// Column, from 1.
+    pub column: usize,
+}
+
+/// Field path → position of the value at that path.
+#[derive(Clone, Debug, Default)]
+pub struct SourceMap {
+    positions: BTreeMap<String, Location>,
+}
+
+impl SourceMap {
+    /// Index a YAML text; a text that does not parse gives an empty map (serde reports why).
+    pub fn new(text: &str) -> SourceMap {
+        let mut builder = Builder::default();
+        let mut parser = Parser::new_from_str(text);
+        if parser.load(&mut builder, false).is_err() {
+            return SourceMap::default();
+        }
+        SourceMap {
+            positions: builder.positions,
+        }
+    }
+
+    /// Position of the value at `path`, or of its nearest ancestor that exists.
+    pub fn locate(&self, path: &str) -> Location {
+        let mut path = path;
+        loop {
+            if let Some(location) = self.positions.get(path) {
+                return *location;
+            }
+            match path.rfind(['.', '[']) {
+                Some(at) => path = &path[..at],
+                None => {
+                    return self.positions.get("").copied().unwrap_or(Location {
+                        line: 1,
+                        column: 1,
+                    });
+                }
+            }
+        }
+    }
+}
+
+enum Frame {
+    Mapping { key: Option<String> },
+    Sequence { index: usize },
+}
+
+#[derive(Default)]
+struct Builder {
+    stack: Vec<(Frame, String)>,
+    positions: BTreeMap<String, Location>,
+}
+
+impl Builder {
+    /// The path of the node that starts now, advancing the parent's key or index.
+    fn next_path(&mut self) -> Option<String> {
+        let Some((frame, path)) = self.stack.last_mut() else {
+            return Some(String::new());
+        };
+        match frame {
+            Frame::Mapping { key } => key.take().map(|key| join(path, &key)),
+            Frame::Sequence { index } => {
+                *index += 1;
+                Some(format!("{path}[{}]", *index - 1))
+            }
+        }
+    }
+
+    /// True when the scalar that starts now is a mapping key rather than a value.
+    fn expecting_key(&self) -> bool {
+        matches!(self.stack.last(), Some((Frame::Mapping { key: None }, _)))
+    }
+}
+
+fn join(path: &str, key: &str) -> String {
+    if path.is_empty() {
+        key.to_string()
+    } else {
+        format!("{path}.{key}")
+    }
+}
+
+impl MarkedEventReceiver for Builder {
+    fn on_event(&mut self, event: Event, mark: Marker) {
+        let location = Location {
+            line: mark.line(),
+            column: mark.col() + 1,
+        };
+        match event {
+            Event::Scalar(value, ..) => {
+                if self.expecting_key() {
+                    if let Some((Frame::Mapping { key }, path)) = self.stack.last_mut() {
+                        // A block mapping's own mark sits on its first `:`; its first key
+                        // is where a reader sees it start.
+                        self.positions.entry(path.clone()).or_insert(location);
+                        *key = Some(value);
+                    }
+                } else if let Some(path) = self.next_path() {
+                    self.positions.entry(path).or_insert(location);
+                }
+            }
+            Event::Alias(_) => {
+                if self.expecting_key() {
+                    if let Some((Frame::Mapping { key }, _)) = self.stack.last_mut() {
+                        *key = Some(String::from("*alias"));
+                    }
+                } else if let Some(path) = self.next_path() {
+                    self.positions.entry(path).or_insert(location);
+                }
+            }
+            Event::MappingStart(..) | Event::SequenceStart(..) => {
+                // A collection used as a mapping key has no path of its own.
+                let path = if self.expecting_key() {
+                    String::from("?")
+                } else {
+                    self.next_path().unwrap_or_default()
+                };
+                if matches!(event, Event::SequenceStart(..)) {
+                    self.positions.entry(path.clone()).or_insert(location);
+                }
+                let frame = if matches!(event, Event::MappingStart(..)) {
+                    Frame::Mapping { key: None }
+                } else {
+                    Frame::Sequence { index: 0 }
+                };
+                self.stack.push((frame, path));
+            }
+            Event::MappingEnd | Event::SequenceEnd => {
+                self.stack.pop();
+            }
+            _ => {}
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paths_point_at_values() {
+        let text = "a: 1\nlinks:\n  - name: x\n    mass: 2 kg\n  - {name: y, mass: 3}\n";
+        let map = SourceMap::new(text);
+        let at = |path| {
+            let l = map.locate(path);
+            (l.line, l.column)
+        };
+        assert_eq!(at("a"), (1, 4));
+        assert_eq!(at("links[0].mass"), (4, 11));
+        assert_eq!(at("links[1].mass"), (5, 21));
+        assert_eq!(at("links[1]"), (5, 6));
+        // A missing field points at its parent.
+        assert_eq!(at("links[0].length"), (3, 5));
+    }
+}

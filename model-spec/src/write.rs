@@ -1,0 +1,119 @@
+//! From a [`Model`] back to YAML, in SI numbers: `parse(write(m)) == m`.
+
+use crate::model::{self, Model};
+use crate::raw::{self, Quantity};
+
+fn q(value: f64) -> Quantity {
+    Quantity::Number(value)
+}
+
+fn pairs(points: &[(f64, f64)]) -> Vec<(Quantity, Quantity)> {
+    points.iter().map(|&(x, y)| (q(x), q(y))).collect()
+}
+
+impl Model {
+    /// The model as a YAML document (the chain in order, every value in plain SI).
+    pub fn to_yaml(&self) -> String {
+        serde_norway::to_string(&self.to_raw()).expect("a model always serializes")
+    }
+
+    /// The model as the serde document it would be parsed from.
+    pub fn to_raw(&self) -> raw::ModelFile {
+        let link_name = |i: usize| self.links[i].name.clone();
+        raw::ModelFile {
+            description: self.description.clone(),
+            gravity: Some(q(self.gravity)),
+            links: self
+                .links
+                .iter()
+                .map(|l| raw::Link {
+                    name: l.name.clone(),
+                    mass: q(l.mass),
+                    length: q(l.length),
+                    cg: Some(q(l.cg)),
+                    inertia: q(l.inertia),
+                    angle: q(l.angle),
+                })
+                .collect(),
+            pivots: self
+                .pivots
+                .iter()
+                .enumerate()
+                .map(|(j, p)| raw::Pivot {
+                    name: p.name.clone(),
+                    below: if j == 0 {
+                        "seat".to_string()
+                    } else {
+                        link_name(j - 1)
+                    },
+                    above: link_name(j),
+                    spring: match &p.spring {
+                        model::Spring::Bilinear { flexion, extension } => raw::Spring {
+                            flexion: Some(q(*flexion)),
+                            extension: Some(q(*extension)),
+                            table: None,
+                        },
+                        model::Spring::Table { points } => raw::Spring {
+                            flexion: None,
+                            extension: None,
+                            table: Some(pairs(points)),
+                        },
+                    },
+                    damping: Some(q(p.damping)),
+                    neutral: p.neutral.map(q),
+                })
+                .collect(),
+            bodies: self
+                .bodies
+                .iter()
+                .map(|b| raw::Body {
+                    name: b.name.clone(),
+                    link: link_name(b.link),
+                    mass: q(b.mass),
+                    inertia: q(b.inertia),
+                    offset_along: Some(q(b.offset_along)),
+                    offset_normal: Some(q(b.offset_normal)),
+                })
+                .collect(),
+            head_restraint: self.head_restraint.as_ref().map(|hr| raw::HeadRestraint {
+                enabled: Some(hr.enabled),
+                body: self.bodies[hr.body].name.clone(),
+                head_radius: q(hr.head_radius),
+                backset: q(hr.backset),
+                stiffness: q(hr.stiffness),
+                damping: q(hr.damping),
+            }),
+            pulse: match &self.pulse {
+                model::Pulse::HalfSine { delta_v, duration } => raw::Pulse::HalfSine {
+                    delta_v: q(*delta_v),
+                    duration: q(*duration),
+                },
+                model::Pulse::TwoVehicle {
+                    bullet_mass,
+                    target_mass,
+                    bullet_speed,
+                    bumper_stiffness,
+                } => raw::Pulse::TwoVehicle {
+                    bullet_mass: q(*bullet_mass),
+                    target_mass: q(*target_mass),
+                    bullet_speed: q(*bullet_speed),
+                    bumper_stiffness: q(*bumper_stiffness),
+                },
+                // Written inline so the document stands alone.
+                model::Pulse::Table { points, .. } => raw::Pulse::Table {
+                    points: Some(pairs(points)),
+                    csv: None,
+                },
+            },
+            posture: Some(match self.posture {
+                model::Posture::Equilibrium => raw::Posture::Equilibrium,
+                model::Posture::None => raw::Posture::None,
+            }),
+            scenario: Some(raw::Scenario {
+                duration: Some(q(self.scenario.duration)),
+                sample_rate: Some(q(self.scenario.sample_rate)),
+                awareness: Some(q(self.scenario.awareness)),
+            }),
+        }
+    }
+}

@@ -1,0 +1,6 @@
+//! Whiplash: simulate the neck of a car occupant in a rear-end collision.
+//!
+//! The models of `model-spec/models` are compiled in: their equations of motion, analytic
+//! Jacobians and output channels are generated at build time by `whiplash-codegen`.
+
+pub mod criteria;

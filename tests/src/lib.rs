@@ -1,0 +1,1 @@
+//! Integration and snapshot tests of whiplash live in `tests/`.
