@@ -75,12 +75,7 @@ pub fn emit_block_with_prefix(
             let other = if s == n { c } else { s };
             is_live.get(other.index()).copied().unwrap_or(false)
         }) {
-            let (first, second) = (fresh(), fresh());
-            let (si, ci) = if s == n {
-                (first, second)
-            } else {
-                (second, first)
-            };
+            let (si, ci) = (fresh(), fresh());
             let recv = em.operand(arg, Ctx::Receiver);
             lets.extend(quote! { let (#si, #ci) = #recv.sin_cos(); });
             em.names.insert(s, si);
@@ -133,11 +128,7 @@ impl Emitter<'_> {
                     let mut t = TokenStream::new();
                     t.append(Punct::new('-', Spacing::Alone));
                     t.append(literal_token(-v, typed));
-                    if ctx == Ctx::Receiver {
-                        paren(t)
-                    } else {
-                        t
-                    }
+                    if ctx == Ctx::Receiver { paren(t) } else { t }
                 } else {
                     literal_or_path(v, typed)
                 }
@@ -185,6 +176,12 @@ impl Emitter<'_> {
                 }
             }
             Node::Mul(a, b) => {
+                // A constant factor reads best in front (the product is commutative).
+                let (a, b) = if is_lit(b) && !is_lit(a) {
+                    (b, a)
+                } else {
+                    (a, b)
+                };
                 let c = ctx2(a, b);
                 let (l, r) = (self.operand(a, c), self.operand(b, c));
                 quote! { #l * #r }
@@ -242,9 +239,7 @@ impl Emitter<'_> {
     /// of a negative literal.
     fn operand_abs(&self, id: Id, ctx: Ctx) -> TokenStream {
         match self.graph.as_const(id) {
-            Some(v) if !self.names.contains_key(&id) => {
-                literal_or_path(v.abs(), ctx != Ctx::Plain)
-            }
+            Some(v) if !self.names.contains_key(&id) => literal_or_path(v.abs(), ctx != Ctx::Plain),
             _ => self.operand(id, ctx),
         }
     }
@@ -299,7 +294,332 @@ pub fn f64_literal(v: f64) -> TokenStream {
 
 /// Format a token stream that is a whole file with prettyplease.
 pub fn format_file(tokens: TokenStream) -> Result<String, CodegenError> {
-    let file: syn::File =
-        syn::parse2(tokens).map_err(|e| CodegenError::Syntax(e.to_string()))?;
+    let file: syn::File = syn::parse2(tokens).map_err(|e| CodegenError::Syntax(e.to_string()))?;
     Ok(prettyplease::unparse(&file))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::expr::testgen::{Rng, random_exprs};
+    use std::collections::HashMap;
+
+    /// A value of the tiny interpreter of emitted code.
+    #[derive(Clone, Copy, Debug)]
+    enum Val {
+        F(f64),
+        Pair(f64, f64),
+        B(bool),
+    }
+
+    impl Val {
+        fn f(self) -> f64 {
+            match self {
+                Val::F(v) => v,
+                other => panic!("expected a number, got {other:?}"),
+            }
+        }
+    }
+
+    /// Evaluate the subset of Rust that `emit_block` produces.
+    fn eval_expr(e: &syn::Expr, env: &HashMap<String, f64>, x: &[f64]) -> Val {
+        use syn::{BinOp, Expr, Lit, UnOp};
+        match e {
+            Expr::Lit(l) => match &l.lit {
+                Lit::Float(f) => Val::F(f.base10_parse().unwrap()),
+                Lit::Int(i) => Val::F(i.base10_parse::<i64>().unwrap() as f64),
+                other => panic!(
+                    "unexpected literal {other:?}",
+                    other = quote!(#other).to_string()
+                ),
+            },
+            Expr::Path(p) => {
+                let segs: Vec<String> = p
+                    .path
+                    .segments
+                    .iter()
+                    .map(|s| s.ident.to_string())
+                    .collect();
+                match segs.iter().map(String::as_str).collect::<Vec<_>>()[..] {
+                    ["f64", "INFINITY"] => Val::F(f64::INFINITY),
+                    ["f64", "NEG_INFINITY"] => Val::F(f64::NEG_INFINITY),
+                    ["f64", "NAN"] => Val::F(f64::NAN),
+                    [name] => Val::F(*env.get(name).unwrap_or_else(|| panic!("unbound {name}"))),
+                    _ => panic!("unexpected path {segs:?}"),
+                }
+            }
+            Expr::Index(ix) => {
+                let Expr::Path(p) = &*ix.expr else {
+                    panic!("unexpected index base")
+                };
+                assert!(p.path.is_ident("x"));
+                let i = eval_expr(&ix.index, env, x).f() as usize;
+                Val::F(x[i])
+            }
+            Expr::Paren(p) => eval_expr(&p.expr, env, x),
+            Expr::Unary(u) => match u.op {
+                UnOp::Neg(_) => Val::F(-eval_expr(&u.expr, env, x).f()),
+                _ => panic!("unexpected unary operator"),
+            },
+            Expr::Binary(b) => {
+                let (l, r) = (
+                    eval_expr(&b.left, env, x).f(),
+                    eval_expr(&b.right, env, x).f(),
+                );
+                match b.op {
+                    BinOp::Add(_) => Val::F(l + r),
+                    BinOp::Sub(_) => Val::F(l - r),
+                    BinOp::Mul(_) => Val::F(l * r),
+                    BinOp::Div(_) => Val::F(l / r),
+                    BinOp::Ge(_) => Val::B(l >= r),
+                    _ => panic!("unexpected binary operator"),
+                }
+            }
+            Expr::MethodCall(m) => {
+                let recv = eval_expr(&m.receiver, env, x).f();
+                let args: Vec<f64> = m.args.iter().map(|a| eval_expr(a, env, x).f()).collect();
+                match (m.method.to_string().as_str(), &args[..]) {
+                    ("sin", []) => Val::F(recv.sin()),
+                    ("cos", []) => Val::F(recv.cos()),
+                    ("sin_cos", []) => {
+                        let (s, c) = recv.sin_cos();
+                        Val::Pair(s, c)
+                    }
+                    ("sqrt", []) => Val::F(recv.sqrt()),
+                    ("powi", [n]) => Val::F(recv.powi(*n as i32)),
+                    ("max", [y]) => Val::F(recv.max(*y)),
+                    (name, _) => panic!("unexpected method {name}"),
+                }
+            }
+            Expr::If(i) => {
+                let Val::B(c) = eval_expr(&i.cond, env, x) else {
+                    panic!("non-bool condition")
+                };
+                if c {
+                    eval_block(&i.then_branch, env, x)
+                } else {
+                    eval_expr(&i.else_branch.as_ref().unwrap().1, env, x)
+                }
+            }
+            Expr::Block(b) => eval_block(&b.block, env, x),
+            _ => panic!("unexpected expression {}", quote!(#e)),
+        }
+    }
+
+    fn eval_block(b: &syn::Block, env: &HashMap<String, f64>, x: &[f64]) -> Val {
+        let [syn::Stmt::Expr(e, None)] = &b.stmts[..] else {
+            panic!("unexpected block")
+        };
+        eval_expr(e, env, x)
+    }
+
+    fn pat_name(p: &syn::Pat) -> String {
+        let syn::Pat::Ident(i) = p else {
+            panic!("unexpected pattern")
+        };
+        i.ident.to_string()
+    }
+
+    /// Run `fn f(x: &[f64]) -> [f64; N] { lets; [outs] }` on `x`.
+    fn run(file: &syn::File, x: &[f64]) -> Vec<f64> {
+        let syn::Item::Fn(f) = &file.items[0] else {
+            panic!("expected a fn")
+        };
+        let mut env = HashMap::new();
+        let (last, lets) = f.block.stmts.split_last().unwrap();
+        for s in lets {
+            let syn::Stmt::Local(l) = s else {
+                panic!("expected a let")
+            };
+            let v = eval_expr(&l.init.as_ref().unwrap().expr, &env, x);
+            match (&l.pat, v) {
+                (syn::Pat::Tuple(t), Val::Pair(s, c)) => {
+                    let names: Vec<String> = t.elems.iter().map(pat_name).collect();
+                    assert_eq!(names.len(), 2);
+                    assert!(env.insert(names[0].clone(), s).is_none(), "rebinding");
+                    assert!(env.insert(names[1].clone(), c).is_none(), "rebinding");
+                }
+                (p, Val::F(v)) => {
+                    assert!(env.insert(pat_name(p), v).is_none(), "rebinding");
+                }
+                _ => panic!("mismatched let"),
+            }
+        }
+        let syn::Stmt::Expr(syn::Expr::Array(a), None) = last else {
+            panic!("expected array")
+        };
+        a.elems.iter().map(|e| eval_expr(e, &env, x).f()).collect()
+    }
+
+    fn var_index(g: &Graph) -> impl Fn(Id, &str) -> TokenStream {
+        let vars: Vec<Id> = g.vars().map(|(id, _)| id).collect();
+        move |id, _name| {
+            let i = vars.iter().position(|&v| v == id).unwrap();
+            let i = Literal::usize_unsuffixed(i);
+            quote! { x[#i] }
+        }
+    }
+
+    fn wrap_fn(lets: TokenStream, outs: &[TokenStream]) -> TokenStream {
+        let n = outs.len();
+        quote! {
+            pub fn f(x: &[f64]) -> [f64; #n] {
+                #lets
+                [#(#outs),*]
+            }
+        }
+    }
+
+    fn random_file(seed: u64) -> (Graph, Vec<Id>, String) {
+        let mut g = Graph::new();
+        let (vars, mut outs, _) = random_exprs(&mut g, seed, 30, 5, 3);
+        let n = outs.len();
+        for i in 0..n {
+            let d = g.diff(outs[i], vars[(i + 1) % 3]);
+            outs.push(d);
+        }
+        let c = g.constant(-1.5);
+        outs.extend([vars[0], c]);
+        let (lets, exprs) = emit_block(&g, &outs, &var_index(&g));
+        let text = format_file(wrap_fn(lets, &exprs)).unwrap();
+        (g, outs, text)
+    }
+
+    #[test]
+    fn emitted_code_parses_and_computes_graph_values_bit_for_bit() {
+        let (g, outs, text) = random_file(21);
+        let file = syn::parse_file(&text).unwrap();
+        let vars: Vec<Id> = g.vars().map(|(id, _)| id).collect();
+        let mut rng = Rng(8);
+        for _ in 0..10 {
+            let x: Vec<f64> = (0..3).map(|_| rng.uniform(-2.0, 2.0)).collect();
+            let got = run(&file, &x);
+            let want = g.eval(&outs, &|v| x[vars.iter().position(|&w| w == v).unwrap()]);
+            assert_eq!(got.len(), want.len());
+            for (k, (a, b)) in got.iter().zip(&want).enumerate() {
+                assert!(
+                    a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()),
+                    "output {k}: emitted {a} vs graph {b}"
+                );
+            }
+        }
+        // one binding per computed node
+        let lets = text.matches("let ").count();
+        let ops = g.count_ops(&outs).total();
+        let pairs = text.matches("sin_cos()").count();
+        assert_eq!(lets + pairs, ops);
+    }
+
+    #[test]
+    fn emission_is_deterministic() {
+        let (_, _, a) = random_file(5);
+        let (_, _, b) = random_file(5);
+        assert_eq!(a, b);
+        let (_, _, c) = random_file(6);
+        assert_ne!(a, c);
+    }
+
+    #[test]
+    fn small_block_exact() {
+        let mut g = Graph::new();
+        let m = g.var("m");
+        let l = g.var("l");
+        let q0 = g.var("q0");
+        let q1 = g.var("q1");
+        let l2 = g.square(l);
+        let ml2 = g.mul(m, l2);
+        let dq = g.sub(q0, q1);
+        let c = g.cos(dq);
+        let s = g.sin(dq);
+        let e0 = g.mul(ml2, c);
+        let half = g.constant(-0.5);
+        let e1 = g.mul(half, s);
+        let nine = g.constant(9.81);
+        let e2 = g.add(e1, nine);
+        let z = g.max(e2, q0);
+        let e3 = g.select_nonneg(q1, z, ml2);
+        let var = |_: Id, name: &str| {
+            let ident = Ident::new(name, Span::call_site());
+            quote! { #ident }
+        };
+        let three = g.constant(3.0);
+        let (lets, outs) = emit_block(&g, &[e0, e3, q1, three, half], &var);
+        let outs_text: Vec<String> = outs.iter().map(|o| o.to_string()).collect();
+        assert_eq!(outs_text[2..], ["q1", "3.0", "(- 0.5)"]);
+        let file = format_file(quote! { fn f() { #lets } }).unwrap();
+        let want = "\
+fn f() {
+    let t0 = l * l;
+    let t1 = m * t0;
+    let t2 = q0 - q1;
+    let (t3, t4) = t2.sin_cos();
+    let t5 = t1 * t4;
+    let t6 = -0.5 * t3;
+    let t7 = t6 + 9.81;
+    let t8 = q0.max(t7);
+    let t9 = if q1 >= 0.0 { t8 } else { t1 };
+}
+";
+        assert_eq!(file, want);
+        assert_eq!(outs_text[..2], ["t5", "t9"]);
+        // a different prefix
+        let (lets, _) = emit_block_with_prefix(&g, &[e0], &var, "mass_");
+        assert!(lets.to_string().starts_with("let mass_0 = l * l ;"));
+    }
+
+    #[test]
+    fn literals_round_trip_and_need_types_only_when_ambiguous() {
+        let values = [
+            0.0,
+            -0.0,
+            1.0,
+            -2.5,
+            0.1,
+            1.0 / 3.0,
+            1e-300,
+            5e-324,
+            1e300,
+            f64::MAX,
+            f64::MIN_POSITIVE,
+            -123456789.0,
+            1e16,
+            1e-7,
+            2.0f64.sqrt(),
+        ];
+        let env = HashMap::new();
+        for v in values {
+            let t = f64_literal(v);
+            let e: syn::Expr = syn::parse2(t.clone()).unwrap();
+            let back = eval_expr(&e, &env, &[]).f();
+            assert_eq!(back.to_bits(), v.to_bits(), "{v} -> {t}");
+            // valid as a method receiver
+            let _: syn::Expr = syn::parse2(quote! { #t.sin() }).unwrap();
+        }
+        assert_eq!(f64_literal(2.0).to_string(), "2.0");
+        assert_eq!(f64_literal(1e-7).to_string(), "1e-7");
+        assert_eq!(f64_literal(f64::INFINITY).to_string(), "f64 :: INFINITY");
+        // non-finite results are not folded; the literal operands are then typed
+        let mut g = Graph::new();
+        let one = g.one();
+        let zero = g.zero();
+        let inf = g.div(one, zero);
+        let s = g.sin(inf);
+        let m1 = g.constant(-1.0);
+        let r = g.sqrt(m1);
+        let (lets, _) = emit_block(&g, &[s, r], &|_, _| unreachable!());
+        let text = format_file(quote! { fn f() { #lets } }).unwrap();
+        assert!(text.contains("let t0 = 1.0_f64 / 0.0_f64;"), "{text}");
+        assert!(text.contains("let t1 = t0.sin();"), "{text}");
+        assert!(text.contains("let t2 = (-1.0_f64).sqrt();"), "{text}");
+    }
+
+    #[test]
+    fn format_file_reports_syntax_errors() {
+        let err = format_file(quote! { fn f() -> { } }).unwrap_err();
+        assert!(matches!(err, CodegenError::Syntax(_)));
+        assert!(
+            err.to_string()
+                .starts_with("generated code does not parse: ")
+        );
+    }
 }

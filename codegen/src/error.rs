@@ -24,4 +24,10 @@ pub enum CodegenError {
     /// Emitted tokens are not a valid Rust file.
     #[error("generated code does not parse: {0}")]
     Syntax(String),
+    /// A model file or the output directory could not be read or written.
+    #[error("i/o error: {0}")]
+    Io(String),
+    /// A model file is not a valid model.
+    #[error("invalid model: {0}")]
+    Spec(String),
 }

@@ -741,11 +741,20 @@ impl Graph {
         if let Some(&d) = self.diff_cache.get(&(e, x)) {
             return d;
         }
-        // Forward sweep over the sub-DAG in topological (increasing id) order.
-        for n in self.reachable(&[e]) {
-            if self.diff_cache.contains_key(&(n, x)) {
+        // Collect the nodes below `e` whose derivative is not cached yet, then sweep them
+        // forward in topological (increasing id) order.
+        let mut todo = Vec::new();
+        let mut seen = std::collections::HashSet::new();
+        let mut stack = vec![e];
+        while let Some(n) = stack.pop() {
+            if self.diff_cache.contains_key(&(n, x)) || !seen.insert(n) {
                 continue;
             }
+            todo.push(n);
+            stack.extend(self.node(n).children());
+        }
+        todo.sort_unstable();
+        for n in todo {
             let d = self.diff_node(n, x);
             self.diff_cache.insert((n, x), d);
         }
@@ -837,7 +846,11 @@ impl Graph {
             }
             let node = self.node(n);
             let mapped = node.map_children(|c| memo[&c]);
-            let new = if mapped == node { n } else { self.build(mapped) };
+            let new = if mapped == node {
+                n
+            } else {
+                self.build(mapped)
+            };
             memo.insert(n, new);
         }
         memo[&e]
@@ -987,5 +1000,553 @@ impl Graph {
             }
         }
         c
+    }
+}
+
+/// Random expressions for the tests of this crate, with an independent reference evaluator.
+#[cfg(test)]
+pub(crate) mod testgen {
+    use super::{Graph, Id};
+    use std::rc::Rc;
+
+    /// Deterministic splitmix64 generator.
+    pub(crate) struct Rng(pub(crate) u64);
+
+    impl Rng {
+        pub(crate) fn next_u64(&mut self) -> u64 {
+            self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+            let mut z = self.0;
+            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+            z ^ (z >> 31)
+        }
+        pub(crate) fn below(&mut self, n: u64) -> u64 {
+            self.next_u64() % n
+        }
+        pub(crate) fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+            lo + (hi - lo) * ((self.next_u64() >> 11) as f64 / (1u64 << 53) as f64)
+        }
+    }
+
+    /// A plain expression tree, built and evaluated without any simplification.
+    pub(crate) enum T {
+        Var(usize),
+        Const(f64),
+        Add(Rc<T>, Rc<T>),
+        Sub(Rc<T>, Rc<T>),
+        Mul(Rc<T>, Rc<T>),
+        Div(Rc<T>, Rc<T>),
+        Neg(Rc<T>),
+        Sin(Rc<T>),
+        Cos(Rc<T>),
+        Sqrt(Rc<T>),
+        Powi(Rc<T>, i32),
+        Select(Rc<T>, Rc<T>, Rc<T>),
+        Max(Rc<T>, Rc<T>),
+    }
+
+    impl T {
+        pub(crate) fn eval(&self, x: &[f64]) -> f64 {
+            match self {
+                T::Var(i) => x[*i],
+                T::Const(c) => *c,
+                T::Add(a, b) => a.eval(x) + b.eval(x),
+                T::Sub(a, b) => a.eval(x) - b.eval(x),
+                T::Mul(a, b) => a.eval(x) * b.eval(x),
+                T::Div(a, b) => a.eval(x) / b.eval(x),
+                T::Neg(a) => -a.eval(x),
+                T::Sin(a) => a.eval(x).sin(),
+                T::Cos(a) => a.eval(x).cos(),
+                T::Sqrt(a) => a.eval(x).sqrt(),
+                T::Powi(a, n) => a.eval(x).powi(*n),
+                T::Select(c, a, b) => {
+                    if c.eval(x) >= 0.0 {
+                        a.eval(x)
+                    } else {
+                        b.eval(x)
+                    }
+                }
+                T::Max(a, b) => a.eval(x).max(b.eval(x)),
+            }
+        }
+
+        pub(crate) fn build(&self, g: &mut Graph, vars: &[Id]) -> Id {
+            match self {
+                T::Var(i) => vars[*i],
+                T::Const(c) => g.constant(*c),
+                T::Add(a, b) => {
+                    let (a, b) = (a.build(g, vars), b.build(g, vars));
+                    g.add(a, b)
+                }
+                T::Sub(a, b) => {
+                    let (a, b) = (a.build(g, vars), b.build(g, vars));
+                    g.sub(a, b)
+                }
+                T::Mul(a, b) => {
+                    let (a, b) = (a.build(g, vars), b.build(g, vars));
+                    g.mul(a, b)
+                }
+                T::Div(a, b) => {
+                    let (a, b) = (a.build(g, vars), b.build(g, vars));
+                    g.div(a, b)
+                }
+                T::Neg(a) => {
+                    let a = a.build(g, vars);
+                    g.neg(a)
+                }
+                T::Sin(a) => {
+                    let a = a.build(g, vars);
+                    g.sin(a)
+                }
+                T::Cos(a) => {
+                    let a = a.build(g, vars);
+                    g.cos(a)
+                }
+                T::Sqrt(a) => {
+                    let a = a.build(g, vars);
+                    g.sqrt(a)
+                }
+                T::Powi(a, n) => {
+                    let a = a.build(g, vars);
+                    g.powi(a, *n)
+                }
+                T::Select(c, a, b) => {
+                    let (c, a, b) = (c.build(g, vars), a.build(g, vars), b.build(g, vars));
+                    g.select_nonneg(c, a, b)
+                }
+                T::Max(a, b) => {
+                    let (a, b) = (a.build(g, vars), b.build(g, vars));
+                    g.max(a, b)
+                }
+            }
+        }
+    }
+
+    /// `a^2 + c`, positive for `c > 0`.
+    fn positive(a: Rc<T>, c: f64) -> Rc<T> {
+        Rc::new(T::Add(Rc::new(T::Powi(a, 2)), Rc::new(T::Const(c))))
+    }
+
+    /// Random expression over `n_vars` variables using every node kind, with sharing
+    /// through `pool`.  Divisions, square roots and negative powers get positive arguments.
+    pub(crate) fn random_tree(
+        rng: &mut Rng,
+        depth: u32,
+        n_vars: usize,
+        pool: &mut Vec<Rc<T>>,
+    ) -> Rc<T> {
+        if !pool.is_empty() && depth > 0 && rng.below(6) == 0 {
+            return pool[rng.below(pool.len() as u64) as usize].clone();
+        }
+        let t = if depth == 0 {
+            match rng.below(5) {
+                0 => {
+                    const NICE: [f64; 7] = [0.0, 1.0, -1.0, 2.0, 0.5, -3.0, 0.25];
+                    T::Const(NICE[rng.below(NICE.len() as u64) as usize])
+                }
+                1 => T::Const((rng.uniform(-2.0, 2.0) * 1000.0).round() / 1000.0),
+                _ => T::Var(rng.below(n_vars as u64) as usize),
+            }
+        } else {
+            let mut sub = |rng: &mut Rng| random_tree(rng, depth - 1, n_vars, pool);
+            match rng.below(14) {
+                0 => T::Add(sub(rng), sub(rng)),
+                1 => T::Sub(sub(rng), sub(rng)),
+                2 | 3 => T::Mul(sub(rng), sub(rng)),
+                4 => T::Div(sub(rng), positive(sub(rng), 0.5)),
+                5 => T::Neg(sub(rng)),
+                6 => T::Sin(sub(rng)),
+                7 => T::Cos(sub(rng)),
+                8 => T::Sqrt(positive(sub(rng), 0.25)),
+                9 => {
+                    let n = rng.below(4) as i32;
+                    T::Powi(sub(rng), n)
+                }
+                10 => {
+                    let n = -(1 + rng.below(2) as i32);
+                    T::Powi(positive(sub(rng), 0.5), n)
+                }
+                11 => T::Powi(sub(rng), 2),
+                12 => T::Select(sub(rng), sub(rng), sub(rng)),
+                _ => T::Max(sub(rng), sub(rng)),
+            }
+        };
+        let t = Rc::new(t);
+        pool.push(t.clone());
+        t
+    }
+
+    /// `n` random expressions over variables `x0..x{n_vars}` built into `g`.
+    pub(crate) fn random_exprs(
+        g: &mut Graph,
+        seed: u64,
+        n: usize,
+        depth: u32,
+        n_vars: usize,
+    ) -> (Vec<Id>, Vec<Id>, Vec<Rc<T>>) {
+        let vars: Vec<Id> = (0..n_vars).map(|i| g.var(&format!("x{i}"))).collect();
+        let mut rng = Rng(seed);
+        let mut pool = Vec::new();
+        let trees: Vec<Rc<T>> = (0..n)
+            .map(|_| random_tree(&mut rng, depth, n_vars, &mut pool))
+            .collect();
+        let ids = trees.iter().map(|t| t.build(g, &vars)).collect();
+        (vars, ids, trees)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::testgen::{Rng, random_exprs};
+    use super::*;
+
+    fn close(a: f64, b: f64, rel: f64) -> bool {
+        (a - b).abs() <= rel * (1.0 + a.abs().max(b.abs()))
+    }
+
+    #[test]
+    fn hash_consing_and_canonical_order() {
+        let mut g = Graph::new();
+        let a = g.var("a");
+        let b = g.var("b");
+        assert_eq!(g.var("a"), a);
+        let ab = g.add(a, b);
+        assert_eq!(g.add(b, a), ab);
+        let m = g.mul(b, ab);
+        assert_eq!(g.mul(ab, b), m);
+        assert_eq!(g.max(b, a), g.max(a, b));
+        let len = g.len();
+        for _ in 0..3 {
+            let ab2 = g.add(b, a);
+            let s = g.sin(ab2);
+            let c = g.cos(ab2);
+            let p = g.mul(s, c);
+            let _ = g.div(p, a);
+        }
+        let after_first = g.len();
+        assert!(after_first > len);
+        let ab2 = g.add(b, a);
+        let s = g.sin(ab2);
+        let c = g.cos(ab2);
+        let p = g.mul(s, c);
+        let _ = g.div(p, a);
+        assert_eq!(
+            g.len(),
+            after_first,
+            "repeated construction must not grow the graph"
+        );
+        assert_eq!(g.constant(-0.0), g.zero());
+        assert_eq!(
+            g.lookup(Node::Const(0.0f64.to_bits())),
+            Some(g.constant(0.0))
+        );
+        let names: Vec<_> = g.vars().map(|(id, n)| (id, n.to_owned())).collect();
+        assert_eq!(names, vec![(a, "a".to_owned()), (b, "b".to_owned())]);
+        assert_eq!(g.var_name(a), Some("a"));
+        assert_eq!(g.var_name(ab), None);
+        // children below parents
+        for i in 0..g.len() {
+            let id = Id(i as u32);
+            assert!(g.node(id).children().all(|c| c < id));
+        }
+    }
+
+    #[test]
+    fn simplifications() {
+        let mut g = Graph::new();
+        let x = g.var("x");
+        let y = g.var("y");
+        let (zero, one) = (g.zero(), g.one());
+        let two = g.constant(2.0);
+        let three = g.constant(3.0);
+        let m1 = g.constant(-1.0);
+        // constant folding
+        assert_eq!(g.add(two, three), g.constant(5.0));
+        assert_eq!(g.mul(two, three), g.constant(6.0));
+        assert_eq!(g.div(three, two), g.constant(1.5));
+        assert_eq!(g.sub(two, three), m1);
+        assert_eq!(g.neg(two), g.constant(-2.0));
+        assert_eq!(g.sin(zero), zero);
+        assert_eq!(g.cos(zero), one);
+        let nine = g.constant(9.0);
+        assert_eq!(g.sqrt(nine), three);
+        assert_eq!(g.powi(three, 3), g.constant(27.0));
+        assert_eq!(g.max(two, three), three);
+        let n0 = g.neg(zero);
+        assert_eq!(n0, zero);
+        // no folding to non-finite values
+        let d = g.div(one, zero);
+        assert!(matches!(g.node(d), Node::Div(..)));
+        let s = g.sqrt(m1);
+        assert!(matches!(g.node(s), Node::Sqrt(_)));
+        // neutral and absorbing elements
+        assert_eq!(g.add(x, zero), x);
+        assert_eq!(g.add(zero, x), x);
+        assert_eq!(g.mul(x, zero), zero);
+        assert_eq!(g.mul(one, x), x);
+        assert_eq!(g.div(x, one), x);
+        assert_eq!(g.div(zero, x), zero);
+        assert_eq!(g.sub(x, x), zero);
+        assert_eq!(g.sub(x, zero), x);
+        let nx = g.neg(x);
+        assert_eq!(g.mul(x, m1), nx);
+        assert_eq!(g.div(x, m1), nx);
+        assert_eq!(g.neg(nx), x);
+        assert_eq!(g.add(x, nx), zero);
+        assert_eq!(g.powi(x, 0), one);
+        assert_eq!(g.powi(x, 1), x);
+        assert_eq!(g.sum([]), zero);
+        assert_eq!(g.sum([x]), x);
+        // like terms
+        let xx = g.add(x, x);
+        assert_eq!(xx, g.mul(two, x));
+        let x3 = g.mul(three, x);
+        let five = g.constant(5.0);
+        assert_eq!(g.add(xx, x3), g.mul(five, x));
+        let six = g.constant(6.0);
+        assert_eq!(g.mul(two, x3), g.mul(six, x));
+        assert_eq!(g.sub(x3, x3), zero);
+        assert_eq!(g.mul(x, x), g.square(x));
+        let x2 = g.square(x);
+        assert_eq!(g.mul(x2, x), g.powi(x, 3));
+        assert_eq!(g.powi(x2, 3), g.powi(x, 6));
+        assert_eq!(g.powi(nx, 2), x2);
+        let half = g.constant(0.5);
+        assert_eq!(g.div(x, two), g.mul(half, x));
+        // negations
+        let ny = g.neg(y);
+        let xy = g.mul(x, y);
+        assert_eq!(g.mul(nx, ny), xy);
+        assert_eq!(g.mul(nx, y), g.neg(xy));
+        let x_minus_y = g.sub(x, y);
+        let y_minus_x = g.sub(y, x);
+        assert_eq!(g.neg(x_minus_y), y_minus_x);
+        let sx = g.sin(x);
+        assert_eq!(g.sin(nx), g.neg(sx));
+        assert_eq!(g.cos(nx), g.cos(x));
+        // constants gathered
+        let xp2 = g.add(x, two);
+        assert_eq!(g.add(xp2, three), g.add(x, five));
+        // select and max
+        assert_eq!(g.select_nonneg(two, x, y), x);
+        assert_eq!(g.select_nonneg(m1, x, y), y);
+        assert_eq!(g.select_nonneg(zero, x, y), x);
+        assert_eq!(g.select_nonneg(y, x, x), x);
+        assert_eq!(g.max(x, x), x);
+        assert_eq!(g.as_const(three), Some(3.0));
+        assert_eq!(g.as_const(x), None);
+    }
+
+    #[test]
+    fn simplified_graph_evaluates_like_plain_tree() {
+        let mut g = Graph::new();
+        let (vars, ids, trees) = random_exprs(&mut g, 7, 60, 5, 3);
+        let mut rng = Rng(99);
+        for _ in 0..20 {
+            let x: Vec<f64> = (0..3).map(|_| rng.uniform(-1.5, 1.5)).collect();
+            let got = g.eval(&ids, &|v| x[vars.iter().position(|&w| w == v).unwrap()]);
+            for (t, v) in trees.iter().zip(got) {
+                let want = t.eval(&x);
+                assert!(close(v, want, 1e-9), "{v} vs {want}");
+            }
+        }
+    }
+
+    /// Central difference with Richardson extrapolation, or `None` near a kink or jump.
+    fn fd(g: &Graph, e: Id, vars: &[Id], x: &[f64], k: usize) -> Option<f64> {
+        let f = |dx: f64| {
+            let mut y = x.to_vec();
+            y[k] += dx;
+            g.eval(&[e], &|v| y[vars.iter().position(|&w| w == v).unwrap()])[0]
+        };
+        let h = 1e-3 * (1.0 + x[k].abs());
+        let d1 = (f(h) - f(-h)) / (2.0 * h);
+        let d2 = (f(h / 2.0) - f(-h / 2.0)) / h;
+        let r = (4.0 * d2 - d1) / 3.0;
+        (r.is_finite() && (d1 - d2).abs() <= 1e-4 * (1.0 + d2.abs())).then_some(r)
+    }
+
+    #[test]
+    fn derivatives_match_finite_differences() {
+        let mut g = Graph::new();
+        let (vars, ids, _) = random_exprs(&mut g, 11, 60, 5, 3);
+        let mut rng = Rng(5);
+        let (mut checked, mut skipped, mut nonzero) = (0, 0, 0);
+        for &e in &ids {
+            let ds: Vec<Id> = vars.iter().map(|&v| g.diff(e, v)).collect();
+            for _ in 0..3 {
+                let x: Vec<f64> = (0..3).map(|_| rng.uniform(-1.5, 1.5)).collect();
+                let exact = g.eval(&ds, &|v| x[vars.iter().position(|&w| w == v).unwrap()]);
+                for (k, &dk) in exact.iter().enumerate() {
+                    match fd(&g, e, &vars, &x, k) {
+                        Some(approx) => {
+                            checked += 1;
+                            nonzero += usize::from(dk != 0.0);
+                            assert!(
+                                close(dk, approx, 1e-8),
+                                "d/d{k} of {} at {x:?}: {dk} vs {approx}",
+                                g.display(e),
+                            );
+                        }
+                        None => skipped += 1,
+                    }
+                }
+            }
+        }
+        assert!(
+            skipped * 10 < checked,
+            "{skipped} skipped, {checked} checked"
+        );
+        assert!(nonzero > 150, "only {nonzero} non-zero derivatives checked");
+        // memoised: same id, no growth
+        let len = g.len();
+        let d = g.diff(ids[0], vars[0]);
+        assert_eq!(g.diff(ids[0], vars[0]), d);
+        assert_eq!(g.len(), len);
+    }
+
+    #[test]
+    fn derivative_rules_exact() {
+        let mut g = Graph::new();
+        let x = g.var("x");
+        let y = g.var("y");
+        let one = g.one();
+        let zero = g.zero();
+        assert_eq!(g.diff(x, x), one);
+        assert_eq!(g.diff(y, x), zero);
+        let c = g.constant(4.0);
+        assert_eq!(g.diff(c, x), zero);
+        let s = g.sin(x);
+        assert_eq!(g.diff(s, x), g.cos(x));
+        let co = g.cos(x);
+        assert_eq!(g.diff(co, x), g.neg(s));
+        let x3 = g.powi(x, 3);
+        let (three, xx) = (g.constant(3.0), g.square(x));
+        let want = g.mul(three, xx);
+        assert_eq!(g.diff(x3, x), want);
+        // select: branches differentiated, condition kept
+        let x2 = g.square(x);
+        let sel = g.select_nonneg(y, x2, s);
+        let dsel = g.diff(sel, x);
+        let two = g.constant(2.0);
+        let two_x = g.mul(two, x);
+        assert_eq!(dsel, g.select_nonneg(y, two_x, co));
+        // max: select on the difference
+        let m = g.max(x2, y);
+        let dm = g.diff(m, x);
+        // operands are stored in canonical order: y (a variable) before x^2
+        assert_eq!(g.node(m), Node::Max(y, x2));
+        let cond = g.sub(y, x2);
+        assert_eq!(dm, g.select_nonneg(cond, zero, two_x));
+        let f = |xv: f64, yv: f64| g.eval(&[dm], &|v| if v == x { xv } else { yv })[0];
+        assert_eq!(f(2.0, 1.0), 4.0);
+        assert_eq!(f(0.5, 1.0), 0.0);
+        let dmy = g.diff(m, y);
+        let fy = |xv: f64, yv: f64| g.eval(&[dmy], &|v| if v == x { xv } else { yv })[0];
+        assert_eq!(fy(2.0, 1.0), 0.0);
+        assert_eq!(fy(0.5, 1.0), 1.0);
+        // sqrt and quotient at a point
+        let r = g.sqrt(x2);
+        let q = g.div(r, y);
+        let dq = g.diff(q, y);
+        let v = g.eval(&[dq], &|v| if v == x { 3.0 } else { 2.0 })[0];
+        assert!(close(v, -0.75, 1e-15));
+    }
+
+    #[test]
+    fn substitution() {
+        let mut g = Graph::new();
+        let x = g.var("x");
+        let y = g.var("y");
+        let z = g.var("z");
+        let s = g.sin(x);
+        let e = g.mul(s, y);
+        let sz = g.sin(z);
+        assert_eq!(g.substitute(e, &[(x, z)]), g.mul(sz, y));
+        // simultaneous swap
+        let d = g.sub(x, y);
+        let swapped = g.substitute(d, &[(x, y), (y, x)]);
+        assert_eq!(swapped, g.sub(y, x));
+        // substituting a constant triggers simplification
+        let zero = g.zero();
+        assert_eq!(g.substitute(e, &[(y, zero)]), zero);
+        assert_eq!(g.substitute(e, &[]), e);
+    }
+
+    #[test]
+    fn display_is_readable() {
+        let mut g = Graph::new();
+        let m1 = g.var("m1");
+        let l1 = g.var("l1");
+        let q0 = g.var("q0");
+        let q1 = g.var("q1");
+        let l2 = g.square(l1);
+        let p = g.mul(m1, l2);
+        let dq = g.sub(q0, q1);
+        let c = g.cos(dq);
+        let e = g.mul(p, c);
+        assert_eq!(g.display(e), "m1*l1^2*cos(q0 - q1)");
+        let s = g.add(q0, q1);
+        let two = g.constant(2.0);
+        let t = g.mul(two, s);
+        let u = g.div(t, p);
+        assert_eq!(g.display(u), "2*(q0 + q1)/(m1*l1^2)");
+        let n = g.neg(s);
+        let w = g.sub(m1, u);
+        assert_eq!(g.display(n), "-(q0 + q1)");
+        assert_eq!(g.display(w), "m1 - 2*(q0 + q1)/(m1*l1^2)");
+        let half = g.constant(-0.5);
+        let v = g.mul(half, q0);
+        let z = g.add(q1, v);
+        assert_eq!(g.display(z), "q1 - 0.5*q0");
+        let sel = g.select_nonneg(dq, q0, v);
+        assert_eq!(g.display(sel), "(q0 - q1 >= 0 ? q0 : -0.5*q0)");
+        let mx = g.max(q0, l2);
+        let inv = g.powi(mx, -2);
+        assert_eq!(g.display(inv), "max(q0, l1^2)^(-2)");
+        let r = g.sqrt(s);
+        let k = g.sub(r, two);
+        assert_eq!(g.display(k), "sqrt(q0 + q1) - 2");
+        // deterministic
+        assert_eq!(g.display(e), g.display(e));
+    }
+
+    #[test]
+    fn count_ops_counts_shared_nodes_once() {
+        let mut g = Graph::new();
+        let x = g.var("x");
+        let y = g.var("y");
+        let s = g.add(x, y); // shared
+        let a = g.sin(s);
+        let b = g.cos(s);
+        let p = g.mul(a, s);
+        let q = g.mul(b, s);
+        let d = g.sub(p, q); // p + (-q): the negation is free
+        let r = g.sqrt(d);
+        let m = g.max(r, x);
+        let c = g.count_ops(&[m, p, q, s]);
+        assert_eq!(
+            c,
+            OpCount {
+                adds: 2,
+                muls: 2,
+                divs: 0,
+                trig: 2,
+                other: 1,
+                branches: 1
+            }
+        );
+        assert_eq!(
+            c.to_string(),
+            "2 add, 2 mul, 0 div, 2 trig, 1 other, 1 branch"
+        );
+        assert_eq!(c.total(), 8);
+        // an output negation is counted
+        let nq = g.neg(q);
+        assert_eq!(g.count_ops(&[nq]).other, 1);
+        assert_eq!(g.count_ops(&[]), OpCount::default());
+        let r = g.reachable(&[d]);
+        assert!(r.windows(2).all(|w| w[0] < w[1]));
+        assert!(r.contains(&nq) && r.contains(&x) && !r.contains(&m));
     }
 }

@@ -188,7 +188,11 @@ impl Tape {
     /// [`Tape::n_outputs`].
     pub fn eval(&self, inputs: &[f64], scratch: &mut Vec<f64>, outputs: &mut [f64]) {
         assert_eq!(inputs.len(), self.n_inputs, "wrong number of tape inputs");
-        assert_eq!(outputs.len(), self.outputs.len(), "wrong number of tape outputs");
+        assert_eq!(
+            outputs.len(),
+            self.outputs.len(),
+            "wrong number of tape outputs"
+        );
         if scratch.len() < self.n_regs {
             scratch.resize(self.n_regs, 0.0);
         }
@@ -221,5 +225,123 @@ impl Tape {
         for (o, &r) in outputs.iter_mut().zip(&self.outputs) {
             *o = s[r as usize];
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::expr::testgen::{Rng, random_exprs};
+
+    fn same(a: f64, b: f64) -> bool {
+        a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan())
+    }
+
+    #[test]
+    fn tape_matches_graph_eval_bit_for_bit() {
+        let mut g = Graph::new();
+        let (vars, mut outs, _) = random_exprs(&mut g, 3, 40, 5, 3);
+        // derivatives make larger shared DAGs; add trivial and repeated outputs too
+        let n = outs.len();
+        for i in 0..n {
+            let d = g.diff(outs[i], vars[i % 3]);
+            outs.push(d);
+        }
+        let c = g.constant(-2.5);
+        outs.extend([vars[1], c, outs[0]]);
+        // inputs in a different order than creation, plus an unused one
+        let unused = g.var("unused");
+        let inputs = [vars[2], unused, vars[0], vars[1]];
+        let tape = Tape::new(&g, &inputs, &outs).unwrap();
+        assert_eq!(tape.n_inputs(), 4);
+        assert_eq!(tape.n_outputs(), outs.len());
+        assert!(tape.n_registers() < g.len(), "registers are reused");
+        let mut scratch = Vec::new();
+        let mut got = vec![0.0; outs.len()];
+        let mut rng = Rng(42);
+        let mut ptr = None;
+        for _ in 0..25 {
+            let x: Vec<f64> = (0..3).map(|_| rng.uniform(-2.0, 2.0)).collect();
+            let input_vals = [x[2], 123.0, x[0], x[1]];
+            tape.eval(&input_vals, &mut scratch, &mut got);
+            let want = g.eval(&outs, &|v| x[vars.iter().position(|&w| w == v).unwrap()]);
+            for (k, (a, b)) in got.iter().zip(&want).enumerate() {
+                assert!(same(*a, *b), "output {k}: tape {a} vs graph {b}");
+            }
+            // no reallocation after the first call
+            let p = scratch.as_ptr();
+            assert_eq!(*ptr.get_or_insert(p), p);
+        }
+    }
+
+    #[test]
+    fn tape_errors() {
+        let mut g = Graph::new();
+        let x = g.var("x");
+        let y = g.var("y");
+        let e = g.mul(x, y);
+        let err = Tape::new(&g, &[x], &[e]).unwrap_err();
+        assert_eq!(err, CodegenError::UnboundVariable { name: "y".into() });
+        assert_eq!(
+            err.to_string(),
+            "variable `y` is reachable but not an input of the tape"
+        );
+        assert_eq!(
+            Tape::new(&g, &[x, e], &[e]).unwrap_err(),
+            CodegenError::NotAVariable { position: 1 }
+        );
+        assert_eq!(
+            Tape::new(&g, &[x, y, x], &[e]).unwrap_err(),
+            CodegenError::DuplicateInput { name: "x".into() }
+        );
+    }
+
+    #[test]
+    fn trivial_tapes() {
+        let mut g = Graph::new();
+        let x = g.var("x");
+        let c = g.constant(7.0);
+        let tape = Tape::new(&g, &[x], &[c, x]).unwrap();
+        assert!(tape.is_empty());
+        let mut out = [0.0; 2];
+        tape.eval(&[3.0], &mut Vec::new(), &mut out);
+        assert_eq!(out, [7.0, 3.0]);
+        let empty = Tape::new(&g, &[], &[]).unwrap();
+        empty.eval(&[], &mut Vec::new(), &mut []);
+        // subtraction and an output negation
+        let y = g.var("y");
+        let d = g.sub(x, y);
+        let ny = g.neg(y);
+        let tape = Tape::new(&g, &[x, y], &[d, ny]).unwrap();
+        assert_eq!(tape.len(), 2);
+        tape.eval(&[1.0, 4.0], &mut Vec::new(), &mut out);
+        assert_eq!(out, [-3.0, -4.0]);
+    }
+
+    #[test]
+    fn deep_graphs_do_not_overflow_the_stack() {
+        let mut g = Graph::new();
+        let x = g.var("x");
+        let y = g.var("y");
+        let mut e = x;
+        for _ in 0..2000 {
+            let s = g.sin(e);
+            let p = g.mul(s, y);
+            e = g.add(p, e);
+        }
+        let d = g.diff(e, y);
+        let z = g.var("z");
+        let e2 = g.substitute(e, &[(x, z)]);
+        let tape = Tape::new(&g, &[x, y, z], &[e, d, e2]).unwrap();
+        let mut out = [0.0; 3];
+        tape.eval(&[0.3, 1e-4, 0.3], &mut Vec::new(), &mut out);
+        let want = g.eval(&[e, d, e2], &|v| if v == y { 1e-4 } else { 0.3 });
+        assert_eq!(out.to_vec(), want);
+        assert_eq!(out[0], out[2]);
+        let (lets, _) = crate::emit::emit_block(&g, &[e, d], &|_, n| {
+            let i = proc_macro2::Ident::new(n, proc_macro2::Span::call_site());
+            quote::quote! { #i }
+        });
+        assert!(!lets.is_empty());
     }
 }

@@ -315,18 +315,30 @@ pub struct SShape {
 pub fn s_shape(t: &[f64], phi_c7_t1: &[f64], phi_c5_c6: &[f64], phi_oc: &[f64]) -> Option<SShape> {
     assert_same_len("s_shape", t.len(), phi_c7_t1.len());
     assert_same_len("s_shape", t.len(), phi_c5_c6.len());
+    let lower_neck: Vec<f64> = phi_c7_t1.iter().zip(phi_c5_c6).map(|(a, b)| a + b).collect();
+    s_shape_of_sum(t, &lower_neck, phi_oc)
+}
+
+/// [`s_shape`] from the sum of the lower-neck pivot rotations (deg): every pivot between
+/// the thoracic pivot and OC, so a model with more vertebral levels is read the same way.
+///
+/// # Panics
+///
+/// Panics if the slices differ in length.
+pub fn s_shape_of_sum(t: &[f64], lower_neck: &[f64], phi_oc: &[f64]) -> Option<SShape> {
+    assert_same_len("s_shape", t.len(), lower_neck.len());
     assert_same_len("s_shape", t.len(), phi_oc.len());
     if t.is_empty() {
         return None;
     }
-    let (p2_0, p3_0, p4_0) = (phi_c7_t1[0], phi_c5_c6[0], phi_oc[0]);
+    let (lower_0, p4_0) = (lower_neck[0], phi_oc[0]);
 
     let mut result: Option<SShape> = None;
     // Whether the first contiguous run is still open (previous sample qualified).
     let mut first_run_open = false;
     for k in 0..t.len() {
         let flex = phi_oc[k] - p4_0;
-        let lower = (phi_c7_t1[k] - p2_0) + (phi_c5_c6[k] - p3_0);
+        let lower = lower_neck[k] - lower_0;
         let qualifies = in_window(t[k], S_SHAPE_WINDOW_S) && flex > 0.0 && lower < 0.0;
         if !qualifies {
             first_run_open = false;

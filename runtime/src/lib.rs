@@ -4,3 +4,6 @@
 //! Jacobians and output channels are generated at build time by `whiplash-codegen`.
 
 pub mod criteria;
+pub mod dynamics;
+pub mod interpreted;
+pub mod registry;

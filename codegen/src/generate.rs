@@ -1,0 +1,400 @@
+//! Rust source of a model's equations: one module per model, formatted, deterministic.
+
+use crate::derive::{Equations, derive};
+use crate::emit::{emit_block, f64_literal, format_file};
+use crate::error::CodegenError;
+use crate::expr::{Graph, Id, OpCount};
+use proc_macro2::{Ident, Span, TokenStream};
+use quote::quote;
+use whiplash_spec::Model;
+
+/// The generated code of one model, as strings: the generator does no I/O.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GeneratedModel {
+    /// The model's name (the YAML stem, `four-segment`).
+    pub name: String,
+    /// The Rust module name (`four_segment`).
+    pub module: String,
+    /// The formatted Rust source, starting with its `@generated` line.
+    pub source: String,
+    /// The equations in readable mathematical form.
+    pub equations: String,
+    /// Operation counts of each generated function.
+    pub op_counts: Vec<(String, OpCount)>,
+}
+
+/// Rust module name of a model name: `four-segment` → `four_segment`.
+pub fn module_name(name: &str) -> String {
+    let mut module: String = name
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() {
+                c.to_ascii_lowercase()
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    if !module.starts_with(|c: char| c.is_ascii_alphabetic()) {
+        module.insert_str(0, "model_");
+    }
+    module
+}
+
+fn ident(name: &str) -> Ident {
+    Ident::new(name, Span::call_site())
+}
+
+/// Generate the Rust module of `model`; `source_path` names its YAML in the header.
+pub fn generate(model: &Model, source_path: &str) -> Result<GeneratedModel, CodegenError> {
+    let eq = derive(model);
+    let n = eq.n;
+    let module = module_name(&eq.name);
+    let np = eq.params.len();
+    let nc = eq.channels.len();
+    let nr = eq.roots.len();
+
+    let var_expr = |id: Id, _name: &str| -> TokenStream { variable(&eq, id) };
+    let function = |outputs: &[Id], assign: &dyn Fn(usize, &TokenStream) -> TokenStream| {
+        let (lets, exprs) = emit_block(&eq.graph, outputs, &var_expr);
+        let stores: Vec<TokenStream> = exprs
+            .iter()
+            .enumerate()
+            .map(|(i, e)| assign(i, e))
+            .collect();
+        quote! { #lets #(#stores)* }
+    };
+    let matrix = |name: &str| {
+        let name = ident(name);
+        move |i: usize, e: &TokenStream| {
+            quote! { #name[#i] = #e; }
+        }
+    };
+    let vector = |name: &str| {
+        let name = ident(name);
+        move |i: usize, e: &TokenStream| quote! { #name[#i] = #e; }
+    };
+
+    let mass_force_outputs: Vec<Id> = eq.mass.iter().chain(&eq.force).copied().collect();
+    let mass_store = matrix("mass");
+    let force_store = vector("force");
+    let mass_force = function(&mass_force_outputs, &|i, e| {
+        if i < n * n {
+            mass_store(i, e)
+        } else {
+            force_store(i - n * n, e)
+        }
+    });
+    let jac_outputs: Vec<Id> = eq.jac_q.iter().chain(&eq.jac_qd).copied().collect();
+    let jq_store = matrix("jac_q");
+    let jqd_store = matrix("jac_qd");
+    let jacobian = function(&jac_outputs, &|i, e| {
+        if i < n * n {
+            jq_store(i, e)
+        } else {
+            jqd_store(i - n * n, e)
+        }
+    });
+    let channel_outputs: Vec<Id> = eq.channels.iter().map(|c| c.expr).collect();
+    let channels = function(&channel_outputs, &vector("out"));
+    let root_outputs: Vec<Id> = eq.roots.iter().map(|r| r.1).collect();
+    let roots = function(&root_outputs, &vector("out"));
+    let (energy_lets, energy_expr) = emit_block(&eq.graph, &[eq.energy], &var_expr);
+    let energy_expr = &energy_expr[0];
+
+    let op_counts = vec![
+        (
+            "mass_and_force".to_string(),
+            eq.graph.count_ops(&mass_force_outputs),
+        ),
+        ("jacobian".to_string(), eq.graph.count_ops(&jac_outputs)),
+        ("channels".to_string(), eq.graph.count_ops(&channel_outputs)),
+        ("roots".to_string(), eq.graph.count_ops(&root_outputs)),
+        ("energy".to_string(), eq.graph.count_ops(&[eq.energy])),
+    ];
+
+    let fields: Vec<Ident> = eq.params.iter().map(|p| ident(&p.field)).collect();
+    let field_docs: Vec<String> = eq
+        .params
+        .iter()
+        .map(|p| {
+            let unit = model
+                .parameter_dimension(&p.path)
+                .map(|d| d.si_unit())
+                .unwrap_or_else(|| "1".to_string());
+            format!("`{}` ({unit}).", p.path)
+        })
+        .collect();
+    let defaults: Vec<TokenStream> = eq.params.iter().map(|p| f64_literal(p.value)).collect();
+    let paths: Vec<&str> = eq.params.iter().map(|p| p.path.as_str()).collect();
+    let indices: Vec<usize> = (0..np).collect();
+    let links = &eq.links;
+    let pivots = &eq.pivots;
+    let channel_names: Vec<&str> = eq.channels.iter().map(|c| c.name.as_str()).collect();
+    let channel_units: Vec<&str> = eq.channels.iter().map(|c| c.unit).collect();
+    let channel_aux: Vec<bool> = eq.channels.iter().map(|c| c.auxiliary).collect();
+    let root_names: Vec<&str> = eq.roots.iter().map(|r| r.0.as_str()).collect();
+    let name = &eq.name;
+
+    let tokens = quote! {
+        /// Model name: the YAML file's stem.
+        pub const NAME: &str = #name;
+        /// Number of coordinates (link angles).
+        pub const N: usize = #n;
+        /// Number of run-time parameters.
+        pub const NP: usize = #np;
+        /// Number of output channels.
+        pub const NC: usize = #nc;
+        /// Number of root functions.
+        pub const NR: usize = #nr;
+        /// Link names, from the seat up.
+        pub const LINKS: [&str; N] = [#(#links),*];
+        /// Pivot names, from the seat up.
+        pub const PIVOTS: [&str; N] = [#(#pivots),*];
+        /// Parameter paths, in the order of [`Params::to_array`].
+        pub const PARAMETER_PATHS: [&str; NP] = [#(#paths),*];
+        /// Channel names.
+        pub const CHANNEL_NAMES: [&str; NC] = [#(#channel_names),*];
+        /// Channel units.
+        pub const CHANNEL_UNITS: [&str; NC] = [#(#channel_units),*];
+        /// Whether each channel is auxiliary (for the criteria, not published).
+        pub const CHANNEL_AUXILIARY: [bool; NC] = [#(#channel_aux),*];
+        /// Names of the root functions (kinks of the right-hand side).
+        pub const ROOT_NAMES: [&str; NR] = [#(#root_names),*];
+
+        /// Every numeric value of the model, SI; `Default` is the YAML's values.
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        pub struct Params {
+            #(#[doc = #field_docs] pub #fields: f64,)*
+        }
+
+        impl Default for Params {
+            fn default() -> Self {
+                Params { #(#fields: #defaults,)* }
+            }
+        }
+
+        impl Params {
+            /// The values in the order of [`PARAMETER_PATHS`].
+            pub fn to_array(&self) -> [f64; NP] {
+                [#(self.#fields),*]
+            }
+            /// Parameters from values in the order of [`PARAMETER_PATHS`].
+            pub fn from_array(values: &[f64; NP]) -> Self {
+                Params { #(#fields: values[#indices],)* }
+            }
+        }
+
+        /// Mass matrix M(q) and generalised forces f(a_v, q, q̇): `M·q̈ = f`.
+        pub fn mass_and_force(
+            a_v: f64,
+            q: &[f64; N],
+            qd: &[f64; N],
+            p: &Params,
+            mass: &mut [f64; N * N],
+            force: &mut [f64; N],
+        ) {
+            #mass_force
+        }
+
+        /// `∂f/∂q − ∂(M·q̈)/∂q` and `∂f/∂q̇`, at the accelerations `qdd`.
+        pub fn jacobian(
+            a_v: f64,
+            q: &[f64; N],
+            qd: &[f64; N],
+            qdd: &[f64; N],
+            p: &Params,
+            jac_q: &mut [f64; N * N],
+            jac_qd: &mut [f64; N * N],
+        ) {
+            #jacobian
+        }
+
+        /// Output channels at one instant, in the order of [`CHANNEL_NAMES`].
+        pub fn channels(
+            a_v: f64,
+            q: &[f64; N],
+            qd: &[f64; N],
+            qdd: &[f64; N],
+            p: &Params,
+            out: &mut [f64; NC],
+        ) {
+            #channels
+        }
+
+        /// Root functions, in the order of [`ROOT_NAMES`].
+        pub fn roots(q: &[f64; N], qd: &[f64; N], p: &Params, out: &mut [f64; NR]) {
+            #roots
+        }
+
+        /// Total mechanical energy: kinetic, gravity, springs and preload (J).
+        pub fn energy(q: &[f64; N], qd: &[f64; N], p: &Params) -> f64 {
+            #energy_lets
+            #energy_expr
+        }
+
+        /// This model behind the runtime's `Dynamics` interface.
+        pub struct Compiled {
+            params: Params,
+            layout: crate::dynamics::Layout,
+        }
+
+        impl Compiled {
+            /// The model at the given parameters.
+            pub fn new(params: Params) -> Self {
+                let strings = |names: &[&str]| names.iter().map(|s| s.to_string()).collect();
+                let channels = (0..NC)
+                    .map(|i| crate::dynamics::ChannelInfo {
+                        name: CHANNEL_NAMES[i].to_string(),
+                        unit: CHANNEL_UNITS[i].to_string(),
+                        auxiliary: CHANNEL_AUXILIARY[i],
+                    })
+                    .collect();
+                let layout = crate::dynamics::Layout {
+                    name: NAME.to_string(),
+                    links: strings(&LINKS),
+                    pivots: strings(&PIVOTS),
+                    channels,
+                    roots: strings(&ROOT_NAMES),
+                    parameters: strings(&PARAMETER_PATHS),
+                };
+                Compiled { params, layout }
+            }
+
+            /// The model at parameter values in the order of [`PARAMETER_PATHS`].
+            pub fn boxed(values: &[f64; NP]) -> Box<dyn crate::dynamics::Dynamics> {
+                Box::new(Compiled::new(Params::from_array(values)))
+            }
+        }
+
+        impl crate::dynamics::Dynamics for Compiled {
+            fn layout(&self) -> &crate::dynamics::Layout {
+                &self.layout
+            }
+            fn mass_and_force(&self, a_v: f64, q: &[f64], qd: &[f64], mass: &mut [f64], force: &mut [f64]) {
+                mass_and_force(
+                    a_v,
+                    q.try_into().expect("n angles"),
+                    qd.try_into().expect("n rates"),
+                    &self.params,
+                    mass.try_into().expect("n*n mass matrix"),
+                    force.try_into().expect("n forces"),
+                )
+            }
+            fn jacobian(&self, a_v: f64, q: &[f64], qd: &[f64], qdd: &[f64], jac_q: &mut [f64], jac_qd: &mut [f64]) {
+                jacobian(
+                    a_v,
+                    q.try_into().expect("n angles"),
+                    qd.try_into().expect("n rates"),
+                    qdd.try_into().expect("n accelerations"),
+                    &self.params,
+                    jac_q.try_into().expect("n*n jacobian"),
+                    jac_qd.try_into().expect("n*n jacobian"),
+                )
+            }
+            fn channels(&self, a_v: f64, q: &[f64], qd: &[f64], qdd: &[f64], out: &mut [f64]) {
+                channels(
+                    a_v,
+                    q.try_into().expect("n angles"),
+                    qd.try_into().expect("n rates"),
+                    qdd.try_into().expect("n accelerations"),
+                    &self.params,
+                    out.try_into().expect("NC channels"),
+                )
+            }
+            fn roots(&self, q: &[f64], qd: &[f64], out: &mut [f64]) {
+                roots(
+                    q.try_into().expect("n angles"),
+                    qd.try_into().expect("n rates"),
+                    &self.params,
+                    out.try_into().expect("NR roots"),
+                )
+            }
+            fn energy(&self, q: &[f64], qd: &[f64]) -> f64 {
+                energy(q.try_into().expect("n angles"), qd.try_into().expect("n rates"), &self.params)
+            }
+            fn parameters(&self) -> Vec<f64> {
+                self.params.to_array().to_vec()
+            }
+        }
+    };
+    let body = format_file(tokens)?;
+    let source = format!(
+        "// @generated by whiplash-codegen from {source_path}. Do not edit: edit the YAML and rebuild.\n{body}"
+    );
+    Ok(GeneratedModel {
+        name: eq.name.clone(),
+        module,
+        source,
+        equations: equations_text(&eq),
+        op_counts,
+    })
+}
+
+/// The Rust expression of a variable of the equations.
+fn variable(eq: &Equations, id: Id) -> TokenStream {
+    if id == eq.pulse {
+        return quote! { a_v };
+    }
+    for (name, vars) in [("q", &eq.q), ("qd", &eq.qd), ("qdd", &eq.qdd)] {
+        if let Some(i) = vars.iter().position(|&v| v == id) {
+            let name = ident(name);
+            return quote! { #name[#i] };
+        }
+    }
+    let param = eq
+        .params
+        .iter()
+        .find(|p| p.id == id)
+        .expect("every variable of the equations is a state, an input or a parameter");
+    let field = ident(&param.field);
+    quote! { p.#field }
+}
+
+/// The equations in readable form: M, f and the channels, one line each.
+pub fn equations_text(eq: &Equations) -> String {
+    let g: &Graph = &eq.graph;
+    let mut out = String::new();
+    let n = eq.n;
+    out.push_str(&format!(
+        "model {}: {n} coordinates (absolute link angles from the vertical, positive forward)\n",
+        eq.name
+    ));
+    for (i, link) in eq.links.iter().enumerate() {
+        out.push_str(&format!(
+            "  q{i} = theta_{link}, q{i}' = omega_{link}, q{i}'' = alpha_{link}\n"
+        ));
+    }
+    out.push_str("\nequations of motion: M(q) * alpha = f(a_v, q, omega)\n\nmass matrix (symmetric, upper triangle):\n");
+    for r in 0..n {
+        for c in r..n {
+            out.push_str(&format!(
+                "  M[{r}][{c}] = {}\n",
+                g.display(eq.mass[r * n + c])
+            ));
+        }
+    }
+    out.push_str("\ngeneralised forces:\n");
+    for (r, &f) in eq.force.iter().enumerate() {
+        out.push_str(&format!("  f[{r}] = {}\n", g.display(f)));
+    }
+    out.push_str("\noutput channels:\n");
+    for channel in &eq.channels {
+        let aux = if channel.auxiliary {
+            " (auxiliary)"
+        } else {
+            ""
+        };
+        out.push_str(&format!(
+            "  {} [{}]{aux} = {}\n",
+            channel.name,
+            channel.unit,
+            g.display(channel.expr)
+        ));
+    }
+    out.push_str("\nroot functions (kinks of the right-hand side):\n");
+    for (name, root) in &eq.roots {
+        out.push_str(&format!("  {name} = {}\n", g.display(*root)));
+    }
+    out
+}

@@ -1,0 +1,77 @@
+//! The interface between a model's equations and the solver: generated or interpreted.
+//!
+//! A model is `M(q)·q̈ = f(a_v(t), q, q̇)` with n link angles q.
+//! Matrices are row-major slices of length n·n; nothing here allocates.
+
+/// Names and units of a model's coordinates, channels and root functions.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Layout {
+    /// The model's name.
+    pub name: String,
+    /// Link names, from the seat up; one coordinate θ (rad) each.
+    pub links: Vec<String>,
+    /// Pivot names, from the seat up.
+    pub pivots: Vec<String>,
+    /// Output channels, in the order `channels` writes them.
+    pub channels: Vec<ChannelInfo>,
+    /// Names of the root functions, in the order `roots` writes them.
+    pub roots: Vec<String>,
+    /// Parameter paths, in the order of the parameter vector.
+    pub parameters: Vec<String>,
+}
+
+/// One output channel.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ChannelInfo {
+    /// Snake-case name (`moment_oc`).
+    pub name: String,
+    /// Unit (`N*m`).
+    pub unit: String,
+    /// Auxiliary channels feed the criteria and are not written to `channels.csv`.
+    pub auxiliary: bool,
+}
+
+impl Layout {
+    /// Number of coordinates.
+    pub fn n(&self) -> usize {
+        self.links.len()
+    }
+
+    /// Index of the channel `name`.
+    pub fn channel(&self, name: &str) -> Option<usize> {
+        self.channels.iter().position(|c| c.name == name)
+    }
+}
+
+/// A model's equations at fixed parameters.
+pub trait Dynamics: Send {
+    /// Names and sizes.
+    fn layout(&self) -> &Layout;
+
+    /// Mass matrix M(q) (n·n, row-major) and generalised forces f (n).
+    fn mass_and_force(&self, a_v: f64, q: &[f64], qd: &[f64], mass: &mut [f64], force: &mut [f64]);
+
+    /// `∂f/∂q − ∂(M·q̈)/∂q` and `∂f/∂q̇` (each n·n, row-major) at accelerations `qdd`.
+    #[allow(clippy::too_many_arguments)]
+    fn jacobian(
+        &self,
+        a_v: f64,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        jac_q: &mut [f64],
+        jac_qd: &mut [f64],
+    );
+
+    /// Every channel at one instant.
+    fn channels(&self, a_v: f64, q: &[f64], qd: &[f64], qdd: &[f64], out: &mut [f64]);
+
+    /// Root functions: their sign changes mark kinks of the right-hand side.
+    fn roots(&self, q: &[f64], qd: &[f64], out: &mut [f64]);
+
+    /// Total mechanical energy (J).
+    fn energy(&self, q: &[f64], qd: &[f64]) -> f64;
+
+    /// The parameter values, in the order of [`Layout::parameters`].
+    fn parameters(&self) -> Vec<f64>;
+}

@@ -1,0 +1,135 @@
+//! A model evaluated by the tape interpreter: any YAML file, no rebuild, slower.
+
+use crate::dynamics::{ChannelInfo, Dynamics, Layout};
+use std::cell::RefCell;
+use whiplash_codegen::error::CodegenError;
+use whiplash_codegen::expr::Id;
+use whiplash_codegen::tape::Tape;
+use whiplash_codegen::{Equations, derive};
+use whiplash_spec::Model;
+
+/// A model's equations as tapes, evaluated by the interpreter.
+pub struct Interpreted {
+    layout: Layout,
+    params: Vec<f64>,
+    mass_and_force: Tape,
+    jacobian: Tape,
+    channels: Tape,
+    roots: Tape,
+    energy: Tape,
+    /// Inputs `[a_v, q, q̇, q̈, params]` and the tape's registers.
+    scratch: RefCell<(Vec<f64>, Vec<f64>)>,
+}
+
+impl Interpreted {
+    /// Derive the equations of `model` and compile them to tapes.
+    pub fn new(model: &Model) -> Result<Interpreted, CodegenError> {
+        let eq = derive(model);
+        let inputs = inputs(&eq);
+        let tape = |outputs: Vec<Id>| Tape::new(&eq.graph, &inputs, &outputs);
+        let layout = Layout {
+            name: eq.name.clone(),
+            links: eq.links.clone(),
+            pivots: eq.pivots.clone(),
+            channels: eq
+                .channels
+                .iter()
+                .map(|c| ChannelInfo {
+                    name: c.name.clone(),
+                    unit: c.unit.to_string(),
+                    auxiliary: c.auxiliary,
+                })
+                .collect(),
+            roots: eq.roots.iter().map(|r| r.0.clone()).collect(),
+            parameters: eq.params.iter().map(|p| p.path.clone()).collect(),
+        };
+        let mut values = vec![0.0; inputs.len()];
+        let params: Vec<f64> = eq.params.iter().map(|p| p.value).collect();
+        let offset = 1 + 3 * eq.n;
+        values[offset..].copy_from_slice(&params);
+        Ok(Interpreted {
+            mass_and_force: tape(eq.mass.iter().chain(&eq.force).copied().collect())?,
+            jacobian: tape(eq.jac_q.iter().chain(&eq.jac_qd).copied().collect())?,
+            channels: tape(eq.channels.iter().map(|c| c.expr).collect())?,
+            roots: tape(eq.roots.iter().map(|r| r.1).collect())?,
+            energy: tape(vec![eq.energy])?,
+            layout,
+            params,
+            scratch: RefCell::new((values, Vec::new())),
+        })
+    }
+
+    fn eval(&self, tape: &Tape, a_v: f64, q: &[f64], qd: &[f64], qdd: Option<&[f64]>, out: &mut [f64]) {
+        let n = self.layout.n();
+        let mut scratch = self.scratch.borrow_mut();
+        let (inputs, registers) = &mut *scratch;
+        inputs[0] = a_v;
+        inputs[1..1 + n].copy_from_slice(q);
+        inputs[1 + n..1 + 2 * n].copy_from_slice(qd);
+        if let Some(qdd) = qdd {
+            inputs[1 + 2 * n..1 + 3 * n].copy_from_slice(qdd);
+        }
+        tape.eval(inputs, registers, out);
+    }
+}
+
+/// The tape inputs, in order: a_v, q, q̇, q̈, then the parameters.
+fn inputs(eq: &Equations) -> Vec<Id> {
+    let mut inputs = vec![eq.pulse];
+    inputs.extend(&eq.q);
+    inputs.extend(&eq.qd);
+    inputs.extend(&eq.qdd);
+    inputs.extend(eq.params.iter().map(|p| p.id));
+    inputs
+}
+
+impl Dynamics for Interpreted {
+    fn layout(&self) -> &Layout {
+        &self.layout
+    }
+
+    fn mass_and_force(&self, a_v: f64, q: &[f64], qd: &[f64], mass: &mut [f64], force: &mut [f64]) {
+        let n = self.layout.n();
+        let mut out = [0.0; 32 * 32 + 32];
+        let out = &mut out[..n * n + n];
+        self.eval(&self.mass_and_force, a_v, q, qd, None, out);
+        mass.copy_from_slice(&out[..n * n]);
+        force.copy_from_slice(&out[n * n..]);
+    }
+
+    fn jacobian(&self, a_v: f64, q: &[f64], qd: &[f64], qdd: &[f64], jac_q: &mut [f64], jac_qd: &mut [f64]) {
+        let n = self.layout.n();
+        let mut out = [0.0; 2 * 32 * 32];
+        let out = &mut out[..2 * n * n];
+        self.eval(&self.jacobian, a_v, q, qd, Some(qdd), out);
+        jac_q.copy_from_slice(&out[..n * n]);
+        jac_qd.copy_from_slice(&out[n * n..]);
+    }
+
+    fn channels(&self, a_v: f64, q: &[f64], qd: &[f64], qdd: &[f64], out: &mut [f64]) {
+        self.eval(&self.channels, a_v, q, qd, Some(qdd), out);
+    }
+
+    fn roots(&self, q: &[f64], qd: &[f64], out: &mut [f64]) {
+        self.eval(&self.roots, 0.0, q, qd, None, out);
+    }
+
+    fn energy(&self, q: &[f64], qd: &[f64]) -> f64 {
+        let mut out = [0.0];
+        self.eval(&self.energy, 0.0, q, qd, None, &mut out);
+        out[0]
+    }
+
+    fn parameters(&self) -> Vec<f64> {
+        self.params.clone()
+    }
+}
+
+impl Interpreted {
+    /// Set the parameter values, in the order of [`Layout::parameters`].
+    pub fn set_parameters(&mut self, values: &[f64]) {
+        self.params.copy_from_slice(values);
+        let offset = 1 + 3 * self.layout.n();
+        self.scratch.get_mut().0[offset..].copy_from_slice(values);
+    }
+}

@@ -1,0 +1,39 @@
+//! The models compiled in at build time, by name.
+
+use crate::dynamics::Dynamics;
+
+/// A model whose equations were generated at build time.
+pub struct CompiledModel {
+    /// Name: the YAML file's stem (`four-segment`).
+    pub name: &'static str,
+    /// The YAML it was generated from, embedded so no file is read at run time.
+    pub yaml: &'static str,
+    /// The generated Rust source.
+    pub source: &'static str,
+    /// The equations in readable form.
+    pub equations: &'static str,
+    /// Parameter paths of the generated parameter vector.
+    pub parameters: &'static [&'static str],
+    /// The model at parameter values in the order of `parameters`.
+    pub build: fn(&[f64]) -> Box<dyn Dynamics>,
+}
+
+impl std::fmt::Debug for CompiledModel {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("CompiledModel").field("name", &self.name).finish_non_exhaustive()
+    }
+}
+
+mod generated {
+    include!(concat!(env!("OUT_DIR"), "/models.rs"));
+}
+
+pub use generated::*;
+
+/// The compiled model named `name`.
+pub fn find(name: &str) -> Option<&'static CompiledModel> {
+    MODELS.iter().find(|m| m.name == name)
+}
+
+/// The default model.
+pub const DEFAULT_MODEL: &str = "four-segment";

@@ -1,0 +1,222 @@
+//! The generated equations checked by physics and by an independent evaluation.
+
+use nalgebra::{DMatrix, DVector};
+use whiplash::dynamics::Dynamics;
+use whiplash::interpreted::Interpreted;
+use whiplash::registry::{self, MODELS};
+use whiplash_spec::Model;
+
+/// A small deterministic generator, so failures reproduce.
+struct Lcg(u64);
+impl Lcg {
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.next()
+    }
+}
+
+fn load(name: &str) -> Model {
+    let compiled = registry::find(name).unwrap();
+    whiplash_spec::parse(compiled.yaml, &format!("{name}.yaml")).unwrap()
+}
+
+fn compiled(model: &Model) -> Box<dyn Dynamics> {
+    let compiled = registry::find(&model.name).unwrap();
+    let values: Vec<f64> = compiled
+        .parameters
+        .iter()
+        .map(|path| match *path {
+            "head_restraint.enabled" => 1.0,
+            path => model.parameters().into_iter().find(|p| p.path == path).unwrap().value,
+        })
+        .collect();
+    (compiled.build)(&values)
+}
+
+/// q̈ = M⁻¹ f.
+fn accelerations(d: &dyn Dynamics, a_v: f64, q: &[f64], qd: &[f64]) -> Vec<f64> {
+    let n = q.len();
+    let (mut m, mut f) = (vec![0.0; n * n], vec![0.0; n]);
+    d.mass_and_force(a_v, q, qd, &mut m, &mut f);
+    let m = DMatrix::from_row_slice(n, n, &m);
+    let qdd = m.cholesky().expect("M is positive definite").solve(&DVector::from_vec(f));
+    qdd.iter().copied().collect()
+}
+
+/// A random state near the posture, with contact and both spring sides reachable.
+fn random_state(rng: &mut Lcg, model: &Model) -> (f64, Vec<f64>, Vec<f64>) {
+    let q = model.links.iter().map(|l| l.angle + rng.range(-0.6, 0.6)).collect();
+    let qd = model.links.iter().map(|_| rng.range(-20.0, 20.0)).collect();
+    (rng.range(-100.0, 100.0), q, qd)
+}
+
+#[test]
+fn compiled_matches_interpreter() {
+    let mut rng = Lcg(1);
+    for compiled_model in MODELS {
+        let model = load(compiled_model.name);
+        let generated = compiled(&model);
+        let tape = Interpreted::new(&model).unwrap();
+        assert_eq!(generated.layout(), tape.layout());
+        assert_eq!(generated.parameters(), tape.parameters());
+        let n = model.links.len();
+        let nc = generated.layout().channels.len();
+        let nr = generated.layout().roots.len();
+        for _ in 0..50 {
+            let (a_v, q, qd) = random_state(&mut rng, &model);
+            let qdd: Vec<f64> = (0..n).map(|_| rng.range(-500.0, 500.0)).collect();
+            let mut outs = Vec::new();
+            for d in [&*generated, &tape as &dyn Dynamics] {
+                let mut m = vec![0.0; n * n];
+                let mut f = vec![0.0; n];
+                let mut jq = vec![0.0; n * n];
+                let mut jqd = vec![0.0; n * n];
+                let mut ch = vec![0.0; nc];
+                let mut r = vec![0.0; nr];
+                d.mass_and_force(a_v, &q, &qd, &mut m, &mut f);
+                d.jacobian(a_v, &q, &qd, &qdd, &mut jq, &mut jqd);
+                d.channels(a_v, &q, &qd, &qdd, &mut ch);
+                d.roots(&q, &qd, &mut r);
+                let e = d.energy(&q, &qd);
+                outs.push([m, f, jq, jqd, ch, r, vec![e]].concat());
+            }
+            for (i, (a, b)) in outs[0].iter().zip(&outs[1]).enumerate() {
+                let scale = a.abs().max(b.abs()).max(1.0);
+                assert!((a - b).abs() <= 1e-12 * scale, "{}: output {i}: {a} vs {b}", model.name);
+            }
+        }
+    }
+}
+
+#[test]
+fn mass_matrix_is_symmetric_positive_definite() {
+    let mut rng = Lcg(2);
+    for compiled_model in MODELS {
+        let model = load(compiled_model.name);
+        let d = compiled(&model);
+        let n = model.links.len();
+        for _ in 0..100 {
+            let (a_v, q, qd) = random_state(&mut rng, &model);
+            let (mut m, mut f) = (vec![0.0; n * n], vec![0.0; n]);
+            d.mass_and_force(a_v, &q, &qd, &mut m, &mut f);
+            for r in 0..n {
+                for c in 0..n {
+                    assert_eq!(m[r * n + c], m[c * n + r]);
+                }
+            }
+            let eigen = DMatrix::from_row_slice(n, n, &m).symmetric_eigenvalues();
+            assert!(eigen.min() > 0.0, "{}: eigenvalues {eigen}", model.name);
+        }
+    }
+}
+
+#[test]
+fn jacobian_matches_finite_differences() {
+    let mut rng = Lcg(3);
+    for compiled_model in MODELS {
+        let model = load(compiled_model.name);
+        let d = compiled(&model);
+        let n = model.links.len();
+        let mut checked = 0;
+        while checked < 30 {
+            let (a_v, q, qd) = random_state(&mut rng, &model);
+            let qdd = accelerations(&*d, a_v, &q, &qd);
+            let (mut jq, mut jqd) = (vec![0.0; n * n], vec![0.0; n * n]);
+            d.jacobian(a_v, &q, &qd, &qdd, &mut jq, &mut jqd);
+            // ∂q̈/∂q = M⁻¹·jac_q and ∂q̈/∂q̇ = M⁻¹·jac_qd.
+            let (mut m, mut f) = (vec![0.0; n * n], vec![0.0; n]);
+            d.mass_and_force(a_v, &q, &qd, &mut m, &mut f);
+            let chol = DMatrix::from_row_slice(n, n, &m).cholesky().unwrap();
+            let analytic_q = chol.solve(&DMatrix::from_row_slice(n, n, &jq));
+            let analytic_qd = chol.solve(&DMatrix::from_row_slice(n, n, &jqd));
+            // Skip states within a step of a kink, where a difference quotient is meaningless.
+            let h = 1e-6;
+            let mut roots = vec![0.0; d.layout().roots.len()];
+            d.roots(&q, &qd, &mut roots);
+            if roots.iter().any(|r| r.abs() < 1e-3) {
+                continue;
+            }
+            checked += 1;
+            for k in 0..n {
+                for (which, analytic) in [(0, &analytic_q), (1, &analytic_qd)] {
+                    let (mut qp, mut qm, mut qdp, mut qdm) = (q.clone(), q.clone(), qd.clone(), qd.clone());
+                    let step = if which == 0 { h } else { h * 100.0 };
+                    if which == 0 {
+                        qp[k] += step;
+                        qm[k] -= step;
+                    } else {
+                        qdp[k] += step;
+                        qdm[k] -= step;
+                    }
+                    let plus = accelerations(&*d, a_v, &qp, &qdp);
+                    let minus = accelerations(&*d, a_v, &qm, &qdm);
+                    for r in 0..n {
+                        let fd = (plus[r] - minus[r]) / (2.0 * step);
+                        let exact = analytic[(r, k)];
+                        let tol = 1e-5 * exact.abs().max(1.0);
+                        assert!((fd - exact).abs() < tol, "{}: d qdd[{r}]/d {}[{k}]: fd {fd} vs {exact}", model.name, ["q", "qd"][which]);
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn preloaded_posture_is_at_rest() {
+    for compiled_model in MODELS {
+        let model = load(compiled_model.name);
+        let d = compiled(&model);
+        let q: Vec<f64> = model.links.iter().map(|l| l.angle).collect();
+        let qd = vec![0.0; q.len()];
+        let qdd = accelerations(&*d, 0.0, &q, &qd);
+        for (i, a) in qdd.iter().enumerate() {
+            assert!(a.abs() < 1e-10, "{}: link {i} accelerates at {a} rad/s^2", model.name);
+        }
+    }
+}
+
+/// A hanging double pendulum of point masses on massless rods against its textbook equations.
+#[test]
+fn double_pendulum_matches_textbook() {
+    // Gravity reversed makes the links hang: the textbook's θ from the downward vertical.
+    let text = r#"
+gravity: -9.81
+links:
+  - { name: upper, mass: 0, length: 0.7, inertia: 0, angle: 0.3 }
+  - { name: lower, mass: 0, length: 0.4, inertia: 0, angle: -0.5 }
+pivots:
+  - { name: hinge, below: seat, above: upper, spring: { flexion: 0, extension: 0 } }
+  - { name: elbow, below: upper, above: lower, spring: { flexion: 0, extension: 0 } }
+bodies:
+  - { name: bob1, link: upper, mass: 1.3, inertia: 0 }
+  - { name: bob2, link: lower, mass: 0.8, inertia: 0 }
+pulse: { half_sine: { delta_v: 0, duration: 0.1 } }
+posture: none
+"#;
+    let model = whiplash_spec::parse(text, "double-pendulum.yaml").unwrap();
+    let d = Interpreted::new(&model).unwrap();
+    let (m1, m2, l1, l2, g) = (1.3, 0.8, 0.7, 0.4, 9.81);
+    let mut rng = Lcg(4);
+    for _ in 0..20 {
+        let (t1, t2) = (rng.range(-3.0, 3.0), rng.range(-3.0, 3.0));
+        let (w1, w2) = (rng.range(-5.0, 5.0), rng.range(-5.0, 5.0));
+        let qdd = accelerations(&d, 0.0, &[t1, t2], &[w1, w2]);
+        // (m1+m2)·l1·θ1'' + m2·l2·θ2''·cos(θ1−θ2) = −m2·l2·θ2'²·sin(θ1−θ2) − (m1+m2)·g·sin θ1
+        // m2·l1·θ1''·cos(θ1−θ2) + m2·l2·θ2''    =  m2·l1·θ1'²·sin(θ1−θ2) − m2·g·sin θ2
+        let c = (t1 - t2).cos();
+        let s = (t1 - t2).sin();
+        let a = DMatrix::from_row_slice(2, 2, &[(m1 + m2) * l1, m2 * l2 * c, m2 * l1 * c, m2 * l2]);
+        let b = DVector::from_vec(vec![
+            -m2 * l2 * w2 * w2 * s - (m1 + m2) * g * t1.sin(),
+            m2 * l1 * w1 * w1 * s - m2 * g * t2.sin(),
+        ]);
+        let textbook = a.lu().solve(&b).unwrap();
+        for i in 0..2 {
+            assert!((qdd[i] - textbook[i]).abs() < 1e-10 * textbook[i].abs().max(1.0), "{qdd:?} vs {textbook}");
+        }
+    }
+}
