@@ -503,9 +503,9 @@ pub fn derive(model: &Model) -> Equations {
             jac_q.push(b.g.sub(df, dm));
         }
     }
-    for r in 0..n {
+    for &fr in &force {
         for &qdc in &qd {
-            jac_qd.push(b.g.diff(force[r], qdc));
+            jac_qd.push(b.g.diff(fr, qdc));
         }
     }
 

@@ -7,9 +7,10 @@
 # I = 7.69e-4 kg*m^2 about its mid-length CG, angle 3 deg):
 # - each half has mass m/2 = 0.51 kg, length L/2 = 4.755 cm, CG at its own mid-length,
 #   and the initial angle 3 deg, so the pair starts as the original straight rod;
-# - each half's inertia about its own CG is I_h = (I - m*L^2/16)/2 = 9.6222181e-5 kg*m^2,
-#   so that the two halves locked together have mass m, CG at L/2 and inertia I about it
-#   (parallel axis: 2*I_h + 2*(m/2)*(L/4)^2 = I) exactly as the original link;
+# - each half's inertia about its own CG is I_h = (I - m*L^2/16)/2 = 9.622218125e-5 kg*m^2
+#   (exact in decimal, not rounded), so that the two halves locked together have mass m,
+#   CG at L/2 and inertia I about it (parallel axis: 2*I_h + 2*(m/2)*(L/4)^2 = I) exactly
+#   as the original link;
 # - pivot c5_c6 keeps its Table 3 spring and damper;
 # - pivot c3_c4 is a stiff spring (2000 N*m/rad both ways, 100x the cervical flexion
 #   stiffness) with the cervical damping 0.8 N*m*s/rad, relaxed at its initial rotation 0.
@@ -36,12 +37,12 @@ links:
   - name: mid_cervical         # C5-C6 to C3-C4: lower half of the upper cervical link
     mass: 0.51 kg              # m/2
     length: 4.755 cm           # L/2
-    inertia: 9.6222181e-5 kg*m^2   # (I - m*L^2/16)/2
+    inertia: 9.622218125e-5 kg*m^2 # (I - m*L^2/16)/2
     angle: 3 deg               # Table 2
   - name: upper_cervical       # C3-C4 to OC: upper half
     mass: 0.51 kg              # m/2
     length: 4.755 cm           # L/2
-    inertia: 9.6222181e-5 kg*m^2   # (I - m*L^2/16)/2
+    inertia: 9.622218125e-5 kg*m^2 # (I - m*L^2/16)/2
     angle: 3 deg               # Table 2
   - name: oc_head              # OC to head CG: massless, carries the head
     mass: 0 kg                 # Table 1

@@ -30,7 +30,7 @@ pub fn parse_model(
         Ok(raw) => raw,
         Err(error) => {
             return Err(SpecError::Invalid(Diagnostics(vec![serde_diagnostic(
-                file, &map, &error,
+                text, file, &map, &error,
             )])));
         }
     };
@@ -47,17 +47,166 @@ pub fn parse_model(
             return Ok(model);
         }
     }
-    diagnostics.sort_by(|a, b| (a.line, a.column).cmp(&(b.line, b.column)));
+    diagnostics.sort_by_key(|d| (d.line, d.column));
     diagnostics.dedup();
     Err(SpecError::Invalid(Diagnostics(diagnostics)))
 }
 
-/// Turn a serde error into a diagnostic, splitting its `path: message at line L column C`.
-fn serde_diagnostic(file: &str, map: &SourceMap, error: &serde_norway::Error) -> Diagnostic {
-    let mut message = error.to_string();
-    if let Some(at) = message.rfind(" at line ") {
-        message.truncate(at);
+/// The pulse kinds, as the YAML names them.
+const PULSE_KINDS: &str = "`half_sine`, `two_vehicle` or `table`";
+
+/// What serde calls the document's types, and what a reader calls them.
+const TYPE_NAMES: &[(&str, &str)] = &[
+    (
+        "struct ModelFile",
+        "a model: a mapping with `links`, `pivots` and `pulse`",
+    ),
+    (
+        "struct Link",
+        "a link: a mapping with `name`, `mass`, `length`, `inertia` and `angle`",
+    ),
+    (
+        "struct Pivot",
+        "a pivot: a mapping with `name`, `below`, `above` and `spring`",
+    ),
+    (
+        "struct Spring",
+        "a spring: a mapping with `flexion` and `extension`, or with `table`",
+    ),
+    (
+        "struct Body",
+        "a body: a mapping with `name`, `link`, `mass` and `inertia`",
+    ),
+    (
+        "struct HeadRestraint",
+        "a head restraint: a mapping with `body`, `head_radius`, `backset`, `stiffness` and `damping`",
+    ),
+    (
+        "struct Scenario",
+        "a scenario: a mapping with `duration`, `sample_rate` or `awareness`",
+    ),
+    ("enum Posture", "`equilibrium` or `none`"),
+    ("struct variant", "the pulse's fields as a mapping"),
+    ("a boolean", "`true` or `false`"),
+    ("field identifier", "a field name"),
+];
+
+/// Find the first ` at line L column C` in `message`: (start, end, line, column).
+fn find_mark(message: &str) -> Option<(usize, usize, usize, usize)> {
+    let mut from = 0;
+    while let Some(found) = message[from..].find(" at line ") {
+        let start = from + found;
+        let rest = &message[start + " at line ".len()..];
+        let line_digits = rest.bytes().take_while(u8::is_ascii_digit).count();
+        if let Some(after) = rest[line_digits..].strip_prefix(" column ") {
+            let column_digits = after.bytes().take_while(u8::is_ascii_digit).count();
+            if let (Ok(line), Ok(column)) =
+                (rest[..line_digits].parse(), after[..column_digits].parse())
+            {
+                let end = message.len() - after.len() + column_digits;
+                return Some((start, end, line, column));
+            }
+        }
+        from = start + 1;
     }
+    None
+}
+
+/// A plain message for an error in the YAML itself.
+///
+/// libyaml writes `problem at line L column C, context at line L' column C'`; the
+/// diagnostic already carries the first place, so keep the context's start only.
+fn syntax_message(full: &str) -> String {
+    if full.starts_with("deserializing from YAML containing more than one document") {
+        return "a model file holds one YAML document, this one has several".to_string();
+    }
+    if full.starts_with("recursion limit exceeded") {
+        return "the document nests too deeply".to_string();
+    }
+    let Some((start, end, _, _)) = find_mark(full) else {
+        return format!("syntax error: {full}");
+    };
+    let problem = &full[..start];
+    let Some(context) = full[end..].strip_prefix(", ") else {
+        return format!("syntax error: {problem}");
+    };
+    match find_mark(context) {
+        Some((at, _, line, column)) => format!(
+            "syntax error: {problem} {} that starts at line {line} column {column}",
+            &context[..at]
+        ),
+        None => format!("syntax error: {problem} {context}"),
+    }
+}
+
+/// Split a trailing ` at line L column C` off a serde or libyaml message.
+fn split_mark(message: &str) -> (&str, Option<(usize, usize)>) {
+    let parsed = (|| {
+        let at = message.rfind(" at line ")?;
+        let (line, column) = message[at + " at line ".len()..].split_once(" column ")?;
+        Some((at, line.parse().ok()?, column.parse().ok()?))
+    })();
+    match parsed {
+        Some((at, line, column)) => (&message[..at], Some((line, column))),
+        None => (message, None),
+    }
+}
+
+fn join(path: &str, field: &str) -> String {
+    if path.is_empty() {
+        field.to_string()
+    } else {
+        format!("{path}.{field}")
+    }
+}
+
+/// The name between the first pair of backticks in `message` after `prefix`.
+fn quoted_after<'m>(message: &'m str, prefix: &str) -> Option<&'m str> {
+    let rest = message.strip_prefix(prefix)?.strip_prefix('`')?;
+    rest.split_once('`').map(|(name, _)| name)
+}
+
+/// Turn a serde error into one diagnostic with a path, a place and a plain message.
+fn serde_diagnostic(
+    text: &str,
+    file: &str,
+    map: &SourceMap,
+    error: &serde_norway::Error,
+) -> Diagnostic {
+    let diagnostic = |path: String, (line, column): (usize, usize), message: String| Diagnostic {
+        file: file.to_string(),
+        line: line.max(1),
+        column: column.max(1),
+        path,
+        message,
+    };
+    let location = error.location().map(|l| (l.line(), l.column()));
+    let full = error.to_string();
+
+    // Not YAML at all: a syntax error, an unknown anchor, several documents, too deep a
+    // nesting. The typed pass may stop at a schema error before it reaches the syntax
+    // error, so ask an untyped pass, which reads the whole document.
+    if let Err(syntax) = serde_norway::from_str::<serde::de::IgnoredAny>(text) {
+        let location = syntax.location().map(|l| (l.line(), l.column()));
+        return diagnostic(
+            String::new(),
+            location.unwrap_or((1, 1)),
+            syntax_message(&syntax.to_string()),
+        );
+    }
+    if matches!(
+        serde_norway::from_str::<Option<serde::de::IgnoredAny>>(text),
+        Ok(None)
+    ) {
+        return diagnostic(
+            String::new(),
+            (1, 1),
+            "the document is empty: a model needs `links`, `pivots` and `pulse`".to_string(),
+        );
+    }
+
+    let (message, _) = split_mark(&full);
+    let mut message = message.to_string();
     let mut path = String::new();
     if let Some((head, tail)) = message.split_once(": ") {
         let looks_like_path = !head.is_empty()
@@ -69,19 +218,95 @@ fn serde_diagnostic(file: &str, map: &SourceMap, error: &serde_norway::Error) ->
             message = tail.to_string();
         }
     }
-    let (line, column) = match error.location() {
-        Some(location) => (location.line(), location.column()),
-        None => {
-            let location = map.locate(&path);
-            (location.line, location.column)
+    let mut location = location.unwrap_or_else(|| {
+        let l = map.locate(&path);
+        (l.line, l.column)
+    });
+    if let Some(field) = quoted_after(&message, "unknown field ") {
+        // Name the field itself; serde's place is its key.
+        path = join(&path, field);
+    } else if let Some(field) = quoted_after(&message, "duplicate field ") {
+        let field = field.to_string();
+        path = join(&path, &field);
+        if let Some(second) = map.duplicate(&path) {
+            location = (second.line, second.column);
         }
-    };
-    Diagnostic {
-        file: file.to_string(),
-        line,
-        column,
-        path,
-        message,
+        message = match map.key(&path) {
+            Some(first) => format!("`{field}` is given twice (first at line {})", first.line),
+            None => format!("`{field}` is given twice"),
+        };
+    } else if path == "pulse" && message.ends_with("expected map with a single key") {
+        let kinds = map.keys("pulse");
+        let names: Vec<String> = kinds.iter().map(|(k, _)| format!("`{k}`")).collect();
+        message = match names.split_last() {
+            None => format!("a pulse needs one kind: {PULSE_KINDS}"),
+            Some((last, init)) if !init.is_empty() => {
+                // Point at the second kind: the first one is where a pulse was expected.
+                location = (kinds[1].1.line, kinds[1].1.column);
+                let all = if init.len() == 1 { "both" } else { "all" };
+                format!(
+                    "a pulse has exactly one kind ({PULSE_KINDS}), but {} and {last} are {all} given",
+                    init.join(", ")
+                )
+            }
+            Some(_) => format!("a pulse is one kind ({PULSE_KINDS}) with its fields"),
+        };
+    } else if path == "pulse" && message.contains("unit variant, expected struct variant") {
+        message = format!(
+            "a pulse kind needs its fields, e.g. `half_sine: {{ delta_v: 20 km/h, duration: 100 ms }}` ({PULSE_KINDS})"
+        );
+    } else {
+        for (name, plain) in TYPE_NAMES {
+            if let Some(at) = message.find(name) {
+                message.replace_range(at..at + name.len(), plain);
+                break;
+            }
+        }
+    }
+    diagnostic(path, location, message)
+}
+
+/// The sign a value must have.
+#[derive(Clone, Copy)]
+enum Sign {
+    /// Greater than zero.
+    Positive,
+    /// Zero or more.
+    NonNegative,
+}
+
+/// Something with a name in the file: a link or a body.
+trait Named {
+    fn name(&self) -> &str;
+}
+
+impl Named for raw::Link {
+    fn name(&self) -> &str {
+        &self.name
+    }
+}
+
+impl Named for raw::Body {
+    fn name(&self) -> &str {
+        &self.name
+    }
+}
+
+/// The names there are, for a message: `links: `torso`, `neck``.
+fn names<T: Named>(kind: &str, items: &[T]) -> String {
+    if items.is_empty() {
+        return format!("the model has no {kind}");
+    }
+    let names: Vec<String> = items.iter().map(|i| format!("`{}`", i.name())).collect();
+    format!("{kind}: {}", names.join(", "))
+}
+
+/// A value in SI with its unit, for messages: `-0.01 m`.
+fn show(value: f64, dimension: Dimension) -> String {
+    if dimension == Dimension::NONE {
+        format!("{value}")
+    } else {
+        format!("{value} {dimension}")
     }
 }
 
@@ -108,7 +333,13 @@ impl Checker<'_> {
     fn quantity(&mut self, path: &str, quantity: &Quantity, dimension: Dimension) -> Option<f64> {
         let result = match quantity {
             Quantity::Number(value) if value.is_finite() => Ok(*value),
-            Quantity::Number(value) => Err(format!("`{value}` is not a finite number")),
+            Quantity::Number(value) if value.is_nan() => {
+                Err("must be a finite number, got .nan".to_string())
+            }
+            Quantity::Number(value) => Err(format!(
+                "must be a finite number, got {}",
+                if *value > 0.0 { ".inf" } else { "-.inf" }
+            )),
             Quantity::Text(text) => parse_quantity(text, dimension).map_err(|e| e.to_string()),
         };
         result.map_err(|message| self.error(path, message)).ok()
@@ -127,13 +358,56 @@ impl Checker<'_> {
         }
     }
 
-    /// A value that must satisfy `ok`, described by `rule` (e.g. "must be positive").
-    fn require(&mut self, path: &str, value: Option<f64>, ok: fn(f64) -> bool, rule: &str) {
-        if let Some(v) = value {
-            if !ok(v) {
-                self.error(path, format!("{rule}, got {v}"));
-            }
+    /// Check the sign of a converted value: `what` names it in the message ("mass").
+    fn sign(
+        &mut self,
+        path: &str,
+        value: Option<f64>,
+        dimension: Dimension,
+        sign: Sign,
+        what: &str,
+    ) -> Option<f64> {
+        let value = value?;
+        let (ok, rule) = match sign {
+            Sign::Positive => (value > 0.0, "must be positive"),
+            Sign::NonNegative => (value >= 0.0, "must not be negative"),
+        };
+        if ok {
+            Some(value)
+        } else {
+            self.error(
+                path,
+                format!("{what} {rule}, got {}", show(value, dimension)),
+            );
+            None
         }
+    }
+
+    /// Convert a quantity and check its sign.
+    fn signed(
+        &mut self,
+        path: &str,
+        quantity: &Quantity,
+        dimension: Dimension,
+        sign: Sign,
+        what: &str,
+    ) -> Option<f64> {
+        let value = self.quantity(path, quantity, dimension);
+        self.sign(path, value, dimension, sign, what)
+    }
+
+    /// Convert an optional quantity (or take its default) and check its sign.
+    fn signed_optional(
+        &mut self,
+        path: &str,
+        quantity: Option<&Quantity>,
+        dimension: Dimension,
+        default: f64,
+        sign: Sign,
+        what: &str,
+    ) -> Option<f64> {
+        let value = self.optional(path, quantity, dimension, default);
+        self.sign(path, value, dimension, sign, what)
     }
 
     fn name(&mut self, path: &str, name: &str, seen: &mut BTreeMap<String, String>, kind: &str) {
@@ -144,15 +418,20 @@ impl Checker<'_> {
         if !valid {
             self.error(
                 path,
-                format!("{kind} name `{name}` must be snake_case (a-z, 0-9, _), starting with a letter"),
+                format!(
+                    "{kind} name `{name}` must be snake_case (a-z, 0-9, _), starting with a letter"
+                ),
             );
         }
         if name == "seat" {
             self.error(path, "`seat` is reserved for the ground of the chain");
         }
         if let Some(first) = seen.get(name) {
-            let first = first.clone();
-            self.error(path, format!("duplicate {kind} name `{name}` (first at {first})"));
+            let line = self.map.locate(first).line;
+            self.error(
+                path,
+                format!("duplicate {kind} name `{name}` (first at line {line})"),
+            );
         } else {
             seen.insert(name.to_string(), path.to_string());
         }
@@ -169,6 +448,10 @@ impl Checker<'_> {
         let order = self.chain(raw, &links);
         let pivots = self.pivots(&raw.pivots);
         let bodies = self.bodies(&raw.bodies, &raw.links, order.as_deref());
+        let head_restraint = raw
+            .head_restraint
+            .as_ref()
+            .map(|hr| self.head_restraint(hr, &raw.bodies));
         let pulse = self.pulse(&raw.pulse);
         let scenario = self.scenario(raw.scenario.as_ref());
         let posture = match raw.posture.unwrap_or(raw::Posture::Equilibrium) {
@@ -187,23 +470,22 @@ impl Checker<'_> {
             .map(|&(_, pivot)| pivots[pivot].clone())
             .collect::<Option<_>>()?;
         let bodies: Vec<model::Body> = bodies.into_iter().collect::<Option<_>>()?;
-        let mut model = Model {
+        let model = Model {
             name: name.to_string(),
             description: raw.description.clone(),
             gravity: gravity?,
             links,
             pivots,
             bodies,
-            head_restraint: None,
+            head_restraint: match head_restraint {
+                Some(hr) => Some(hr?),
+                None => None,
+            },
             pulse: pulse?,
             posture,
             scenario: scenario?,
         };
         self.massless_ends(&model, &order);
-        model.head_restraint = match &raw.head_restraint {
-            Some(hr) => Some(self.head_restraint(hr, &model)?),
-            None => None,
-        };
         Some(model)
     }
 
@@ -218,42 +500,56 @@ impl Checker<'_> {
             .map(|(i, link)| {
                 let at = |field: &str| format!("links[{i}].{field}");
                 self.name(&at("name"), &link.name, &mut seen, "link");
-                let mass = self.quantity(&at("mass"), &link.mass, Dimension::MASS);
-                self.require(&at("mass"), mass, |m| m >= 0.0, "mass must not be negative");
-                let length = self.quantity(&at("length"), &link.length, Dimension::LENGTH);
-                self.require(&at("length"), length, |l| l > 0.0, "length must be positive");
+                let mass = self.signed(
+                    &at("mass"),
+                    &link.mass,
+                    Dimension::MASS,
+                    Sign::NonNegative,
+                    "mass",
+                );
+                let length = self.signed(
+                    &at("length"),
+                    &link.length,
+                    Dimension::LENGTH,
+                    Sign::Positive,
+                    "length",
+                );
                 let cg = match &link.cg {
                     Some(q) => self.quantity(&at("cg"), q, Dimension::LENGTH),
                     None => length.map(|l| l / 2.0),
                 };
-                if let (Some(cg), Some(length)) = (cg, length) {
-                    if !(0.0..=length).contains(&cg) {
+                let cg = match (cg, length) {
+                    (Some(cg), Some(length)) if !(0.0..=length).contains(&cg) => {
                         self.error(
                             &at("cg"),
-                            format!("cg must lie on the link, between 0 and its length {length} m, got {cg}"),
+                            format!(
+                                "cg must lie on the link, between 0 m and its length {length} m from the pivot below, got {cg} m"
+                            ),
                         );
+                        None
                     }
-                }
+                    (cg, _) => cg,
+                };
                 let inertia = match &link.inertia {
                     Quantity::Text(t) if t.trim() == "uniform rod" => match (mass, length) {
                         (Some(m), Some(l)) => Some(m * l * l / 12.0),
                         _ => None,
                     },
-                    q => self.quantity(&at("inertia"), q, Dimension::INERTIA),
+                    q => self.signed(
+                        &at("inertia"),
+                        q,
+                        Dimension::INERTIA,
+                        Sign::NonNegative,
+                        "inertia",
+                    ),
                 };
-                self.require(
-                    &at("inertia"),
-                    inertia,
-                    |v| v >= 0.0,
-                    "inertia must not be negative",
-                );
                 let angle = self.quantity(&at("angle"), &link.angle, Dimension::ANGLE);
                 Some(model::Link {
                     name: link.name.clone(),
-                    mass: mass.filter(|m| *m >= 0.0)?,
-                    length: length.filter(|l| *l > 0.0)?,
+                    mass: mass?,
+                    length: length?,
                     cg: cg?,
-                    inertia: inertia.filter(|v| *v >= 0.0)?,
+                    inertia: inertia?,
                     angle: angle?,
                 })
             })
@@ -288,14 +584,22 @@ impl Checker<'_> {
             if above.is_none() {
                 self.error(
                     &at("above"),
-                    format!("no link named `{}`", pivot.above),
+                    format!(
+                        "no link named `{}` ({})",
+                        pivot.above,
+                        names("links", &raw.links)
+                    ),
                 );
                 ok = false;
             }
             if below.is_none() {
                 self.error(
                     &at("below"),
-                    format!("no link named `{}` (the root pivot has `below: seat`)", pivot.below),
+                    format!(
+                        "no link named `{}` ({}; the root pivot has `below: seat`)",
+                        pivot.below,
+                        names("links", &raw.links)
+                    ),
                 );
                 ok = false;
             }
@@ -336,7 +640,10 @@ impl Checker<'_> {
             return None;
         }
         if !pivot_on.contains_key(&None) && !raw.pivots.is_empty() {
-            self.error("pivots", "no pivot has `below: seat`: the chain is not rooted at the seat");
+            self.error(
+                "pivots",
+                "no pivot has `below: seat`: the chain is not rooted at the seat",
+            );
             return None;
         }
         // Walk up from the seat.
@@ -351,13 +658,18 @@ impl Checker<'_> {
             end = Some(above);
         }
         for (i, link) in raw.links.iter().enumerate() {
-            if !order.iter().any(|&(l, _)| l == i) {
+            // A second link of the same name is reported as a duplicate, and only so.
+            let duplicate = raw.links[..i].iter().any(|l| l.name == link.name);
+            if !duplicate && !order.iter().any(|&(l, _)| l == i) {
                 let why = if pivot_below_link.contains_key(&i) {
-                    "is not connected to the seat through the chain of pivots"
+                    "is not connected to the seat through the chain of pivots".to_string()
                 } else {
-                    "sits on no pivot"
+                    format!("sits on no pivot (add a pivot with `above: {}`)", link.name)
                 };
-                self.error(&format!("links[{i}].name"), format!("link `{}` {why}", link.name));
+                self.error(
+                    &format!("links[{i}].name"),
+                    format!("link `{}` {why}", link.name),
+                );
                 ok = false;
             }
         }
@@ -374,21 +686,22 @@ impl Checker<'_> {
             .map(|(j, pivot)| {
                 let at = |field: &str| format!("pivots[{j}].{field}");
                 let spring = self.spring(&at("spring"), &pivot.spring);
-                let damping = self.optional(
+                let damping = self.signed_optional(
                     &at("damping"),
                     pivot.damping.as_ref(),
                     Dimension::ROTATIONAL_DAMPING,
                     0.0,
+                    Sign::NonNegative,
+                    "damping",
                 );
-                self.require(&at("damping"), damping, |c| c >= 0.0, "damping must not be negative");
                 let neutral = match &pivot.neutral {
-                    Some(q) => Some(Some(self.quantity(&at("neutral"), q, Dimension::ANGLE)?)),
+                    Some(q) => self.quantity(&at("neutral"), q, Dimension::ANGLE).map(Some),
                     None => Some(None),
                 };
                 Some(model::Pivot {
                     name: pivot.name.clone(),
                     spring: spring?,
-                    damping: damping.filter(|c| *c >= 0.0)?,
+                    damping: damping?,
                     neutral: neutral?,
                 })
             })
@@ -400,14 +713,13 @@ impl Checker<'_> {
         match (&spring.flexion, &spring.extension, &spring.table) {
             (Some(flexion), Some(extension), None) => {
                 let k = Dimension::ROTATIONAL_STIFFNESS;
-                let flexion = self.quantity(&at("flexion"), flexion, k);
-                let extension = self.quantity(&at("extension"), extension, k);
-                let rule = "stiffness must not be negative";
-                self.require(&at("flexion"), flexion, |v| v >= 0.0, rule);
-                self.require(&at("extension"), extension, |v| v >= 0.0, rule);
+                let nonnegative = Sign::NonNegative;
+                let flexion = self.signed(&at("flexion"), flexion, k, nonnegative, "stiffness");
+                let extension =
+                    self.signed(&at("extension"), extension, k, nonnegative, "stiffness");
                 Some(model::Spring::Bilinear {
-                    flexion: flexion.filter(|v| *v >= 0.0)?,
-                    extension: extension.filter(|v| *v >= 0.0)?,
+                    flexion: flexion?,
+                    extension: extension?,
                 })
             }
             (None, None, Some(table)) => {
@@ -421,14 +733,19 @@ impl Checker<'_> {
                 if moment_at_zero.abs() > 1e-9 {
                     self.error(
                         &at("table"),
-                        format!("the moment at zero rotation must be 0 N*m so the posture holds, got {moment_at_zero}"),
+                        format!(
+                            "the bending moment at zero rotation must be 0 N*m (the posture preload holds the initial posture), got {moment_at_zero} N*m"
+                        ),
                     );
                     return None;
                 }
                 Some(model::Spring::Table { points })
             }
             (_, _, Some(_)) => {
-                self.error(path, "give either `table` or `flexion` and `extension`, not both");
+                self.error(
+                    &at("table"),
+                    "give either `table` or `flexion` and `extension`, not both",
+                );
                 None
             }
             (None, _, None) => {
@@ -451,7 +768,10 @@ impl Checker<'_> {
         first: &str,
     ) -> Option<Vec<(f64, f64)>> {
         if rows.len() < 2 {
-            self.error(path, "a table needs at least two rows");
+            self.error(
+                path,
+                format!("a table needs at least two rows, got {}", rows.len()),
+            );
             return None;
         }
         let mut points = Vec::with_capacity(rows.len());
@@ -472,9 +792,9 @@ impl Checker<'_> {
                 self.error(
                     &format!("{path}[{i}][0]"),
                     format!(
-                        "{first} must increase strictly from row to row: {} follows {}",
-                        points[i].0,
-                        points[i - 1].0
+                        "{first} must increase strictly from row to row: `{}` follows `{}`",
+                        rows[i].0.text(),
+                        rows[i - 1].0.text()
                     ),
                 );
                 return None;
@@ -498,16 +818,24 @@ impl Checker<'_> {
                 self.name(&at("name"), &body.name, &mut seen, "body");
                 let link = links.iter().position(|l| l.name == body.link);
                 if link.is_none() {
-                    self.error(&at("link"), format!("no link named `{}`", body.link));
+                    self.error(
+                        &at("link"),
+                        format!("no link named `{}` ({})", body.link, names("links", links)),
+                    );
                 }
-                let mass = self.quantity(&at("mass"), &body.mass, Dimension::MASS);
-                self.require(&at("mass"), mass, |m| m >= 0.0, "mass must not be negative");
-                let inertia = self.quantity(&at("inertia"), &body.inertia, Dimension::INERTIA);
-                self.require(
+                let mass = self.signed(
+                    &at("mass"),
+                    &body.mass,
+                    Dimension::MASS,
+                    Sign::NonNegative,
+                    "mass",
+                );
+                let inertia = self.signed(
                     &at("inertia"),
-                    inertia,
-                    |v| v >= 0.0,
-                    "inertia must not be negative",
+                    &body.inertia,
+                    Dimension::INERTIA,
+                    Sign::NonNegative,
+                    "inertia",
                 );
                 let offset_along = self.optional(
                     &at("offset_along"),
@@ -526,8 +854,8 @@ impl Checker<'_> {
                 Some(model::Body {
                     name: body.name.clone(),
                     link,
-                    mass: mass.filter(|m| *m >= 0.0)?,
-                    inertia: inertia.filter(|v| *v >= 0.0)?,
+                    mass: mass?,
+                    inertia: inertia?,
                     offset_along: offset_along?,
                     offset_normal: offset_normal?,
                 })
@@ -550,13 +878,12 @@ impl Checker<'_> {
                 || model.bodies.iter().any(|b| b.link > i && b.mass > 0.0);
             own || body || above
         };
-        for i in 0..model.links.len() {
+        for (i, &(raw_index, _)) in order.iter().enumerate() {
             if !carries(i) {
-                let raw_index = order[i].0;
                 self.error(
                     &format!("links[{raw_index}].mass"),
                     format!(
-                        "link `{}` is massless at the end of the chain and carries no body: its angle would have no inertia",
+                        "link `{}` is massless and has nothing with mass above it, so its angle would have no inertia: give it mass or fix a body to it",
                         model.links[i].name
                     ),
                 );
@@ -567,33 +894,59 @@ impl Checker<'_> {
     fn head_restraint(
         &mut self,
         hr: &raw::HeadRestraint,
-        model: &Model,
+        bodies: &[raw::Body],
     ) -> Option<model::HeadRestraint> {
         let at = |field: &str| format!("head_restraint.{field}");
-        let body = model.bodies.iter().position(|b| b.name == hr.body);
+        // The model keeps the bodies in the file's order.
+        let body = bodies.iter().position(|b| b.name == hr.body);
         if body.is_none() {
-            self.error(&at("body"), format!("no body named `{}`", hr.body));
+            self.error(
+                &at("body"),
+                format!("no body named `{}` ({})", hr.body, names("bodies", bodies)),
+            );
         }
-        let head_radius = self.quantity(&at("head_radius"), &hr.head_radius, Dimension::LENGTH);
-        self.require(&at("head_radius"), head_radius, |r| r > 0.0, "head radius must be positive");
-        let backset = self.quantity(&at("backset"), &hr.backset, Dimension::LENGTH);
-        self.require(
-            &at("backset"),
-            backset,
-            |b| b >= 0.0,
-            "backset must not be negative: the head would start inside the head restraint",
+        let length = Dimension::LENGTH;
+        let head_radius = self.signed(
+            &at("head_radius"),
+            &hr.head_radius,
+            length,
+            Sign::Positive,
+            "head radius",
         );
-        let stiffness = self.quantity(&at("stiffness"), &hr.stiffness, Dimension::STIFFNESS);
-        self.require(&at("stiffness"), stiffness, |k| k >= 0.0, "stiffness must not be negative");
-        let damping = self.quantity(&at("damping"), &hr.damping, Dimension::HUNT_CROSSLEY_DAMPING);
-        self.require(&at("damping"), damping, |d| d >= 0.0, "damping must not be negative");
+        let backset = self.quantity(&at("backset"), &hr.backset, length);
+        let backset = match backset {
+            Some(b) if b < 0.0 => {
+                self.error(
+                    &at("backset"),
+                    format!(
+                        "backset must not be negative, got {b} m: the head would start inside the head restraint"
+                    ),
+                );
+                None
+            }
+            b => b,
+        };
+        let stiffness = self.signed(
+            &at("stiffness"),
+            &hr.stiffness,
+            Dimension::STIFFNESS,
+            Sign::NonNegative,
+            "stiffness",
+        );
+        let damping = self.signed(
+            &at("damping"),
+            &hr.damping,
+            Dimension::HUNT_CROSSLEY_DAMPING,
+            Sign::NonNegative,
+            "damping",
+        );
         Some(model::HeadRestraint {
             enabled: hr.enabled.unwrap_or(true),
             body: body?,
-            head_radius: head_radius.filter(|r| *r > 0.0)?,
-            backset: backset.filter(|b| *b >= 0.0)?,
-            stiffness: stiffness.filter(|k| *k >= 0.0)?,
-            damping: damping.filter(|d| *d >= 0.0)?,
+            head_radius: head_radius?,
+            backset: backset?,
+            stiffness: stiffness?,
+            damping: damping?,
         })
     }
 
@@ -601,12 +954,16 @@ impl Checker<'_> {
         match pulse {
             raw::Pulse::HalfSine { delta_v, duration } => {
                 let delta_v = self.quantity("pulse.half_sine.delta_v", delta_v, Dimension::SPEED);
-                let at = "pulse.half_sine.duration";
-                let duration = self.quantity(at, duration, Dimension::TIME);
-                self.require(at, duration, |t| t > 0.0, "duration must be positive");
+                let duration = self.signed(
+                    "pulse.half_sine.duration",
+                    duration,
+                    Dimension::TIME,
+                    Sign::Positive,
+                    "duration",
+                );
                 Some(model::Pulse::HalfSine {
                     delta_v: delta_v?,
-                    duration: duration.filter(|t| *t > 0.0)?,
+                    duration: duration?,
                 })
             }
             raw::Pulse::TwoVehicle {
@@ -616,20 +973,26 @@ impl Checker<'_> {
                 bumper_stiffness,
             } => {
                 let at = |field: &str| format!("pulse.two_vehicle.{field}");
-                let positive = |v: f64| v > 0.0;
-                let bullet_mass = self.quantity(&at("bullet_mass"), bullet_mass, Dimension::MASS);
-                self.require(&at("bullet_mass"), bullet_mass, positive, "mass must be positive");
-                let target_mass = self.quantity(&at("target_mass"), target_mass, Dimension::MASS);
-                self.require(&at("target_mass"), target_mass, positive, "mass must be positive");
+                let positive = Sign::Positive;
+                let mass = Dimension::MASS;
+                let bullet_mass =
+                    self.signed(&at("bullet_mass"), bullet_mass, mass, positive, "mass");
+                let target_mass =
+                    self.signed(&at("target_mass"), target_mass, mass, positive, "mass");
                 let bullet_speed =
                     self.quantity(&at("bullet_speed"), bullet_speed, Dimension::SPEED);
-                let k = self.quantity(&at("bumper_stiffness"), bumper_stiffness, Dimension::STIFFNESS);
-                self.require(&at("bumper_stiffness"), k, positive, "stiffness must be positive");
+                let k = self.signed(
+                    &at("bumper_stiffness"),
+                    bumper_stiffness,
+                    Dimension::STIFFNESS,
+                    positive,
+                    "stiffness",
+                );
                 Some(model::Pulse::TwoVehicle {
-                    bullet_mass: bullet_mass.filter(|v| positive(*v))?,
-                    target_mass: target_mass.filter(|v| positive(*v))?,
+                    bullet_mass: bullet_mass?,
+                    target_mass: target_mass?,
                     bullet_speed: bullet_speed?,
-                    bumper_stiffness: k.filter(|v| positive(*v))?,
+                    bumper_stiffness: k?,
                 })
             }
             raw::Pulse::Table { points, csv } => {
@@ -642,7 +1005,14 @@ impl Checker<'_> {
                         let rows = self.read_csv("pulse.table.csv", csv)?;
                         self.table("pulse.table.csv", &rows, dimensions, "time")?
                     }
-                    _ => {
+                    (Some(_), Some(_)) => {
+                        self.error(
+                            "pulse.table.csv",
+                            "give exactly one of `points` and `csv`, not both",
+                        );
+                        return None;
+                    }
+                    (None, None) => {
                         self.error("pulse.table", "give exactly one of `points` and `csv`");
                         return None;
                     }
@@ -664,7 +1034,14 @@ impl Checker<'_> {
         let text = match std::fs::read_to_string(&file) {
             Ok(text) => text,
             Err(error) => {
-                self.error(path, format!("cannot read {}: {error}", file.display()));
+                let why = match error.kind() {
+                    std::io::ErrorKind::NotFound => "no such file".to_string(),
+                    _ => error.to_string(),
+                };
+                self.error(
+                    path,
+                    format!("cannot read the pulse file {}: {why}", file.display()),
+                );
                 return None;
             }
         };
@@ -696,38 +1073,36 @@ impl Checker<'_> {
     }
 
     fn scenario(&mut self, scenario: Option<&raw::Scenario>) -> Option<model::Scenario> {
-        let field = |f: fn(&raw::Scenario) -> &Option<Quantity>| scenario.and_then(|s| f(s).as_ref());
-        let positive = |v: f64| v > 0.0;
-        let duration = self.optional(
+        let field =
+            |f: fn(&raw::Scenario) -> &Option<Quantity>| scenario.and_then(|s| f(s).as_ref());
+        let duration = self.signed_optional(
             "scenario.duration",
             field(|s| &s.duration),
             Dimension::TIME,
             DEFAULT_DURATION,
+            Sign::Positive,
+            "duration",
         );
-        self.require("scenario.duration", duration, positive, "duration must be positive");
-        let sample_rate = self.optional(
+        let sample_rate = self.signed_optional(
             "scenario.sample_rate",
             field(|s| &s.sample_rate),
             Dimension::FREQUENCY,
             DEFAULT_SAMPLE_RATE,
+            Sign::Positive,
+            "sample rate",
         );
-        self.require(
-            "scenario.sample_rate",
-            sample_rate,
-            positive,
-            "sample rate must be positive",
-        );
-        let awareness = self.optional(
+        let awareness = self.signed_optional(
             "scenario.awareness",
             field(|s| &s.awareness),
             Dimension::NONE,
             1.0,
+            Sign::Positive,
+            "awareness",
         );
-        self.require("scenario.awareness", awareness, positive, "awareness must be positive");
         Some(model::Scenario {
-            duration: duration.filter(|v| positive(*v))?,
-            sample_rate: sample_rate.filter(|v| positive(*v))?,
-            awareness: awareness.filter(|v| positive(*v))?,
+            duration: duration?,
+            sample_rate: sample_rate?,
+            awareness: awareness?,
         })
     }
 }

@@ -272,13 +272,14 @@ impl Model {
     /// head restraint, pulse, scenario.
     pub fn parameters(&self) -> Vec<Parameter> {
         let mut out = Vec::new();
-        self.clone().visit_parameters(&mut |path, value, dimension| {
-            out.push(Parameter {
-                path,
-                value: *value,
-                dimension,
-            })
-        });
+        self.clone()
+            .visit_parameters(&mut |path, value, dimension| {
+                out.push(Parameter {
+                    path,
+                    value: *value,
+                    dimension,
+                })
+            });
         out
     }
 
@@ -363,9 +364,17 @@ impl Model {
             visit(at("offset_normal"), &mut body.offset_normal, D::LENGTH);
         }
         if let Some(hr) = &mut self.head_restraint {
-            visit("head_restraint.head_radius".into(), &mut hr.head_radius, D::LENGTH);
+            visit(
+                "head_restraint.head_radius".into(),
+                &mut hr.head_radius,
+                D::LENGTH,
+            );
             visit("head_restraint.backset".into(), &mut hr.backset, D::LENGTH);
-            visit("head_restraint.stiffness".into(), &mut hr.stiffness, D::STIFFNESS);
+            visit(
+                "head_restraint.stiffness".into(),
+                &mut hr.stiffness,
+                D::STIFFNESS,
+            );
             visit(
                 "head_restraint.damping".into(),
                 &mut hr.damping,
@@ -385,7 +394,11 @@ impl Model {
             } => {
                 visit("pulse.two_vehicle.bullet_mass".into(), bullet_mass, D::MASS);
                 visit("pulse.two_vehicle.target_mass".into(), target_mass, D::MASS);
-                visit("pulse.two_vehicle.bullet_speed".into(), bullet_speed, D::SPEED);
+                visit(
+                    "pulse.two_vehicle.bullet_speed".into(),
+                    bullet_speed,
+                    D::SPEED,
+                );
                 visit(
                     "pulse.two_vehicle.bumper_stiffness".into(),
                     bumper_stiffness,
@@ -395,13 +408,21 @@ impl Model {
             Pulse::Table { points, .. } => {
                 for (i, (t, a)) in points.iter_mut().enumerate() {
                     visit(format!("pulse.table.points.{i}.time"), t, D::TIME);
-                    visit(format!("pulse.table.points.{i}.acceleration"), a, D::ACCELERATION);
+                    visit(
+                        format!("pulse.table.points.{i}.acceleration"),
+                        a,
+                        D::ACCELERATION,
+                    );
                 }
             }
         }
         let s = &mut self.scenario;
         visit("scenario.duration".into(), &mut s.duration, D::TIME);
-        visit("scenario.sample_rate".into(), &mut s.sample_rate, D::FREQUENCY);
+        visit(
+            "scenario.sample_rate".into(),
+            &mut s.sample_rate,
+            D::FREQUENCY,
+        );
         visit("scenario.awareness".into(), &mut s.awareness, D::NONE);
     }
 
@@ -429,11 +450,9 @@ impl Model {
 
     /// Position of a link's upper end at the initial posture (m, vehicle frame).
     pub fn initial_tip(&self, link: usize) -> (f64, f64) {
-        self.links[..=link]
-            .iter()
-            .fold((0.0, 0.0), |(x, y), l| {
-                (x + l.length * l.angle.sin(), y + l.length * l.angle.cos())
-            })
+        self.links[..=link].iter().fold((0.0, 0.0), |(x, y), l| {
+            (x + l.length * l.angle.sin(), y + l.length * l.angle.cos())
+        })
     }
 
     /// Position of a body's CG at the initial posture (m, vehicle frame).
@@ -451,13 +470,14 @@ impl Model {
 impl Model {
     /// A one-line description of the model, for `whiplash check`.
     pub fn summary(&self) -> String {
-        let plural = |n: usize, word: &str| {
-            format!("{n} {word}{}", if n == 1 { "" } else { "s" })
-        };
+        let plural = |n: usize, word: &str| format!("{n} {word}{}", if n == 1 { "" } else { "s" });
         let bodies = if self.bodies.is_empty() {
             String::new()
         } else {
-            format!(", {}", plural(self.bodies.len(), "body").replace("bodys", "bodies"))
+            format!(
+                ", {}",
+                plural(self.bodies.len(), "body").replace("bodys", "bodies")
+            )
         };
         let restraint = match &self.head_restraint {
             Some(hr) if hr.enabled => format!(
@@ -468,7 +488,9 @@ impl Model {
             None => ", no head restraint".to_string(),
         };
         let pulse = match (&self.pulse, self.pulse.half_sine()) {
-            (Pulse::Table { points, .. }, _) => format!("tabulated pulse of {} points", points.len()),
+            (Pulse::Table { points, .. }, _) => {
+                format!("tabulated pulse of {} points", points.len())
+            }
             (_, Some((delta_v, duration))) => format!(
                 "half-sine pulse of {} km/h over {} ms",
                 round(delta_v * 3.6),

@@ -4,6 +4,7 @@
 //! the deserialized values, so this second, event-level pass keeps where each value was.
 
 use std::collections::BTreeMap;
+use std::collections::btree_map::Entry;
 use yaml_rust2::parser::{Event, MarkedEventReceiver, Parser};
 use yaml_rust2::scanner::Marker;
 
@@ -20,6 +21,8 @@ pub struct Location {
 #[derive(Clone, Debug, Default)]
 pub struct SourceMap {
     positions: BTreeMap<String, Location>,
+    keys: BTreeMap<String, Location>,
+    duplicates: BTreeMap<String, Location>,
 }
 
 impl SourceMap {
@@ -32,7 +35,38 @@ impl SourceMap {
         }
         SourceMap {
             positions: builder.positions,
+            keys: builder.keys,
+            duplicates: builder.duplicates,
         }
+    }
+
+    /// Position of the key of the second entry at `path`, when a mapping gives it twice.
+    pub fn duplicate(&self, path: &str) -> Option<Location> {
+        self.duplicates.get(path).copied()
+    }
+
+    /// Position of the key (not the value) at `path`, its first occurrence.
+    pub fn key(&self, path: &str) -> Option<Location> {
+        self.keys.get(path).copied()
+    }
+
+    /// The keys of the mapping at `path` with their own positions, in source order.
+    pub fn keys(&self, path: &str) -> Vec<(String, Location)> {
+        let prefix = if path.is_empty() {
+            String::new()
+        } else {
+            format!("{path}.")
+        };
+        let mut keys: Vec<(String, Location)> = self
+            .keys
+            .range(prefix.clone()..)
+            .take_while(|(p, _)| p.starts_with(&prefix))
+            .map(|(p, l)| (&p[prefix.len()..], *l))
+            .filter(|(rest, _)| !rest.is_empty() && !rest.contains(['.', '[']))
+            .map(|(rest, l)| (rest.to_string(), l))
+            .collect();
+        keys.sort_by_key(|(_, l)| *l);
+        keys
     }
 
     /// Position of the value at `path`, or of its nearest ancestor that exists.
@@ -45,10 +79,11 @@ impl SourceMap {
             match path.rfind(['.', '[']) {
                 Some(at) => path = &path[..at],
                 None => {
-                    return self.positions.get("").copied().unwrap_or(Location {
-                        line: 1,
-                        column: 1,
-                    });
+                    return self
+                        .positions
+                        .get("")
+                        .copied()
+                        .unwrap_or(Location { line: 1, column: 1 });
                 }
             }
         }
@@ -64,6 +99,8 @@ enum Frame {
 struct Builder {
     stack: Vec<(Frame, String)>,
     positions: BTreeMap<String, Location>,
+    keys: BTreeMap<String, Location>,
+    duplicates: BTreeMap<String, Location>,
 }
 
 impl Builder {
@@ -108,6 +145,17 @@ impl MarkedEventReceiver for Builder {
                         // A block mapping's own mark sits on its first `:`; its first key
                         // is where a reader sees it start.
                         self.positions.entry(path.clone()).or_insert(location);
+                        let full = join(path, &value);
+                        match self.keys.entry(full) {
+                            Entry::Occupied(first) => {
+                                self.duplicates
+                                    .entry(first.key().clone())
+                                    .or_insert(location);
+                            }
+                            Entry::Vacant(entry) => {
+                                entry.insert(location);
+                            }
+                        }
                         *key = Some(value);
                     }
                 } else if let Some(path) = self.next_path() {
@@ -166,5 +214,18 @@ mod tests {
         assert_eq!(at("links[1]"), (5, 6));
         // A missing field points at its parent.
         assert_eq!(at("links[0].length"), (3, 5));
+    }
+
+    #[test]
+    fn duplicates_and_keys() {
+        let text = "b: 1\na: {x: 1, y: 2}\nb: 3\n";
+        let map = SourceMap::new(text);
+        let dup = map.duplicate("b").unwrap();
+        assert_eq!((dup.line, dup.column), (3, 1));
+        assert!(map.duplicate("a").is_none());
+        let keys: Vec<String> = map.keys("").into_iter().map(|(k, _)| k).collect();
+        assert_eq!(keys, ["b", "a"]);
+        let keys: Vec<String> = map.keys("a").into_iter().map(|(k, _)| k).collect();
+        assert_eq!(keys, ["x", "y"]);
     }
 }

@@ -103,13 +103,42 @@ impl Dimension {
         parts.join("*")
     }
 
-    fn mul(self, other: Dimension, sign: i8) -> Dimension {
-        Dimension {
-            mass: self.mass + sign * other.mass,
-            length: self.length + sign * other.length,
-            time: self.time + sign * other.time,
-            angle: self.angle + sign * other.angle,
+    /// What a quantity of this dimension is called, with its article and SI unit:
+    /// `a mass (kg)`, `an angle (rad)`; `a quantity in kg*m^3` when it has no name.
+    pub fn describe(self) -> String {
+        let named = [
+            (Dimension::NONE, "a pure number"),
+            (Dimension::MASS, "a mass"),
+            (Dimension::LENGTH, "a length"),
+            (Dimension::TIME, "a time"),
+            (Dimension::FREQUENCY, "a frequency"),
+            (Dimension::ANGLE, "an angle"),
+            (Dimension::SPEED, "a speed"),
+            (Dimension::ACCELERATION, "an acceleration"),
+            (Dimension::FORCE, "a force"),
+            (Dimension::INERTIA, "a moment of inertia"),
+            (Dimension::MOMENT, "a moment"),
+            (Dimension::ROTATIONAL_STIFFNESS, "a rotational stiffness"),
+            (Dimension::ROTATIONAL_DAMPING, "a rotational damping"),
+            (Dimension::STIFFNESS, "a stiffness"),
+            (Dimension::HUNT_CROSSLEY_DAMPING, "a contact damping"),
+        ];
+        match named.iter().find(|(d, _)| *d == self) {
+            Some((Dimension::NONE, name)) => (*name).to_string(),
+            Some((_, name)) => format!("{name} ({self})"),
+            None => format!("a quantity in {self}"),
         }
+    }
+
+    /// `self · other^sign`, or `None` when a power leaves the range of `i8`.
+    fn mul(self, other: Dimension, sign: i8) -> Option<Dimension> {
+        let add = |a: i8, b: i8| a.checked_add(b.checked_mul(sign)?);
+        Some(Dimension {
+            mass: add(self.mass, other.mass)?,
+            length: add(self.length, other.length)?,
+            time: add(self.time, other.time)?,
+            angle: add(self.angle, other.angle)?,
+        })
     }
 }
 
@@ -237,7 +266,7 @@ pub enum UnitError {
         why: &'static str,
     },
     /// The unit has the wrong dimension for the field.
-    #[error("`{text}` has dimension {found}, expected {expected} (e.g. a value in {expected})")]
+    #[error("{}", wrong_dimension(text, *found, *expected))]
     WrongDimension {
         /// The offending text.
         text: String,
@@ -246,6 +275,15 @@ pub enum UnitError {
         /// The dimension the field needs.
         expected: Dimension,
     },
+}
+
+fn wrong_dimension(text: &str, found: Dimension, expected: Dimension) -> String {
+    let expected = expected.describe();
+    if found == Dimension::NONE {
+        format!("`{text}` has no unit, expected {expected}")
+    } else {
+        format!("`{text}` is {}, expected {expected}", found.describe())
+    }
 }
 
 /// Parse a unit expression such as `N*m/rad` or `kg*m^2` into its dimension and factor.
@@ -282,9 +320,13 @@ fn parse_unit(unit: &str) -> Result<(Dimension, Factor), UnitError> {
                 known: known.join(", "),
             });
         };
-        let power = sign * power;
+        let power = power
+            .checked_mul(sign)
+            .ok_or_else(|| malformed("a power must be a small integer"))?;
         for _ in 0..power.unsigned_abs() {
-            dimension = dimension.mul(*dim, power.signum());
+            dimension = dimension
+                .mul(*dim, power.signum())
+                .ok_or_else(|| malformed("a power must be a small integer"))?;
         }
         factor = factor
             .times(*fac, i32::from(power))
@@ -332,14 +374,21 @@ fn split_number(text: &str) -> Option<(&str, &str)> {
 }
 
 /// Read `number` (a decimal literal) times `10^shift` with a single rounding.
-fn decimal_shifted(number: &str, shift: i32) -> Option<f64> {
+///
+/// `Err(true)` when the text is not a decimal literal (`1.2.3`), `Err(false)` when its
+/// exponent is out of any range (`1e99999999999`).
+fn decimal_shifted(number: &str, shift: i32) -> Result<f64, bool> {
     let (mantissa, exponent) = match number.find(['e', 'E']) {
-        Some(at) => (&number[..at], number[at + 1..].parse::<i32>().ok()?),
-        None => (number, 0),
+        Some(at) => (&number[..at], &number[at + 1..]),
+        None => (number, "0"),
     };
-    format!("{mantissa}e{}", exponent.checked_add(shift)?)
+    if mantissa.matches('.').count() > 1 {
+        return Err(true);
+    }
+    let exponent = exponent.parse::<i32>().map_err(|_| false)?;
+    format!("{mantissa}e{}", exponent.checked_add(shift).ok_or(false)?)
         .parse::<f64>()
-        .ok()
+        .map_err(|_| true)
 }
 
 /// Convert the text of a quantity to SI, checking that its unit has dimension `expected`.
@@ -365,7 +414,15 @@ pub fn parse_quantity(text: &str, expected: Dimension) -> Result<f64, UnitError>
     let not_finite = || UnitError::NotFinite {
         text: text.to_string(),
     };
-    let mut value = decimal_shifted(number, factor.pow10).ok_or_else(not_finite)?;
+    let mut value = decimal_shifted(number, factor.pow10).map_err(|malformed| {
+        if malformed {
+            UnitError::NotANumber {
+                text: text.to_string(),
+            }
+        } else {
+            not_finite()
+        }
+    })?;
     if factor.num != 1 {
         value *= factor.num as f64;
     }
@@ -404,7 +461,11 @@ mod tests {
 
     fn check(text: &str, dimension: Dimension, expected: f64) {
         let value = parse_quantity(text, dimension).unwrap();
-        assert_eq!(value.to_bits(), expected.to_bits(), "{text}: {value} != {expected}");
+        assert_eq!(
+            value.to_bits(),
+            expected.to_bits(),
+            "{text}: {value} != {expected}"
+        );
     }
 
     #[test]
@@ -443,8 +504,24 @@ mod tests {
         let cases: &[(&str, Dimension, &str)] = &[
             ("ten cm", Dimension::LENGTH, "is not a number"),
             ("10 furlong", Dimension::LENGTH, "unknown unit `furlong`"),
-            ("10 kg", Dimension::LENGTH, "has dimension kg, expected m"),
-            ("100 N*m", Dimension::ROTATIONAL_STIFFNESS, "expected N*m/rad"),
+            (
+                "10 kg",
+                Dimension::LENGTH,
+                "`10 kg` is a mass (kg), expected a length (m)",
+            ),
+            (
+                "100 N*m",
+                Dimension::ROTATIONAL_STIFFNESS,
+                "is a moment (N*m), expected a rotational stiffness (N*m/rad)",
+            ),
+            (
+                "3 kg*m^3",
+                Dimension::MASS,
+                "is a quantity in kg*m^3, expected a mass (kg)",
+            ),
+            ("1.2.3 m", Dimension::LENGTH, "is not a number"),
+            ("1 s/m^-128", Dimension::LENGTH, "small integer"),
+            ("1 m^127*m", Dimension::LENGTH, "small integer"),
             ("1e999 m", Dimension::LENGTH, "not a finite number"),
             ("3 m^x", Dimension::LENGTH, "small integer"),
             ("3 m**2", Dimension::LENGTH, "empty factor"),
@@ -458,11 +535,17 @@ mod tests {
     #[test]
     fn flags_need_units() {
         let error = parse_quantity_with_unit("20", Dimension::SPEED).unwrap_err();
-        assert!(error.to_string().contains("expected m/s"), "{error}");
+        assert_eq!(
+            error.to_string(),
+            "`20` has no unit, expected a speed (m/s)"
+        );
         assert_eq!(
             parse_quantity_with_unit("8cm", Dimension::LENGTH).unwrap(),
             0.08
         );
-        assert_eq!(parse_quantity_with_unit("1.2", Dimension::NONE).unwrap(), 1.2);
+        assert_eq!(
+            parse_quantity_with_unit("1.2", Dimension::NONE).unwrap(),
+            1.2
+        );
     }
 }

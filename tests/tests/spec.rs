@@ -1,0 +1,367 @@
+//! Tests of the YAML language (`whiplash-spec`): the reference model's every number, round
+//! trips, the five-segment split, the parameter paths, the corpus of bad files and the
+//! schema reference's example.
+//!
+//! The expected numbers are typed here from the model card, independently of the YAML.
+
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+use whiplash_spec::model::{Posture, Pulse, Spring};
+use whiplash_spec::{Model, ParameterError};
+
+fn spec_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../model-spec")
+}
+
+fn model_files() -> Vec<PathBuf> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(spec_dir().join("models"))
+        .unwrap()
+        .map(|entry| entry.unwrap().path())
+        .filter(|path| path.extension().is_some_and(|e| e == "yaml"))
+        .collect();
+    files.sort();
+    assert!(files.len() >= 2, "the models directory holds {files:?}");
+    files
+}
+
+fn load(name: &str) -> Model {
+    let path = spec_dir().join("models").join(format!("{name}.yaml"));
+    whiplash_spec::load(&path).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Distance in units in the last place between two finite doubles of the same sign.
+fn ulps(a: f64, b: f64) -> u64 {
+    (a.to_bits() as i64 - b.to_bits() as i64).unsigned_abs()
+}
+
+fn assert_relative(actual: f64, expected: f64, tolerance: f64, what: &str) {
+    let error = (actual - expected).abs() / expected.abs();
+    assert!(
+        error <= tolerance,
+        "{what}: {actual} vs {expected} (relative error {error:e})"
+    );
+}
+
+/// The four-segment model is the model card's (sections 2–6), value by value.
+#[test]
+fn four_segment_is_the_model_card() {
+    let model = load("four-segment");
+    assert_eq!(model.name, "four-segment");
+
+    // Section 2: links from the seat up, with mass, length, inertia and initial angle.
+    let links: [(&str, f64, f64, f64, f64); 4] = [
+        ("thoracic", 8.14, 0.1000, 6.78e-3, 20.0),
+        ("lower_cervical", 0.456, 0.0375, 5.34e-5, 16.0),
+        ("upper_cervical", 1.02, 0.0951, 7.69e-4, 3.0),
+        ("oc_head", 0.0, 0.0503, 0.0, 33.0),
+    ];
+    assert_eq!(model.links.len(), links.len());
+    for (link, (name, mass, length, inertia, angle)) in model.links.iter().zip(links) {
+        assert_eq!(link.name, name);
+        assert_eq!(link.mass, mass, "{name} mass");
+        assert_eq!(link.length, length, "{name} length");
+        assert_eq!(link.inertia, inertia, "{name} inertia");
+        assert_eq!(link.angle, angle.to_radians(), "{name} angle");
+        // Uniform rods: the CG at mid-length (the default).
+        assert_eq!(link.cg, length / 2.0, "{name} cg");
+    }
+
+    // The head: 5.5 kg, 0.035 kg·m², its CG at the end of oc_head.
+    assert_eq!(model.bodies.len(), 1);
+    let head = &model.bodies[0];
+    assert_eq!(head.name, "head");
+    assert_eq!(model.links[head.link].name, "oc_head");
+    assert_eq!(head.mass, 5.5);
+    assert_eq!(head.inertia, 0.035);
+    assert_eq!(head.offset_along, 0.0);
+    assert_eq!(head.offset_normal, 0.0);
+
+    // φ(0) = (20°, −4°, −13°, 30°).
+    let phi = model.initial_rotations();
+    let expected = [20.0, -4.0, -13.0, 30.0];
+    assert_eq!(phi.len(), expected.len());
+    for (j, (phi, deg)) in phi.iter().zip(expected).enumerate() {
+        let deg: f64 = deg;
+        assert!(
+            (phi - deg.to_radians()).abs() <= 1e-12,
+            "phi_{j}(0) = {phi} rad, expected {deg} deg"
+        );
+    }
+
+    // Section 3: pivots from the seat up, springs relaxed at the initial rotation.
+    let pivots: [(&str, f64, f64, f64); 4] = [
+        ("t4_t5", 100.0, 140.0, 2.5),
+        ("c7_t1", 20.0, 50.0, 0.8),
+        ("c5_c6", 20.0, 50.0, 0.8),
+        ("oc", 40.0, 80.0, 2.0),
+    ];
+    assert_eq!(model.pivots.len(), pivots.len());
+    for (pivot, (name, flexion, extension, damping)) in model.pivots.iter().zip(pivots) {
+        assert_eq!(pivot.name, name);
+        assert_eq!(
+            pivot.spring,
+            Spring::Bilinear { flexion, extension },
+            "{name} spring"
+        );
+        assert_eq!(pivot.damping, damping, "{name} damping");
+        assert_eq!(pivot.neutral, None, "{name} neutral");
+    }
+    assert_eq!(model.neutral_rotations(), model.initial_rotations());
+    assert_eq!(model.posture, Posture::Equilibrium);
+
+    // Section 4: the head restraint.
+    let hr = model.head_restraint.as_ref().expect("a head restraint");
+    assert!(hr.enabled);
+    assert_eq!(model.bodies[hr.body].name, "head");
+    assert_eq!(hr.head_radius, 0.10);
+    assert_eq!(hr.backset, 0.08);
+    assert_eq!(hr.stiffness, 20_000.0);
+    assert_eq!(hr.damping, 5_000.0);
+
+    // Section 5: the half-sine pulse, Δv = 20 km/h exactly as 20/3.6 m/s, T = 100 ms.
+    let Pulse::HalfSine { delta_v, duration } = model.pulse else {
+        panic!("expected a half-sine pulse, got {:?}", model.pulse);
+    };
+    assert!(
+        ulps(delta_v, 20.0 / 3.6) <= 1,
+        "delta_v = {delta_v}, expected {}",
+        20.0 / 3.6
+    );
+    assert_eq!(duration, 0.1);
+
+    // Sections 1 and 6: gravity and the default scenario.
+    assert_eq!(model.gravity, 9.81);
+    assert_eq!(model.scenario.duration, 0.3);
+    assert_eq!(model.scenario.sample_rate, 10_000.0);
+    assert_eq!(model.scenario.awareness, 1.0);
+}
+
+/// Every compiled-in model survives `parse(to_yaml(m)) == m`, and writing is a fixed point.
+#[test]
+fn models_round_trip() {
+    for path in model_files() {
+        let model = whiplash_spec::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        let file = path.file_name().unwrap().to_string_lossy().into_owned();
+        let first = model.to_yaml();
+        let again = whiplash_spec::parse(&first, &file)
+            .unwrap_or_else(|e| panic!("{file} as written does not parse:\n{e}\n{first}"));
+        assert_eq!(again, model, "{file}: the model changed in a round trip");
+        let second = again.to_yaml();
+        assert_eq!(first, second, "{file}: the YAML changed in a second round");
+    }
+}
+
+/// The five-segment model's two upper halves, locked together, are the four-segment
+/// model's upper cervical link: same mass, CG and inertia (parallel axis theorem).
+#[test]
+fn five_segment_halves_make_the_upper_cervical_link() {
+    let four = load("four-segment");
+    let five = load("five-segment");
+    let names: Vec<&str> = five.links.iter().map(|l| l.name.as_str()).collect();
+    assert_eq!(
+        names,
+        [
+            "thoracic",
+            "lower_cervical",
+            "mid_cervical",
+            "upper_cervical",
+            "oc_head"
+        ]
+    );
+    let original = &four.links[2];
+    assert_eq!(original.name, "upper_cervical");
+    let (lower, upper) = (&five.links[2], &five.links[3]);
+    // Collinear at the start, so positions along the link add up.
+    assert_eq!(lower.angle, original.angle);
+    assert_eq!(upper.angle, original.angle);
+
+    let mass = lower.mass + upper.mass;
+    let lower_cg = lower.cg;
+    let upper_cg = lower.length + upper.cg;
+    let cg = (lower.mass * lower_cg + upper.mass * upper_cg) / mass;
+    let inertia = lower.inertia
+        + lower.mass * (lower_cg - cg).powi(2)
+        + upper.inertia
+        + upper.mass * (upper_cg - cg).powi(2);
+    assert_relative(mass, original.mass, 1e-12, "mass");
+    assert_relative(
+        lower.length + upper.length,
+        original.length,
+        1e-12,
+        "length",
+    );
+    assert_relative(cg, original.cg, 1e-12, "cg");
+    assert_relative(inertia, original.inertia, 1e-12, "inertia");
+
+    // Everything else is the four-segment model's.
+    assert_eq!(five.links[..2], four.links[..2]);
+    assert_eq!(five.links[4], four.links[3]);
+    assert_eq!(five.bodies[0].mass, four.bodies[0].mass);
+    assert_eq!(five.links[five.bodies[0].link].name, "oc_head");
+    assert_eq!(five.head_restraint.as_ref().unwrap().backset, 0.08);
+    assert_eq!(five.pulse, four.pulse);
+    assert_eq!(five.scenario, four.scenario);
+}
+
+/// Parameter paths are unique, each can be set and read back, and others are refused.
+#[test]
+fn parameters_can_be_set() {
+    for path in model_files() {
+        let model = whiplash_spec::load(&path).unwrap();
+        let parameters = model.parameters();
+        let paths: BTreeSet<&str> = parameters.iter().map(|p| p.path.as_str()).collect();
+        assert_eq!(
+            paths.len(),
+            parameters.len(),
+            "{}: duplicate parameter paths",
+            model.name
+        );
+        for parameter in &parameters {
+            assert!(parameter.value.is_finite(), "{}", parameter.path);
+            assert_eq!(
+                model.parameter_dimension(&parameter.path),
+                Some(parameter.dimension)
+            );
+            let mut changed = model.clone();
+            let value = parameter.value * 1.5 + 0.25;
+            changed.set_parameter(&parameter.path, value).unwrap();
+            for (before, after) in parameters.iter().zip(changed.parameters()) {
+                assert_eq!(before.path, after.path);
+                if before.path == parameter.path {
+                    assert_eq!(after.value, value, "{} was not set", before.path);
+                } else {
+                    assert_eq!(
+                        after.value, before.value,
+                        "setting {} changed {}",
+                        parameter.path, before.path
+                    );
+                }
+            }
+        }
+        let mut model = model;
+        assert_eq!(
+            model.set_parameter("links.nope.mass", 1.0),
+            Err(ParameterError::Unknown {
+                path: "links.nope.mass".to_string(),
+                model: model.name.clone(),
+            })
+        );
+        assert!(matches!(
+            model.set_parameter("links.thoracic.mass", f64::NAN),
+            Err(ParameterError::NotFinite { .. })
+        ));
+        model.set_parameter("head_restraint.enabled", 0.0).unwrap();
+        assert!(!model.head_restraint.as_ref().unwrap().enabled);
+    }
+
+    // The paths of the four-segment model, as `--set` takes them.
+    let model = load("four-segment");
+    let paths: Vec<String> = model.parameters().into_iter().map(|p| p.path).collect();
+    for expected in [
+        "gravity",
+        "links.thoracic.mass",
+        "links.oc_head.angle",
+        "pivots.t4_t5.spring.flexion",
+        "pivots.oc.spring.extension",
+        "pivots.c5_c6.damping",
+        "bodies.head.inertia",
+        "head_restraint.backset",
+        "pulse.half_sine.delta_v",
+        "scenario.awareness",
+    ] {
+        assert!(
+            paths.iter().any(|p| p == expected),
+            "no parameter {expected}"
+        );
+    }
+    // gravity, 4 links × 5, 4 pivots × 3, the head × 4, the restraint × 4, the pulse × 2,
+    // the scenario × 3.
+    assert_eq!(paths.len(), 1 + 20 + 12 + 4 + 4 + 2 + 3);
+}
+
+fn bad_yaml_settings() -> insta::Settings {
+    let mut settings = insta::Settings::clone_current();
+    settings.set_omit_expression(true);
+    // `/any/where/tests/bad-yaml/x.yaml` (or `C:\…\tests\bad-yaml\x.yaml`) → `bad-yaml/x.yaml`.
+    settings.add_filter(
+        r"(?:[A-Za-z]:)?[^\s:`]*[\\/]tests[\\/](bad-yaml(?:-multi)?)[\\/]",
+        "$1/",
+    );
+    settings
+}
+
+/// Each bad file has one defect and gets one diagnostic, placed and named, snapshotted.
+#[test]
+fn bad_yaml() {
+    bad_yaml_settings().bind(|| {
+        insta::glob!("../bad-yaml", "*.yaml", |path| {
+            let file = path.file_name().unwrap().to_string_lossy().into_owned();
+            let error = match whiplash_spec::load(path) {
+                Ok(_) => panic!("{file} was accepted"),
+                Err(error) => error,
+            };
+            let diagnostics = error.diagnostics();
+            assert_eq!(diagnostics.len(), 1, "{file}: {error}");
+            let diagnostic = &diagnostics[0];
+            assert!(
+                diagnostic.line > 0 && diagnostic.column > 0,
+                "{file}: {error}"
+            );
+            let whole_document = matches!(file.as_str(), "syntax-error.yaml" | "empty-file.yaml");
+            if !whole_document {
+                assert!(!diagnostic.path.is_empty(), "{file}: {error}");
+                assert!(
+                    error
+                        .to_string()
+                        .contains(&format!(": {}: ", diagnostic.path)),
+                    "{file}: {error}"
+                );
+            }
+            assert!(
+                diagnostic.message.starts_with(|c: char| !c.is_uppercase())
+                    && !diagnostic.message.ends_with('.'),
+                "{file}: {error}"
+            );
+            insta::assert_snapshot!(error.to_string());
+        });
+    });
+}
+
+/// A file with many independent problems gets them all, in source order.
+#[test]
+fn bad_yaml_multi() {
+    bad_yaml_settings().bind(|| {
+        insta::glob!("../bad-yaml-multi", "*.yaml", |path| {
+            let error = whiplash_spec::load(path).unwrap_err();
+            let diagnostics = error.diagnostics();
+            assert!(diagnostics.len() >= 5, "{error}");
+            let places: Vec<(usize, usize)> =
+                diagnostics.iter().map(|d| (d.line, d.column)).collect();
+            let mut sorted = places.clone();
+            sorted.sort();
+            sorted.dedup();
+            assert_eq!(places, sorted, "not in source order: {error}");
+            let paths: BTreeSet<&str> = diagnostics.iter().map(|d| d.path.as_str()).collect();
+            assert_eq!(paths.len(), diagnostics.len(), "{error}");
+            insta::assert_snapshot!(error.to_string());
+        });
+    });
+}
+
+/// The complete example in the schema reference parses.
+#[test]
+fn readme_example_parses() {
+    let readme = std::fs::read_to_string(spec_dir().join("README.md")).unwrap();
+    let mut blocks = Vec::new();
+    let mut lines = readme.lines();
+    while let Some(line) = lines.next() {
+        if line.trim() == "```yaml" {
+            let block: Vec<&str> = lines.by_ref().take_while(|l| l.trim() != "```").collect();
+            blocks.push(block.join("\n"));
+        }
+    }
+    assert_eq!(blocks.len(), 1, "the README has one ```yaml block");
+    let model = whiplash_spec::parse(&blocks[0], "example.yaml").unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(model.name, "example");
+    assert!(!model.links.is_empty());
+}
