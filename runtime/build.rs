@@ -4,7 +4,8 @@ use anyhow::{Context, Result};
 use std::path::PathBuf;
 
 fn main() -> Result<()> {
-    let manifest = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").context("CARGO_MANIFEST_DIR")?);
+    let manifest =
+        PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").context("CARGO_MANIFEST_DIR")?);
     let models = manifest.join("../model-spec/models");
     let out = PathBuf::from(std::env::var("OUT_DIR").context("OUT_DIR")?);
     println!("cargo:rerun-if-changed={}", models.display());

@@ -366,7 +366,10 @@ pub fn equations_text(eq: &Equations) -> String {
     }
     for channel in &eq.channels {
         let aux = if channel.auxiliary { ", auxiliary" } else { "" };
-        outputs.push((format!("{} [{}{aux}]", channel.name, channel.unit), channel.expr));
+        outputs.push((
+            format!("{} [{}{aux}]", channel.name, channel.unit),
+            channel.expr,
+        ));
     }
     for (name, root) in &eq.roots {
         outputs.push((format!("root {name}"), *root));
@@ -451,7 +454,11 @@ fn readable(graph: &Graph, outputs: &[(String, Id)]) -> (Vec<String>, Vec<String
         let children: Vec<Id> = graph.node(id).children().collect();
         let replaced: Vec<Id> = children.iter().map(|&c| g.substitute(c, &map)).collect();
         let mut replaced_iter = replaced.into_iter();
-        let rebuilt = g.build(graph.node(id).map_children(|_| replaced_iter.next().expect("one per child")));
+        let rebuilt = g.build(
+            graph
+                .node(id)
+                .map_children(|_| replaced_iter.next().expect("one per child")),
+        );
         let name = format!("s{}", definitions.len() + 1);
         definitions.push(format!("{name} = {}", g.display(rebuilt)));
         let var = g.var(&name);

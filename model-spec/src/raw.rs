@@ -1,6 +1,6 @@
 //! The YAML document as written: serde types that mirror the file one to one.
 //!
-//! Quantities stay as the researcher wrote them (`10 cm`) until [`crate::check`] converts
+//! Quantities stay as the researcher wrote them (`10 cm`) until [`crate::parse_model`] converts
 //! them to SI with the dimension each field needs and reports every problem at once.
 
 use serde::{Deserialize, Serialize};

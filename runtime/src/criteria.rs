@@ -315,7 +315,11 @@ pub struct SShape {
 pub fn s_shape(t: &[f64], phi_c7_t1: &[f64], phi_c5_c6: &[f64], phi_oc: &[f64]) -> Option<SShape> {
     assert_same_len("s_shape", t.len(), phi_c7_t1.len());
     assert_same_len("s_shape", t.len(), phi_c5_c6.len());
-    let lower_neck: Vec<f64> = phi_c7_t1.iter().zip(phi_c5_c6).map(|(a, b)| a + b).collect();
+    let lower_neck: Vec<f64> = phi_c7_t1
+        .iter()
+        .zip(phi_c5_c6)
+        .map(|(a, b)| a + b)
+        .collect();
     s_shape_of_sum(t, &lower_neck, phi_oc)
 }
 

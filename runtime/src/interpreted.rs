@@ -59,7 +59,15 @@ impl Interpreted {
         })
     }
 
-    fn eval(&self, tape: &Tape, a_v: f64, q: &[f64], qd: &[f64], qdd: Option<&[f64]>, out: &mut [f64]) {
+    fn eval(
+        &self,
+        tape: &Tape,
+        a_v: f64,
+        q: &[f64],
+        qd: &[f64],
+        qdd: Option<&[f64]>,
+        out: &mut [f64],
+    ) {
         let n = self.layout.n();
         let mut scratch = self.scratch.borrow_mut();
         let (inputs, registers) = &mut *scratch;
@@ -97,7 +105,15 @@ impl Dynamics for Interpreted {
         force.copy_from_slice(&out[n * n..]);
     }
 
-    fn jacobian(&self, a_v: f64, q: &[f64], qd: &[f64], qdd: &[f64], jac_q: &mut [f64], jac_qd: &mut [f64]) {
+    fn jacobian(
+        &self,
+        a_v: f64,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        jac_q: &mut [f64],
+        jac_qd: &mut [f64],
+    ) {
         let n = self.layout.n();
         let mut out = [0.0; 2 * 32 * 32];
         let out = &mut out[..2 * n * n];

@@ -5,5 +5,9 @@
 
 pub mod criteria;
 pub mod dynamics;
+pub mod error;
 pub mod interpreted;
+pub mod output;
 pub mod registry;
+pub mod simulate;
+pub mod solver;

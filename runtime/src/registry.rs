@@ -20,7 +20,9 @@ pub struct CompiledModel {
 
 impl std::fmt::Debug for CompiledModel {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("CompiledModel").field("name", &self.name).finish_non_exhaustive()
+        f.debug_struct("CompiledModel")
+            .field("name", &self.name)
+            .finish_non_exhaustive()
     }
 }
 

@@ -10,7 +10,10 @@ use whiplash_spec::Model;
 struct Lcg(u64);
 impl Lcg {
     fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         (self.0 >> 11) as f64 / (1u64 << 53) as f64
     }
     fn range(&mut self, lo: f64, hi: f64) -> f64 {
@@ -30,7 +33,14 @@ fn compiled(model: &Model) -> Box<dyn Dynamics> {
         .iter()
         .map(|path| match *path {
             "head_restraint.enabled" => 1.0,
-            path => model.parameters().into_iter().find(|p| p.path == path).unwrap().value,
+            path => {
+                model
+                    .parameters()
+                    .into_iter()
+                    .find(|p| p.path == path)
+                    .unwrap()
+                    .value
+            }
         })
         .collect();
     (compiled.build)(&values)
@@ -42,13 +52,20 @@ fn accelerations(d: &dyn Dynamics, a_v: f64, q: &[f64], qd: &[f64]) -> Vec<f64> 
     let (mut m, mut f) = (vec![0.0; n * n], vec![0.0; n]);
     d.mass_and_force(a_v, q, qd, &mut m, &mut f);
     let m = DMatrix::from_row_slice(n, n, &m);
-    let qdd = m.cholesky().expect("M is positive definite").solve(&DVector::from_vec(f));
+    let qdd = m
+        .cholesky()
+        .expect("M is positive definite")
+        .solve(&DVector::from_vec(f));
     qdd.iter().copied().collect()
 }
 
 /// A random state near the posture, with contact and both spring sides reachable.
 fn random_state(rng: &mut Lcg, model: &Model) -> (f64, Vec<f64>, Vec<f64>) {
-    let q = model.links.iter().map(|l| l.angle + rng.range(-0.6, 0.6)).collect();
+    let q = model
+        .links
+        .iter()
+        .map(|l| l.angle + rng.range(-0.6, 0.6))
+        .collect();
     let qd = model.links.iter().map(|_| rng.range(-20.0, 20.0)).collect();
     (rng.range(-100.0, 100.0), q, qd)
 }
@@ -85,7 +102,11 @@ fn compiled_matches_interpreter() {
             }
             for (i, (a, b)) in outs[0].iter().zip(&outs[1]).enumerate() {
                 let scale = a.abs().max(b.abs()).max(1.0);
-                assert!((a - b).abs() <= 1e-12 * scale, "{}: output {i}: {a} vs {b}", model.name);
+                assert!(
+                    (a - b).abs() <= 1e-12 * scale,
+                    "{}: output {i}: {a} vs {b}",
+                    model.name
+                );
             }
         }
     }
@@ -142,7 +163,8 @@ fn jacobian_matches_finite_differences() {
             checked += 1;
             for k in 0..n {
                 for (which, analytic) in [(0, &analytic_q), (1, &analytic_qd)] {
-                    let (mut qp, mut qm, mut qdp, mut qdm) = (q.clone(), q.clone(), qd.clone(), qd.clone());
+                    let (mut qp, mut qm, mut qdp, mut qdm) =
+                        (q.clone(), q.clone(), qd.clone(), qd.clone());
                     let step = if which == 0 { h } else { h * 100.0 };
                     if which == 0 {
                         qp[k] += step;
@@ -157,7 +179,12 @@ fn jacobian_matches_finite_differences() {
                         let fd = (plus[r] - minus[r]) / (2.0 * step);
                         let exact = analytic[(r, k)];
                         let tol = 1e-5 * exact.abs().max(1.0);
-                        assert!((fd - exact).abs() < tol, "{}: d qdd[{r}]/d {}[{k}]: fd {fd} vs {exact}", model.name, ["q", "qd"][which]);
+                        assert!(
+                            (fd - exact).abs() < tol,
+                            "{}: d qdd[{r}]/d {}[{k}]: fd {fd} vs {exact}",
+                            model.name,
+                            ["q", "qd"][which]
+                        );
                     }
                 }
             }
@@ -174,7 +201,11 @@ fn preloaded_posture_is_at_rest() {
         let qd = vec![0.0; q.len()];
         let qdd = accelerations(&*d, 0.0, &q, &qd);
         for (i, a) in qdd.iter().enumerate() {
-            assert!(a.abs() < 1e-10, "{}: link {i} accelerates at {a} rad/s^2", model.name);
+            assert!(
+                a.abs() < 1e-10,
+                "{}: link {i} accelerates at {a} rad/s^2",
+                model.name
+            );
         }
     }
 }
@@ -216,7 +247,10 @@ posture: none
         ]);
         let textbook = a.lu().solve(&b).unwrap();
         for i in 0..2 {
-            assert!((qdd[i] - textbook[i]).abs() < 1e-10 * textbook[i].abs().max(1.0), "{qdd:?} vs {textbook}");
+            assert!(
+                (qdd[i] - textbook[i]).abs() < 1e-10 * textbook[i].abs().max(1.0),
+                "{qdd:?} vs {textbook}"
+            );
         }
     }
 }
