@@ -1,0 +1,216 @@
+//! Whole simulations: the default scenario and the seed paper's variations, snapshotted,
+//! and physics checked through the whole runtime.
+
+use serde_json::Value;
+use whiplash::registry;
+use whiplash::simulate::{self, Prepared, Simulation, Summary};
+use whiplash::solver::{self, Method, SolverOptions};
+use whiplash_spec::Model;
+
+fn model(name: &str) -> Model {
+    simulate::compiled_model(registry::find(name).unwrap()).unwrap()
+}
+
+fn run(model: Model, options: &SolverOptions) -> (Simulation, Summary) {
+    let prepared = Prepared::new(model, true).unwrap();
+    assert!(!prepared.interpreted);
+    let sim = simulate::simulate(&prepared, options).unwrap();
+    let summary = simulate::summarize(&prepared.model, &sim).unwrap();
+    (sim, summary)
+}
+
+/// Round every number to 4 significant digits, after snapping to a 1e-6 absolute grid so
+/// values that are zero up to rounding print as 0; drop what depends on the machine.
+fn rounded(mut value: Value) -> Value {
+    fn walk(v: &mut Value) {
+        match v {
+            Value::Number(n) => {
+                let x = n.as_f64().unwrap();
+                let x = (x / 1e-6).round() * 1e-6;
+                let r = if x == 0.0 {
+                    0.0
+                } else {
+                    let digits = 3 - x.abs().log10().floor() as i32;
+                    let scale = 10f64.powi(digits);
+                    (x * scale).round() / scale
+                };
+                *v = serde_json::json!(r);
+            }
+            Value::Array(a) => a.iter_mut().for_each(walk),
+            Value::Object(o) => o.values_mut().for_each(walk),
+            _ => {}
+        }
+    }
+    if let Value::Object(o) = &mut value {
+        // Counts and wall time depend on the machine and the solver's tuning, not the physics.
+        o.remove("solver");
+    }
+    walk(&mut value);
+    value
+}
+
+fn snapshot(name: &str, summary: &Summary) {
+    let value = rounded(serde_json::to_value(summary).unwrap());
+    insta::assert_yaml_snapshot!(name, value);
+}
+
+#[test]
+fn default_scenario_and_the_papers_variations() {
+    let options = SolverOptions::default();
+    let (_, summary) = run(model("four-segment"), &options);
+    snapshot("default", &summary);
+
+    let variations: [(&str, fn(&mut Model)); 6] = [
+        ("delta_v_10", |m| simulate::set_delta_v(m, 10.0 / 3.6).unwrap()),
+        ("delta_v_30", |m| simulate::set_delta_v(m, 30.0 / 3.6).unwrap()),
+        ("awareness_1_2", |m| m.scenario.awareness = 1.2),
+        ("no_head_restraint", |m| m.head_restraint.as_mut().unwrap().enabled = false),
+        ("backset_2cm", |m| m.set_parameter("head_restraint.backset", 0.02).unwrap()),
+        ("backset_16cm", |m| m.set_parameter("head_restraint.backset", 0.16).unwrap()),
+    ];
+    for (name, change) in variations {
+        let mut m = model("four-segment");
+        change(&mut m);
+        let (_, summary) = run(m, &options);
+        snapshot(name, &summary);
+    }
+}
+
+/// Largest magnitude of a channel, the scale its differences are judged against.
+fn scale(sim: &Simulation, channel: usize) -> f64 {
+    sim.columns[channel].iter().fold(0.0f64, |a, v| a.max(v.abs()))
+}
+
+/// Every published channel's max and min agree to `tolerance` of the channel's scale.
+fn assert_peaks_agree(a: &Simulation, b: &Simulation, tolerance: f64, what: &str) {
+    let pa = simulate::summarize(&model("four-segment"), a).unwrap().channels;
+    let pb = simulate::summarize(&model("four-segment"), b).unwrap().channels;
+    for (i, info) in a.channels.iter().enumerate() {
+        if info.auxiliary {
+            continue;
+        }
+        let s = scale(a, i).max(1e-9);
+        let (x, y) = (&pa[&info.name], &pb[&info.name]);
+        for (u, v) in [(x.max, y.max), (x.min, y.min)] {
+            assert!(
+                (u - v).abs() <= tolerance * s,
+                "{what}: {}: {u} vs {v} (scale {s})",
+                info.name
+            );
+        }
+    }
+}
+
+#[test]
+fn default_tolerance_converges_peaks_to_a_tenth_of_a_percent() {
+    let (default, _) = run(model("four-segment"), &SolverOptions::default());
+    let tight = SolverOptions {
+        rtol: 1e-10,
+        atol: 1e-12,
+        ..SolverOptions::default()
+    };
+    let (reference, _) = run(model("four-segment"), &tight);
+    assert_peaks_agree(&default, &reference, 1e-3, "rtol default vs 1e-10");
+}
+
+#[test]
+fn bdf_and_esdirk34_agree_on_all_peaks() {
+    let bdf = run(model("four-segment"), &SolverOptions::default()).0;
+    let esdirk = SolverOptions {
+        method: Method::Esdirk34,
+        ..SolverOptions::default()
+    };
+    let esdirk = run(model("four-segment"), &esdirk).0;
+    assert_peaks_agree(&bdf, &esdirk, 1e-3, "bdf vs esdirk34");
+    assert!((bdf.contact.0.unwrap() - esdirk.contact.0.unwrap()).abs() < 1e-5);
+}
+
+#[test]
+fn without_a_pulse_the_model_stays_at_rest() {
+    for name in ["four-segment", "five-segment"] {
+        let mut m = model(name);
+        simulate::set_delta_v(&mut m, 0.0).unwrap();
+        let initial: Vec<f64> = m.links.iter().map(|l| l.angle.to_degrees()).collect();
+        let links: Vec<String> = m.links.iter().map(|l| l.name.clone()).collect();
+        let (sim, summary) = run(m, &SolverOptions::default());
+        for (link, theta0) in links.iter().zip(initial) {
+            let theta = sim.column(&format!("theta_{link}")).unwrap();
+            let drift = theta.iter().fold(0.0f64, |a, v| a.max((v - theta0).abs()));
+            assert!(drift < 1e-9, "{name}: theta_{link} drifts {drift} deg");
+        }
+        assert_eq!(summary.criteria.hrc_start_ms, None);
+        let acc = sim.column("head_ang_acc").unwrap();
+        assert!(acc.iter().all(|a| a.abs() < 1e-8), "{name}: head accelerates");
+    }
+}
+
+/// With no damping, no pulse and the head restraint off, the total mechanical energy of a
+/// moving neck (kinetic + gravity + asymmetric springs + the preload's work) is conserved.
+#[test]
+fn energy_is_conserved_without_damping() {
+    for name in ["four-segment", "five-segment"] {
+        let mut m = model(name);
+        simulate::set_delta_v(&mut m, 0.0).unwrap();
+        for pivot in m.pivots.clone() {
+            m.set_parameter(&format!("pivots.{}.damping", pivot.name), 0.0).unwrap();
+        }
+        m.head_restraint.as_mut().unwrap().enabled = false;
+        let prepared = Prepared::new(m, true).unwrap();
+        let d = &*prepared.dynamics;
+        let n = prepared.model.links.len();
+        let mut y0: Vec<f64> = prepared.model.links.iter().map(|l| l.angle).collect();
+        // Swing both ways through the neutral posture so both spring sides are used.
+        y0.extend((0..n).map(|i| if i % 2 == 0 { 2.0 } else { -3.0 }));
+        let t: Vec<f64> = (0..=500).map(|k| k as f64 * 1e-3).collect();
+        let options = SolverOptions {
+            rtol: 1e-11,
+            atol: 1e-13,
+            ..SolverOptions::default()
+        };
+        let trajectory = solver::integrate(d, &|_| 0.0, &[], &y0, &t, &options).unwrap();
+        let energy = |k: usize| {
+            let y = trajectory.sample(k);
+            d.energy(&y[..n], &y[n..])
+        };
+        let e0 = energy(0);
+        let kinetic_scale = e0.abs().max(1e-3);
+        let mut swing = 0.0f64;
+        for k in 0..t.len() {
+            let drift = (energy(k) - e0).abs();
+            assert!(drift < 1e-6 * kinetic_scale, "{name}: energy drifts {drift} J at t = {}", t[k]);
+            let y = trajectory.sample(k);
+            swing = swing.max((y[0] - y0[0]).abs());
+        }
+        // The test means something only if the neck actually moved.
+        assert!(swing > 0.05, "{name}: the chain barely moved ({swing} rad)");
+        let switches = trajectory.events.len();
+        assert!(switches > 0, "{name}: no spring crossed its neutral angle");
+    }
+}
+
+/// The five-segment model tends to the four-segment one as its split pivot stiffens.
+#[test]
+fn split_link_converges_to_the_four_segment_model() {
+    let options = SolverOptions::default();
+    let (_, reference) = run(model("four-segment"), &options);
+    let compared = ["moment_oc", "moment_c7_t1", "shear_c5_c6", "head_ang_acc", "head_cg_x", "hr_force"];
+    let mut previous = f64::INFINITY;
+    for stiffness in [2e3, 2e4, 2e5] {
+        let mut m = model("five-segment");
+        m.set_parameter("pivots.c3_c4.spring.flexion", stiffness).unwrap();
+        m.set_parameter("pivots.c3_c4.spring.extension", stiffness).unwrap();
+        let (_, summary) = run(m, &options);
+        let mut worst = 0.0f64;
+        for name in compared {
+            let (a, b) = (&summary.channels[name], &reference.channels[name]);
+            let s = b.max.abs().max(b.min.abs());
+            worst = worst.max((a.max - b.max).abs() / s).max((a.min - b.min).abs() / s);
+        }
+        let nic = (summary.criteria.nic_max - reference.criteria.nic_max).abs() / reference.criteria.nic_max;
+        worst = worst.max(nic);
+        eprintln!("c3_c4 stiffness {stiffness} N*m/rad: largest relative peak difference {worst:.2e}");
+        assert!(worst < previous, "no convergence at {stiffness}: {worst} after {previous}");
+        previous = worst;
+    }
+    assert!(previous < 0.01, "stiffest split still {previous} away");
+}
