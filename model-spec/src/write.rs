@@ -17,6 +17,19 @@ impl Model {
         serde_norway::to_string(&self.to_raw()).expect("a model always serializes")
     }
 
+    /// Check the model's values again (after parameters were set at run time), by the same
+    /// rules as a file: each problem as `path: message`.
+    pub fn check(&self) -> Result<(), Vec<String>> {
+        match crate::parse_model(&self.to_yaml(), &self.name, &self.name, None) {
+            Ok(_) => Ok(()),
+            Err(error) => Err(error
+                .diagnostics()
+                .iter()
+                .map(|d| format!("{}: {}", d.path, d.message))
+                .collect()),
+        }
+    }
+
     /// The model as the serde document it would be parsed from.
     pub fn to_raw(&self) -> raw::ModelFile {
         let link_name = |i: usize| self.links[i].name.clone();
