@@ -87,6 +87,7 @@ fn growth_with_the_number_of_links() {
         let generated = generate(&model, &format!("chain-{n}.yaml")).unwrap();
         eprintln!("chain of {n} links generated in {:?}", started.elapsed());
         let lines = generated.source.lines().count();
+        type_check(&generated.source, n);
         for (function, c) in &generated.op_counts {
             table.push_str(&format!(
                 "{n} | {function} | {} | {} | {} | {} | {} | {} | {lines}\n",
@@ -95,4 +96,43 @@ fn growth_with_the_number_of_links() {
         }
     }
     insta::assert_snapshot!(table);
+}
+
+/// Type-check a generated module with rustc (`--emit=metadata`: no code generation, so
+/// fast), against the runtime's real `Dynamics` interface.
+fn type_check(source: &str, n: usize) {
+    let dir = std::env::temp_dir().join(format!("whiplash-chain-{n}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("model.rs"), source).unwrap();
+    let dynamics = Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../runtime/src/dynamics.rs"
+    ));
+    let lib = format!(
+        "#[path = {:?}]\npub mod dynamics;\n#[allow(clippy::all, unused, missing_docs)]\npub mod model {{\n    include!(\"model.rs\");\n}}\n",
+        dynamics.canonicalize().unwrap()
+    );
+    std::fs::write(dir.join("lib.rs"), lib).unwrap();
+    let rustc = std::env::var("RUSTC").unwrap_or_else(|_| "rustc".to_string());
+    let output = std::process::Command::new(rustc)
+        .args([
+            "--edition",
+            "2024",
+            "--crate-type",
+            "lib",
+            "--emit=metadata",
+            "--crate-name",
+            "chain",
+        ])
+        .arg("-o")
+        .arg(dir.join("libchain.rmeta"))
+        .arg(dir.join("lib.rs"))
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        output.status.success(),
+        "chain of {n} links does not compile:\n{stderr}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
 }
