@@ -61,12 +61,22 @@ fn default_scenario_and_the_papers_variations() {
     snapshot("default", &summary);
 
     let variations: [(&str, fn(&mut Model)); 6] = [
-        ("delta_v_10", |m| simulate::set_delta_v(m, 10.0 / 3.6).unwrap()),
-        ("delta_v_30", |m| simulate::set_delta_v(m, 30.0 / 3.6).unwrap()),
+        ("delta_v_10", |m| {
+            simulate::set_delta_v(m, 10.0 / 3.6).unwrap()
+        }),
+        ("delta_v_30", |m| {
+            simulate::set_delta_v(m, 30.0 / 3.6).unwrap()
+        }),
         ("awareness_1_2", |m| m.scenario.awareness = 1.2),
-        ("no_head_restraint", |m| m.head_restraint.as_mut().unwrap().enabled = false),
-        ("backset_2cm", |m| m.set_parameter("head_restraint.backset", 0.02).unwrap()),
-        ("backset_16cm", |m| m.set_parameter("head_restraint.backset", 0.16).unwrap()),
+        ("no_head_restraint", |m| {
+            m.head_restraint.as_mut().unwrap().enabled = false
+        }),
+        ("backset_2cm", |m| {
+            m.set_parameter("head_restraint.backset", 0.02).unwrap()
+        }),
+        ("backset_16cm", |m| {
+            m.set_parameter("head_restraint.backset", 0.16).unwrap()
+        }),
     ];
     for (name, change) in variations {
         let mut m = model("four-segment");
@@ -78,13 +88,19 @@ fn default_scenario_and_the_papers_variations() {
 
 /// Largest magnitude of a channel, the scale its differences are judged against.
 fn scale(sim: &Simulation, channel: usize) -> f64 {
-    sim.columns[channel].iter().fold(0.0f64, |a, v| a.max(v.abs()))
+    sim.columns[channel]
+        .iter()
+        .fold(0.0f64, |a, v| a.max(v.abs()))
 }
 
 /// Every published channel's max and min agree to `tolerance` of the channel's scale.
 fn assert_peaks_agree(a: &Simulation, b: &Simulation, tolerance: f64, what: &str) {
-    let pa = simulate::summarize(&model("four-segment"), a).unwrap().channels;
-    let pb = simulate::summarize(&model("four-segment"), b).unwrap().channels;
+    let pa = simulate::summarize(&model("four-segment"), a)
+        .unwrap()
+        .channels;
+    let pb = simulate::summarize(&model("four-segment"), b)
+        .unwrap()
+        .channels;
     for (i, info) in a.channels.iter().enumerate() {
         if info.auxiliary {
             continue;
@@ -139,8 +155,47 @@ fn without_a_pulse_the_model_stays_at_rest() {
             assert!(drift < 1e-9, "{name}: theta_{link} drifts {drift} deg");
         }
         assert_eq!(summary.criteria.hrc_start_ms, None);
+        if name == "four-segment" {
+            // Newton at rest: the pivot below carries the weight of everything above it, and
+            // the bending moment at OC balances the head's weight about OC.
+            let g = 9.81;
+            let head = 5.5;
+            let above = [
+                8.14 + 0.456 + 1.02 + head,
+                0.456 + 1.02 + head,
+                1.02 + head,
+                head,
+            ];
+            for (pivot, mass) in ["t4_t5", "c7_t1", "c5_c6", "oc"].iter().zip(above) {
+                let fy = sim.column(&format!("force_{pivot}_y")).unwrap();
+                let fx = sim.column(&format!("force_{pivot}_x")).unwrap();
+                assert!(
+                    fy.iter().all(|f| (f - mass * g).abs() < 1e-9),
+                    "{pivot}: {}",
+                    fy[0]
+                );
+                assert!(fx.iter().all(|f| f.abs() < 1e-9), "{pivot}: {}", fx[0]);
+            }
+            let moment = sim.column("moment_oc").unwrap();
+            let expected = head * g * 0.0503 * 33f64.to_radians().sin();
+            assert!(
+                moment.iter().all(|m| (m - expected).abs() < 1e-9),
+                "{} vs {expected}",
+                moment[0]
+            );
+            let axial = sim.column("axial_oc").unwrap();
+            let compression = -head * g * 33f64.to_radians().cos();
+            assert!(
+                (axial[0] - compression).abs() < 1e-9,
+                "{} vs {compression}",
+                axial[0]
+            );
+        }
         let acc = sim.column("head_ang_acc").unwrap();
-        assert!(acc.iter().all(|a| a.abs() < 1e-8), "{name}: head accelerates");
+        assert!(
+            acc.iter().all(|a| a.abs() < 1e-8),
+            "{name}: head accelerates"
+        );
     }
 }
 
@@ -152,7 +207,8 @@ fn energy_is_conserved_without_damping() {
         let mut m = model(name);
         simulate::set_delta_v(&mut m, 0.0).unwrap();
         for pivot in m.pivots.clone() {
-            m.set_parameter(&format!("pivots.{}.damping", pivot.name), 0.0).unwrap();
+            m.set_parameter(&format!("pivots.{}.damping", pivot.name), 0.0)
+                .unwrap();
         }
         m.head_restraint.as_mut().unwrap().enabled = false;
         let prepared = Prepared::new(m, true).unwrap();
@@ -177,7 +233,11 @@ fn energy_is_conserved_without_damping() {
         let mut swing = 0.0f64;
         for k in 0..t.len() {
             let drift = (energy(k) - e0).abs();
-            assert!(drift < 1e-6 * kinetic_scale, "{name}: energy drifts {drift} J at t = {}", t[k]);
+            assert!(
+                drift < 1e-6 * kinetic_scale,
+                "{name}: energy drifts {drift} J at t = {}",
+                t[k]
+            );
             let y = trajectory.sample(k);
             swing = swing.max((y[0] - y0[0]).abs());
         }
@@ -193,23 +253,40 @@ fn energy_is_conserved_without_damping() {
 fn split_link_converges_to_the_four_segment_model() {
     let options = SolverOptions::default();
     let (_, reference) = run(model("four-segment"), &options);
-    let compared = ["moment_oc", "moment_c7_t1", "shear_c5_c6", "head_ang_acc", "head_cg_x", "hr_force"];
+    let compared = [
+        "moment_oc",
+        "moment_c7_t1",
+        "shear_c5_c6",
+        "head_ang_acc",
+        "head_cg_x",
+        "hr_force",
+    ];
     let mut previous = f64::INFINITY;
     for stiffness in [2e3, 2e4, 2e5] {
         let mut m = model("five-segment");
-        m.set_parameter("pivots.c3_c4.spring.flexion", stiffness).unwrap();
-        m.set_parameter("pivots.c3_c4.spring.extension", stiffness).unwrap();
+        m.set_parameter("pivots.c3_c4.spring.flexion", stiffness)
+            .unwrap();
+        m.set_parameter("pivots.c3_c4.spring.extension", stiffness)
+            .unwrap();
         let (_, summary) = run(m, &options);
         let mut worst = 0.0f64;
         for name in compared {
             let (a, b) = (&summary.channels[name], &reference.channels[name]);
             let s = b.max.abs().max(b.min.abs());
-            worst = worst.max((a.max - b.max).abs() / s).max((a.min - b.min).abs() / s);
+            worst = worst
+                .max((a.max - b.max).abs() / s)
+                .max((a.min - b.min).abs() / s);
         }
-        let nic = (summary.criteria.nic_max - reference.criteria.nic_max).abs() / reference.criteria.nic_max;
+        let nic = (summary.criteria.nic_max - reference.criteria.nic_max).abs()
+            / reference.criteria.nic_max;
         worst = worst.max(nic);
-        eprintln!("c3_c4 stiffness {stiffness} N*m/rad: largest relative peak difference {worst:.2e}");
-        assert!(worst < previous, "no convergence at {stiffness}: {worst} after {previous}");
+        eprintln!(
+            "c3_c4 stiffness {stiffness} N*m/rad: largest relative peak difference {worst:.2e}"
+        );
+        assert!(
+            worst < previous,
+            "no convergence at {stiffness}: {worst} after {previous}"
+        );
         previous = worst;
     }
     assert!(previous < 0.01, "stiffest split still {previous} away");
