@@ -8,6 +8,7 @@ use crate::registry;
 use crate::solver::{self, SolverOptions, SolverStats};
 use serde::Serialize;
 use std::collections::BTreeMap;
+use std::sync::OnceLock;
 use whiplash_spec::Model;
 use whiplash_spec::model::Pulse;
 
@@ -27,9 +28,10 @@ impl Prepared {
     pub fn new(model: Model, prefer_compiled: bool) -> Result<Prepared, RunError> {
         if prefer_compiled {
             if let Some(compiled) = registry::find(&model.name) {
-                let compiled_model = compiled_model(compiled)?;
-                if same_structure(&compiled_model, &model) {
-                    let values = parameter_values(&model, compiled.parameters)?;
+                let reference = cached_compiled_model(compiled)?;
+                let parameters = model.parameters();
+                if same_structure(reference, &model, &parameters) {
+                    let values = parameter_values(&model, &parameters, compiled.parameters)?;
                     return Ok(Prepared {
                         dynamics: (compiled.build)(&values),
                         model,
@@ -49,26 +51,71 @@ impl Prepared {
 
 /// The validated model of a compiled-in model.
 pub fn compiled_model(compiled: &registry::CompiledModel) -> Result<Model, RunError> {
-    whiplash_spec::parse(compiled.yaml, &format!("{}.yaml", compiled.name))
-        .map_err(|e| RunError::Model(e.to_string()))
+    cached_compiled_model(compiled).map(|c| c.model.clone())
 }
 
-/// Models with the same topology and spring laws share generated code.
-fn same_structure(a: &Model, b: &Model) -> bool {
-    let paths = |m: &Model| -> Vec<String> { m.parameters().into_iter().map(|p| p.path).collect() };
-    paths(a) == paths(b)
-        && a.posture == b.posture
-        && a.head_restraint.is_some() == b.head_restraint.is_some()
-        && a.bodies
+/// A compiled-in model as parsed from its embedded YAML, and its parameter paths.
+struct CompiledReference {
+    model: Model,
+    paths: Vec<String>,
+}
+
+/// The compiled-in model, parsed once per process: parsing the YAML costs more than all
+/// the rest of preparing a run, and a sweep prepares one run per grid point.
+fn cached_compiled_model(
+    compiled: &registry::CompiledModel,
+) -> Result<&'static CompiledReference, RunError> {
+    static PARSED: OnceLock<Vec<Result<CompiledReference, String>>> = OnceLock::new();
+    let parsed = PARSED.get_or_init(|| {
+        registry::MODELS
+            .iter()
+            .map(|m| {
+                let model = whiplash_spec::parse(m.yaml, &format!("{}.yaml", m.name))
+                    .map_err(|e| e.to_string())?;
+                let paths = model.parameters().into_iter().map(|p| p.path).collect();
+                Ok(CompiledReference { model, paths })
+            })
+            .collect()
+    });
+    let index = registry::MODELS
+        .iter()
+        .position(|m| m.name == compiled.name)
+        .ok_or_else(|| RunError::Model(format!("`{}` is not compiled in", compiled.name)))?;
+    parsed[index]
+        .as_ref()
+        .map_err(|e| RunError::Model(e.clone()))
+}
+
+/// Models with the same topology and spring laws share generated code; `parameters` are
+/// those of `b`.
+fn same_structure(
+    a: &CompiledReference,
+    b: &Model,
+    parameters: &[whiplash_spec::model::Parameter],
+) -> bool {
+    let a_model = &a.model;
+    a.paths.len() == parameters.len()
+        && a.paths.iter().zip(parameters).all(|(x, y)| *x == y.path)
+        && a_model.posture == b.posture
+        && a_model.head_restraint.is_some() == b.head_restraint.is_some()
+        && a_model
+            .bodies
             .iter()
             .map(|b| b.link)
             .eq(b.bodies.iter().map(|b| b.link))
-        && a.head_restraint.as_ref().map(|h| h.body) == b.head_restraint.as_ref().map(|h| h.body)
+        && a_model.head_restraint.as_ref().map(|h| h.body)
+            == b.head_restraint.as_ref().map(|h| h.body)
 }
 
-/// The model's values in the order of a generated parameter vector.
-fn parameter_values(model: &Model, paths: &[&str]) -> Result<Vec<f64>, RunError> {
-    let parameters = model.parameters();
+/// The model's values in the order of a generated parameter vector; `parameters` are the
+/// model's, in whose order the generated vector mostly lists them.
+fn parameter_values(
+    model: &Model,
+    parameters: &[whiplash_spec::model::Parameter],
+    paths: &[&str],
+) -> Result<Vec<f64>, RunError> {
+    // search from just after the previous match, so the usual case is one comparison each
+    let mut next = 0;
     paths
         .iter()
         .map(|&path| {
@@ -76,15 +123,21 @@ fn parameter_values(model: &Model, paths: &[&str]) -> Result<Vec<f64>, RunError>
                 let on = model.head_restraint.as_ref().is_some_and(|h| h.enabled);
                 return Ok(f64::from(u8::from(on)));
             }
-            parameters
+            let (later, earlier) = parameters.split_at(next.min(parameters.len()));
+            let found = earlier
                 .iter()
-                .find(|p| p.path == path)
-                .map(|p| p.value)
-                .ok_or_else(|| {
-                    RunError::Model(format!(
-                        "the compiled model has parameter `{path}` that the model lacks"
-                    ))
-                })
+                .position(|p| p.path == path)
+                .map(|i| next + i)
+                .or_else(|| later.iter().position(|p| p.path == path));
+            match found {
+                Some(i) => {
+                    next = i + 1;
+                    Ok(parameters[i].value)
+                }
+                None => Err(RunError::Model(format!(
+                    "the compiled model has parameter `{path}` that the model lacks"
+                ))),
+            }
         })
         .collect()
 }
@@ -145,7 +198,8 @@ pub fn simulate(prepared: &Prepared, options: &SolverOptions) -> Result<Simulati
     let trajectory = solver::integrate(dynamics, &pulse, &breakpoints, &y0, &t, options)?;
 
     let nc = layout.channels.len();
-    let mut columns = vec![Vec::with_capacity(t.len()); nc];
+    // (`vec![Vec::with_capacity(..); nc]` would clone empty vectors, without the capacity)
+    let mut columns: Vec<Vec<f64>> = (0..nc).map(|_| Vec::with_capacity(t.len())).collect();
     let mut work = solver::Workspace::new(n);
     let mut qdd = vec![0.0; n];
     let mut out = vec![0.0; nc];
@@ -167,7 +221,10 @@ pub fn simulate(prepared: &Prepared, options: &SolverOptions) -> Result<Simulati
             });
         }
     }
+    let restraint_acts = model.head_restraint.as_ref().is_some_and(|h| h.enabled);
     let contact = match layout.roots.iter().position(|r| r == "head_restraint") {
+        // Without the restraint's force, crossing its plane is no contact.
+        Some(_) if !restraint_acts => (None, None),
         Some(root) => {
             let mut touches = trajectory.events.iter().filter(|e| e.root == root);
             let start = touches.find(|e| e.rising).map(|e| e.t);

@@ -60,7 +60,8 @@ fn default_scenario_and_the_papers_variations() {
     let (_, summary) = run(model("four-segment"), &options);
     snapshot("default", &summary);
 
-    let variations: [(&str, fn(&mut Model)); 6] = [
+    type Change = fn(&mut Model);
+    let variations: [(&str, Change); 6] = [
         ("delta_v_10", |m| {
             simulate::set_delta_v(m, 10.0 / 3.6).unwrap()
         }),
@@ -231,12 +232,11 @@ fn energy_is_conserved_without_damping() {
         let e0 = energy(0);
         let kinetic_scale = e0.abs().max(1e-3);
         let mut swing = 0.0f64;
-        for k in 0..t.len() {
+        for (k, tk) in t.iter().enumerate() {
             let drift = (energy(k) - e0).abs();
             assert!(
                 drift < 1e-6 * kinetic_scale,
-                "{name}: energy drifts {drift} J at t = {}",
-                t[k]
+                "{name}: energy drifts {drift} J at t = {tk}"
             );
             let y = trajectory.sample(k);
             swing = swing.max((y[0] - y0[0]).abs());
