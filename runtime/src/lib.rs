@@ -6,8 +6,12 @@
 pub mod criteria;
 pub mod dynamics;
 pub mod error;
+pub mod figures;
 pub mod interpreted;
 pub mod output;
 pub mod registry;
+pub mod report;
 pub mod simulate;
 pub mod solver;
+pub mod sweep;
+pub mod validate;

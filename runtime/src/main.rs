@@ -47,10 +47,31 @@ enum Command {
     },
     /// Simulate a scenario and print its peaks and criteria (and write them with --out).
     Simulate(Box<SimulateArgs>),
+    // ---- figures and report ----
+    /// Draw the seed paper's Figures 2-11 as SVG files into a directory.
+    Figures {
+        /// A compiled model's name or a YAML file.
+        #[arg(long, default_value = DEFAULT_MODEL)]
+        model: String,
+        /// Directory to write fig02_s_shape.svg ... fig11_backset.svg into.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Simulate a scenario and write a self-contained HTML report (DIR/report.html).
+    Report(Box<ReportArgs>),
+    // ---- end of figures and report ----
+    // --- sweep and validate ---
+    /// Run a parameter study over a grid of scenarios (or merge shards of one).
+    Sweep(Box<SweepCommand>),
+    /// Check the seed paper's findings against a model and print them as a table.
+    Validate(ValidateArgs),
+    // --- end sweep and validate ---
 }
 
+// ---- scenario flags shared by `simulate` and `report` ----
+/// The model and the scenario changes applied to it.
 #[derive(clap::Args)]
-struct SimulateArgs {
+struct ScenarioArgs {
     /// A compiled model's name or a YAML file (run by the interpreter if not compiled in).
     #[arg(long, default_value = DEFAULT_MODEL)]
     model: String,
@@ -72,6 +93,13 @@ struct SimulateArgs {
     /// Set any parameter by its path, with a unit: `--set links.thoracic.mass=8kg`.
     #[arg(long = "set", value_name = "PATH=VALUE")]
     set: Vec<String>,
+}
+// ---- end of scenario flags ----
+
+#[derive(clap::Args)]
+struct SimulateArgs {
+    #[command(flatten)]
+    scenario: ScenarioArgs,
     /// Integration method: bdf, esdirk34 or tr-bdf2.
     #[arg(long, default_value = "bdf")]
     solver: String,
@@ -165,6 +193,10 @@ fn run() -> Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
         Command::Simulate(args) => simulate_command(*args),
+        Command::Sweep(command) => sweep_command(*command),
+        Command::Validate(args) => validate_command(args),
+        Command::Figures { model, out } => figures_command(&model, &out),
+        Command::Report(args) => report_command(*args),
     }
 }
 
@@ -191,7 +223,8 @@ fn quantity(flag: &str, text: &str, dimension: Dimension) -> Result<f64> {
     parse_quantity_with_unit(text, dimension).with_context(|| format!("--{flag} {text}"))
 }
 
-fn simulate_command(args: SimulateArgs) -> Result<ExitCode> {
+/// The model of `args.model` with the scenario flags applied; the file's path when it is one.
+fn scenario_model(args: &ScenarioArgs) -> Result<(Model, Option<PathBuf>)> {
     let (mut model, file) = resolve(&args.model)?;
     if let Some(dv) = &args.delta_v {
         simulate::set_delta_v(&mut model, quantity("delta-v", dv, Dimension::SPEED)?)?;
@@ -203,7 +236,10 @@ fn simulate_command(args: SimulateArgs) -> Result<ExitCode> {
     if let Some(backset) = &args.backset {
         let backset = quantity("backset", backset, Dimension::LENGTH)?;
         if backset < 0.0 {
-            bail!("--backset {backset}: the head would start inside the head restraint");
+            bail!(
+                "--backset {}: the head would start inside the head restraint",
+                args.backset.as_deref().unwrap_or_default()
+            );
         }
         model
             .set_parameter("head_restraint.backset", backset)
@@ -232,12 +268,23 @@ fn simulate_command(args: SimulateArgs) -> Result<ExitCode> {
                 model.name
             )
         })?;
-        let value = quantity("set", value, dimension)
-            .with_context(|| format!("parameter `{path}` is in {dimension}"))?;
+        let value = parse_quantity_with_unit(value, dimension)
+            .with_context(|| format!("--set {assignment}"))?;
         model
             .set_parameter(path, value)
             .with_context(|| format!("--set {assignment}"))?;
     }
+    if let Err(problems) = model.check() {
+        bail!(
+            "the scenario makes the model invalid:\n  {}",
+            problems.join("\n  ")
+        );
+    }
+    Ok((model, file))
+}
+
+fn simulate_command(args: SimulateArgs) -> Result<ExitCode> {
+    let (model, file) = scenario_model(&args.scenario)?;
     let method: Method = args
         .solver
         .parse()
@@ -275,3 +322,187 @@ fn simulate_command(args: SimulateArgs) -> Result<ExitCode> {
     }
     Ok(ExitCode::SUCCESS)
 }
+
+// ---- figures and report ----
+#[derive(clap::Args)]
+struct ReportArgs {
+    #[command(flatten)]
+    scenario: ScenarioArgs,
+    /// Directory to write report.html into.
+    #[arg(long)]
+    out: PathBuf,
+}
+
+fn figures_command(model: &str, out: &Path) -> Result<ExitCode> {
+    let (model, _) = resolve(model)?;
+    let figures = whiplash::figures::seed_figures(&model, &SolverOptions::default())
+        .context("making the figures")?;
+    let written = whiplash::figures::write_figures(out, &figures)
+        .with_context(|| format!("writing the figures to {}", out.display()))?;
+    for path in written {
+        println!("wrote {}", path.display());
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn report_command(args: ReportArgs) -> Result<ExitCode> {
+    let (model, _) = scenario_model(&args.scenario)?;
+    let prepared = Prepared::new(model, true)?;
+    let simulation = simulate::simulate(&prepared, &SolverOptions::default())?;
+    let summary = simulate::summarize(&prepared.model, &simulation)?;
+    let html = whiplash::report::report_html(&prepared.model, &simulation, &summary)
+        .context("making the report")?;
+    let path = whiplash::report::write_report(&args.out, &html)
+        .with_context(|| format!("writing the report to {}", args.out.display()))?;
+    println!("wrote {}", path.display());
+    Ok(ExitCode::SUCCESS)
+}
+// ---- end of figures and report ----
+
+// --- sweep and validate ---
+
+#[derive(clap::Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+struct SweepCommand {
+    #[command(subcommand)]
+    action: Option<SweepAction>,
+    #[command(flatten)]
+    run: SweepArgs,
+}
+
+#[derive(Subcommand)]
+enum SweepAction {
+    /// Merge the shard directories of one sweep into one table, in run order.
+    Merge {
+        /// The shard directories (each with sweep.json and sweep.csv).
+        #[arg(required = true)]
+        shards: Vec<PathBuf>,
+        /// Write the merged sweep.csv and sweep.json into this directory.
+        #[arg(long)]
+        out: PathBuf,
+    },
+}
+
+#[derive(clap::Args)]
+struct SweepArgs {
+    /// A varied quantity, NAME=a,b,c or NAME=start:end:step with units: delta_v,
+    /// pulse_duration, backset, awareness, head_restraint (on,off) or any `--set` path.
+    /// Repeat for a grid; the last varies fastest.
+    #[arg(long = "vary", value_name = "NAME=VALUES", required = true)]
+    vary: Vec<String>,
+    /// A compiled model's name or a YAML file.
+    #[arg(long, default_value = DEFAULT_MODEL)]
+    model: String,
+    /// Integration method: bdf, esdirk34 or tr-bdf2.
+    #[arg(long, default_value = "bdf")]
+    solver: String,
+    /// Relative tolerance of the integration.
+    #[arg(long)]
+    rtol: Option<f64>,
+    /// Absolute tolerance of the integration.
+    #[arg(long)]
+    atol: Option<f64>,
+    /// Table format: csv or parquet.
+    #[arg(long, default_value = "csv")]
+    format: String,
+    /// Run only part K of N of the grid (1-based): the runs whose index i has i % N == K-1.
+    #[arg(long, value_name = "K/N")]
+    shard: Option<String>,
+    /// Write sweep.csv (or sweep.parquet) and sweep.json into this directory.
+    #[arg(long, required = true)]
+    out: Option<PathBuf>,
+}
+
+#[derive(clap::Args)]
+struct ValidateArgs {
+    /// A compiled model's name or a YAML file.
+    #[arg(long, default_value = DEFAULT_MODEL)]
+    model: String,
+    /// Print the findings as JSON instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+fn sweep_command(command: SweepCommand) -> Result<ExitCode> {
+    use std::io::IsTerminal;
+    use whiplash::sweep::{self, Format, RunSettings, Shard, Sweep};
+    if let Some(SweepAction::Merge { shards, out }) = command.action {
+        let report = sweep::merge(&shards, &out).context("merging the shards")?;
+        println!(
+            "merged {} shards: {} runs ({} ok, {} error); wrote {} and {}",
+            shards.len(),
+            report.runs,
+            report.ok,
+            report.errors,
+            report.table.display(),
+            report.json.display()
+        );
+        return Ok(ExitCode::SUCCESS);
+    }
+    let args = command.run;
+    let out = args.out.context("--out DIR is required")?;
+    let (model, file) = resolve(&args.model)?;
+    let method: Method = args
+        .solver
+        .parse()
+        .map_err(|e| anyhow::anyhow!("--solver: {e}"))?;
+    let mut options = SolverOptions {
+        method,
+        ..SolverOptions::default()
+    };
+    if let Some(rtol) = args.rtol {
+        options.rtol = rtol;
+    }
+    if let Some(atol) = args.atol {
+        options.atol = atol;
+    }
+    let format: Format = args
+        .format
+        .parse()
+        .map_err(|e| anyhow::anyhow!("--format: {e}"))?;
+    let shard = args.shard.as_deref().map(str::parse::<Shard>).transpose()?;
+    let sweep = Sweep::new(model, &args.model, &args.vary, options)?;
+    if registry::find(&sweep.base.name).is_none() {
+        eprintln!(
+            "note: model `{}` from {} is not compiled in: running it through the interpreter",
+            sweep.base.name,
+            file.as_deref()
+                .map_or("?".into(), |f| f.display().to_string())
+        );
+    }
+    let started = std::time::Instant::now();
+    let settings = RunSettings {
+        format,
+        shard,
+        progress: std::io::stderr().is_terminal(),
+    };
+    let report = sweep
+        .run(&out, settings)
+        .with_context(|| format!("running the sweep into {}", out.display()))?;
+    println!(
+        "{} runs{} of a grid of {} ({} ok, {} error) in {:.1} s; wrote {} and {}",
+        report.runs,
+        shard.map_or(String::new(), |s| format!(" (shard {s})")),
+        sweep.grid.len(),
+        report.ok,
+        report.errors,
+        started.elapsed().as_secs_f64(),
+        report.table.display(),
+        report.json.display()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+fn validate_command(args: ValidateArgs) -> Result<ExitCode> {
+    let (model, _) = resolve(&args.model)?;
+    let validation = whiplash::validate::validate(&model, &SolverOptions::default())
+        .context("computing the findings")?;
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&validation)?);
+    } else {
+        print!("{}", whiplash::validate::table(&validation));
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+// --- end sweep and validate ---

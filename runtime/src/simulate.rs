@@ -9,8 +9,8 @@ use crate::solver::{self, SolverOptions, SolverStats};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::sync::OnceLock;
-use whiplash_spec::Model;
 use whiplash_spec::model::Pulse;
+use whiplash_spec::{Model, Parameter};
 
 /// A model ready to run: the validated model (with any overrides) and its equations.
 pub struct Prepared {
@@ -88,11 +88,7 @@ fn cached_compiled_model(
 
 /// Models with the same topology and spring laws share generated code; `parameters` are
 /// those of `b`.
-fn same_structure(
-    a: &CompiledReference,
-    b: &Model,
-    parameters: &[whiplash_spec::model::Parameter],
-) -> bool {
+fn same_structure(a: &CompiledReference, b: &Model, parameters: &[Parameter]) -> bool {
     let a_model = &a.model;
     a.paths.len() == parameters.len()
         && a.paths.iter().zip(parameters).all(|(x, y)| *x == y.path)
@@ -111,7 +107,7 @@ fn same_structure(
 /// model's, in whose order the generated vector mostly lists them.
 fn parameter_values(
     model: &Model,
-    parameters: &[whiplash_spec::model::Parameter],
+    parameters: &[Parameter],
     paths: &[&str],
 ) -> Result<Vec<f64>, RunError> {
     // search from just after the previous match, so the usual case is one comparison each
@@ -123,12 +119,12 @@ fn parameter_values(
                 let on = model.head_restraint.as_ref().is_some_and(|h| h.enabled);
                 return Ok(f64::from(u8::from(on)));
             }
-            let (later, earlier) = parameters.split_at(next.min(parameters.len()));
-            let found = earlier
+            let (before, after) = parameters.split_at(next.min(parameters.len()));
+            let found = after
                 .iter()
                 .position(|p| p.path == path)
                 .map(|i| next + i)
-                .or_else(|| later.iter().position(|p| p.path == path));
+                .or_else(|| before.iter().position(|p| p.path == path));
             match found {
                 Some(i) => {
                     next = i + 1;

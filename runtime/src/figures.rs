@@ -1,0 +1,806 @@
+//! The seed paper's Figures 2–11 (MODEL.md section 9) as SVG, and the plotting functions
+//! that draw them (line plots of channels over time and spine posture snapshots).
+//!
+//! Figures are rendered in memory first; [`write_figures`] stages them in a temporary
+//! folder inside the output folder and renames them into place only when all are written,
+//! so a failed run leaves no partial set.
+
+use crate::error::RunError;
+use crate::simulate::{self, Prepared, Simulation};
+use crate::solver::SolverOptions;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+use whiplash_spec::Model;
+
+/// Why figures could not be made.
+#[derive(Debug, thiserror::Error)]
+pub enum FigureError {
+    /// A simulation failed.
+    #[error(transparent)]
+    Run(#[from] RunError),
+    /// The model cannot give what a figure needs.
+    #[error("{0}")]
+    Model(String),
+    /// Drawing failed.
+    #[error("drawing {figure}: {message}")]
+    Draw {
+        /// The figure or plot being drawn.
+        figure: String,
+        /// What went wrong.
+        message: String,
+    },
+}
+
+/// One rendered figure.
+#[derive(Clone, Debug)]
+pub struct Figure {
+    /// File name in the output folder (`fig05_oc_moment.svg`).
+    pub file_name: &'static str,
+    /// Title drawn on the figure.
+    pub title: String,
+    /// Horizontal axis label, with unit.
+    pub x_label: String,
+    /// Vertical axis label, with unit.
+    pub y_label: String,
+    /// The SVG document.
+    pub svg: String,
+}
+
+/// One curve of a line plot.
+#[derive(Clone, Debug)]
+pub struct Series {
+    /// Legend text; empty for no legend entry.
+    pub label: String,
+    /// Abscissae, in the plot's x unit.
+    pub x: Vec<f64>,
+    /// Ordinates, in the plot's y unit.
+    pub y: Vec<f64>,
+}
+
+/// Where a plot's legend sits inside the plotting area.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LegendCorner {
+    /// Top right.
+    UpperRight,
+    /// Top left.
+    UpperLeft,
+    /// Bottom right.
+    LowerRight,
+    /// Bottom left.
+    LowerLeft,
+}
+
+/// A line plot: curves over a shared x axis.
+#[derive(Clone, Debug)]
+pub struct LinePlot {
+    /// Title.
+    pub title: String,
+    /// Horizontal axis label, with unit.
+    pub x_label: String,
+    /// Vertical axis label, with unit.
+    pub y_label: String,
+    /// The curves, drawn in order.
+    pub series: Vec<Series>,
+    /// Legend position.
+    pub legend: LegendCorner,
+    /// Size in pixels (width, height).
+    pub size: (u32, u32),
+}
+
+/// A rendered line plot with the pixel geometry of its plotting area, so that a page can
+/// place a time cursor on it.
+#[derive(Clone, Debug)]
+pub struct RenderedPlot {
+    /// The SVG document.
+    pub svg: String,
+    /// Left and right pixel columns of the plotting area (px).
+    pub x_pixels: (i32, i32),
+    /// Top and bottom pixel rows of the plotting area (px).
+    pub y_pixels: (i32, i32),
+    /// The x values at the left and right edges of the plotting area, in the x unit.
+    pub x_range: (f64, f64),
+}
+
+/// Colours of successive curves: distinguishable, and readable on white.
+const COLOURS: [RGBColor; 8] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(255, 127, 14),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(23, 190, 207),
+];
+
+const FONT: &str = "sans-serif";
+
+fn draw_error(figure: &str) -> impl Fn(&dyn std::fmt::Display) -> FigureError + '_ {
+    move |e| FigureError::Draw {
+        figure: figure.to_string(),
+        message: e.to_string(),
+    }
+}
+
+/// Padded range of some values; never empty.
+fn padded_range(values: impl Iterator<Item = f64>, pad: f64) -> (f64, f64) {
+    let (lo, hi) = values
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        });
+    if !lo.is_finite() {
+        return (-1.0, 1.0);
+    }
+    let span = hi - lo;
+    if span <= f64::EPSILON * hi.abs().max(1.0) {
+        let half = if hi.abs() > 0.0 { 0.1 * hi.abs() } else { 1.0 };
+        return (lo - half, hi + half);
+    }
+    (lo - pad * span, hi + pad * span)
+}
+
+/// Decimals enough to tell apart ticks about a tenth of `span` apart.
+fn tick_decimals(span: f64) -> usize {
+    let step = span.abs() / 10.0;
+    if step > 0.0 && step.is_finite() {
+        (-step.log10().floor()).max(0.0) as usize
+    } else {
+        0
+    }
+}
+
+fn legend_position(corner: LegendCorner) -> SeriesLabelPosition {
+    match corner {
+        LegendCorner::UpperRight => SeriesLabelPosition::UpperRight,
+        LegendCorner::UpperLeft => SeriesLabelPosition::UpperLeft,
+        LegendCorner::LowerRight => SeriesLabelPosition::LowerRight,
+        LegendCorner::LowerLeft => SeriesLabelPosition::LowerLeft,
+    }
+}
+
+/// Draw a line plot as SVG: title, axes with their labels, a grid, the curves and a
+/// legend of the labelled curves.
+pub fn line_plot(plot: &LinePlot) -> Result<RenderedPlot, FigureError> {
+    let err = draw_error(&plot.title);
+    let x_range = padded_range(plot.series.iter().flat_map(|s| s.x.iter().copied()), 0.0);
+    let y_range = padded_range(plot.series.iter().flat_map(|s| s.y.iter().copied()), 0.06);
+    let (x_decimals, y_decimals) = (
+        tick_decimals(x_range.1 - x_range.0),
+        tick_decimals(y_range.1 - y_range.0),
+    );
+    let mut svg = String::new();
+    let pixels;
+    {
+        let root = SVGBackend::with_string(&mut svg, plot.size).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| err(&e))?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(&plot.title, (FONT, 20))
+            .margin(12)
+            .margin_right(24)
+            .x_label_area_size(44)
+            .y_label_area_size(72)
+            .build_cartesian_2d(x_range.0..x_range.1, y_range.0..y_range.1)
+            .map_err(|e| err(&e))?;
+        chart
+            .configure_mesh()
+            .x_desc(&plot.x_label)
+            .y_desc(&plot.y_label)
+            .x_label_formatter(&|v| format!("{v:.*}", x_decimals))
+            .y_label_formatter(&|v| format!("{v:.*}", y_decimals))
+            .axis_desc_style((FONT, 15))
+            .label_style((FONT, 13))
+            .light_line_style(RGBColor(240, 240, 240))
+            .bold_line_style(RGBColor(215, 215, 215))
+            .draw()
+            .map_err(|e| err(&e))?;
+        if y_range.0 < 0.0 && y_range.1 > 0.0 {
+            chart
+                .draw_series(LineSeries::new(
+                    [(x_range.0, 0.0), (x_range.1, 0.0)],
+                    RGBColor(120, 120, 120).stroke_width(1),
+                ))
+                .map_err(|e| err(&e))?;
+        }
+        let mut labelled = false;
+        for (i, series) in plot.series.iter().enumerate() {
+            let colour = COLOURS[i % COLOURS.len()];
+            let drawn = chart
+                .draw_series(LineSeries::new(
+                    series.x.iter().copied().zip(series.y.iter().copied()),
+                    colour.stroke_width(2),
+                ))
+                .map_err(|e| err(&e))?;
+            if !series.label.is_empty() {
+                labelled = true;
+                drawn.label(&series.label).legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 22, y)], colour.stroke_width(3))
+                });
+            }
+        }
+        if labelled {
+            chart
+                .configure_series_labels()
+                .position(legend_position(plot.legend))
+                .label_font((FONT, 14))
+                .background_style(WHITE.mix(0.9))
+                .border_style(RGBColor(160, 160, 160))
+                .draw()
+                .map_err(|e| err(&e))?;
+        }
+        let (xs, ys) = chart.plotting_area().get_pixel_range();
+        pixels = ((xs.start, xs.end), (ys.start, ys.end));
+        root.present().map_err(|e| err(&e))?;
+    }
+    Ok(RenderedPlot {
+        svg,
+        x_pixels: pixels.0,
+        y_pixels: pixels.1,
+        x_range,
+    })
+}
+
+/// The geometry of one posture: pivot positions and the head CG, vehicle frame (m).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Posture {
+    /// Time (s).
+    pub t: f64,
+    /// Pivot positions `P_0 … P_n` (m): `P_0` is the origin (the seat pivot) and
+    /// `P_i = P_{i−1} + L_i·(sin θ_i, cos θ_i)`, so `P_n` is the top of the last link.
+    pub pivots: Vec<(f64, f64)>,
+    /// The head CG (m), if the model has a head.
+    pub head_cg: Option<(f64, f64)>,
+}
+
+/// The index of the model's head body: the head restraint's body, or the body named `head`.
+pub fn head_body(model: &Model) -> Option<usize> {
+    model
+        .head_restraint
+        .as_ref()
+        .map(|h| h.body)
+        .or_else(|| model.bodies.iter().position(|b| b.name == "head"))
+}
+
+/// The posture of `model` at link angles `theta` (rad, one per link from the seat up).
+pub fn posture(model: &Model, t: f64, theta: &[f64]) -> Posture {
+    let mut pivots = vec![(0.0, 0.0)];
+    for (link, &angle) in model.links.iter().zip(theta) {
+        let (x, y) = *pivots.last().unwrap_or(&(0.0, 0.0));
+        pivots.push((x + link.length * angle.sin(), y + link.length * angle.cos()));
+    }
+    let head_cg = head_body(model).and_then(|b| {
+        let body = &model.bodies[b];
+        let (x, y) = *pivots.get(body.link + 1)?;
+        let angle = *theta.get(body.link)?;
+        // Offsets along e = (sin θ, cos θ) and n = (cos θ, −sin θ) from the link's end.
+        Some((
+            x + body.offset_along * angle.sin() + body.offset_normal * angle.cos(),
+            y + body.offset_along * angle.cos() - body.offset_normal * angle.sin(),
+        ))
+    });
+    Posture { t, pivots, head_cg }
+}
+
+/// The model's initial posture (t = 0, link angles as in the model).
+pub fn initial_posture(model: &Model) -> Posture {
+    let theta: Vec<f64> = model.links.iter().map(|l| l.angle).collect();
+    posture(model, 0.0, &theta)
+}
+
+/// The head restraint's front plane `x = x_HR` (m): `x_HR = x_head_cg(0) − r_head −
+/// backset`, or `None` when the model has no head restraint.
+pub fn head_restraint_plane(model: &Model) -> Option<f64> {
+    let hr = model.head_restraint.as_ref()?;
+    let (x, _) = initial_posture(model).head_cg?;
+    Some(x - hr.head_radius - hr.backset)
+}
+
+/// The link angle columns `theta_<link>` (deg) of a simulation, one per link.
+pub fn theta_columns<'a>(
+    model: &Model,
+    sim: &'a Simulation,
+) -> Result<Vec<&'a [f64]>, FigureError> {
+    model
+        .links
+        .iter()
+        .map(|link| {
+            let name = format!("theta_{}", link.name);
+            sim.column(&name).ok_or_else(|| {
+                FigureError::Model(format!("the simulation has no channel `{name}`"))
+            })
+        })
+        .collect()
+}
+
+/// The postures at the samples nearest to `times` (s), from the `theta_<link>` channels.
+pub fn postures_at(
+    model: &Model,
+    sim: &Simulation,
+    times: &[f64],
+) -> Result<Vec<Posture>, FigureError> {
+    let columns = theta_columns(model, sim)?;
+    if sim.t.is_empty() {
+        return Err(FigureError::Model("the simulation has no samples".into()));
+    }
+    Ok(times
+        .iter()
+        .map(|&t| {
+            let k = nearest_sample(&sim.t, t);
+            let theta: Vec<f64> = columns.iter().map(|c| c[k].to_radians()).collect();
+            posture(model, sim.t[k], &theta)
+        })
+        .collect())
+}
+
+/// Index of the sample nearest to `t` in the increasing times `ts` (non-empty).
+fn nearest_sample(ts: &[f64], t: f64) -> usize {
+    let upper = ts.partition_point(|&s| s < t).min(ts.len() - 1);
+    if upper > 0 && (t - ts[upper - 1]) <= (ts[upper] - t) {
+        upper - 1
+    } else {
+        upper
+    }
+}
+
+/// Points on a circle of radius `r` about `centre` (closed polyline).
+fn circle_points(centre: (f64, f64), r: f64) -> Vec<(f64, f64)> {
+    (0..=72)
+        .map(|k| {
+            let a = std::f64::consts::TAU * f64::from(k) / 72.0;
+            (centre.0 + r * a.cos(), centre.1 + r * a.sin())
+        })
+        .collect()
+}
+
+/// Draw posture snapshots with equal axis scaling: each snapshot's pivot polyline
+/// `P_0…P_n` with its pivots marked, the head outline (radius `head_radius` m about the
+/// head CG), and the head restraint plane `x = x_hr` (m) as a vertical line.
+pub fn posture_plot(
+    title: &str,
+    postures: &[Posture],
+    head_radius: f64,
+    x_hr: Option<f64>,
+    size: (u32, u32),
+) -> Result<String, FigureError> {
+    let err = draw_error(title);
+    let mut xs: Vec<f64> = Vec::new();
+    let mut ys: Vec<f64> = Vec::new();
+    for p in postures {
+        xs.extend(p.pivots.iter().map(|q| q.0));
+        ys.extend(p.pivots.iter().map(|q| q.1));
+        if let Some((x, y)) = p.head_cg {
+            xs.extend([x - head_radius, x + head_radius]);
+            ys.extend([y - head_radius, y + head_radius]);
+        }
+    }
+    xs.extend(x_hr);
+    let (x0, x1) = padded_range(xs.into_iter(), 0.05);
+    let (y0, y1) = padded_range(ys.into_iter(), 0.05);
+
+    fn build<'a, 'b>(
+        root: &'a DrawingArea<SVGBackend<'b>, Shift>,
+        title: &str,
+    ) -> ChartBuilder<'a, 'b, SVGBackend<'b>> {
+        let mut builder = ChartBuilder::on(root);
+        builder
+            .caption(title, (FONT, 20))
+            .margin(12)
+            .margin_right(24)
+            .x_label_area_size(44)
+            .y_label_area_size(64);
+        builder
+    }
+    // The plotting area's pixel size does not depend on the ranges: measure it on a
+    // throwaway drawing, then widen one range so that a metre is as long in x as in y.
+    let (pw, ph) = {
+        let mut scratch = String::new();
+        let root = SVGBackend::with_string(&mut scratch, size).into_drawing_area();
+        let chart = build(&root, title)
+            .build_cartesian_2d(0.0..1.0, 0.0..1.0)
+            .map_err(|e| err(&e))?;
+        let (px, py) = chart.plotting_area().get_pixel_range();
+        (f64::from(px.end - px.start), f64::from(py.end - py.start))
+    };
+    let scale = (pw / (x1 - x0)).min(ph / (y1 - y0));
+    let (cx, cy) = ((x0 + x1) / 2.0, (y0 + y1) / 2.0);
+    let (hx, hy) = (pw / scale / 2.0, ph / scale / 2.0);
+    let (x0, x1, y0, y1) = (cx - hx, cx + hx, cy - hy, cy + hy);
+
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| err(&e))?;
+        let mut chart = build(&root, title)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(|e| err(&e))?;
+        chart
+            .configure_mesh()
+            .x_desc("x, forward (m)")
+            .y_desc("y, up (m)")
+            .x_label_formatter(&|v| format!("{v:.*}", tick_decimals(x1 - x0)))
+            .y_label_formatter(&|v| format!("{v:.*}", tick_decimals(y1 - y0)))
+            .axis_desc_style((FONT, 15))
+            .label_style((FONT, 13))
+            .light_line_style(RGBColor(242, 242, 242))
+            .bold_line_style(RGBColor(215, 215, 215))
+            .draw()
+            .map_err(|e| err(&e))?;
+        if let Some(x) = x_hr {
+            let grey = RGBColor(90, 90, 90);
+            chart
+                .draw_series(LineSeries::new([(x, y0), (x, y1)], grey.stroke_width(3)))
+                .map_err(|e| err(&e))?
+                .label(format!("head restraint plane x = {x:.3} m"))
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 22, y)], grey.stroke_width(3))
+                });
+        }
+        for (i, p) in postures.iter().enumerate() {
+            let colour = COLOURS[i % COLOURS.len()];
+            chart
+                .draw_series(LineSeries::new(
+                    p.pivots.iter().copied(),
+                    colour.stroke_width(3),
+                ))
+                .map_err(|e| err(&e))?
+                .label(format!("t = {:.0} ms", p.t * 1e3))
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 22, y)], colour.stroke_width(3))
+                });
+            chart
+                .draw_series(p.pivots.iter().map(|&q| Circle::new(q, 3, colour.filled())))
+                .map_err(|e| err(&e))?;
+            if let Some(cg) = p.head_cg {
+                chart
+                    .draw_series(LineSeries::new(
+                        circle_points(cg, head_radius),
+                        colour.mix(0.8).stroke_width(1),
+                    ))
+                    .map_err(|e| err(&e))?;
+                chart
+                    .draw_series([Circle::new(cg, 4, colour.stroke_width(2))])
+                    .map_err(|e| err(&e))?;
+            }
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::LowerRight)
+            .label_font((FONT, 13))
+            .background_style(WHITE.mix(0.9))
+            .border_style(RGBColor(160, 160, 160))
+            .draw()
+            .map_err(|e| err(&e))?;
+        root.present().map_err(|e| err(&e))?;
+    }
+    Ok(svg)
+}
+
+/// A channel's samples, or an error naming it.
+fn column<'a>(sim: &'a Simulation, name: &str) -> Result<&'a [f64], FigureError> {
+    sim.column(name)
+        .ok_or_else(|| FigureError::Model(format!("the simulation has no channel `{name}`")))
+}
+
+/// The sample times in ms.
+fn times_ms(sim: &Simulation) -> Vec<f64> {
+    sim.t.iter().map(|t| t * 1e3).collect()
+}
+
+/// Simulations of variants of one model, run once each (equal models share a run).
+struct Runs<'a> {
+    options: &'a SolverOptions,
+    done: Vec<(Model, Simulation)>,
+}
+
+impl Runs<'_> {
+    fn get(&mut self, model: Model) -> Result<&Simulation, FigureError> {
+        let index = match self.done.iter().position(|(m, _)| *m == model) {
+            Some(i) => i,
+            None => {
+                let prepared = Prepared::new(model.clone(), true)?;
+                let sim = simulate::simulate(&prepared, self.options)?;
+                self.done.push((model, sim));
+                self.done.len() - 1
+            }
+        };
+        Ok(&self.done[index].1)
+    }
+}
+
+const SIZE: (u32, u32) = (860, 520);
+
+fn with_backset(model: &Model, backset: f64) -> Result<Model, FigureError> {
+    let mut m = model.clone();
+    m.set_parameter("head_restraint.backset", backset)
+        .map_err(|e| FigureError::Model(format!("setting the backset: {e}")))?;
+    Ok(m)
+}
+
+fn without_head_restraint(model: &Model) -> Result<Model, FigureError> {
+    let mut m = model.clone();
+    match &mut m.head_restraint {
+        Some(hr) => hr.enabled = false,
+        None => {
+            return Err(FigureError::Model(format!(
+                "model `{}` has no head restraint, which figures 9-11 vary",
+                model.name
+            )));
+        }
+    }
+    Ok(m)
+}
+
+/// A figure of one channel over time across variants of the model.
+#[allow(clippy::too_many_arguments)]
+fn compare(
+    runs: &mut Runs,
+    file_name: &'static str,
+    title: String,
+    channel: &str,
+    y_label: &str,
+    scale: f64,
+    variants: Vec<(String, Model)>,
+    legend: LegendCorner,
+) -> Result<Figure, FigureError> {
+    let mut series = Vec::new();
+    for (label, model) in variants {
+        let sim = runs.get(model)?;
+        series.push(Series {
+            label,
+            x: times_ms(sim),
+            y: column(sim, channel)?.iter().map(|v| v * scale).collect(),
+        });
+    }
+    let plot = LinePlot {
+        title: title.clone(),
+        x_label: "t (ms)".into(),
+        y_label: y_label.into(),
+        series,
+        legend,
+        size: SIZE,
+    };
+    Ok(Figure {
+        file_name,
+        svg: line_plot(&plot)?.svg,
+        title,
+        x_label: plot.x_label,
+        y_label: plot.y_label,
+    })
+}
+
+/// Times of the posture snapshots of Figure 2: every 25 ms over the first 150 ms (s).
+pub const POSTURE_TIMES: [f64; 7] = [0.0, 0.025, 0.05, 0.075, 0.1, 0.125, 0.15];
+
+/// The model's name and scenario in a few words, for figure titles.
+fn scenario_words(model: &Model) -> String {
+    let s = simulate::scenario_summary(model);
+    let mut words = Vec::new();
+    if let Some(dv) = s.delta_v {
+        words.push(format!("{:.0} km/h", dv * 3.6));
+    }
+    match (s.head_restraint, s.backset) {
+        (true, Some(b)) => words.push(format!("backset {:.0} cm", b * 100.0)),
+        _ => words.push("no head restraint".into()),
+    }
+    words.join(", ")
+}
+
+/// Figures 2–11 of the seed paper for `model` (its scenario is the baseline that each
+/// figure varies), integrated with `options`.
+///
+/// | file | figure |
+/// |------|--------|
+/// | `fig02_s_shape.svg` | spine posture every 25 ms over the first 150 ms |
+/// | `fig03_ramping.svg` | head CG height in the T1 frame, `head_cg_in_t1_y` |
+/// | `fig04_head_angular_acceleration.svg` | `head_ang_acc` |
+/// | `fig05_oc_moment.svg` | `moment_oc` |
+/// | `fig06_c5_c6_shear.svg` | `shear_c5_c6` |
+/// | `fig07_delta_v.svg` | `moment_c7_t1` for Δv = 10, 15, 20, 25, 30 km/h |
+/// | `fig08_awareness.svg` | `moment_c7_t1` for awareness 1.0, 1.1, 1.2 |
+/// | `fig09_head_restraint_oc.svg` | `moment_oc` with and without the head restraint |
+/// | `fig10_head_restraint_c7_t1.svg` | `moment_c7_t1` with and without the head restraint |
+/// | `fig11_backset.svg` | `moment_oc` for backset 2, 4, 8, 12, 16 cm |
+pub fn seed_figures(model: &Model, options: &SolverOptions) -> Result<Vec<Figure>, FigureError> {
+    let mut runs = Runs {
+        options,
+        done: Vec::new(),
+    };
+    let base = model.clone();
+    let words = scenario_words(&base);
+    let mut figures = Vec::new();
+
+    // Figure 2: S-shape postures.
+    let sim = runs.get(base.clone())?;
+    let postures = postures_at(&base, sim, &POSTURE_TIMES)?;
+    let head_radius = base.head_restraint.as_ref().map_or(0.10, |h| h.head_radius);
+    let x_hr = base
+        .head_restraint
+        .as_ref()
+        .filter(|h| h.enabled)
+        .and_then(|_| head_restraint_plane(&base));
+    let title = format!("Figure 2: spine and head posture, 0-150 ms ({words})");
+    figures.push(Figure {
+        file_name: "fig02_s_shape.svg",
+        svg: posture_plot(&title, &postures, head_radius, x_hr, (860, 760))?,
+        title,
+        x_label: "x, forward (m)".into(),
+        y_label: "y, up (m)".into(),
+    });
+
+    let single = |runs: &mut Runs,
+                  file_name: &'static str,
+                  title: String,
+                  channel: &str,
+                  y_label: &str,
+                  scale: f64| {
+        compare(
+            runs,
+            file_name,
+            title,
+            channel,
+            y_label,
+            scale,
+            vec![(String::new(), base.clone())],
+            LegendCorner::UpperRight,
+        )
+    };
+    figures.push(single(
+        &mut runs,
+        "fig03_ramping.svg",
+        format!("Figure 3: ramping, head CG height in the T1 frame ({words})"),
+        "head_cg_in_t1_y",
+        "head CG y in T1 frame (mm)",
+        1e3,
+    )?);
+    figures.push(single(
+        &mut runs,
+        "fig04_head_angular_acceleration.svg",
+        format!("Figure 4: head angular acceleration ({words})"),
+        "head_ang_acc",
+        "head angular acceleration (rad/s²)",
+        1.0,
+    )?);
+    figures.push(single(
+        &mut runs,
+        "fig05_oc_moment.svg",
+        format!("Figure 5: neck moment at OC ({words})"),
+        "moment_oc",
+        "OC moment (N·m), + flexion",
+        1.0,
+    )?);
+    figures.push(single(
+        &mut runs,
+        "fig06_c5_c6_shear.svg",
+        format!("Figure 6: neck shear force at C5-C6 ({words})"),
+        "shear_c5_c6",
+        "C5-C6 shear (N), + anterior",
+        1.0,
+    )?);
+
+    let mut variants = Vec::new();
+    for kmh in [10.0, 15.0, 20.0, 25.0, 30.0] {
+        let mut m = base.clone();
+        simulate::set_delta_v(&mut m, kmh / 3.6)?;
+        variants.push((format!("Δv = {kmh:.0} km/h"), m));
+    }
+    figures.push(compare(
+        &mut runs,
+        "fig07_delta_v.svg",
+        "Figure 7: effect of Δv on the C7-T1 moment".into(),
+        "moment_c7_t1",
+        "C7-T1 moment (N·m), + flexion",
+        1.0,
+        variants,
+        LegendCorner::LowerRight,
+    )?);
+
+    let mut variants = Vec::new();
+    for awareness in [1.0, 1.1, 1.2] {
+        let mut m = base.clone();
+        m.scenario.awareness = awareness;
+        variants.push((format!("awareness {awareness:.1}"), m));
+    }
+    figures.push(compare(
+        &mut runs,
+        "fig08_awareness.svg",
+        "Figure 8: effect of awareness on the C7-T1 moment".into(),
+        "moment_c7_t1",
+        "C7-T1 moment (N·m), + flexion",
+        1.0,
+        variants,
+        LegendCorner::LowerRight,
+    )?);
+
+    let with_without = || -> Result<Vec<(String, Model)>, FigureError> {
+        let mut with = base.clone();
+        if let Some(hr) = &mut with.head_restraint {
+            hr.enabled = true;
+        }
+        Ok(vec![
+            ("with head restraint".into(), with),
+            (
+                "without head restraint".into(),
+                without_head_restraint(&base)?,
+            ),
+        ])
+    };
+    figures.push(compare(
+        &mut runs,
+        "fig09_head_restraint_oc.svg",
+        "Figure 9: effect of the head restraint on the OC moment".into(),
+        "moment_oc",
+        "OC moment (N·m), + flexion",
+        1.0,
+        with_without()?,
+        LegendCorner::UpperRight,
+    )?);
+    figures.push(compare(
+        &mut runs,
+        "fig10_head_restraint_c7_t1.svg",
+        "Figure 10: effect of the head restraint on the C7-T1 moment".into(),
+        "moment_c7_t1",
+        "C7-T1 moment (N·m), + flexion",
+        1.0,
+        with_without()?,
+        LegendCorner::LowerLeft,
+    )?);
+
+    let mut variants = Vec::new();
+    for cm in [2.0, 4.0, 8.0, 12.0, 16.0] {
+        let mut m = with_backset(&base, cm / 100.0)?;
+        if let Some(hr) = &mut m.head_restraint {
+            hr.enabled = true;
+        }
+        variants.push((format!("backset {cm:.0} cm"), m));
+    }
+    figures.push(compare(
+        &mut runs,
+        "fig11_backset.svg",
+        "Figure 11: effect of backset on the OC moment".into(),
+        "moment_oc",
+        "OC moment (N·m), + flexion",
+        1.0,
+        variants,
+        LegendCorner::UpperRight,
+    )?);
+    Ok(figures)
+}
+
+/// Write `figures` into `dir` (created if missing): every file is written into a
+/// temporary folder inside `dir` first and the files are renamed into `dir` only when all
+/// are complete; on failure the temporary folder is removed. Renames within one folder do
+/// not fail in practice once a folder in the way has been ruled out, but they are one per
+/// file, not one for the set. Returns the written paths.
+pub fn write_figures(dir: &Path, figures: &[Figure]) -> std::io::Result<Vec<PathBuf>> {
+    std::fs::create_dir_all(dir)?;
+    let staging = dir.join(format!(".figures.tmp-{}", std::process::id()));
+    let result = (|| {
+        // A folder in the way would make a rename fail half way: refuse before writing.
+        for figure in figures {
+            let target = dir.join(figure.file_name);
+            if target.is_dir() {
+                return Err(std::io::Error::other(format!(
+                    "{} is a directory",
+                    target.display()
+                )));
+            }
+        }
+        std::fs::create_dir_all(&staging)?;
+        for figure in figures {
+            let mut file = std::fs::File::create(staging.join(figure.file_name))?;
+            file.write_all(figure.svg.as_bytes())?;
+            file.sync_all()?;
+        }
+        let mut written = Vec::new();
+        for figure in figures {
+            let target = dir.join(figure.file_name);
+            std::fs::rename(staging.join(figure.file_name), &target)?;
+            written.push(target);
+        }
+        Ok(written)
+    })();
+    let _ = std::fs::remove_dir_all(&staging);
+    result
+}

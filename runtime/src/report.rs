@@ -1,0 +1,657 @@
+//! A self-contained HTML report of one simulation: the scenario, the criteria beside their
+//! thresholds, plots of the main channels with a time cursor, and an animation of the spine
+//! and head driven by a time slider.
+//!
+//! Everything is inline (SVG drawn here, one script, no fonts or other files), so the page
+//! works offline. The script draws the posture from the link angles embedded as JSON.
+
+use crate::figures::{self, FigureError, LegendCorner, LinePlot, RenderedPlot, Series};
+use crate::simulate::{Simulation, Summary};
+use serde::Serialize;
+use std::fmt::Write as _;
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+use whiplash_spec::Model;
+
+/// Why a report could not be made.
+#[derive(Debug, thiserror::Error)]
+pub enum ReportError {
+    /// A plot could not be drawn, or the model lacks a channel.
+    #[error(transparent)]
+    Figure(#[from] FigureError),
+    /// The animation data could not be encoded.
+    #[error("encoding the animation data: {0}")]
+    Json(#[from] serde_json::Error),
+}
+
+/// The channels plotted in the report: name, title, axis label, factor from the channel's
+/// unit to the axis unit.
+pub const PLOTTED: [(&str, &str, &str, f64); 6] = [
+    (
+        "moment_oc",
+        "Neck moment at OC",
+        "moment (N·m), + flexion",
+        1.0,
+    ),
+    (
+        "moment_c7_t1",
+        "Neck moment at C7-T1",
+        "moment (N·m), + flexion",
+        1.0,
+    ),
+    (
+        "shear_c5_c6",
+        "Shear force at C5-C6",
+        "shear (N), + anterior",
+        1.0,
+    ),
+    (
+        "head_ang_acc",
+        "Head angular acceleration",
+        "acceleration (rad/s²)",
+        1.0,
+    ),
+    ("hr_force", "Head restraint force", "force (N)", 1.0),
+    (
+        "head_cg_in_t1_y",
+        "Head CG height in the T1 frame",
+        "y in T1 frame (mm)",
+        1e3,
+    ),
+];
+
+/// Rate of the animation frames embedded in the page (Hz).
+pub const ANIMATION_RATE: f64 = 1000.0;
+
+/// What the page's script animates.
+#[derive(Serialize)]
+struct Animation {
+    /// Frame times (ms).
+    t_ms: Vec<f64>,
+    /// Link angles per frame, one per link from the seat up (deg).
+    theta_deg: Vec<Vec<f64>>,
+    /// Link lengths from the seat up (m).
+    lengths: Vec<f64>,
+    /// Link names from the seat up.
+    links: Vec<String>,
+    /// Pivot names from the seat up.
+    pivots: Vec<String>,
+    /// The head, if the model has one.
+    head: Option<Head>,
+    /// Head restraint plane x (m), if it acts.
+    x_hr: Option<f64>,
+    /// End of the run (ms).
+    end_ms: f64,
+}
+
+#[derive(Serialize)]
+struct Head {
+    /// Index of the link that carries it.
+    link: usize,
+    /// CG offset from the link's end along the link (m).
+    along: f64,
+    /// CG offset from the link's end along its anterior normal (m).
+    normal: f64,
+    /// Radius of the head outline (m).
+    radius: f64,
+}
+
+/// Escape text for HTML content and attribute values.
+fn escape(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    for c in text.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\'' => out.push_str("&#39;"),
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+/// Round to `digits` decimals, to keep the embedded data small.
+fn round(v: f64, digits: i32) -> f64 {
+    let f = 10f64.powi(digits);
+    (v * f).round() / f
+}
+
+fn animation(model: &Model, sim: &Simulation) -> Result<Animation, ReportError> {
+    let columns = figures::theta_columns(model, sim)?;
+    let rate = model.scenario.sample_rate;
+    let step = ((rate / ANIMATION_RATE).round() as usize).max(1);
+    let frames: Vec<usize> = (0..sim.t.len()).step_by(step).collect();
+    let head = figures::head_body(model).map(|b| {
+        let body = &model.bodies[b];
+        Head {
+            link: body.link,
+            along: body.offset_along,
+            normal: body.offset_normal,
+            radius: model
+                .head_restraint
+                .as_ref()
+                .map_or(0.10, |h| h.head_radius),
+        }
+    });
+    let x_hr = model
+        .head_restraint
+        .as_ref()
+        .filter(|h| h.enabled)
+        .and_then(|_| figures::head_restraint_plane(model));
+    Ok(Animation {
+        t_ms: frames.iter().map(|&k| round(sim.t[k] * 1e3, 4)).collect(),
+        theta_deg: frames
+            .iter()
+            .map(|&k| columns.iter().map(|c| round(c[k], 4)).collect())
+            .collect(),
+        lengths: model.links.iter().map(|l| l.length).collect(),
+        links: model.links.iter().map(|l| l.name.clone()).collect(),
+        pivots: model.pivots.iter().map(|p| p.name.clone()).collect(),
+        head,
+        x_hr,
+        end_ms: sim.t.last().map_or(0.0, |t| t * 1e3),
+    })
+}
+
+/// A plot of one channel as inline SVG, with a hidden time cursor line that the script
+/// moves: its `data-*` attributes map time (ms) to the SVG's x pixels.
+fn channel_plot(
+    sim: &Simulation,
+    name: &str,
+    title: &str,
+    y_label: &str,
+    scale: f64,
+) -> Result<Option<String>, ReportError> {
+    let Some(values) = sim.column(name) else {
+        return Ok(None);
+    };
+    let plot = LinePlot {
+        title: title.into(),
+        x_label: "t (ms)".into(),
+        y_label: y_label.into(),
+        series: vec![Series {
+            label: String::new(),
+            x: sim.t.iter().map(|t| t * 1e3).collect(),
+            y: values.iter().map(|v| v * scale).collect(),
+        }],
+        legend: LegendCorner::UpperRight,
+        size: (600, 340),
+    };
+    let RenderedPlot {
+        svg,
+        x_pixels,
+        y_pixels,
+        x_range,
+    } = figures::line_plot(&plot)?;
+    let body = svg.trim_end();
+    let body = body.strip_suffix("</svg>").unwrap_or(body);
+    let mut out = String::with_capacity(svg.len() + 400);
+    // The SVG scales with the page: its viewBox keeps the cursor's pixel coordinates valid.
+    out.push_str(&body.replacen(
+        "<svg ",
+        &format!(
+            "<svg class=\"plot\" data-channel=\"{}\" preserveAspectRatio=\"xMidYMid meet\" ",
+            escape(name)
+        ),
+        1,
+    ));
+    let _ = writeln!(
+        out,
+        "<line class=\"cursor\" x1=\"{x0}\" x2=\"{x0}\" y1=\"{y0}\" y2=\"{y1}\" \
+         data-x0=\"{x0}\" data-x1=\"{x1}\" data-t0=\"{t0}\" data-t1=\"{t1}\" \
+         stroke=\"#ff7f0e\" stroke-width=\"2\" stroke-dasharray=\"5 3\"/>\n</svg>",
+        x0 = x_pixels.0,
+        x1 = x_pixels.1,
+        y0 = y_pixels.0,
+        y1 = y_pixels.1,
+        t0 = x_range.0,
+        t1 = x_range.1,
+    );
+    Ok(Some(out))
+}
+
+/// A unit as written in the summary (`m^2/s^2`, `N*m`, `1`) in typeset form.
+fn pretty_unit(unit: &str) -> String {
+    if unit == "1" {
+        return "-".into();
+    }
+    unit.replace("^2", "²").replace('*', "·")
+}
+
+fn fmt_opt(v: Option<f64>, unit: &str, digits: usize) -> String {
+    v.map_or("none".into(), |v| format!("{v:.digits$} {unit}"))
+}
+
+fn scenario_rows(model: &Model, summary: &Summary) -> Vec<(String, String)> {
+    let s = &summary.scenario;
+    let mut rows = vec![("model".to_string(), summary.model.clone())];
+    if let Some(d) = &model.description {
+        rows.push(("description".into(), d.clone()));
+    }
+    match (s.delta_v, s.pulse_duration, s.pulse_peak) {
+        (Some(dv), Some(t), Some(peak)) => {
+            rows.push(("pulse".into(), "half-sine".into()));
+            rows.push(("Δv".into(), format!("{:.2} km/h ({dv:.3} m/s)", dv * 3.6)));
+            rows.push(("pulse duration".into(), format!("{:.1} ms", t * 1e3)));
+            rows.push((
+                "peak acceleration".into(),
+                format!("{peak:.1} m/s² ({:.2} g)", peak / 9.81),
+            ));
+        }
+        _ => rows.push(("pulse".into(), "table".into())),
+    }
+    rows.push((
+        "head restraint".into(),
+        match (s.head_restraint, s.backset) {
+            (true, Some(b)) => format!("present, backset {:.1} cm", b * 100.0),
+            (false, Some(b)) => format!("removed (backset would be {:.1} cm)", b * 100.0),
+            _ => "none".into(),
+        },
+    ));
+    rows.push((
+        "awareness".into(),
+        format!("{} (factor on pivot stiffness and damping)", s.awareness),
+    ));
+    rows.push(("gravity".into(), format!("{} m/s²", s.gravity)));
+    rows.push((
+        "posture".into(),
+        if s.posture_preload {
+            "preloaded to equilibrium".into()
+        } else {
+            "no preload".into()
+        },
+    ));
+    rows.push((
+        "simulated".into(),
+        format!(
+            "{:.0} ms, sampled at {:.0} Hz",
+            s.duration * 1e3,
+            s.sample_rate
+        ),
+    ));
+    let v = &summary.solver;
+    rows.push((
+        "solver".into(),
+        format!(
+            "{} rtol {:e} atol {:e}: {} steps",
+            v.method, v.rtol, v.atol, v.steps
+        ),
+    ));
+    rows
+}
+
+fn criteria_rows(summary: &Summary) -> Vec<(String, String)> {
+    let c = &summary.criteria;
+    let mut rows = vec![
+        ("NICmax".to_string(), format!("{:.3} m²/s²", c.nic_max)),
+        (
+            "Nkm".into(),
+            format!(
+                "{:.3} (NFA {:.3}, NEA {:.3}, NFP {:.3}, NEP {:.3})",
+                c.nkm.max, c.nkm.nfa, c.nkm.nea, c.nkm.nfp, c.nkm.nep
+            ),
+        ),
+        (
+            "head restraint contact".into(),
+            format!(
+                "{} to {}",
+                fmt_opt(c.hrc_start_ms, "ms", 2),
+                fmt_opt(c.hrc_end_ms, "ms", 2)
+            ),
+        ),
+        (
+            "rebound velocity".into(),
+            format!("{:.3} m/s", c.rebound_velocity),
+        ),
+        (
+            "T1 acceleration max".into(),
+            format!("{:.3} g", c.t1_acc_max_g),
+        ),
+        (
+            "head-to-T1 rotation min".into(),
+            format!("{:.3} deg", c.head_to_t1_rotation_min_deg),
+        ),
+    ];
+    rows.push((
+        "S-shape".into(),
+        match &summary.s_shape {
+            Some(s) => format!(
+                "{:.1} to {:.1} ms, OC flexion up to {:.3} deg, lower neck down to {:.3} deg",
+                s.start_ms, s.end_ms, s.max_oc_flexion_deg, s.min_lower_extension_deg
+            ),
+            None => "none".into(),
+        },
+    ));
+    rows.push((
+        "ramping".into(),
+        format!(
+            "{:.3} mm at {:.1} ms",
+            summary.ramping.max_rise_m * 1e3,
+            summary.ramping.t_ms
+        ),
+    ));
+    rows
+}
+
+fn table(out: &mut String, rows: &[(String, String)]) {
+    out.push_str("<table class=\"facts\">\n");
+    for (k, v) in rows {
+        let _ = writeln!(
+            out,
+            "<tr><th scope=\"row\">{}</th><td>{}</td></tr>",
+            escape(k),
+            escape(v)
+        );
+    }
+    out.push_str("</table>\n");
+}
+
+/// The report page of one simulation of `model`, with its `summary`.
+pub fn report_html(
+    model: &Model,
+    sim: &Simulation,
+    summary: &Summary,
+) -> Result<String, ReportError> {
+    let animation = animation(model, sim)?;
+    let data = serde_json::to_string(&animation)?
+        // JSON inside <script>: a "</" would end the element.
+        .replace("</", "<\\/");
+    let mut out = String::with_capacity(256 * 1024);
+    let title = format!("whiplash report: {}", summary.model);
+    let _ = write!(
+        out,
+        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n\
+         <meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n\
+         <title>{}</title>\n<script>{ERROR_CAPTURE}</script>\n<style>{STYLE}</style>\n</head>\n<body>\n",
+        escape(&title)
+    );
+    let _ = writeln!(out, "<h1>{}</h1>", escape(&title));
+    out.push_str("<div class=\"top\">\n<section>\n<h2>Scenario</h2>\n");
+    table(&mut out, &scenario_rows(model, summary));
+    out.push_str("<h2>Criteria against thresholds</h2>\n<table class=\"thresholds\">\n");
+    out.push_str(
+        "<tr><th>criterion</th><th>measured</th><th>threshold</th><th>unit</th><th>verdict</th></tr>\n",
+    );
+    for t in &summary.thresholds {
+        let (class, verdict) = if t.exceeded {
+            ("exceeded", "exceeded")
+        } else {
+            ("below", "below")
+        };
+        let unit = pretty_unit(t.unit);
+        let _ = writeln!(
+            out,
+            "<tr class=\"{class}\"><td>{}</td><td>{:.3}</td><td>{}</td><td>{}</td><td class=\"verdict\">{verdict}</td></tr>",
+            escape(t.name),
+            t.measured,
+            t.value,
+            escape(&unit)
+        );
+    }
+    out.push_str("</table>\n<h2>Criteria and kinematics</h2>\n");
+    table(&mut out, &criteria_rows(summary));
+    out.push_str("</section>\n<section class=\"animation\">\n<h2>Spine and head</h2>\n");
+    out.push_str(
+        "<svg id=\"posture\" viewBox=\"0 0 480 480\" role=\"img\" aria-label=\"spine and head posture\"></svg>\n\
+         <div class=\"controls\">\n\
+         <button id=\"play\" type=\"button\">Play</button>\n\
+         <input id=\"time-slider\" type=\"range\" min=\"0\" max=\"0\" step=\"1\" value=\"0\" aria-label=\"time\">\n\
+         <span>t = <output id=\"current-time\">0.0</output> ms</span>\n\
+         <label>speed <select id=\"speed\"><option value=\"0.02\">1/50</option>\
+         <option value=\"0.1\" selected>1/10</option><option value=\"0.25\">1/4</option>\
+         <option value=\"1\">real time</option></select></label>\n</div>\n",
+    );
+    let _ = writeln!(
+        out,
+        "<p class=\"note\">x forward, y up, vehicle frame; grey: the posture at t = 0; {}\
+         dotted: the path of the head CG.</p>",
+        if animation.x_hr.is_some() {
+            "dashed: the head restraint plane; "
+        } else {
+            ""
+        }
+    );
+    out.push_str("</section>\n</div>\n<h2>Channels</h2>\n<div class=\"plots\">\n");
+    let mut missing = Vec::new();
+    for (name, title, y_label, scale) in PLOTTED {
+        match channel_plot(sim, name, title, y_label, scale)? {
+            Some(svg) => {
+                out.push_str("<figure>");
+                out.push_str(&svg);
+                out.push_str("</figure>\n");
+            }
+            None => missing.push(name),
+        }
+    }
+    out.push_str("</div>\n");
+    if !missing.is_empty() {
+        let _ = writeln!(
+            out,
+            "<p class=\"note\">Not in this model: {}.</p>",
+            escape(&missing.join(", "))
+        );
+    }
+    out.push_str("<details>\n<summary>Peaks of every channel</summary>\n<table class=\"peaks\">\n");
+    out.push_str("<tr><th>channel</th><th>unit</th><th>max</th><th>t ms</th><th>min</th><th>t ms</th></tr>\n");
+    for (name, peak) in &summary.channels {
+        let unit = sim
+            .channels
+            .iter()
+            .find(|c| &c.name == name)
+            .map_or("", |c| c.unit.as_str());
+        let _ = writeln!(
+            out,
+            "<tr><td>{}</td><td>{}</td><td>{:.5}</td><td>{:.1}</td><td>{:.5}</td><td>{:.1}</td></tr>",
+            escape(name),
+            escape(unit),
+            peak.max,
+            peak.t_max * 1e3,
+            peak.min,
+            peak.t_min * 1e3
+        );
+    }
+    out.push_str("</table>\n</details>\n");
+    let _ = write!(
+        out,
+        "<script type=\"application/json\" id=\"animation-data\">{data}</script>\n\
+         <script>{SCRIPT}</script>\n</body>\n</html>\n"
+    );
+    Ok(out)
+}
+
+/// Write `html` to `dir/report.html` (`dir` created if missing) through a temporary file
+/// renamed into place, so a failure leaves no partial report. Returns the path.
+pub fn write_report(dir: &Path, html: &str) -> std::io::Result<PathBuf> {
+    std::fs::create_dir_all(dir)?;
+    let target = dir.join("report.html");
+    let tmp = dir.join(format!(".report.html.tmp-{}", std::process::id()));
+    let result = (|| {
+        let mut file = std::fs::File::create(&tmp)?;
+        file.write_all(html.as_bytes())?;
+        file.sync_all()?;
+        std::fs::rename(&tmp, &target)
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result.map(|()| target)
+}
+
+/// Collects script errors before anything else runs, so that they can be shown and tested.
+const ERROR_CAPTURE: &str = r##"
+window.__errors = [];
+window.addEventListener("error", function (e) { window.__errors.push(String(e.message || e)); });
+window.addEventListener("unhandledrejection", function (e) { window.__errors.push("unhandled rejection: " + String(e.reason)); });
+(function () {
+  var original = console.error;
+  console.error = function () {
+    window.__errors.push(Array.prototype.map.call(arguments, String).join(" "));
+    return original.apply(console, arguments);
+  };
+})();
+"##;
+
+const STYLE: &str = r##"
+body { font-family: system-ui, -apple-system, "Segoe UI", sans-serif; margin: 1.5rem auto; max-width: 1280px; padding: 0 1rem; color: #222; }
+h1 { font-size: 1.5rem; margin-bottom: 0.5rem; }
+h2 { font-size: 1.15rem; margin: 1.2rem 0 0.5rem; }
+.top { display: grid; grid-template-columns: minmax(0, 1fr) minmax(0, 1fr); gap: 1.5rem; align-items: start; }
+table { border-collapse: collapse; font-size: 0.9rem; }
+th, td { padding: 0.2rem 0.6rem; border-bottom: 1px solid #e4e4e4; text-align: left; vertical-align: top; }
+table.thresholds td:nth-child(2), table.thresholds td:nth-child(3), table.peaks td:nth-child(n+3) { text-align: right; font-variant-numeric: tabular-nums; }
+tr.exceeded td.verdict { color: #fff; background: #c62828; font-weight: bold; }
+tr.below td.verdict { color: #1b5e20; background: #e8f5e9; }
+#posture { width: 100%; max-width: 520px; border: 1px solid #ddd; background: #fff; }
+.controls { display: flex; gap: 0.8rem; align-items: center; margin: 0.5rem 0; flex-wrap: wrap; }
+#time-slider { flex: 1; min-width: 200px; }
+#current-time { font-variant-numeric: tabular-nums; display: inline-block; min-width: 3.5em; text-align: right; }
+button { min-width: 5em; }
+.plots { display: grid; grid-template-columns: repeat(auto-fill, minmax(420px, 1fr)); gap: 0.8rem; }
+figure { margin: 0; }
+svg.plot { width: 100%; height: auto; }
+.note { color: #666; font-size: 0.85rem; }
+@media (max-width: 900px) { .top { grid-template-columns: 1fr; } }
+"##;
+
+/// Draws the posture from the embedded link angles and keeps the slider, the time read-out
+/// and the plot cursors in step. With `#test` in the URL it moves the slider, presses play
+/// and writes what it saw into a `<pre id="test-result">` for a headless browser test.
+const SCRIPT: &str = r##"
+(function () {
+  "use strict";
+  var data = JSON.parse(document.getElementById("animation-data").textContent);
+  var NS = "http://www.w3.org/2000/svg";
+  var svg = document.getElementById("posture");
+  var slider = document.getElementById("time-slider");
+  var play = document.getElementById("play");
+  var readout = document.getElementById("current-time");
+  var speed = document.getElementById("speed");
+  var cursors = Array.prototype.slice.call(document.querySelectorAll("line.cursor"));
+  var n = data.t_ms.length;
+  var SIZE = 480, PAD = 24;
+
+  function pose(theta) {
+    var pts = [[0, 0]];
+    for (var i = 0; i < data.lengths.length; i++) {
+      var a = theta[i] * Math.PI / 180, p = pts[pts.length - 1];
+      pts.push([p[0] + data.lengths[i] * Math.sin(a), p[1] + data.lengths[i] * Math.cos(a)]);
+    }
+    var head = null;
+    if (data.head) {
+      var h = data.head, a = theta[h.link] * Math.PI / 180, end = pts[h.link + 1];
+      head = [end[0] + h.along * Math.sin(a) + h.normal * Math.cos(a),
+              end[1] + h.along * Math.cos(a) - h.normal * Math.sin(a)];
+    }
+    return { pivots: pts, head: head };
+  }
+
+  var poses = data.theta_deg.map(pose);
+  // One scale for x and y over every frame, so the picture is not distorted.
+  var xmin = Infinity, xmax = -Infinity, ymin = Infinity, ymax = -Infinity;
+  function extend(x, y) { xmin = Math.min(xmin, x); xmax = Math.max(xmax, x); ymin = Math.min(ymin, y); ymax = Math.max(ymax, y); }
+  poses.forEach(function (p) {
+    p.pivots.forEach(function (q) { extend(q[0], q[1]); });
+    if (p.head) { var r = data.head.radius; extend(p.head[0] - r, p.head[1] - r); extend(p.head[0] + r, p.head[1] + r); }
+  });
+  if (data.x_hr !== null) { extend(data.x_hr, ymin); }
+  var scale = (SIZE - 2 * PAD) / Math.max(xmax - xmin, ymax - ymin);
+  var ox = PAD + ((SIZE - 2 * PAD) - (xmax - xmin) * scale) / 2 - xmin * scale;
+  var oy = SIZE - PAD - ((SIZE - 2 * PAD) - (ymax - ymin) * scale) / 2 + ymin * scale;
+  function px(q) { return [ox + q[0] * scale, oy - q[1] * scale]; }
+  function points(list) { return list.map(function (q) { var p = px(q); return p[0].toFixed(2) + "," + p[1].toFixed(2); }).join(" "); }
+  function el(name, attrs) {
+    var e = document.createElementNS(NS, name);
+    for (var k in attrs) { e.setAttribute(k, attrs[k]); }
+    svg.appendChild(e);
+    return e;
+  }
+
+  // A 10 cm scale bar and the axes' directions.
+  el("line", { x1: PAD, y1: SIZE - 10, x2: PAD + 0.1 * scale, y2: SIZE - 10, stroke: "#444", "stroke-width": 2 });
+  el("text", { x: PAD + 0.1 * scale + 6, y: SIZE - 6, "font-size": 12, fill: "#444" }).textContent = "10 cm";
+  if (data.x_hr !== null) {
+    var hx = px([data.x_hr, 0])[0];
+    el("line", { id: "hr-plane", x1: hx, y1: 0, x2: hx, y2: SIZE, stroke: "#555", "stroke-width": 3, "stroke-dasharray": "8 5" });
+  }
+  var first = poses[0];
+  el("polyline", { points: points(first.pivots), fill: "none", stroke: "#bbb", "stroke-width": 3 });
+  if (first.head) { var c0 = px(first.head); el("circle", { cx: c0[0], cy: c0[1], r: data.head.radius * scale, fill: "none", stroke: "#ccc", "stroke-width": 1.5 }); }
+  if (first.head) {
+    el("polyline", { id: "head-path", points: points(poses.map(function (p) { return p.head; })), fill: "none", stroke: "#1f77b4", "stroke-width": 1, "stroke-dasharray": "2 3" });
+  }
+  var headCircle = first.head ? el("circle", { id: "head", r: data.head.radius * scale, fill: "rgba(31,119,180,0.12)", stroke: "#1f77b4", "stroke-width": 2 }) : null;
+  var spine = el("polyline", { id: "spine", fill: "none", stroke: "#d62728", "stroke-width": 4, "stroke-linejoin": "round" });
+  var dots = first.pivots.map(function () { return el("circle", { r: 4, fill: "#222" }); });
+  var headDot = first.head ? el("circle", { r: 3, fill: "#1f77b4" }) : null;
+  var label = el("text", { x: SIZE - PAD, y: PAD, "text-anchor": "end", "font-size": 16, fill: "#222" });
+
+  slider.max = String(n - 1);
+  var frame = 0;
+  function show(k) {
+    frame = Math.max(0, Math.min(n - 1, k));
+    var p = poses[frame], t = data.t_ms[frame];
+    spine.setAttribute("points", points(p.pivots));
+    p.pivots.forEach(function (q, i) { var s = px(q); dots[i].setAttribute("cx", s[0]); dots[i].setAttribute("cy", s[1]); });
+    if (p.head) {
+      var c = px(p.head);
+      headCircle.setAttribute("cx", c[0]); headCircle.setAttribute("cy", c[1]);
+      headDot.setAttribute("cx", c[0]); headDot.setAttribute("cy", c[1]);
+    }
+    label.textContent = "t = " + t.toFixed(1) + " ms";
+    readout.textContent = t.toFixed(1);
+    slider.value = String(frame);
+    cursors.forEach(function (line) {
+      var x0 = +line.dataset.x0, x1 = +line.dataset.x1, t0 = +line.dataset.t0, t1 = +line.dataset.t1;
+      var x = x0 + (t - t0) / (t1 - t0) * (x1 - x0);
+      line.setAttribute("x1", x.toFixed(2)); line.setAttribute("x2", x.toFixed(2));
+    });
+  }
+  slider.addEventListener("input", function () { stop(); show(parseInt(slider.value, 10)); });
+
+  var playing = false, last = null, tNow = 0;
+  function tick(now) {
+    if (!playing) { return; }
+    if (last !== null) { tNow += (now - last) * parseFloat(speed.value); }
+    last = now;
+    var k = 0;
+    while (k + 1 < n && data.t_ms[k + 1] <= tNow) { k++; }
+    show(k);
+    if (k >= n - 1) { stop(); return; }
+    requestAnimationFrame(tick);
+  }
+  function start() {
+    if (frame >= n - 1) { frame = 0; }
+    tNow = data.t_ms[frame]; last = null; playing = true;
+    play.textContent = "Pause";
+    requestAnimationFrame(tick);
+  }
+  function stop() { playing = false; play.textContent = "Play"; }
+  play.addEventListener("click", function () { if (playing) { stop(); } else { start(); } });
+  show(0);
+
+  if (location.hash === "#test") {
+    var result = { frames: n, cursors: cursors.length };
+    var cursorX = function () { return cursors.map(function (c) { return +c.getAttribute("x1"); }); };
+    result.before = { time: readout.textContent, slider: slider.value, cursor_x: cursorX(), spine: spine.getAttribute("points") };
+    slider.value = String(Math.floor((n - 1) / 2));
+    slider.dispatchEvent(new Event("input", { bubbles: true }));
+    result.after = { time: readout.textContent, slider: slider.value, cursor_x: cursorX(), spine: spine.getAttribute("points") };
+    slider.value = "0";
+    slider.dispatchEvent(new Event("input", { bubbles: true }));
+    speed.value = "1";
+    play.click();
+    result.play_label = play.textContent;
+    setTimeout(function () {
+      result.played = { time: readout.textContent, label: play.textContent };
+      if (playing) { play.click(); }
+      result.errors = window.__errors.slice();
+      var pre = document.createElement("pre");
+      pre.id = "test-result";
+      pre.textContent = JSON.stringify(result);
+      document.body.appendChild(pre);
+    }, 150);
+  }
+})();
+"##;

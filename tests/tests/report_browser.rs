@@ -1,0 +1,339 @@
+//! `whiplash report`: the page is self-contained and shows the criteria beside their
+//! thresholds; loaded in headless Chromium it runs without script errors, its time slider
+//! moves the time read-out, the posture and every plot's cursor, play advances time, and
+//! its screenshot is not blank.
+//!
+//! Chromium is driven without extra crates: with `#test` in the URL the page's own script
+//! moves the slider, presses play and writes what it saw into `<pre id="test-result">`,
+//! which `--dump-dom` prints. Without Chromium the browser test fails when `CI` is set
+//! and is skipped with a note otherwise.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+use whiplash::simulate::{self, Prepared, Simulation, Summary};
+use whiplash::solver::SolverOptions;
+use whiplash_spec::Model;
+
+struct Run {
+    model: Model,
+    sim: Simulation,
+    summary: Summary,
+    html: String,
+}
+
+fn run() -> Run {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../model-spec/models/four-segment.yaml");
+    let model = whiplash_spec::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    let prepared = Prepared::new(model, true).unwrap();
+    let sim = simulate::simulate(&prepared, &SolverOptions::default()).unwrap();
+    let summary = simulate::summarize(&prepared.model, &sim).unwrap();
+    let html = whiplash::report::report_html(&prepared.model, &sim, &summary).unwrap();
+    Run {
+        model: prepared.model,
+        sim,
+        summary,
+        html,
+    }
+}
+
+/// A fresh, empty folder under the system temp folder.
+fn temp_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("whiplash-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// The values of attribute `name` on every element that has it, in document order.
+fn attributes<'a>(html: &'a str, name: &str) -> Vec<&'a str> {
+    let key = format!(" {name}=\"");
+    html.split(&key)
+        .skip(1)
+        .map(|s| &s[..s.find('"').unwrap()])
+        .collect()
+}
+
+#[test]
+fn report_is_self_contained_and_shows_the_thresholds() {
+    let Run {
+        summary, html, sim, ..
+    } = run();
+    let dir = temp_dir("report-static");
+    let path = whiplash::report::write_report(&dir, &html).unwrap();
+    assert_eq!(path, dir.join("report.html"));
+    assert_eq!(std::fs::read_to_string(&path).unwrap(), html);
+    let names: Vec<_> = std::fs::read_dir(&dir).unwrap().collect();
+    assert_eq!(names.len(), 1, "only report.html is left");
+
+    assert!(html.starts_with("<!DOCTYPE html>"));
+    assert!(html.trim_end().ends_with("</html>"));
+    // Nothing is fetched: no external sources, links, imports or URLs other than the SVG
+    // namespace name.
+    for attribute in ["src", "href"] {
+        assert!(
+            attributes(&html, attribute).is_empty(),
+            "a {attribute} attribute"
+        );
+    }
+    for fetch in ["@import", "url(", "@font-face", "fetch(", "XMLHttpRequest"] {
+        assert!(!html.contains(fetch), "the page contains {fetch}");
+    }
+    let without_namespace = html.replace("xmlns=\"http://www.w3.org/2000/svg\"", "");
+    let without_namespace = without_namespace.replace("\"http://www.w3.org/2000/svg\"", "");
+    assert!(!without_namespace.contains("http:") && !without_namespace.contains("https:"));
+    for id in [
+        "time-slider",
+        "play",
+        "current-time",
+        "posture",
+        "animation-data",
+    ] {
+        assert_eq!(
+            attributes(&html, "id").iter().filter(|v| **v == id).count(),
+            1,
+            "id `{id}`"
+        );
+    }
+    // Each threshold sits in a row with its measured value, threshold and verdict.
+    assert!(!summary.thresholds.is_empty());
+    for t in &summary.thresholds {
+        let class = if t.exceeded { "exceeded" } else { "below" };
+        let row = format!(
+            "<tr class=\"{class}\"><td>{}</td><td>{:.3}</td><td>{}</td>",
+            t.name, t.measured, t.value
+        );
+        assert!(html.contains(&row), "no row {row}");
+    }
+    // One plot per main channel, each with a cursor.
+    for channel in [
+        "moment_oc",
+        "moment_c7_t1",
+        "shear_c5_c6",
+        "head_ang_acc",
+        "hr_force",
+        "head_cg_in_t1_y",
+    ] {
+        assert!(sim.column(channel).is_some());
+        assert!(
+            html.contains(&format!("data-channel=\"{channel}\"")),
+            "no plot of {channel}"
+        );
+    }
+    assert_eq!(html.matches("<line class=\"cursor\"").count(), 6);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The Chromium binary, if installed.
+fn chromium() -> Option<PathBuf> {
+    if let Some(path) = std::env::var_os("WHIPLASH_CHROMIUM") {
+        return Some(PathBuf::from(path));
+    }
+    ["/usr/bin/chromium", "/usr/bin/chromium-browser"]
+        .into_iter()
+        .map(PathBuf::from)
+        .find(|p| p.exists())
+}
+
+/// Run headless Chromium on `url` with `extra` arguments, in a fresh profile: its stdout,
+/// and the page's console messages that Chromium logged.
+fn headless(chromium: &Path, profile: &Path, extra: &[String], url: &str) -> (String, Vec<String>) {
+    let mut child = Command::new(chromium)
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--disable-quic",
+            "--no-first-run",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+            "--hide-scrollbars",
+            "--virtual-time-budget=5000",
+            // Log the page's console to stderr, a second witness beside the page's own.
+            "--enable-logging=stderr",
+            "--v=0",
+        ])
+        .arg(format!("--user-data-dir={}", profile.display()))
+        .args(extra)
+        .arg(url)
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap_or_else(|e| panic!("starting {}: {e}", chromium.display()));
+    // Read stdout on a thread so a full pipe cannot stall the browser.
+    let mut stdout = child.stdout.take().unwrap();
+    let reader = std::thread::spawn(move || {
+        let mut out = String::new();
+        std::io::Read::read_to_string(&mut stdout, &mut out).unwrap();
+        out
+    });
+    let mut stderr = child.stderr.take().unwrap();
+    let err_reader = std::thread::spawn(move || {
+        let mut out = String::new();
+        let _ = std::io::Read::read_to_string(&mut stderr, &mut out);
+        out
+    });
+    let started = Instant::now();
+    let status = loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            break status;
+        }
+        if started.elapsed() > Duration::from_secs(120) {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("chromium did not finish within 120 s on {url}");
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    let out = reader.join().unwrap();
+    let err = err_reader.join().unwrap();
+    assert!(
+        status.success(),
+        "chromium failed ({status}) on {url}:\n{err}"
+    );
+    let console = err
+        .lines()
+        .filter(|l| l.contains(":CONSOLE"))
+        .map(str::to_string)
+        .collect();
+    (out, console)
+}
+
+fn between<'a>(text: &'a str, start: &str, end: &str) -> Option<&'a str> {
+    let from = text.find(start)? + start.len();
+    let to = text[from..].find(end)? + from;
+    Some(&text[from..to])
+}
+
+fn unescape(text: &str) -> String {
+    text.replace("&quot;", "\"")
+        .replace("&lt;", "<")
+        .replace("&gt;", ">")
+        .replace("&amp;", "&")
+}
+
+#[test]
+fn report_runs_in_chromium() {
+    let Some(chromium) = chromium() else {
+        let message = "chromium is not installed (apt-get install -y chromium): the report's browser test cannot run";
+        if std::env::var_os("CI").is_some() {
+            panic!("{message}");
+        }
+        eprintln!("note: skipping: {message}");
+        return;
+    };
+    let Run { model, html, .. } = run();
+    let dir = temp_dir("report-browser");
+    let path = whiplash::report::write_report(&dir, &html).unwrap();
+    let url = format!("file://{}", path.display());
+
+    // The page's own test: slider, cursors, play, and the errors it caught.
+    let (dom, console) = headless(
+        &chromium,
+        &dir.join("profile-dom"),
+        &["--dump-dom".to_string()],
+        &format!("{url}#test"),
+    );
+    let result = between(&dom, "<pre id=\"test-result\">", "</pre>").unwrap_or_else(|| {
+        panic!("the page wrote no test result; console {console:#?}; DOM:\n{dom}")
+    });
+    assert!(
+        !console
+            .iter()
+            .any(|l| l.contains("Uncaught") || l.contains("Error")),
+        "console: {console:#?}"
+    );
+    let result: serde_json::Value = serde_json::from_str(&unescape(result)).unwrap();
+    assert_eq!(result["errors"], serde_json::json!([]), "console errors");
+
+    // Frames at 1 kHz over the run, and the slider's middle frame.
+    let frames = (model.scenario.duration * 1000.0).round() as usize + 1;
+    assert_eq!(result["frames"], frames);
+    let middle_ms = ((frames - 1) / 2) as f64;
+    let time = |v: &serde_json::Value| v["time"].as_str().unwrap().parse::<f64>().unwrap();
+    assert_eq!(time(&result["before"]), 0.0);
+    assert_eq!(time(&result["after"]), middle_ms);
+    assert_ne!(
+        result["before"]["spine"], result["after"]["spine"],
+        "the spine did not move"
+    );
+
+    // Every cursor moved to the middle time on its own plot's axis.
+    let x0 = attributes(&html, "data-x0");
+    let x1 = attributes(&html, "data-x1");
+    let t0 = attributes(&html, "data-t0");
+    let t1 = attributes(&html, "data-t1");
+    let before = result["before"]["cursor_x"].as_array().unwrap();
+    let after = result["after"]["cursor_x"].as_array().unwrap();
+    assert_eq!(result["cursors"], 6);
+    assert_eq!(after.len(), 6);
+    for i in 0..6 {
+        let num = |s: &str| s.parse::<f64>().unwrap();
+        let (x0, x1, t0, t1) = (num(x0[i]), num(x1[i]), num(t0[i]), num(t1[i]));
+        assert!(
+            (before[i].as_f64().unwrap() - x0).abs() < 0.01,
+            "cursor {i} starts at the left edge"
+        );
+        let want = x0 + (middle_ms - t0) / (t1 - t0) * (x1 - x0);
+        let got = after[i].as_f64().unwrap();
+        assert!(
+            (got - want).abs() < 0.01,
+            "cursor {i} at {got}, expected {want}"
+        );
+        assert!(got > x0 + 10.0, "cursor {i} did not move");
+    }
+    // Play advances the time, and the button says so.
+    assert_eq!(result["play_label"], "Pause");
+    assert!(
+        time(&result["played"]) > 0.0,
+        "play did not advance: {result}"
+    );
+
+    // A screenshot: the page is drawn, with the spine in its colour.
+    let shot = dir.join("screenshot.png");
+    let (_, console) = headless(
+        &chromium,
+        &dir.join("profile-shot"),
+        &[
+            format!("--screenshot={}", shot.display()),
+            "--window-size=1200,900".to_string(),
+        ],
+        &url,
+    );
+    assert!(
+        !console
+            .iter()
+            .any(|l| l.contains("Uncaught") || l.contains("Error")),
+        "console: {console:#?}"
+    );
+    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&shot).unwrap()));
+    let mut reader = decoder.read_info().unwrap();
+    let mut pixels = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut pixels).unwrap();
+    assert_eq!((info.width, info.height), (1200, 900));
+    let channels = info.color_type.samples();
+    assert!(channels >= 3, "{:?}", info.color_type);
+    let mut colours = std::collections::BTreeSet::new();
+    let (mut non_white, mut spine) = (0usize, 0usize);
+    for px in pixels[..info.buffer_size()].chunks(channels) {
+        let (r, g, b) = (px[0], px[1], px[2]);
+        colours.insert((r, g, b));
+        if (r, g, b) != (255, 255, 255) {
+            non_white += 1;
+        }
+        // The animation's spine stroke, #d62728.
+        if r.abs_diff(214) < 12 && g.abs_diff(39) < 12 && b.abs_diff(40) < 12 {
+            spine += 1;
+        }
+    }
+    let total = (info.width * info.height) as usize;
+    assert!(colours.len() > 50, "{} colours", colours.len());
+    assert!(
+        non_white * 20 > total,
+        "{non_white} of {total} pixels not white"
+    );
+    assert!(spine > 100, "the spine is not drawn ({spine} pixels)");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -1,0 +1,583 @@
+//! Parameter studies (`whiplash sweep`, `whiplash sweep merge`) and `whiplash validate`:
+//! grid parsing and order, shards, a real sweep against single runs, merge round trips and
+//! their errors, failed runs, Parquet output, and the findings' internal consistency.
+
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+use whiplash::registry;
+use whiplash::simulate::{self, Prepared, Summary};
+use whiplash::solver::SolverOptions;
+use whiplash::sweep::{
+    self, Axis, CRITERIA_COLUMNS, Format, Grid, RunSettings, Shard, Sweep, parse_values,
+};
+use whiplash::validate::{self, Shows, Verdict};
+use whiplash_spec::{Dimension, Model};
+
+fn base() -> Model {
+    simulate::compiled_model(registry::find(registry::DEFAULT_MODEL).unwrap()).unwrap()
+}
+
+/// A fresh, empty directory for one test.
+fn temp_dir(name: &str) -> PathBuf {
+    let dir =
+        Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("sweep-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn close(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-12 * b.abs().max(1e-300)
+}
+
+/// The csv as rows of fields, header first.
+fn read_csv(path: &Path) -> Vec<Vec<String>> {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .map(sweep::split_csv_line)
+        .collect()
+}
+
+fn column(table: &[Vec<String>], name: &str) -> Vec<String> {
+    let i = table[0].iter().position(|c| c == name).unwrap_or_else(|| {
+        panic!("no column `{name}`");
+    });
+    table[1..].iter().map(|row| row[i].clone()).collect()
+}
+
+fn single_run(delta_v: &str, backset: &str) -> Summary {
+    let mut model = base();
+    let dv = whiplash_spec::parse_quantity_with_unit(delta_v, Dimension::SPEED).unwrap();
+    simulate::set_delta_v(&mut model, dv).unwrap();
+    let b = whiplash_spec::parse_quantity_with_unit(backset, Dimension::LENGTH).unwrap();
+    model.set_parameter("head_restraint.backset", b).unwrap();
+    let prepared = Prepared::new(model, true).unwrap();
+    let sim = simulate::simulate(&prepared, &SolverOptions::default()).unwrap();
+    simulate::summarize(&prepared.model, &sim).unwrap()
+}
+
+fn small_sweep() -> Sweep {
+    Sweep::new(
+        base(),
+        "four-segment",
+        &["delta_v=10km/h,20km/h".into(), "backset=4cm,8cm".into()],
+        SolverOptions::default(),
+    )
+    .unwrap()
+}
+
+fn settings(shard: Option<Shard>) -> RunSettings {
+    RunSettings {
+        format: Format::Csv,
+        shard,
+        progress: false,
+    }
+}
+
+#[test]
+fn ranges_include_the_end_only_on_the_grid() {
+    let speeds = parse_values("10km/h:30km/h:5km/h", Dimension::SPEED).unwrap();
+    assert_eq!(speeds.len(), 5, "{speeds:?}");
+    for (k, v) in speeds.iter().enumerate() {
+        let expected = (10.0 + 5.0 * k as f64) / 3.6;
+        assert!(close(*v, expected), "value {k}: {v} != {expected}");
+    }
+    let numbers = parse_values("0:1:0.3", Dimension::NONE).unwrap();
+    assert_eq!(numbers.len(), 4, "{numbers:?}");
+    for (v, expected) in numbers.iter().zip([0.0, 0.3, 0.6, 0.9]) {
+        assert!((v - expected).abs() < 1e-15, "{v} != {expected}");
+    }
+    // 0.9/0.3 is 2.9999999999999996 in floating point: the end is still on the grid
+    assert_eq!(parse_values("0:0.9:0.3", Dimension::NONE).unwrap().len(), 4);
+    // an end just off the grid is left out, one well within the tolerance is kept
+    assert_eq!(
+        parse_values("0:0.8999:0.3", Dimension::NONE).unwrap().len(),
+        3
+    );
+    assert_eq!(
+        parse_values("0:0.8999999999999:0.3", Dimension::NONE)
+            .unwrap()
+            .len(),
+        4
+    );
+    assert_eq!(
+        parse_values("1cm:1cm:1cm", Dimension::LENGTH).unwrap(),
+        [0.01]
+    );
+    let lengths = parse_values("2cm, 4cm,80mm", Dimension::LENGTH).unwrap();
+    assert_eq!(lengths, [0.02, 0.04, 0.08]);
+}
+
+#[test]
+fn bad_vary_specs_are_refused_clearly() {
+    let model = base();
+    let cases = [
+        ("delta_v", "expected NAME=VALUES"),
+        ("speed=10km/h", "unknown name `speed`"),
+        (
+            "links.thoracic.colour=1",
+            "unknown name `links.thoracic.colour`",
+        ),
+        ("delta_v=10,20", "has no unit"),
+        ("backset=2kg", "expected a length"),
+        (
+            "delta_v=10km/h:30km/h:0km/h",
+            "the step 0km/h must be positive",
+        ),
+        ("delta_v=10km/h:30km/h:-5km/h", "must be positive"),
+        (
+            "delta_v=30km/h:10km/h:5km/h",
+            "the end 10km/h is below the start 30km/h",
+        ),
+        ("delta_v=", "no values"),
+        ("delta_v=10km/h,,20km/h", "an empty value in the list"),
+        ("delta_v=10km/h:20km/h", "a range is START:END:STEP"),
+        ("head_restraint=maybe", "expected on or off"),
+        ("awareness=0:1e9:1e-9", "more than"),
+    ];
+    for (spec, expected) in cases {
+        let error = Axis::parse(spec, &model).unwrap_err().to_string();
+        assert!(
+            error.starts_with(&format!("--vary {spec}: ")) && error.contains(expected),
+            "{spec}: {error}"
+        );
+    }
+    let twice = ["delta_v=10km/h", "delta_v=20km/h"].map(|s| Axis::parse(s, &model).unwrap());
+    let error = Grid::new(twice.to_vec()).unwrap_err().to_string();
+    assert_eq!(error, "`delta_v` is varied twice");
+    assert!(Grid::new(Vec::new()).is_err());
+    for (spec, expected) in [
+        ("0/3", "K must be between 1 and N"),
+        ("4/3", "K must be between 1 and N"),
+        ("1/0", "N must be at least 1"),
+        ("3", "expected K/N"),
+        ("a/b", "whole numbers"),
+    ] {
+        let error = spec.parse::<Shard>().unwrap_err().to_string();
+        assert!(error.contains(expected), "{spec}: {error}");
+    }
+    assert_eq!("3/16".parse::<Shard>().unwrap(), Shard { k: 3, n: 16 });
+}
+
+#[test]
+fn grid_is_the_product_in_order_last_fastest() {
+    let model = base();
+    let axes = [
+        "delta_v=10km/h,20km/h,30km/h",
+        "head_restraint=on,off",
+        "links.thoracic.mass=1kg:4kg:1kg",
+    ]
+    .map(|s| Axis::parse(s, &model).unwrap());
+    let grid = Grid::new(axes.to_vec()).unwrap();
+    assert_eq!(grid.len(), 3 * 2 * 4);
+    let mut expected = Vec::new();
+    for a in &axes[0].values {
+        for b in &axes[1].values {
+            for c in &axes[2].values {
+                expected.push(vec![*a, *b, *c]);
+            }
+        }
+    }
+    let points: Vec<Vec<f64>> = (0..grid.len()).map(|i| grid.point(i)).collect();
+    assert_eq!(points, expected);
+    assert_eq!(axes[1].values, [1.0, 0.0]);
+    assert_eq!(axes[2].values, [1.0, 2.0, 3.0, 4.0]);
+}
+
+#[test]
+fn shards_partition_the_grid() {
+    for total in [1, 7, 24] {
+        for n in 1..=5 {
+            let mut seen = vec![0; total];
+            for k in 1..=n {
+                let shard = Shard { k, n };
+                let runs: Vec<usize> = shard.runs(total).collect();
+                assert_eq!(runs.len(), shard.count(total), "{shard} of {total}");
+                for (j, &i) in runs.iter().enumerate() {
+                    assert_eq!(shard.index(j), i);
+                    assert!(shard.contains(i));
+                    seen[i] += 1;
+                }
+                for i in 0..total {
+                    assert_eq!(shard.contains(i), runs.contains(&i));
+                }
+            }
+            assert!(
+                seen.iter().all(|&c| c == 1),
+                "n {n}, total {total}: {seen:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn criteria_columns_cover_summary_json() {
+    let summary = single_run("20km/h", "8cm");
+    assert!(
+        summary.s_shape.is_some(),
+        "the default scenario has an S-shape"
+    );
+    let json = serde_json::to_value(&summary).unwrap();
+    let mut names = BTreeSet::new();
+    for (key, value) in json["criteria"].as_object().unwrap() {
+        match value.as_object() {
+            Some(inner) => names.extend(inner.keys().map(|k| format!("{key}_{k}"))),
+            None => {
+                names.insert(key.clone());
+            }
+        }
+    }
+    for part in ["s_shape", "ramping"] {
+        for key in json[part].as_object().unwrap().keys() {
+            names.insert(format!("{part}_{key}"));
+        }
+    }
+    let columns: BTreeSet<String> = CRITERIA_COLUMNS.iter().map(|c| c.to_string()).collect();
+    assert_eq!(columns, names);
+}
+
+#[test]
+fn sweep_rows_match_single_runs_and_shards_merge_back() {
+    let dir = temp_dir("real");
+    let sweep = small_sweep();
+    let whole = dir.join("whole");
+    let report = sweep.run(&whole, settings(None)).unwrap();
+    assert_eq!((report.runs, report.ok, report.errors), (4, 4, 0));
+    let table = read_csv(&whole.join("sweep.csv"));
+    assert_eq!(table[0], sweep.columns.names());
+    assert_eq!(table.len(), 5);
+    assert_eq!(column(&table, "run"), ["0", "1", "2", "3"]);
+    assert_eq!(column(&table, "status"), ["ok"; 4]);
+    let cases = [
+        ("10km/h", "4cm"),
+        ("10km/h", "8cm"),
+        ("20km/h", "4cm"),
+        ("20km/h", "8cm"),
+    ];
+    let nic = column(&table, "nic_max");
+    let moment = column(&table, "moment_oc_min");
+    let steps = column(&table, "solver_steps");
+    let backset = column(&table, "backset");
+    for (i, (dv, b)) in cases.iter().enumerate() {
+        let single = single_run(dv, b);
+        assert_eq!(
+            nic[i].parse::<f64>().unwrap(),
+            single.criteria.nic_max,
+            "run {i}"
+        );
+        assert_eq!(
+            moment[i].parse::<f64>().unwrap(),
+            single.channels["moment_oc"].min,
+            "run {i}"
+        );
+        assert_eq!(steps[i], single.solver.steps.to_string(), "run {i}");
+        assert_eq!(backset[i].parse::<f64>().unwrap(), [0.04, 0.08][i % 2]);
+    }
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(whole.join("sweep.json")).unwrap()).unwrap();
+    assert_eq!(json["runs"], 4);
+    assert_eq!(json["vary"][0]["spec"], "10km/h,20km/h");
+    assert_eq!(json["shard"], serde_json::Value::Null);
+
+    let shards: Vec<PathBuf> = (1..=3).map(|k| dir.join(format!("shard-{k}"))).collect();
+    for (k, shard_dir) in shards.iter().enumerate() {
+        let shard = Shard { k: k + 1, n: 3 };
+        let report = sweep.run(shard_dir, settings(Some(shard))).unwrap();
+        assert_eq!(report.runs, shard.count(4));
+    }
+    let merged = dir.join("merged");
+    let report = sweep::merge(&shards, &merged).unwrap();
+    assert_eq!((report.runs, report.ok), (4, 4));
+    for file in ["sweep.csv", "sweep.json"] {
+        assert_eq!(
+            std::fs::read(merged.join(file)).unwrap(),
+            std::fs::read(whole.join(file)).unwrap(),
+            "{file}"
+        );
+    }
+
+    // a missing shard, a repeated one, a shard of another sweep: refused, nothing written
+    let failed = dir.join("failed");
+    let error = sweep::merge(&[shards[0].clone(), shards[2].clone()], &failed)
+        .unwrap_err()
+        .to_string();
+    assert_eq!(
+        error,
+        "the shards do not cover the grid once: missing shard 2/3 (1 of 4 runs)"
+    );
+    let copy = dir.join("shard-2-copy");
+    std::fs::create_dir_all(&copy).unwrap();
+    for file in ["sweep.csv", "sweep.json"] {
+        std::fs::copy(shards[1].join(file), copy.join(file)).unwrap();
+    }
+    let mut repeated = shards.clone();
+    repeated.push(copy.clone());
+    let error = sweep::merge(&repeated, &failed).unwrap_err().to_string();
+    assert_eq!(
+        error,
+        format!(
+            "the shards do not cover the grid once: shard 2/3 given 2 times ({}, {})",
+            shards[1].display(),
+            copy.display()
+        )
+    );
+    // without the shard numbers (the whole grid beside one of its shards), by run index
+    let error = sweep::merge(&[whole.clone(), shards[1].clone()], &failed)
+        .unwrap_err()
+        .to_string();
+    assert_eq!(
+        error,
+        "the shards do not cover the grid once: 1 run given more than once: 1"
+    );
+    let other = Sweep::new(
+        base(),
+        "four-segment",
+        &["delta_v=10km/h,30km/h".into(), "backset=4cm,8cm".into()],
+        SolverOptions::default(),
+    )
+    .unwrap();
+    let other_dir = dir.join("other");
+    other
+        .run(&other_dir, settings(Some(Shard { k: 2, n: 3 })))
+        .unwrap();
+    let error = sweep::merge(&[shards[0].clone(), other_dir.clone()], &failed)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        error.contains("is not a shard of the same sweep") && error.contains("--vary axes"),
+        "{error}"
+    );
+    assert!(!failed.join("sweep.csv").exists());
+    assert!(!failed.join("sweep.json").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_failed_run_is_a_row_and_the_sweep_goes_on() {
+    let dir = temp_dir("failing");
+    let sweep = Sweep::new(
+        base(),
+        "four-segment",
+        &["links.thoracic.length=-1m,0.1m".into()],
+        SolverOptions::default(),
+    )
+    .unwrap();
+    let report = sweep.run(&dir, settings(None)).unwrap();
+    assert_eq!((report.ok, report.errors), (1, 1));
+    let table = read_csv(&dir.join("sweep.csv"));
+    assert_eq!(column(&table, "status"), ["error", "ok"]);
+    let errors = column(&table, "error");
+    assert!(
+        errors[0].contains("length must be positive"),
+        "{}",
+        errors[0]
+    );
+    assert_eq!(errors[1], "");
+    let nic = column(&table, "nic_max");
+    assert_eq!(nic[0], "");
+    assert!(nic[1].parse::<f64>().unwrap() > 0.0);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_sweep_that_cannot_finish_leaves_no_table() {
+    let dir = temp_dir("blocked");
+    // a directory where the table should go: the final rename fails
+    std::fs::create_dir_all(dir.join("sweep.csv")).unwrap();
+    let error = small_sweep().run(&dir, settings(None)).unwrap_err();
+    assert!(error.to_string().contains("sweep.csv"), "{error}");
+    let left: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(left, ["sweep.csv"], "only the blocking directory is left");
+    assert!(dir.join("sweep.csv").is_dir());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn parquet_holds_the_same_table() {
+    use parquet::file::reader::{FileReader, SerializedFileReader};
+    use parquet::record::Field;
+    let dir = temp_dir("parquet");
+    let sweep = small_sweep();
+    sweep.run(&dir.join("csv"), settings(None)).unwrap();
+    let parquet_settings = RunSettings {
+        format: Format::Parquet,
+        ..settings(None)
+    };
+    sweep.run(&dir.join("pq"), parquet_settings).unwrap();
+    assert!(!dir.join("pq/sweep.csv").exists());
+    let table = read_csv(&dir.join("csv/sweep.csv"));
+    let file = std::fs::File::open(dir.join("pq/sweep.parquet")).unwrap();
+    let reader = SerializedFileReader::new(file).unwrap();
+    let names: Vec<String> = reader
+        .metadata()
+        .file_metadata()
+        .schema_descr()
+        .columns()
+        .iter()
+        .map(|c| c.name().to_string())
+        .collect();
+    assert_eq!(names, table[0]);
+    let rows: Vec<_> = reader
+        .get_row_iter(None)
+        .unwrap()
+        .map(|r| r.unwrap())
+        .collect();
+    assert_eq!(rows.len(), table.len() - 1);
+    for (row, csv_row) in rows.iter().zip(&table[1..]) {
+        for ((name, field), text) in row.get_column_iter().zip(csv_row) {
+            match field {
+                Field::Long(v) => assert_eq!(v.to_string(), *text, "{name}"),
+                Field::Double(v) => assert_eq!(*v, text.parse::<f64>().unwrap(), "{name}"),
+                Field::Str(v) => assert_eq!(v, text, "{name}"),
+                Field::Null => assert_eq!(text, "", "{name}"),
+                other => panic!("{name}: unexpected {other:?}"),
+            }
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn validate_reports_every_finding_consistently() {
+    let model = base();
+    let options = SolverOptions::default();
+    let validation = validate::validate(&model, &options).unwrap();
+    let ids: Vec<&str> = validation.findings.iter().map(|f| f.id).collect();
+    assert_eq!(
+        ids,
+        [
+            "s_shape",
+            "ramping",
+            "delta_v",
+            "awareness",
+            "head_restraint",
+            "backset"
+        ]
+    );
+    let default = {
+        let prepared = Prepared::new(model.clone(), true).unwrap();
+        let sim = simulate::simulate(&prepared, &options).unwrap();
+        simulate::summarize(&prepared.model, &sim).unwrap()
+    };
+    let default_loads = validate::Loads::of(&model, &default).unwrap();
+    let s_shape = &validation.findings[0];
+    let shape = default.s_shape;
+    assert_eq!(
+        s_shape.facts.iter().map(|f| f.value).collect::<Vec<_>>(),
+        [
+            shape.map(|s| s.start_ms),
+            shape.map(|s| s.end_ms),
+            shape.map(|s| s.max_oc_flexion_deg),
+            shape.map(|s| s.min_lower_extension_deg)
+        ]
+    );
+    assert_eq!(s_shape.verdict == Verdict::Yes, shape.is_some());
+    let ramping = &validation.findings[1];
+    assert_eq!(
+        ramping.facts[0].value,
+        Some(default.ramping.max_rise_m * 1e3)
+    );
+    assert_eq!(
+        ramping.verdict == Verdict::Yes,
+        default.ramping.max_rise_m > 0.0
+    );
+
+    let expected_points = [
+        (
+            "delta_v",
+            vec!["10km/h", "15km/h", "20km/h", "25km/h", "30km/h"],
+        ),
+        ("awareness", vec!["1.0", "1.1", "1.2"]),
+        ("head_restraint", vec!["on", "off"]),
+        ("backset", vec!["2cm", "4cm", "8cm", "12cm", "16cm"]),
+    ];
+    for (finding, (id, labels)) in validation.findings[2..].iter().zip(&expected_points) {
+        assert_eq!(finding.id, *id);
+        let trend = finding.trend.as_ref().unwrap();
+        let got: Vec<&str> = trend.points.iter().map(|p| p.label.as_str()).collect();
+        assert_eq!(&got, labels, "{id}");
+        assert_eq!(trend.measures.len(), 3);
+        for (m, measure) in trend.measures.iter().enumerate() {
+            let values: Vec<f64> = trend.points.iter().map(|p| p.loads.values()[m]).collect();
+            assert_eq!(
+                measure.shows,
+                validate::shows(&values, trend.expect_rising),
+                "{id}"
+            );
+        }
+        assert_eq!(finding.verdict, validate::trend_verdict(&trend.measures));
+        // the default scenario is on every trend: its loads are those of the default run
+        let at_default = if matches!(*id, "awareness" | "head_restraint") {
+            0
+        } else {
+            2
+        };
+        assert_eq!(trend.points[at_default].loads, default_loads, "{id}");
+    }
+
+    // the delta-v row is the single simulations at those values
+    let delta_v = validation.findings[2].trend.as_ref().unwrap();
+    for (k, point) in delta_v.points.iter().enumerate() {
+        assert!(close(point.value, (10.0 + 5.0 * k as f64) / 3.6));
+        let mut m = model.clone();
+        simulate::set_delta_v(&mut m, point.value).unwrap();
+        let prepared = Prepared::new(m, true).unwrap();
+        let sim = simulate::simulate(&prepared, &options).unwrap();
+        let summary = simulate::summarize(&prepared.model, &sim).unwrap();
+        let c7 = summary.channels["moment_c7_t1"];
+        let shear = summary.channels["shear_c5_c6"];
+        assert_eq!(point.loads.moment_c7_t1, c7.max.abs().max(c7.min.abs()));
+        assert_eq!(
+            point.loads.shear_c5_c6,
+            shear.max.abs().max(shear.min.abs())
+        );
+        assert_eq!(point.loads.nic_max, summary.criteria.nic_max);
+    }
+    let off = &validation.findings[4].trend.as_ref().unwrap().points[1];
+    assert_eq!(off.value, 0.0);
+
+    let text = validate::table(&validation);
+    for finding in &validation.findings {
+        assert!(text.contains(finding.claim), "{}", finding.claim);
+    }
+    assert!(
+        serde_json::to_string(&validation)
+            .unwrap()
+            .contains("\"verdict\":")
+    );
+}
+
+#[test]
+fn trend_judgement() {
+    assert_eq!(validate::shows(&[1.0, 2.0, 3.0], true), Shows::Monotonic);
+    assert_eq!(validate::shows(&[1.0, 3.0, 2.0], true), Shows::NetOnly);
+    assert_eq!(validate::shows(&[3.0, 1.0, 2.0], true), Shows::Against);
+    assert_eq!(validate::shows(&[1.0, 1.0], true), Shows::Against);
+    assert_eq!(validate::shows(&[3.0, 2.0, 1.0], false), Shows::Monotonic);
+    let trend = |shows: [Shows; 3]| {
+        shows
+            .map(|shows| validate::MeasureTrend {
+                measure: "m",
+                shows,
+            })
+            .to_vec()
+    };
+    use Shows::*;
+    assert_eq!(
+        validate::trend_verdict(&trend([Monotonic; 3])),
+        Verdict::Yes
+    );
+    assert_eq!(validate::trend_verdict(&trend([Against; 3])), Verdict::No);
+    assert_eq!(
+        validate::trend_verdict(&trend([Monotonic, Against, Against])),
+        Verdict::Partly
+    );
+    assert_eq!(
+        validate::trend_verdict(&trend([NetOnly, Against, Against])),
+        Verdict::Partly
+    );
+}
