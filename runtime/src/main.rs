@@ -96,10 +96,9 @@ struct ScenarioArgs {
 }
 // ---- end of scenario flags ----
 
+/// The integration flags shared by `simulate` and `sweep`.
 #[derive(clap::Args)]
-struct SimulateArgs {
-    #[command(flatten)]
-    scenario: ScenarioArgs,
+struct SolverArgs {
     /// Integration method: bdf, esdirk34 or tr-bdf2.
     #[arg(long, default_value = "bdf")]
     solver: String,
@@ -109,6 +108,35 @@ struct SimulateArgs {
     /// Absolute tolerance of the integration.
     #[arg(long)]
     atol: Option<f64>,
+}
+
+impl SolverArgs {
+    fn options(&self) -> Result<SolverOptions> {
+        let method: Method = self
+            .solver
+            .parse()
+            .map_err(|e| anyhow::anyhow!("--solver: {e}"))?;
+        let defaults = SolverOptions::default();
+        for (flag, value) in [("rtol", self.rtol), ("atol", self.atol)] {
+            if value.is_some_and(|v| !(v > 0.0 && v.is_finite())) {
+                bail!("--{flag} must be a positive number");
+            }
+        }
+        Ok(SolverOptions {
+            method,
+            rtol: self.rtol.unwrap_or(defaults.rtol),
+            atol: self.atol.unwrap_or(defaults.atol),
+            ..defaults
+        })
+    }
+}
+
+#[derive(clap::Args)]
+struct SimulateArgs {
+    #[command(flatten)]
+    scenario: ScenarioArgs,
+    #[command(flatten)]
+    solver: SolverArgs,
     /// Write channels.csv and summary.json into this directory.
     #[arg(long)]
     out: Option<PathBuf>,
@@ -285,20 +313,7 @@ fn scenario_model(args: &ScenarioArgs) -> Result<(Model, Option<PathBuf>)> {
 
 fn simulate_command(args: SimulateArgs) -> Result<ExitCode> {
     let (model, file) = scenario_model(&args.scenario)?;
-    let method: Method = args
-        .solver
-        .parse()
-        .map_err(|e| anyhow::anyhow!("--solver: {e}"))?;
-    let mut options = SolverOptions {
-        method,
-        ..SolverOptions::default()
-    };
-    if let Some(rtol) = args.rtol {
-        options.rtol = rtol;
-    }
-    if let Some(atol) = args.atol {
-        options.atol = atol;
-    }
+    let options = args.solver.options()?;
     let prepared = Prepared::new(model, true)?;
     if prepared.interpreted {
         eprintln!(
@@ -393,15 +408,8 @@ struct SweepArgs {
     /// A compiled model's name or a YAML file.
     #[arg(long, default_value = DEFAULT_MODEL)]
     model: String,
-    /// Integration method: bdf, esdirk34 or tr-bdf2.
-    #[arg(long, default_value = "bdf")]
-    solver: String,
-    /// Relative tolerance of the integration.
-    #[arg(long)]
-    rtol: Option<f64>,
-    /// Absolute tolerance of the integration.
-    #[arg(long)]
-    atol: Option<f64>,
+    #[command(flatten)]
+    solver: SolverArgs,
     /// Table format: csv or parquet.
     #[arg(long, default_value = "csv")]
     format: String,
@@ -442,20 +450,7 @@ fn sweep_command(command: SweepCommand) -> Result<ExitCode> {
     let args = command.run;
     let out = args.out.context("--out DIR is required")?;
     let (model, file) = resolve(&args.model)?;
-    let method: Method = args
-        .solver
-        .parse()
-        .map_err(|e| anyhow::anyhow!("--solver: {e}"))?;
-    let mut options = SolverOptions {
-        method,
-        ..SolverOptions::default()
-    };
-    if let Some(rtol) = args.rtol {
-        options.rtol = rtol;
-    }
-    if let Some(atol) = args.atol {
-        options.atol = atol;
-    }
+    let options = args.solver.options()?;
     let format: Format = args
         .format
         .parse()
