@@ -154,6 +154,20 @@ impl OpCount {
     }
 }
 
+impl std::ops::Add for OpCount {
+    type Output = OpCount;
+    fn add(self, other: OpCount) -> OpCount {
+        OpCount {
+            adds: self.adds + other.adds,
+            muls: self.muls + other.muls,
+            divs: self.divs + other.divs,
+            trig: self.trig + other.trig,
+            other: self.other + other.other,
+            branches: self.branches + other.branches,
+        }
+    }
+}
+
 impl fmt::Display for OpCount {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(

@@ -8,6 +8,9 @@ use proc_macro2::{Ident, Span, TokenStream};
 use quote::quote;
 use whiplash_spec::Model;
 
+/// Largest number of operations in one generated function before it is split in parts.
+pub const MAX_OPS_PER_FUNCTION: usize = 4000;
+
 /// The generated code of one model, as strings: the generator does no I/O.
 #[derive(Clone, Debug, PartialEq)]
 pub struct GeneratedModel {
@@ -55,15 +58,54 @@ pub fn generate(model: &Model, source_path: &str) -> Result<GeneratedModel, Code
     let nr = eq.roots.len();
 
     let var_expr = |id: Id, _name: &str| -> TokenStream { variable(&eq, id) };
-    let function = |outputs: &[Id], assign: &dyn Fn(usize, &TokenStream) -> TokenStream| {
-        let (lets, exprs) = emit_block(&eq.graph, outputs, &var_expr);
-        let stores: Vec<TokenStream> = exprs
-            .iter()
-            .enumerate()
-            .map(|(i, e)| assign(i, e))
-            .collect();
-        quote! { #lets #(#stores)* }
-    };
+    let block =
+        |outputs: &[Id], first: usize, assign: &dyn Fn(usize, &TokenStream) -> TokenStream| {
+            let (lets, exprs) = emit_block(&eq.graph, outputs, &var_expr);
+            let stores: Vec<TokenStream> = exprs
+                .iter()
+                .enumerate()
+                .map(|(i, e)| assign(first + i, e))
+                .collect();
+            quote! { #lets #(#stores)* }
+        };
+    // Large functions are split into parts of at most MAX_OPS_PER_FUNCTION operations, each
+    // with its own shared subexpressions, so rustc stays fast on large models.
+    let mut parts: Vec<TokenStream> = Vec::new();
+    let mut split_counts: Vec<(String, OpCount)> = Vec::new();
+    let mut function =
+        |name: &str,
+         signature: TokenStream,
+         arguments: TokenStream,
+         outputs: &[Id],
+         assign: &dyn Fn(usize, &TokenStream) -> TokenStream| {
+            if eq.graph.count_ops(outputs).total() <= MAX_OPS_PER_FUNCTION {
+                return block(outputs, 0, assign);
+            }
+            let mut calls = TokenStream::new();
+            let mut total = OpCount::default();
+            let mut start = 0;
+            while start < outputs.len() {
+                let mut end = start + 1;
+                while end < outputs.len()
+                    && eq.graph.count_ops(&outputs[start..=end]).total() <= MAX_OPS_PER_FUNCTION
+                {
+                    end += 1;
+                }
+                let part = ident(&format!("{name}_part{}", parts.len()));
+                let body = block(&outputs[start..end], start, assign);
+                let doc = format!("Outputs {start} to {} of `{name}`.", end - 1);
+                parts.push(quote! {
+                    #[doc = #doc]
+                    #[inline(never)]
+                    fn #part(#signature) { #body }
+                });
+                calls.extend(quote! { #part(#arguments); });
+                total = total + eq.graph.count_ops(&outputs[start..end]);
+                start = end;
+            }
+            split_counts.push((name.to_string(), total));
+            calls
+        };
     let matrix = |name: &str| {
         let name = ident(name);
         move |i: usize, e: &TokenStream| {
@@ -78,37 +120,61 @@ pub fn generate(model: &Model, source_path: &str) -> Result<GeneratedModel, Code
     let mass_force_outputs: Vec<Id> = eq.mass.iter().chain(&eq.force).copied().collect();
     let mass_store = matrix("mass");
     let force_store = vector("force");
-    let mass_force = function(&mass_force_outputs, &|i, e| {
-        if i < n * n {
-            mass_store(i, e)
-        } else {
-            force_store(i - n * n, e)
-        }
-    });
+    let mass_force = function(
+        "mass_and_force",
+        quote! { a_v: f64, q: &[f64; N], qd: &[f64; N], p: &Params, mass: &mut [f64; N * N], force: &mut [f64; N] },
+        quote! { a_v, q, qd, p, mass, force },
+        &mass_force_outputs,
+        &|i, e| {
+            if i < n * n {
+                mass_store(i, e)
+            } else {
+                force_store(i - n * n, e)
+            }
+        },
+    );
     let jac_outputs: Vec<Id> = eq.jac_q.iter().chain(&eq.jac_qd).copied().collect();
     let jq_store = matrix("jac_q");
     let jqd_store = matrix("jac_qd");
-    let jacobian = function(&jac_outputs, &|i, e| {
-        if i < n * n {
-            jq_store(i, e)
-        } else {
-            jqd_store(i - n * n, e)
-        }
-    });
+    let jacobian = function(
+        "jacobian",
+        quote! { a_v: f64, q: &[f64; N], qd: &[f64; N], qdd: &[f64; N], p: &Params, jac_q: &mut [f64; N * N], jac_qd: &mut [f64; N * N] },
+        quote! { a_v, q, qd, qdd, p, jac_q, jac_qd },
+        &jac_outputs,
+        &|i, e| {
+            if i < n * n {
+                jq_store(i, e)
+            } else {
+                jqd_store(i - n * n, e)
+            }
+        },
+    );
     let channel_outputs: Vec<Id> = eq.channels.iter().map(|c| c.expr).collect();
-    let channels = function(&channel_outputs, &vector("out"));
+    let channels = function(
+        "channels",
+        quote! { a_v: f64, q: &[f64; N], qd: &[f64; N], qdd: &[f64; N], p: &Params, out: &mut [f64; NC] },
+        quote! { a_v, q, qd, qdd, p, out },
+        &channel_outputs,
+        &vector("out"),
+    );
     let root_outputs: Vec<Id> = eq.roots.iter().map(|r| r.1).collect();
-    let roots = function(&root_outputs, &vector("out"));
+    let roots = block(&root_outputs, 0, &vector("out"));
     let (energy_lets, energy_expr) = emit_block(&eq.graph, &[eq.energy], &var_expr);
     let energy_expr = &energy_expr[0];
 
+    // What each function computes per call: the parts of a split function recompute some
+    // shared subexpressions, so their counts add up to more than the unsplit graph's.
+    let counted = |name: &str, outputs: &[Id]| -> (String, OpCount) {
+        split_counts
+            .iter()
+            .find(|(n, _)| n == name)
+            .cloned()
+            .unwrap_or_else(|| (name.to_string(), eq.graph.count_ops(outputs)))
+    };
     let op_counts = vec![
-        (
-            "mass_and_force".to_string(),
-            eq.graph.count_ops(&mass_force_outputs),
-        ),
-        ("jacobian".to_string(), eq.graph.count_ops(&jac_outputs)),
-        ("channels".to_string(), eq.graph.count_ops(&channel_outputs)),
+        counted("mass_and_force", &mass_force_outputs),
+        counted("jacobian", &jac_outputs),
+        counted("channels", &channel_outputs),
         ("roots".to_string(), eq.graph.count_ops(&root_outputs)),
         ("energy".to_string(), eq.graph.count_ops(&[eq.energy])),
     ];
@@ -232,6 +298,8 @@ pub fn generate(model: &Model, source_path: &str) -> Result<GeneratedModel, Code
             #energy_lets
             #energy_expr
         }
+
+        #(#parts)*
 
         /// This model behind the runtime's `Dynamics` interface.
         pub struct Compiled {
