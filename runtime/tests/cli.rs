@@ -24,7 +24,10 @@ fn temp_dir(name: &str) -> PathBuf {
 
 fn files(dir: &Path) -> Vec<String> {
     let mut names: Vec<String> = std::fs::read_dir(dir)
-        .map(|d| d.map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect())
+        .map(|d| {
+            d.map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+                .collect()
+        })
         .unwrap_or_default();
     names.sort();
     names
@@ -35,12 +38,27 @@ fn bad_command_lines_say_what_is_wrong() {
     let cases: &[(&str, &[&str])] = &[
         ("bare_delta_v", &["simulate", "--delta-v", "20"]),
         ("wrong_unit", &["simulate", "--backset", "8kg"]),
-        ("unknown_unit", &["simulate", "--pulse-duration", "100 fortnights"]),
+        (
+            "unknown_unit",
+            &["simulate", "--pulse-duration", "100 fortnights"],
+        ),
         ("unknown_model", &["simulate", "--model", "seven-segment"]),
-        ("missing_model_file", &["simulate", "--model", "no/such/model.yaml"]),
-        ("unknown_set_path", &["simulate", "--set", "links.femur.mass=1kg"]),
-        ("set_without_equals", &["simulate", "--set", "links.thoracic.mass"]),
-        ("set_bare_number", &["simulate", "--set", "links.thoracic.mass=8"]),
+        (
+            "missing_model_file",
+            &["simulate", "--model", "no/such/model.yaml"],
+        ),
+        (
+            "unknown_set_path",
+            &["simulate", "--set", "links.femur.mass=1kg"],
+        ),
+        (
+            "set_without_equals",
+            &["simulate", "--set", "links.thoracic.mass"],
+        ),
+        (
+            "set_bare_number",
+            &["simulate", "--set", "links.thoracic.mass=8"],
+        ),
         ("unknown_solver", &["simulate", "--solver", "rk4"]),
         ("negative_backset", &["simulate", "--backset=-2cm"]),
         ("zero_awareness", &["simulate", "--awareness", "0"]),
@@ -64,7 +82,10 @@ fn check_reports_ok_or_every_problem() {
     );
     let (ok, _, stderr) = whiplash(&["check", "../tests/bad-yaml-multi/many-problems.yaml"]);
     assert!(!ok);
-    assert!(stderr.ends_with("11 problems in ../tests/bad-yaml-multi/many-problems.yaml\n"), "{stderr}");
+    assert!(
+        stderr.ends_with("11 problems in ../tests/bad-yaml-multi/many-problems.yaml\n"),
+        "{stderr}"
+    );
 }
 
 #[test]
@@ -79,9 +100,23 @@ fn simulate_writes_channels_and_summary() {
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
     assert_eq!(header[0], "t");
     for name in [
-        "theta_thoracic", "phi_oc", "head_ang_acc", "moment_oc", "force_c7_t1_x", "force_c7_t1_y",
-        "shear_c5_c6", "axial_oc", "head_cg_x", "head_cg_y", "head_cg_in_t1_x", "head_cg_in_t1_y",
-        "t1_rise", "head_to_t1_rotation", "hr_force", "hr_contact", "pulse",
+        "theta_thoracic",
+        "phi_oc",
+        "head_ang_acc",
+        "moment_oc",
+        "force_c7_t1_x",
+        "force_c7_t1_y",
+        "shear_c5_c6",
+        "axial_oc",
+        "head_cg_x",
+        "head_cg_y",
+        "head_cg_in_t1_x",
+        "head_cg_in_t1_y",
+        "t1_rise",
+        "head_to_t1_rotation",
+        "hr_force",
+        "hr_contact",
+        "pulse",
     ] {
         assert!(header.contains(&name), "no column {name}");
     }
@@ -89,13 +124,31 @@ fn simulate_writes_channels_and_summary() {
     let rows: Vec<&str> = lines.collect();
     assert_eq!(rows.len(), 3001);
     assert!(rows.iter().all(|r| r.split(',').count() == header.len()));
-    assert_eq!(rows[3000].split(',').next().unwrap().parse::<f64>().unwrap(), 0.3);
+    assert_eq!(
+        rows[3000]
+            .split(',')
+            .next()
+            .unwrap()
+            .parse::<f64>()
+            .unwrap(),
+        0.3
+    );
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
-    for key in ["model", "scenario", "channels", "criteria", "s_shape", "ramping", "solver"] {
+    for key in [
+        "model", "scenario", "channels", "criteria", "s_shape", "ramping", "solver",
+    ] {
         assert!(summary.get(key).is_some(), "summary.json has no {key}");
     }
-    for key in ["method", "rtol", "atol", "steps", "rhs_evals", "jacobian_evals", "wall_ms"] {
+    for key in [
+        "method",
+        "rtol",
+        "atol",
+        "steps",
+        "rhs_evals",
+        "jacobian_evals",
+        "wall_ms",
+    ] {
         assert!(summary["solver"].get(key).is_some(), "no solver.{key}");
     }
     std::fs::remove_dir_all(&dir).unwrap();
@@ -122,15 +175,31 @@ fn a_failed_run_leaves_no_files() {
 fn models_eom_and_codegen_print() {
     let (ok, stdout, _) = whiplash(&["models"]);
     assert!(ok);
-    assert!(stdout.lines().any(|l| l.starts_with("four-segment: 4 links")));
-    assert!(stdout.lines().any(|l| l.starts_with("five-segment: 5 links")));
+    assert!(
+        stdout
+            .lines()
+            .any(|l| l.starts_with("four-segment: 4 links"))
+    );
+    assert!(
+        stdout
+            .lines()
+            .any(|l| l.starts_with("five-segment: 5 links"))
+    );
     let (ok, stdout, _) = whiplash(&["eom", "four-segment"]);
     assert!(ok);
     assert!(stdout.contains("mass matrix") && stdout.contains("moment_oc [N*m] ="));
     let (ok, stdout, _) = whiplash(&["codegen", "four-segment"]);
     assert!(ok);
-    assert!(stdout.starts_with("// @generated by whiplash-codegen from model-spec/models/four-segment.yaml"));
-    let (ok, stdout, stderr) = whiplash(&["simulate", "--model", "../model-spec/models/five-segment.yaml"]);
+    assert!(
+        stdout.starts_with(
+            "// @generated by whiplash-codegen from model-spec/models/four-segment.yaml"
+        )
+    );
+    let (ok, stdout, stderr) = whiplash(&[
+        "simulate",
+        "--model",
+        "../model-spec/models/five-segment.yaml",
+    ]);
     assert!(ok, "{stderr}");
     assert!(stdout.contains("model five-segment"));
 }
