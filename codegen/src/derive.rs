@@ -180,6 +180,8 @@ struct MassPoint {
     mass: Id,
     inertia: Id,
     position: V2,
+    /// `(α, β)` with `∂position/∂θ = α·n + β·e` on its own link (unit vectors e, n of the link).
+    local: (Id, Id),
 }
 
 /// Derive the equations of motion, the Jacobian parts and the output channels of `model`.
@@ -258,11 +260,13 @@ pub fn derive(model: &Model) -> Equations {
         let from = base(i, &mut b);
         let along = b.scale2(cg, e[i]);
         let position = b.add2(from, along);
+        let zero = b.g.zero();
         points.push(MassPoint {
             link: i,
             mass,
             inertia,
             position,
+            local: (cg, zero),
         });
     }
     let body_position = |b: &mut Builder, body: usize, e: &[V2], normal: &[V2], tips: &[V2]| {
@@ -278,11 +282,18 @@ pub fn derive(model: &Model) -> Equations {
         let mass = b.p(&format!("bodies.{}.mass", body.name));
         let inertia = b.p(&format!("bodies.{}.inertia", body.name));
         let position = body_position(&mut b, k, &e, &normal, &tips);
+        // tip + along·e + across·n turns with the link: ∂/∂θ = (L + along)·n − across·e
+        let length = b.p(&format!("links.{}.length", model.links[body.link].name));
+        let along = b.p(&format!("bodies.{}.offset_along", body.name));
+        let across = b.p(&format!("bodies.{}.offset_normal", body.name));
+        let alpha = b.g.add(length, along);
+        let beta = b.g.neg(across);
         points.push(MassPoint {
             link: body.link,
             mass,
             inertia,
             position,
+            local: (alpha, beta),
         });
     }
 
@@ -306,48 +317,107 @@ pub fn derive(model: &Model) -> Equations {
         y: b.rate(v.y, &q, &qd),
     };
 
-    // Mass matrix.
+    // Mass matrix, from link-pair terms. A point on link ℓ has ∂p/∂θ_r = L_r·n_r for every
+    // r < ℓ, so for r < c, with μ_c the mass above link c,
+    //   M[r][c] = L_r·(n_r · K_c),  K_c = L_c·μ_c·n_c + Σ_{points on c} m·∂p/∂θ_c,
+    //   M[c][c] = L_c²·μ_c + Σ_{points on c} (m·(α² + β²) + I).
+    // Expanding Σ m·Jᵀ·J instead leaves L²·(cos² + sin²) on the diagonal and repeats the
+    // products of each pair of links once per point above them.
+    let lengths: Vec<Id> = model
+        .links
+        .iter()
+        .map(|l| b.p(&format!("links.{}.length", l.name)))
+        .collect();
+    let links_of: Vec<usize> = points.iter().map(|p| p.link).collect();
+    let on_link = |c: usize| {
+        let links_of = &links_of;
+        (0..links_of.len()).filter(move |&p| links_of[p] == c)
+    };
+    let mut mass_above = vec![b.g.zero(); n];
+    for c in (0..n.saturating_sub(1)).rev() {
+        let mut sum = mass_above[c + 1];
+        for p in on_link(c + 1) {
+            sum = b.g.add(sum, points[p].mass);
+        }
+        mass_above[c] = sum;
+    }
     let mut mass = vec![b.g.zero(); n * n];
-    for r in 0..n {
-        for c in r..n {
-            let mut terms = Vec::new();
-            for (p, jp) in points.iter().zip(&point_jacobians) {
-                let dot = b.dot2(jp[r], jp[c]);
-                if b.g.as_const(dot) != Some(0.0) {
-                    terms.push(b.g.mul(p.mass, dot));
-                }
-                if r == c && p.link == r {
-                    terms.push(p.inertia);
-                }
-            }
-            let entry = b.g.sum(terms);
+    for c in 0..n {
+        let lm = b.g.mul(lengths[c], mass_above[c]);
+        let mut k = b.scale2(lm, normal[c]);
+        let l2 = b.g.square(lengths[c]);
+        let mut diagonal = vec![b.g.mul(l2, mass_above[c])];
+        for p in on_link(c) {
+            let point = &points[p];
+            let weighted = b.scale2(point.mass, point_jacobians[p][c]);
+            k = b.add2(k, weighted);
+            let (alpha, beta) = point.local;
+            let a2 = b.g.square(alpha);
+            let b2 = b.g.square(beta);
+            let norm2 = b.g.add(a2, b2);
+            diagonal.push(b.g.mul(point.mass, norm2));
+            diagonal.push(point.inertia);
+        }
+        mass[c * n + c] = b.g.sum(diagonal);
+        for r in 0..c {
+            let dot = b.dot2(normal[r], k);
+            let entry = b.g.mul(lengths[r], dot);
             mass[r * n + c] = entry;
             mass[c * n + r] = entry;
         }
     }
 
-    // Generalised forces.
+    // Generalised forces f_r = Σ ∂p/∂θ_r · W_p over the points, W_p = −m·(a_v + h_x, g + h_y)
+    // the applied load less m times the velocity-product acceleration h = J̇·q̇; grouped like M:
+    // f_r = L_r·(n_r · S_r) + Σ_{points on r} ∂p/∂θ_r · W_p, S_r the sum of W over the points
+    // above link r. h_p = P_ℓ + θ̇_ℓ²·∂²p/∂θ_ℓ², with P_ℓ = −Σ_{k<ℓ} L_k·θ̇_k²·e_k.
     let gravity = b.p("gravity");
     let mut potential_terms = Vec::new();
     let mut force_terms: Vec<Vec<Id>> = vec![Vec::new(); n];
-    for (p, jp) in points.iter().zip(&point_jacobians) {
-        let v = velocity(&mut b, p.position);
-        let h = bias(&mut b, v);
-        // Applied load on the point: gravity and the inertial load −m·a_v along x.
-        let minus_m = b.g.neg(p.mass);
-        let load = V2 {
-            x: b.g.mul(minus_m, pulse),
-            y: b.g.mul(minus_m, gravity),
+    let mut prefix = Vec::with_capacity(n);
+    let mut acc = V2 {
+        x: b.g.zero(),
+        y: b.g.zero(),
+    };
+    for k in 0..n {
+        prefix.push(acc);
+        let w2 = b.g.square(qd[k]);
+        let lw2 = b.g.mul(lengths[k], w2);
+        let minus = b.g.neg(lw2);
+        let step = b.scale2(minus, e[k]);
+        acc = b.add2(acc, step);
+    }
+    let mut loads = Vec::with_capacity(points.len());
+    let mut velocity_product = Vec::with_capacity(points.len());
+    for (p, point) in points.iter().enumerate() {
+        let l = point.link;
+        let jl = point_jacobians[p][l];
+        let curvature = V2 {
+            x: b.g.diff(jl.x, q[l]),
+            y: b.g.diff(jl.y, q[l]),
         };
-        let mh = b.scale2(p.mass, h);
-        for k in 0..n {
-            let applied = b.dot2(load, jp[k]);
-            let inertial = b.dot2(mh, jp[k]);
-            let net = b.g.sub(applied, inertial);
-            force_terms[k].push(net);
+        let w2 = b.g.square(qd[l]);
+        let local = b.scale2(w2, curvature);
+        let h = b.add2(prefix[l], local);
+        velocity_product.push(h);
+        let ax = b.g.add(pulse, h.x);
+        let ay = b.g.add(gravity, h.y);
+        let minus_m = b.g.neg(point.mass);
+        loads.push(b.scale2(minus_m, V2 { x: ax, y: ay }));
+        let mgy = b.g.mul(point.mass, gravity);
+        potential_terms.push(b.g.mul(mgy, point.position.y));
+    }
+    let mut above = V2 {
+        x: b.g.zero(),
+        y: b.g.zero(),
+    };
+    for r in (0..n).rev() {
+        let along = b.dot2(normal[r], above);
+        force_terms[r].push(b.g.mul(lengths[r], along));
+        for p in on_link(r) {
+            force_terms[r].push(b.dot2(point_jacobians[p][r], loads[p]));
+            above = b.add2(above, loads[p]);
         }
-        let mgy = b.g.mul(p.mass, gravity);
-        potential_terms.push(b.g.mul(mgy, p.position.y));
     }
     let gravity_potential = b.g.sum(potential_terms.clone());
 
@@ -549,48 +619,63 @@ pub fn derive(model: &Model) -> Equations {
             false,
         );
     }
-    // Accelerations of every mass point in the vehicle frame: J·q̈ + J̇·q̇.
+    // Accelerations of every mass point in the vehicle frame, J·q̈ + J̇·q̇, grouped like the
+    // forces: a_p = h_p + Σ_{k<ℓ} θ̈_k·L_k·n_k + θ̈_ℓ·∂p/∂θ_ℓ.
+    let mut turning = Vec::with_capacity(n);
+    let mut acc = V2 {
+        x: b.g.zero(),
+        y: b.g.zero(),
+    };
+    for k in 0..n {
+        turning.push(acc);
+        let la = b.g.mul(lengths[k], qdd[k]);
+        let step = b.scale2(la, normal[k]);
+        acc = b.add2(acc, step);
+    }
     let accelerations: Vec<V2> = points
         .iter()
-        .zip(&point_jacobians)
-        .map(|(p, jp)| {
-            let v = velocity(&mut b, p.position);
-            let h = bias(&mut b, v);
-            let mut a = h;
-            for k in 0..n {
-                let step = b.scale2(qdd[k], jp[k]);
-                a = b.add2(a, step);
-            }
-            a
+        .enumerate()
+        .map(|(p, point)| {
+            let l = point.link;
+            let own = b.scale2(qdd[l], point_jacobians[p][l]);
+            let a = b.add2(velocity_product[p], turning[l]);
+            b.add2(a, own)
         })
         .collect();
     for (j, pivot) in model.pivots.iter().enumerate() {
         let moment = b.g.neg(tau[j]);
         push(format!("moment_{}", pivot.name), "N*m", moment, false);
     }
-    let mut pivot_forces = Vec::new();
-    for j in 0..n {
-        // Newton for everything above pivot j: F_j = Σ m·(a + a_v·x̂) + m·g·ŷ − F_HR·x̂.
-        let mut fx = Vec::new();
-        let mut fy = Vec::new();
-        for (p, a) in points.iter().zip(&accelerations) {
-            if p.link >= j {
-                let ax = b.g.add(a.x, pulse);
-                let ay = b.g.add(a.y, gravity);
-                fx.push(b.g.mul(p.mass, ax));
-                fy.push(b.g.mul(p.mass, ay));
-            }
+    // Newton for everything above pivot j: F_j = Σ m·(a + a_v·x̂) + m·g·ŷ − F_HR·x̂, summed
+    // from the top link down so that each pivot adds its link's points to the one above.
+    let mut pivot_forces = vec![
+        V2 {
+            x: b.g.zero(),
+            y: b.g.zero(),
+        };
+        n
+    ];
+    let mut above = V2 {
+        x: b.g.zero(),
+        y: b.g.zero(),
+    };
+    for j in (0..n).rev() {
+        for p in on_link(j) {
+            let a = accelerations[p];
+            let ax = b.g.add(a.x, pulse);
+            let ay = b.g.add(a.y, gravity);
+            let inertial = V2 {
+                x: b.g.mul(points[p].mass, ax),
+                y: b.g.mul(points[p].mass, ay),
+            };
+            above = b.add2(above, inertial);
         }
         if let Some((hr_force, _, _, body)) = hr_channels {
-            if model.bodies[body].link >= j {
-                fx.push(b.g.neg(hr_force));
+            if model.bodies[body].link == j {
+                above.x = b.g.sub(above.x, hr_force);
             }
         }
-        let f = V2 {
-            x: b.g.sum(fx),
-            y: b.g.sum(fy),
-        };
-        pivot_forces.push(f);
+        pivot_forces[j] = above;
     }
     for (j, pivot) in model.pivots.iter().enumerate() {
         push(
