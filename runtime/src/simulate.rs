@@ -194,19 +194,29 @@ pub fn simulate(prepared: &Prepared, options: &SolverOptions) -> Result<Simulati
     let trajectory = solver::integrate(dynamics, &pulse, &breakpoints, &y0, &t, options)?;
 
     let nc = layout.channels.len();
-    // (`vec![Vec::with_capacity(..); nc]` would clone empty vectors, without the capacity)
+    // Every channel at every sample, computed into a row-major block of samples that is
+    // transposed onto the columns while it is in cache: pushing the 30-odd values of each
+    // sample onto their columns, or transposing one table of all samples, is slower.
+    const BLOCK: usize = 64;
+    let mut rows = vec![0.0; BLOCK * nc];
     let mut columns: Vec<Vec<f64>> = (0..nc).map(|_| Vec::with_capacity(t.len())).collect();
     let mut work = solver::Workspace::new(n);
     let mut qdd = vec![0.0; n];
-    let mut out = vec![0.0; nc];
-    for (k, &tk) in t.iter().enumerate() {
-        let y = &trajectory.y[k * 2 * n..(k + 1) * 2 * n];
-        let (q, qd) = y.split_at(n);
-        let a_v = pulse(tk);
-        solver::accelerations(dynamics, tk, a_v, q, qd, &mut qdd, &mut work)?;
-        dynamics.channels(a_v, q, qd, &qdd, &mut out);
-        for (column, value) in columns.iter_mut().zip(&out) {
-            column.push(*value);
+    for (times, states) in t.chunks(BLOCK).zip(trajectory.y.chunks(BLOCK * 2 * n)) {
+        let samples = states.chunks_exact(2 * n);
+        for ((&tk, y), row) in times
+            .iter()
+            .zip(samples)
+            .zip(rows.chunks_exact_mut(nc.max(1)))
+        {
+            let (q, qd) = y.split_at(n);
+            let a_v = pulse(tk);
+            solver::accelerations(dynamics, tk, a_v, q, qd, &mut qdd, &mut work)?;
+            dynamics.channels(a_v, q, qd, &qdd, &mut row[..nc]);
+        }
+        let block = &rows[..times.len() * nc];
+        for (c, column) in columns.iter_mut().enumerate() {
+            column.extend(block[c..].iter().step_by(nc));
         }
     }
     for (channel, column) in layout.channels.iter().zip(&columns) {
