@@ -1,0 +1,264 @@
+//! Whole simulations of the default model and scenario (MODEL.md section 6), per solver;
+//! the solve alone against the whole pipeline; a 1 000-run sweep.
+//!
+//! `cargo bench -p whiplash --bench simulation`. Before the timings, the solver's work
+//! counters and the peaks of the default run are printed, so that a change of speed can be
+//! told apart from a change of work.
+
+use divan::{Bencher, black_box};
+use whiplash::registry::{self, DEFAULT_MODEL};
+use whiplash::simulate::{self, Prepared, sample_grid};
+use whiplash::solver::{self, Method, SolverOptions};
+use whiplash_spec::Model;
+
+fn main() {
+    report();
+    divan::main();
+}
+
+/// `cargo bench` passes `--bench`; without it (`cargo test --benches`) divan runs each
+/// benchmark once as a test, and the sweeps shrink to a few runs so that stays quick.
+fn bench_mode() -> bool {
+    std::env::args().any(|a| a == "--bench")
+}
+
+/// The default model as the command line loads it.
+fn default_model() -> Model {
+    let compiled = registry::find(DEFAULT_MODEL).expect("the default model is compiled in");
+    simulate::compiled_model(compiled).expect("the default model is valid")
+}
+
+fn options(method: Method) -> SolverOptions {
+    SolverOptions {
+        method,
+        ..SolverOptions::default()
+    }
+}
+
+/// What the solve alone needs: the initial state, the breakpoints and the sample grid.
+struct SolveInputs {
+    y0: Vec<f64>,
+    breakpoints: Vec<f64>,
+    t: Vec<f64>,
+}
+
+impl SolveInputs {
+    fn new(model: &Model) -> Self {
+        let n = model.links.len();
+        let mut y0 = vec![0.0; 2 * n];
+        for (i, link) in model.links.iter().enumerate() {
+            y0[i] = link.angle;
+        }
+        let duration = model.scenario.duration;
+        SolveInputs {
+            y0,
+            breakpoints: model
+                .pulse
+                .breakpoints()
+                .into_iter()
+                .filter(|&b| b > 0.0 && b < duration)
+                .collect(),
+            t: sample_grid(duration, model.scenario.sample_rate),
+        }
+    }
+}
+
+/// Work counters per solver, and how far the default run's peaks are from a tight solve.
+fn report() {
+    let model = default_model();
+    let prepared = Prepared::new(model.clone(), true).expect("prepared");
+    let tight = SolverOptions {
+        rtol: 1e-10,
+        atol: 1e-12,
+        ..options(Method::Bdf)
+    };
+    let reference = simulate::simulate(&prepared, &tight).expect("tight reference solve");
+    eprintln!("default scenario of `{DEFAULT_MODEL}`, rtol 1e-6, atol 1e-8:");
+    eprintln!(
+        "  {:<9} {:>6} {:>6} {:>6} {:>7} {:>6} {:>8}  largest peak error against rtol 1e-10",
+        "method", "steps", "rhs", "jac", "newton", "lu", "restarts"
+    );
+    for method in Method::ALL {
+        let sim = simulate::simulate(&prepared, &options(method)).expect("default simulation");
+        let s = sim.stats;
+        let (channel, error) = worst_peak_error(&sim, &reference);
+        eprintln!(
+            "  {:<9} {:>6} {:>6} {:>6} {:>7} {:>6} {:>8}  {:.2e} ({channel})",
+            method.name(),
+            s.steps,
+            s.rhs_evals,
+            s.jacobian_evals,
+            s.newton_iterations,
+            s.linear_solver_setups,
+            s.restarts,
+            error
+        );
+    }
+}
+
+/// The published channel whose peak (largest |value|) differs most, relatively, between
+/// two runs; channels whose peak is below 1e-9 of their unit are skipped.
+fn worst_peak_error(sim: &simulate::Simulation, reference: &simulate::Simulation) -> (String, f64) {
+    let peak = |v: &[f64]| v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let mut worst = (String::new(), 0.0);
+    for (k, info) in sim.channels.iter().enumerate() {
+        let (a, b) = (peak(&sim.columns[k]), peak(&reference.columns[k]));
+        if info.auxiliary || b < 1e-9 {
+            continue;
+        }
+        let error = (a - b).abs() / b;
+        if error > worst.1 {
+            worst = (info.name.clone(), error);
+        }
+    }
+    worst
+}
+
+/// One default simulation per solver: solve and channels, no criteria.
+#[divan::bench(args = Method::ALL)]
+fn simulate_per_solver(bencher: Bencher, method: Method) {
+    let prepared = Prepared::new(default_model(), true).unwrap();
+    let options = options(method);
+    bencher.bench_local(|| simulate::simulate(black_box(&prepared), &options).unwrap());
+}
+
+/// The solve alone: 8 states integrated and interpolated onto the 3001-sample grid.
+#[divan::bench]
+fn solve_alone(bencher: Bencher) {
+    let model = default_model();
+    let prepared = Prepared::new(model.clone(), true).unwrap();
+    let inputs = SolveInputs::new(&model);
+    let pulse = |t: f64| model.pulse.acceleration(t);
+    let options = SolverOptions::default();
+    bencher.bench_local(|| {
+        solver::integrate(
+            &*prepared.dynamics,
+            &pulse,
+            &inputs.breakpoints,
+            black_box(&inputs.y0),
+            &inputs.t,
+            &options,
+        )
+        .unwrap()
+    });
+}
+
+/// Solve and every channel at every sample (what `simulate` does).
+#[divan::bench]
+fn solve_and_channels(bencher: Bencher) {
+    let prepared = Prepared::new(default_model(), true).unwrap();
+    let options = SolverOptions::default();
+    bencher.bench_local(|| simulate::simulate(black_box(&prepared), &options).unwrap());
+}
+
+/// The criteria alone, on a finished simulation.
+#[divan::bench]
+fn summarize_alone(bencher: Bencher) {
+    let prepared = Prepared::new(default_model(), true).unwrap();
+    let sim = simulate::simulate(&prepared, &SolverOptions::default()).unwrap();
+    bencher.bench_local(|| simulate::summarize(&prepared.model, black_box(&sim)).unwrap());
+}
+
+/// Preparing a model for a run (choosing and building its equations).
+#[divan::bench]
+fn prepare_alone(bencher: Bencher) {
+    let model = default_model();
+    bencher
+        .with_inputs(|| model.clone())
+        .bench_local_values(|model| Prepared::new(model, true).unwrap());
+}
+
+/// The whole default simulation in-process: prepare, solve, channels, criteria; no files.
+#[divan::bench]
+fn whole_simulation(bencher: Bencher) {
+    let model = default_model();
+    let options = SolverOptions::default();
+    bencher
+        .with_inputs(|| model.clone())
+        .bench_local_values(|model| {
+            let prepared = Prepared::new(model, true).unwrap();
+            let sim = simulate::simulate(&prepared, &options).unwrap();
+            simulate::summarize(&prepared.model, &sim).unwrap()
+        });
+}
+
+/// The whole default simulation from the embedded YAML, as the command line starts it.
+#[divan::bench]
+fn whole_simulation_from_yaml(bencher: Bencher) {
+    let options = SolverOptions::default();
+    bencher.bench_local(|| {
+        let prepared = Prepared::new(default_model(), true).unwrap();
+        let sim = simulate::simulate(&prepared, &options).unwrap();
+        simulate::summarize(&prepared.model, &sim).unwrap()
+    });
+}
+
+/// 1 000 runs of a Δv × backset grid (40 × 25), all criteria, one thread, no files: the
+/// cost of one sweep run without the sweep machinery.
+#[divan::bench(sample_count = 3, sample_size = 1)]
+fn sweep_1000_one_thread(bencher: Bencher) {
+    let model = default_model();
+    let options = SolverOptions::default();
+    let grid = if bench_mode() {
+        sweep_grid(40, 25)
+    } else {
+        sweep_grid(2, 2)
+    };
+    bencher.bench_local(|| {
+        let mut nic = 0.0;
+        for &(delta_v, backset) in &grid {
+            let mut m = model.clone();
+            simulate::set_delta_v(&mut m, delta_v).unwrap();
+            m.set_parameter("head_restraint.backset", backset).unwrap();
+            let prepared = Prepared::new(m, true).unwrap();
+            let sim = simulate::simulate(&prepared, &options).unwrap();
+            nic += simulate::summarize(&prepared.model, &sim)
+                .unwrap()
+                .criteria
+                .nic_max;
+        }
+        nic
+    });
+}
+
+/// Δv from 10 to 29.5 km/h and backset from 2 to 14 cm, `nv` × `nb` points (SI): the values
+/// of [`SWEEP_1000`].
+fn sweep_grid(nv: usize, nb: usize) -> Vec<(f64, f64)> {
+    let mut grid = Vec::with_capacity(nv * nb);
+    for i in 0..nv {
+        let delta_v = (10.0 + 0.5 * i as f64) / 3.6;
+        for j in 0..nb {
+            grid.push((delta_v, 0.02 + 0.005 * j as f64));
+        }
+    }
+    grid
+}
+
+/// The same 1 000-run grid as `whiplash sweep` runs it: `Sweep::run` on every core, each run
+/// re-checked, prepared, simulated and summarized, the table written to `sweep.csv`.
+const SWEEP_1000: [&str; 2] = ["delta_v=10km/h:29.5km/h:0.5km/h", "backset=2cm:14cm:0.5cm"];
+
+#[divan::bench(sample_count = 3, sample_size = 1)]
+fn sweep_1000_all_cores_csv(bencher: Bencher) {
+    use whiplash::sweep::{RunSettings, Sweep};
+    let (vary, runs) = if bench_mode() {
+        (SWEEP_1000, 1000)
+    } else {
+        (["delta_v=10km/h,20km/h", "backset=2cm,8cm"], 4)
+    };
+    let vary: Vec<String> = vary.iter().map(|s| s.to_string()).collect();
+    let sweep = Sweep::new(
+        default_model(),
+        DEFAULT_MODEL,
+        &vary,
+        SolverOptions::default(),
+    )
+    .expect("a valid sweep");
+    assert_eq!(sweep.grid.len(), runs);
+    let dir = std::env::temp_dir().join(format!("whiplash-bench-sweep-{}", std::process::id()));
+    bencher.bench_local(|| {
+        let report = sweep.run(&dir, RunSettings::default()).unwrap();
+        assert_eq!((report.runs, report.ok), (runs, runs));
+    });
+    std::fs::remove_dir_all(&dir).ok();
+}
