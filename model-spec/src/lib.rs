@@ -25,6 +25,7 @@
 
 mod check;
 pub mod error;
+pub mod examples;
 pub mod model;
 pub mod raw;
 pub mod source_map;

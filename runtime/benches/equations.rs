@@ -28,35 +28,10 @@ fn compiled_model(name: &str) -> Model {
     simulate::compiled_model(registry::find(name).expect("compiled in")).expect("valid model")
 }
 
-/// A serial chain of `n` links of total mass 1 kg and length 20 cm under a 5.5 kg head, with
-/// a head restraint and the default pulse (the same family as the codegen growth test).
+/// The chain of `n` links of `whiplash_spec::examples::chain_yaml` (the same family as the
+/// codegen growth test).
 fn chain(n: usize) -> Model {
-    let mut yaml = String::from("links:\n");
-    for i in 0..n {
-        yaml.push_str(&format!(
-            "  - {{ name: l{i}, mass: {m} kg, length: {l} cm, inertia: uniform rod, angle: {a} deg }}\n",
-            m = 1.0 / n as f64,
-            l = 20.0 / n as f64,
-            a = 10 + i
-        ));
-    }
-    yaml.push_str("pivots:\n");
-    for i in 0..n {
-        let below = if i == 0 {
-            "seat".to_string()
-        } else {
-            format!("l{}", i - 1)
-        };
-        yaml.push_str(&format!(
-            "  - {{ name: p{i}, below: {below}, above: l{i}, spring: {{ flexion: 20, extension: 50 }}, damping: 0.8 }}\n"
-        ));
-    }
-    let top = n - 1;
-    yaml.push_str(&format!(
-        "bodies:\n  - {{ name: head, link: l{top}, mass: 5.5 kg, inertia: 0.035 kg*m^2 }}\n\
-         head_restraint: {{ body: head, head_radius: 10 cm, backset: 8 cm, stiffness: 20000 N/m, damping: 5000 N*s/m^2 }}\n\
-         pulse: {{ half_sine: {{ delta_v: 20 km/h, duration: 100 ms }} }}\n"
-    ));
+    let yaml = whiplash_spec::examples::chain_yaml(n);
     whiplash_spec::parse(&yaml, &format!("chain-{n}.yaml")).expect("valid chain")
 }
 

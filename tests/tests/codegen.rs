@@ -3,6 +3,7 @@
 
 use std::path::Path;
 use whiplash_codegen::generate;
+use whiplash_spec::examples::chain_yaml;
 
 fn models_dir() -> &'static Path {
     Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../model-spec/models"))
@@ -43,37 +44,6 @@ fn generation_is_deterministic() {
     }
 }
 
-/// A chain of `n` equal links with a head on top, as YAML.
-fn chain(n: usize) -> String {
-    let mut yaml = String::from("links:\n");
-    for i in 0..n {
-        yaml.push_str(&format!(
-            "  - {{ name: l{i}, mass: {m} kg, length: {l} cm, inertia: uniform rod, angle: {a} deg }}\n",
-            m = 1.0 / n as f64,
-            l = 20.0 / n as f64,
-            a = 10 + i
-        ));
-    }
-    yaml.push_str("pivots:\n");
-    for i in 0..n {
-        let below = if i == 0 {
-            "seat".to_string()
-        } else {
-            format!("l{}", i - 1)
-        };
-        yaml.push_str(&format!(
-            "  - {{ name: p{i}, below: {below}, above: l{i}, spring: {{ flexion: 20, extension: 50 }}, damping: 0.8 }}\n"
-        ));
-    }
-    let top = n - 1;
-    yaml.push_str(&format!(
-        "bodies:\n  - {{ name: head, link: l{top}, mass: 5.5 kg, inertia: 0.035 kg*m^2 }}\n\
-         head_restraint: {{ body: head, head_radius: 10 cm, backset: 8 cm, stiffness: 20000 N/m, damping: 5000 N*s/m^2 }}\n\
-         pulse: {{ half_sine: {{ delta_v: 20 km/h, duration: 100 ms }} }}\n"
-    ));
-    yaml
-}
-
 /// Operation counts against the number of links, so a regression in expression growth
 /// shows up as a snapshot diff; generation time is printed, not asserted.
 #[test]
@@ -82,7 +52,7 @@ fn growth_with_the_number_of_links() {
         "links | function | adds | muls | divs | trig | other | branches | source lines\n",
     );
     for n in [4, 8, 12, 16] {
-        let model = whiplash_spec::parse(&chain(n), &format!("chain-{n}.yaml")).unwrap();
+        let model = whiplash_spec::parse(&chain_yaml(n), &format!("chain-{n}.yaml")).unwrap();
         let started = std::time::Instant::now();
         let generated = generate(&model, &format!("chain-{n}.yaml")).unwrap();
         eprintln!("chain of {n} links generated in {:?}", started.elapsed());
