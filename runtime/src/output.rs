@@ -136,12 +136,17 @@ pub fn write_results(
         ("channels.csv", channels_csv(simulation)),
         ("summary.json", json),
     ];
-    let mut staged: Vec<(PathBuf, PathBuf)> = Vec::new();
-    let result = (|| {
-        for (name, contents) in &files {
+    let staged: Vec<(PathBuf, PathBuf)> = files
+        .iter()
+        .map(|(name, _)| {
             let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
-            staged.push((tmp.clone(), dir.join(name)));
-            let mut file = std::fs::File::create(&tmp)?;
+            (tmp, dir.join(name))
+        })
+        .collect();
+    let temporaries: Vec<&Path> = staged.iter().map(|(tmp, _)| tmp.as_path()).collect();
+    staged_write(&temporaries, || {
+        for ((_, contents), (tmp, _)) in files.iter().zip(&staged) {
+            let mut file = std::fs::File::create(tmp)?;
             file.write_all(contents.as_bytes())?;
             file.sync_all()?;
         }
@@ -149,9 +154,18 @@ pub fn write_results(
             std::fs::rename(tmp, target)?;
         }
         Ok(())
-    })();
+    })
+}
+
+/// Run `write`, which fills the files `temporaries` and renames them into place, and remove
+/// whichever temporaries are left if it fails, so a failed write leaves no partial file.
+pub fn staged_write<T, E>(
+    temporaries: &[&Path],
+    write: impl FnOnce() -> Result<T, E>,
+) -> Result<T, E> {
+    let result = write();
     if result.is_err() {
-        for (tmp, _) in &staged {
+        for tmp in temporaries {
             let _ = std::fs::remove_file(tmp);
         }
     }

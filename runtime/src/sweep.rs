@@ -897,7 +897,7 @@ impl Sweep {
         let table_tmp = temp_name(&table);
         let json = dir.join(JSON_FILE);
         let json_tmp = temp_name(&json);
-        let result = (|| {
+        crate::output::staged_write(&[&table_tmp, &json_tmp], || {
             let mut writer = TableWriter::create(settings.format, &table_tmp, &self.columns)?;
             let (ok, errors) = self.stream(shard, count, settings.progress, &mut writer)?;
             writer.finish()?;
@@ -920,12 +920,7 @@ impl Sweep {
                 table: table.clone(),
                 json: json.clone(),
             })
-        })();
-        if result.is_err() {
-            let _ = std::fs::remove_file(&table_tmp);
-            let _ = std::fs::remove_file(&json_tmp);
-        }
-        result
+        })
     }
 
     /// Run the shard's `count` runs on the rayon pool and hand the rows to `writer` in run
@@ -1535,7 +1530,7 @@ pub fn merge(shards: &[PathBuf], out: &Path) -> Result<MergeReport, SweepError> 
     let table_tmp = temp_name(&table);
     let json = out.join(JSON_FILE);
     let json_tmp = temp_name(&json);
-    let result = (|| {
+    crate::output::staged_write(&[&table_tmp, &json_tmp], || {
         let file = std::fs::File::create(&table_tmp).map_err(io_error(&table_tmp))?;
         let mut writer = BufWriter::new(file);
         writeln!(writer, "{header}").map_err(io_error(&table_tmp))?;
@@ -1622,10 +1617,5 @@ pub fn merge(shards: &[PathBuf], out: &Path) -> Result<MergeReport, SweepError> 
             table: table.clone(),
             json: json.clone(),
         })
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&table_tmp);
-        let _ = std::fs::remove_file(&json_tmp);
-    }
-    result
+    })
 }
