@@ -515,11 +515,7 @@ pub fn derive(model: &Model) -> Equations {
     }
 
     // Head restraint: a vertical plane behind the head; force along +x through the head CG.
-    let head = model
-        .head_restraint
-        .as_ref()
-        .map(|hr| hr.body)
-        .or_else(|| model.bodies.iter().position(|b| b.name == "head"));
+    let head = model.head();
     let mut hr_channels = None;
     if let Some(hr) = &model.head_restraint {
         let body = hr.body;

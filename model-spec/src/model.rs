@@ -426,6 +426,14 @@ impl Model {
         visit("scenario.awareness".into(), &mut s.awareness, D::NONE);
     }
 
+    /// The index of the head body: the head restraint's body, or else the body named `head`.
+    pub fn head(&self) -> Option<usize> {
+        self.head_restraint
+            .as_ref()
+            .map(|h| h.body)
+            .or_else(|| self.bodies.iter().position(|b| b.name == "head"))
+    }
+
     /// Initial pivot rotations φ_j(0) = θ_j(0) − θ_{j−1}(0), with θ_{−1} = 0 for the seat (rad).
     pub fn initial_rotations(&self) -> Vec<f64> {
         let mut below = 0.0;

@@ -254,15 +254,6 @@ pub struct Posture {
     pub head_cg: Option<(f64, f64)>,
 }
 
-/// The index of the model's head body: the head restraint's body, or the body named `head`.
-pub fn head_body(model: &Model) -> Option<usize> {
-    model
-        .head_restraint
-        .as_ref()
-        .map(|h| h.body)
-        .or_else(|| model.bodies.iter().position(|b| b.name == "head"))
-}
-
 /// The posture of `model` at link angles `theta` (rad, one per link from the seat up).
 pub fn posture(model: &Model, t: f64, theta: &[f64]) -> Posture {
     let mut pivots = vec![(0.0, 0.0)];
@@ -270,7 +261,7 @@ pub fn posture(model: &Model, t: f64, theta: &[f64]) -> Posture {
         let (x, y) = *pivots.last().unwrap_or(&(0.0, 0.0));
         pivots.push((x + link.length * angle.sin(), y + link.length * angle.cos()));
     }
-    let head_cg = head_body(model).and_then(|b| {
+    let head_cg = model.head().and_then(|b| {
         let body = &model.bodies[b];
         let (x, y) = *pivots.get(body.link + 1)?;
         let angle = *theta.get(body.link)?;

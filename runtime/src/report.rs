@@ -123,7 +123,7 @@ fn animation(model: &Model, sim: &Simulation) -> Result<Animation, ReportError> 
     let rate = model.scenario.sample_rate;
     let step = ((rate / ANIMATION_RATE).round() as usize).max(1);
     let frames: Vec<usize> = (0..sim.t.len()).step_by(step).collect();
-    let head = figures::head_body(model).map(|b| {
+    let head = model.head().map(|b| {
         let body = &model.bodies[b];
         Head {
             link: body.link,

@@ -379,10 +379,7 @@ pub fn summarize(model: &Model, sim: &Simulation) -> Result<Summary, RunError> {
         }
     }
     let head = model
-        .head_restraint
-        .as_ref()
-        .map(|h| h.body)
-        .or_else(|| model.bodies.iter().position(|b| b.name == "head"))
+        .head()
         .ok_or_else(|| RunError::Model(format!("model `{}` has no head body", model.name)))?;
     let head_pivot = &model.pivots[model.bodies[head].link].name;
     let a_rel: Vec<f64> = column("t1_ax")?
