@@ -17,8 +17,10 @@ pub struct Interpreted {
     channels: Tape,
     roots: Tape,
     energy: Tape,
-    /// Inputs `[a_v, q, q̇, q̈, params]` and the tape's registers.
-    scratch: RefCell<(Vec<f64>, Vec<f64>)>,
+    /// Inputs `[a_v, q, q̇, q̈, params]`, the tape's registers, and outputs that are split
+    /// between two slices (M and f, the two Jacobian parts); reused, so no call allocates
+    /// after the first.
+    scratch: RefCell<(Vec<f64>, Vec<f64>, Vec<f64>)>,
 }
 
 impl Interpreted {
@@ -55,7 +57,7 @@ impl Interpreted {
             energy: tape(vec![eq.energy])?,
             layout,
             params,
-            scratch: RefCell::new((values, Vec::new())),
+            scratch: RefCell::new((values, Vec::new(), Vec::new())),
         })
     }
 
@@ -70,7 +72,7 @@ impl Interpreted {
     ) {
         let n = self.layout.n();
         let mut scratch = self.scratch.borrow_mut();
-        let (inputs, registers) = &mut *scratch;
+        let (inputs, registers, _) = &mut *scratch;
         inputs[0] = a_v;
         inputs[1..1 + n].copy_from_slice(q);
         inputs[1 + n..1 + 2 * n].copy_from_slice(qd);
@@ -78,6 +80,26 @@ impl Interpreted {
             inputs[1 + 2 * n..1 + 3 * n].copy_from_slice(qdd);
         }
         tape.eval(inputs, registers, out);
+    }
+
+    /// [`Interpreted::eval`] of a tape whose outputs are `first` then `second`.
+    #[allow(clippy::too_many_arguments)]
+    fn eval_split(
+        &self,
+        tape: &Tape,
+        a_v: f64,
+        q: &[f64],
+        qd: &[f64],
+        qdd: Option<&[f64]>,
+        first: &mut [f64],
+        second: &mut [f64],
+    ) {
+        let mut out = std::mem::take(&mut self.scratch.borrow_mut().2);
+        out.resize(first.len() + second.len(), 0.0);
+        self.eval(tape, a_v, q, qd, qdd, &mut out);
+        first.copy_from_slice(&out[..first.len()]);
+        second.copy_from_slice(&out[first.len()..]);
+        self.scratch.borrow_mut().2 = out;
     }
 }
 
@@ -97,12 +119,7 @@ impl Dynamics for Interpreted {
     }
 
     fn mass_and_force(&self, a_v: f64, q: &[f64], qd: &[f64], mass: &mut [f64], force: &mut [f64]) {
-        let n = self.layout.n();
-        let mut out = [0.0; 32 * 32 + 32];
-        let out = &mut out[..n * n + n];
-        self.eval(&self.mass_and_force, a_v, q, qd, None, out);
-        mass.copy_from_slice(&out[..n * n]);
-        force.copy_from_slice(&out[n * n..]);
+        self.eval_split(&self.mass_and_force, a_v, q, qd, None, mass, force);
     }
 
     fn jacobian(
@@ -114,12 +131,7 @@ impl Dynamics for Interpreted {
         jac_q: &mut [f64],
         jac_qd: &mut [f64],
     ) {
-        let n = self.layout.n();
-        let mut out = [0.0; 2 * 32 * 32];
-        let out = &mut out[..2 * n * n];
-        self.eval(&self.jacobian, a_v, q, qd, Some(qdd), out);
-        jac_q.copy_from_slice(&out[..n * n]);
-        jac_qd.copy_from_slice(&out[n * n..]);
+        self.eval_split(&self.jacobian, a_v, q, qd, Some(qdd), jac_q, jac_qd);
     }
 
     fn channels(&self, a_v: f64, q: &[f64], qd: &[f64], qdd: &[f64], out: &mut [f64]) {
