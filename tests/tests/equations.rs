@@ -254,3 +254,15 @@ posture: none
         }
     }
 }
+
+/// The interpreter has no size limit: a chain longer than any fixed buffer is at rest in its
+/// preloaded posture.
+#[test]
+fn long_interpreted_chain_is_at_rest() {
+    let yaml = whiplash_spec::examples::chain_yaml(34);
+    let model = whiplash_spec::parse(&yaml, "chain-34.yaml").unwrap();
+    let d = Interpreted::new(&model).unwrap();
+    let q: Vec<f64> = model.links.iter().map(|l| l.angle).collect();
+    let qdd = accelerations(&d, 0.0, &q, &vec![0.0; q.len()]);
+    assert!(qdd.iter().all(|a| a.abs() < 1e-8), "{qdd:?}");
+}
