@@ -175,6 +175,8 @@ struct Bodies {
     channels: TokenStream,
     roots: TokenStream,
     energy: TokenStream,
+    force_tangent: TokenStream,
+    channel_tangent: TokenStream,
     /// The functions split off the large ones.
     parts: Vec<TokenStream>,
     /// Operations per call of each function.
@@ -218,6 +220,20 @@ impl Bodies {
         let root_outputs: Vec<Id> = eq.roots.iter().map(|r| r.1).collect();
         let roots = emitter.block(&root_outputs, 0, &store("out"));
         let energy = emitter.block(&[eq.energy], 0, &|_, e| quote! { #e });
+        let force_tangent = emitter.function(
+            "force_tangent",
+            quote! { a_v: f64, q: &[f64; N], qd: &[f64; N], qdd: &[f64; N], p: &Params, da_v: f64, dq: &[f64; N], dqd: &[f64; N], dp: &[f64; NP], out: &mut [f64; N] },
+            quote! { a_v, q, qd, qdd, p, da_v, dq, dqd, dp, out },
+            &eq.tangents.residual,
+            &store("out"),
+        );
+        let channel_tangent = emitter.function(
+            "channel_tangent",
+            quote! { a_v: f64, q: &[f64; N], qd: &[f64; N], qdd: &[f64; N], p: &Params, da_v: f64, dq: &[f64; N], dqd: &[f64; N], dqdd: &[f64; N], dp: &[f64; NP], out: &mut [f64; NC] },
+            quote! { a_v, q, qd, qdd, p, da_v, dq, dqd, dqdd, dp, out },
+            &eq.tangents.channels,
+            &store("out"),
+        );
 
         // What each function computes per call: the parts of a split function recompute some
         // shared subexpressions, so their counts add up to more than the unsplit graph's.
@@ -235,6 +251,8 @@ impl Bodies {
             counted("channels", &channel_outputs),
             ("roots".to_string(), eq.graph.count_ops(&root_outputs)),
             ("energy".to_string(), eq.graph.count_ops(&[eq.energy])),
+            counted("force_tangent", &eq.tangents.residual),
+            counted("channel_tangent", &eq.tangents.channels),
         ];
         Bodies {
             mass_and_force,
@@ -242,6 +260,8 @@ impl Bodies {
             channels,
             roots,
             energy,
+            force_tangent,
+            channel_tangent,
             parts: emitter.parts,
             op_counts,
         }
@@ -340,6 +360,8 @@ fn functions(bodies: &Bodies) -> TokenStream {
         channels,
         roots,
         energy,
+        force_tangent,
+        channel_tangent,
         parts,
         ..
     } = bodies;
@@ -389,6 +411,39 @@ fn functions(bodies: &Bodies) -> TokenStream {
         /// Total mechanical energy: kinetic, gravity, springs and preload (J).
         pub fn energy(q: &[f64; N], qd: &[f64; N], p: &Params) -> f64 {
             #energy
+        }
+
+        /// The tangent of `f − M·q̈` at fixed `qdd` along `(da_v, dq, dqd, dp)`.
+        pub fn force_tangent(
+            a_v: f64,
+            q: &[f64; N],
+            qd: &[f64; N],
+            qdd: &[f64; N],
+            p: &Params,
+            da_v: f64,
+            dq: &[f64; N],
+            dqd: &[f64; N],
+            dp: &[f64; NP],
+            out: &mut [f64; N],
+        ) {
+            #force_tangent
+        }
+
+        /// The tangent of every channel along `(da_v, dq, dqd, dqdd, dp)`.
+        pub fn channel_tangent(
+            a_v: f64,
+            q: &[f64; N],
+            qd: &[f64; N],
+            qdd: &[f64; N],
+            p: &Params,
+            da_v: f64,
+            dq: &[f64; N],
+            dqd: &[f64; N],
+            dqdd: &[f64; N],
+            dp: &[f64; NP],
+            out: &mut [f64; NC],
+        ) {
+            #channel_tangent
         }
 
         #(#parts)*
@@ -481,16 +536,57 @@ fn dynamics_glue() -> TokenStream {
             fn parameters(&self) -> Vec<f64> {
                 self.params.to_array().to_vec()
             }
+            fn force_tangent(&self, a_v: f64, q: &[f64], qd: &[f64], qdd: &[f64], direction: &crate::equations::dynamics::Direction<'_>, out: &mut [f64]) {
+                force_tangent(
+                    a_v,
+                    q.try_into().expect("n angles"),
+                    qd.try_into().expect("n rates"),
+                    qdd.try_into().expect("n accelerations"),
+                    &self.params,
+                    direction.a_v,
+                    direction.q.try_into().expect("n angle tangents"),
+                    direction.qd.try_into().expect("n rate tangents"),
+                    direction.params.try_into().expect("NP parameter tangents"),
+                    out.try_into().expect("n residual tangents"),
+                )
+            }
+            fn channel_tangent(&self, a_v: f64, q: &[f64], qd: &[f64], qdd: &[f64], direction: &crate::equations::dynamics::Direction<'_>, out: &mut [f64]) {
+                channel_tangent(
+                    a_v,
+                    q.try_into().expect("n angles"),
+                    qd.try_into().expect("n rates"),
+                    qdd.try_into().expect("n accelerations"),
+                    &self.params,
+                    direction.a_v,
+                    direction.q.try_into().expect("n angle tangents"),
+                    direction.qd.try_into().expect("n rate tangents"),
+                    direction.qdd.try_into().expect("n acceleration tangents"),
+                    direction.params.try_into().expect("NP parameter tangents"),
+                    out.try_into().expect("NC channel tangents"),
+                )
+            }
         }
     }
 }
 
 /// The Rust expression of a variable of the equations.
 fn variable(eq: &Equations, id: Id) -> TokenStream {
+    let tangents = &eq.tangents;
     if id == eq.pulse {
         return quote! { a_v };
     }
-    for (name, vars) in [("q", &eq.q), ("qd", &eq.qd), ("qdd", &eq.qdd)] {
+    if id == tangents.pulse {
+        return quote! { da_v };
+    }
+    for (name, vars) in [
+        ("q", &eq.q),
+        ("qd", &eq.qd),
+        ("qdd", &eq.qdd),
+        ("dq", &tangents.q),
+        ("dqd", &tangents.qd),
+        ("dqdd", &tangents.qdd),
+        ("dp", &tangents.params),
+    ] {
         if let Some(i) = vars.iter().position(|&v| v == id) {
             let name = ident(name);
             return quote! { #name[#i] };

@@ -263,3 +263,114 @@ fn long_interpreted_chain_is_at_rest() {
     let qdd = accelerations(&d, 0.0, &q, &vec![0.0; q.len()]);
     assert!(qdd.iter().all(|a| a.abs() < 1e-8), "{qdd:?}");
 }
+
+/// `f − M·q̈` at fixed accelerations.
+fn residual(d: &dyn Dynamics, a_v: f64, q: &[f64], qd: &[f64], qdd: &[f64]) -> Vec<f64> {
+    let n = q.len();
+    let (mut m, mut f) = (vec![0.0; n * n], vec![0.0; n]);
+    d.mass_and_force(a_v, q, qd, &mut m, &mut f);
+    (0..n)
+        .map(|r| f[r] - (0..n).map(|c| m[r * n + c] * qdd[c]).sum::<f64>())
+        .collect()
+}
+
+/// The generated tangents (the forcing of the sensitivity equations and the channels'
+/// derivatives) against central differences of the generated functions along random
+/// directions in the state, the accelerations, the pulse and every parameter, and the
+/// interpreter's tangents against the compiled ones.
+#[test]
+fn tangents_match_finite_differences() {
+    let mut rng = Lcg(11);
+    for compiled_model in MODELS {
+        let model = load(compiled_model.name);
+        let d = compiled(&model);
+        let interpreted = Interpreted::new(&model).unwrap();
+        let (n, nc) = (model.links.len(), d.layout().channels.len());
+        let p0 = d.parameters();
+        let flags = whiplash_spec::model::FLAGS;
+        let mut checked = 0;
+        while checked < 20 {
+            let (a_v, q, qd) = random_state(&mut rng, &model);
+            let qdd = accelerations(&*d, a_v, &q, &qd);
+            let mut roots = vec![0.0; d.layout().roots.len()];
+            d.roots(&q, &qd, &mut roots);
+            if roots.iter().any(|r| r.abs() < 1e-3) {
+                continue;
+            }
+            checked += 1;
+            let dq: Vec<f64> = (0..n).map(|_| rng.range(-1.0, 1.0)).collect();
+            let dqd: Vec<f64> = (0..n).map(|_| rng.range(-10.0, 10.0)).collect();
+            let dqdd: Vec<f64> = (0..n).map(|_| rng.range(-100.0, 100.0)).collect();
+            let da_v = rng.range(-50.0, 50.0);
+            // each parameter moved in proportion to its size (flags stay)
+            let dp: Vec<f64> = d
+                .layout()
+                .parameters
+                .iter()
+                .zip(&p0)
+                .map(|(path, &v)| {
+                    let scale = if flags.contains(&path.as_str()) {
+                        0.0
+                    } else {
+                        v.abs().max(1e-3)
+                    };
+                    scale * rng.range(-1.0, 1.0)
+                })
+                .collect();
+            let direction = whiplash::equations::dynamics::Direction {
+                a_v: da_v,
+                q: &dq,
+                qd: &dqd,
+                qdd: &dqdd,
+                params: &dp,
+            };
+            let (mut tangent, mut channel_tangent) = (vec![0.0; n], vec![0.0; nc]);
+            d.force_tangent(a_v, &q, &qd, &qdd, &direction, &mut tangent);
+            d.channel_tangent(a_v, &q, &qd, &qdd, &direction, &mut channel_tangent);
+            let (mut tangent_i, mut channel_tangent_i) = (vec![0.0; n], vec![0.0; nc]);
+            interpreted.force_tangent(a_v, &q, &qd, &qdd, &direction, &mut tangent_i);
+            interpreted.channel_tangent(a_v, &q, &qd, &qdd, &direction, &mut channel_tangent_i);
+            for (c, i) in tangent
+                .iter()
+                .zip(&tangent_i)
+                .chain(channel_tangent.iter().zip(&channel_tangent_i))
+            {
+                assert!((c - i).abs() <= 1e-9 * c.abs().max(1.0), "{c} vs {i}");
+            }
+            let h = 1e-6;
+            let fd_of = |sign: f64| {
+                let at = |x: &[f64], dx: &[f64]| -> Vec<f64> {
+                    x.iter().zip(dx).map(|(x, dx)| x + sign * h * dx).collect()
+                };
+                let dyn_p = (compiled_model.build)(&at(&p0, &dp));
+                let (qm, qdm) = (at(&q, &dq), at(&qd, &dqd));
+                let a = a_v + sign * h * da_v;
+                let r = residual(&*dyn_p, a, &qm, &qdm, &qdd);
+                let mut channels = vec![0.0; nc];
+                dyn_p.channels(a, &qm, &qdm, &at(&qdd, &dqdd), &mut channels);
+                (r, channels)
+            };
+            let ((r_plus, c_plus), (r_minus, c_minus)) = (fd_of(1.0), fd_of(-1.0));
+            let names = &d.layout().channels;
+            let rows = (0..n)
+                .map(|r| (format!("residual[{r}]"), tangent[r], r_plus[r], r_minus[r]))
+                .chain((0..nc).map(|c| {
+                    (
+                        names[c].name.clone(),
+                        channel_tangent[c],
+                        c_plus[c],
+                        c_minus[c],
+                    )
+                }));
+            for (what, exact, plus, minus) in rows {
+                let fd = (plus - minus) / (2.0 * h);
+                let size = exact.abs().max(plus.abs()).max(1.0);
+                assert!(
+                    (fd - exact).abs() <= 1e-5 * size,
+                    "{}: tangent of {what}: fd {fd} vs {exact}",
+                    model.name
+                );
+            }
+        }
+    }
+}

@@ -82,6 +82,33 @@ pub struct Equations {
     pub roots: Vec<(String, Id)>,
     /// Total mechanical energy: kinetic + gravity + spring + preload potentials (J).
     pub energy: Id,
+    /// The forward sensitivities' inputs and outputs.
+    pub tangents: Tangents,
+}
+
+/// Directional derivatives of the equations, for forward sensitivities: along a direction
+/// `(δa_v, δq, δq̇, δq̈, δp)`, with the direction's components as variables of the graph.
+///
+/// For a parameter p_j, with `s = ∂q/∂p_j` and the direction `δp = e_j`, the sensitivities
+/// obey `M·s̈ = δR` with `δR` the [`Tangents::residual`] along `(∂a_v/∂p_j, s, ṡ, e_j)`,
+/// and each channel's derivative is its [`Tangents::channels`] entry along
+/// `(∂a_v/∂p_j, s, ṡ, s̈, e_j)`.
+#[derive(Debug)]
+pub struct Tangents {
+    /// δa_v (m/s² per unit of the direction).
+    pub pulse: Id,
+    /// δq, one per link.
+    pub q: Vec<Id>,
+    /// δq̇, one per link.
+    pub qd: Vec<Id>,
+    /// δq̈, one per link.
+    pub qdd: Vec<Id>,
+    /// δp, one per run-time parameter, in the order of [`Equations::params`].
+    pub params: Vec<Id>,
+    /// The tangent of the residual `f − M·q̈` at fixed q̈ (n).
+    pub residual: Vec<Id>,
+    /// The tangent of each channel (in the order of [`Equations::channels`]).
+    pub channels: Vec<Id>,
 }
 
 /// Parameters the runtime uses itself (the pulse, the time grid): not inputs of the equations.
@@ -290,6 +317,7 @@ pub fn derive(model: &Model) -> Equations {
     let (jac_q, jac_qd) = b.jacobian_parts(&chain, &mass, &force);
     let energy = b.energy(&chain, &mass, loads.gravity_potential, pivots.potential);
     let channels = b.channels(&chain, &loads.velocity_product, &pivots.phi, &tau, contact);
+    let tangents = b.tangents(&chain, &mass, &force, &channels);
     Equations {
         name: model.name.clone(),
         graph: b.g,
@@ -308,6 +336,7 @@ pub fn derive(model: &Model) -> Equations {
         channels,
         roots,
         energy,
+        tangents,
     }
 }
 
@@ -566,6 +595,65 @@ impl Builder<'_> {
             }
         }
         (jac_q, jac_qd)
+    }
+
+    /// The tangents of the residual and the channels, built last so the nodes of the other
+    /// functions keep their ids.
+    fn tangents(
+        &mut self,
+        chain: &Chain,
+        mass: &[Id],
+        force: &[Id],
+        channels: &[Channel],
+    ) -> Tangents {
+        let n = chain.q.len();
+        let pulse = self.g.var("d_a_v");
+        let q = self.link_variables("d_theta");
+        let qd = self.link_variables("d_omega");
+        let qdd = self.link_variables("d_alpha");
+        let fields: Vec<String> = self
+            .params
+            .iter()
+            .map(|p| format!("d_{}", p.field))
+            .collect();
+        let params: Vec<Id> = fields.iter().map(|f| self.g.var(f)).collect();
+        let residual_of: Vec<Id> = (0..n)
+            .map(|r| {
+                let terms: Vec<Id> = (0..n)
+                    .map(|c| self.g.mul(mass[r * n + c], chain.qdd[c]))
+                    .collect();
+                let m_a = self.g.sum(terms);
+                self.g.sub(force[r], m_a)
+            })
+            .collect();
+        let param_ids: Vec<Id> = self.params.iter().map(|p| p.id).collect();
+        let seed = |with_qdd: bool| {
+            let (chain_q, chain_qd, chain_qdd) = (&chain.q, &chain.qd, &chain.qdd);
+            let (q, qd, qdd, params, param_ids) = (&q, &qd, &qdd, &params, &param_ids);
+            move |v: Id| -> Option<Id> {
+                let find =
+                    |from: &[Id], to: &[Id]| from.iter().position(|&x| x == v).map(|i| to[i]);
+                if v == chain.pulse {
+                    return Some(pulse);
+                }
+                find(chain_q, q)
+                    .or_else(|| find(chain_qd, qd))
+                    .or_else(|| if with_qdd { find(chain_qdd, qdd) } else { None })
+                    .or_else(|| find(param_ids, params))
+            }
+        };
+        let residual = self.g.tangents(&residual_of, &seed(false));
+        let channel_exprs: Vec<Id> = channels.iter().map(|c| c.expr).collect();
+        let channels = self.g.tangents(&channel_exprs, &seed(true));
+        Tangents {
+            pulse,
+            q,
+            qd,
+            qdd,
+            params,
+            residual,
+            channels,
+        }
     }
 
     /// Energy: ½ q̇ᵀ M q̇ + V_gravity + springs − preload work.

@@ -1,6 +1,7 @@
-//! Exact differentiation, memoised per node and variable.
+//! Exact differentiation, memoised per node and variable, and forward-mode tangents.
 
 use super::{Graph, Id, Node};
+use std::collections::HashMap;
 
 impl Graph {
     /// Exact derivative of `e` with respect to the variable `x`, memoised per `(e, x)`.
@@ -29,23 +30,44 @@ impl Graph {
         }
         todo.sort_unstable();
         for n in todo {
-            let d = self.diff_node(n, x);
+            let d = match self.node(n) {
+                Node::Var(_) if n == x => self.one(),
+                Node::Var(_) => self.zero(),
+                _ => self.chain_rule(n, &|g: &Graph, c: Id| g.diff_cache[&(c, x)]),
+            };
             self.diff_cache.insert((n, x), d);
         }
         self.diff_cache[&(e, x)]
     }
 
-    fn diff_node(&mut self, n: Id, x: Id) -> Id {
-        let d = |g: &Graph, c: Id| g.diff_cache[&(c, x)];
+    /// Forward-mode tangents of `roots`: `Σ_x ∂root/∂x · seed(x)` over the variables x, with
+    /// `seed(x)` the tangent of variable x (an expression of the graph) or `None` for zero.
+    ///
+    /// One sweep over the nodes below the roots builds each node's tangent from its
+    /// operands' (at most about three times the nodes of the roots), where summing
+    /// [`Graph::diff`] over the variables would build one derivative graph per variable.
+    pub fn tangents(&mut self, roots: &[Id], seed: &dyn Fn(Id) -> Option<Id>) -> Vec<Id> {
+        let order = self.reachable(roots);
+        // lookup only: the sweep follows `order`, so the result does not depend on hashing
+        let mut tangent: HashMap<Id, Id> = HashMap::with_capacity(order.len());
+        for n in order {
+            let t = match self.node(n) {
+                Node::Var(_) => match seed(n) {
+                    Some(t) => t,
+                    None => self.zero(),
+                },
+                _ => self.chain_rule(n, &|_: &Graph, c: Id| tangent[&c]),
+            };
+            tangent.insert(n, t);
+        }
+        roots.iter().map(|r| tangent[r]).collect()
+    }
+
+    /// The derivative of the non-variable node `n` from its operands' derivatives `d`.
+    fn chain_rule(&mut self, n: Id, d: &dyn Fn(&Graph, Id) -> Id) -> Id {
         match self.node(n) {
             Node::Const(_) => self.zero(),
-            Node::Var(_) => {
-                if n == x {
-                    self.one()
-                } else {
-                    self.zero()
-                }
-            }
+            Node::Var(_) => unreachable!("variables are seeded by the caller"),
             Node::Add(a, b) => {
                 let (da, db) = (d(self, a), d(self, b));
                 self.add(da, db)
@@ -164,6 +186,43 @@ mod tests {
         let d = g.diff(ids[0], vars[0]);
         assert_eq!(g.diff(ids[0], vars[0]), d);
         assert_eq!(g.len(), len);
+    }
+
+    #[test]
+    fn tangents_are_derivatives_along_the_seed() {
+        let mut g = Graph::new();
+        let (vars, ids, _) = random_exprs(&mut g, 13, 60, 5, 3);
+        // the tangent direction: one variable per input, not an input itself
+        let dirs: Vec<Id> = (0..vars.len()).map(|k| g.var(&format!("d{k}"))).collect();
+        let seed = |v: Id| vars.iter().position(|&w| w == v).map(|k| dirs[k]);
+        let tangents = g.tangents(&ids, &seed);
+        let grads: Vec<Vec<Id>> = ids
+            .iter()
+            .map(|&e| vars.iter().map(|&v| g.diff(e, v)).collect())
+            .collect();
+        let mut rng = Rng(9);
+        let mut nonzero = 0;
+        for _ in 0..5 {
+            let x: Vec<f64> = (0..3).map(|_| rng.uniform(-1.5, 1.5)).collect();
+            let dx: Vec<f64> = (0..3).map(|_| rng.uniform(-1.0, 1.0)).collect();
+            let value = |v: Id| match vars.iter().position(|&w| w == v) {
+                Some(k) => x[k],
+                None => dx[dirs.iter().position(|&w| w == v).unwrap()],
+            };
+            let along = g.eval(&tangents, &value);
+            for (e, grad) in grads.iter().enumerate() {
+                let parts = g.eval(grad, &value);
+                let want: f64 = parts.iter().zip(&dx).map(|(d, s)| d * s).sum();
+                nonzero += usize::from(want != 0.0);
+                assert!(
+                    close(along[e], want, 1e-12),
+                    "tangent of {} at {x:?} along {dx:?}: {} vs {want}",
+                    g.display(ids[e]),
+                    along[e]
+                );
+            }
+        }
+        assert!(nonzero > 100, "only {nonzero} non-zero tangents checked");
     }
 
     #[test]

@@ -43,6 +43,23 @@ impl Layout {
     }
 }
 
+/// A direction in the inputs of the equations, along which [`Dynamics::force_tangent`] and
+/// [`Dynamics::channel_tangent`] differentiate: for the sensitivities to parameter j, the
+/// state's sensitivities and the unit vector e_j (scaled as the caller likes).
+#[derive(Clone, Copy, Debug)]
+pub struct Direction<'a> {
+    /// δa_v, the pulse's change (m/s² per unit of the direction).
+    pub a_v: f64,
+    /// δq (n).
+    pub q: &'a [f64],
+    /// δq̇ (n).
+    pub qd: &'a [f64],
+    /// δq̈ (n); `force_tangent` holds q̈ fixed and ignores it.
+    pub qdd: &'a [f64],
+    /// δp, in the order of [`Layout::parameters`].
+    pub params: &'a [f64],
+}
+
 /// A model's equations at fixed parameters.
 pub trait Dynamics: Send {
     /// Names and sizes.
@@ -74,4 +91,27 @@ pub trait Dynamics: Send {
 
     /// The parameter values, in the order of [`Layout::parameters`].
     fn parameters(&self) -> Vec<f64>;
+
+    /// The directional derivative of the residual `f − M·q̈`, at fixed q̈, along `direction`
+    /// (n values): the forcing of the sensitivity equations `M·s̈ = δR`.
+    fn force_tangent(
+        &self,
+        a_v: f64,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        direction: &Direction<'_>,
+        out: &mut [f64],
+    );
+
+    /// The directional derivative of every channel along `direction`, q̈'s change included.
+    fn channel_tangent(
+        &self,
+        a_v: f64,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        direction: &Direction<'_>,
+        out: &mut [f64],
+    );
 }

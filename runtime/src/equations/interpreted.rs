@@ -1,6 +1,6 @@
 //! A model evaluated by the tape interpreter: any YAML file, no rebuild, slower.
 
-use crate::equations::dynamics::{ChannelInfo, Dynamics, Layout};
+use crate::equations::dynamics::{ChannelInfo, Direction, Dynamics, Layout};
 use std::cell::RefCell;
 use whiplash_codegen::error::CodegenError;
 use whiplash_codegen::expr::Id;
@@ -17,7 +17,9 @@ pub struct Interpreted {
     channels: Tape,
     roots: Tape,
     energy: Tape,
-    /// Inputs `[a_v, q, q̇, q̈, params]`, the tape's registers, and outputs that are split
+    force_tangent: Tape,
+    channel_tangent: Tape,
+    /// Inputs `[a_v, q, q̇, q̈, params, δa_v, δq, δq̇, δq̈, δparams]`, the tape's registers, and outputs that are split
     /// between two slices (M and f, the two Jacobian parts); reused, so no call allocates
     /// after the first.
     scratch: RefCell<(Vec<f64>, Vec<f64>, Vec<f64>)>,
@@ -48,13 +50,15 @@ impl Interpreted {
         let mut values = vec![0.0; inputs.len()];
         let params: Vec<f64> = eq.params.iter().map(|p| p.value).collect();
         let offset = 1 + 3 * eq.n;
-        values[offset..].copy_from_slice(&params);
+        values[offset..offset + params.len()].copy_from_slice(&params);
         Ok(Interpreted {
             mass_and_force: tape(eq.mass.iter().chain(&eq.force).copied().collect())?,
             jacobian: tape(eq.jac_q.iter().chain(&eq.jac_qd).copied().collect())?,
             channels: tape(eq.channels.iter().map(|c| c.expr).collect())?,
             roots: tape(eq.roots.iter().map(|r| r.1).collect())?,
             energy: tape(vec![eq.energy])?,
+            force_tangent: tape(eq.tangents.residual.clone())?,
+            channel_tangent: tape(eq.tangents.channels.clone())?,
             layout,
             params,
             scratch: RefCell::new((values, Vec::new(), Vec::new())),
@@ -82,6 +86,32 @@ impl Interpreted {
         tape.eval(inputs, registers, out);
     }
 
+    /// [`Interpreted::eval`] of a tangent tape, the direction's inputs set first.
+    #[allow(clippy::too_many_arguments)]
+    fn eval_tangent(
+        &self,
+        tape: &Tape,
+        a_v: f64,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        direction: &Direction<'_>,
+        out: &mut [f64],
+    ) {
+        let (n, np) = (self.layout.n(), self.params.len());
+        {
+            let mut scratch = self.scratch.borrow_mut();
+            let tangent = &mut scratch.0[1 + 3 * n + np..];
+            tangent[0] = direction.a_v;
+            tangent[1..1 + n].copy_from_slice(direction.q);
+            tangent[1 + n..1 + 2 * n].copy_from_slice(direction.qd);
+            // the residual's tape does not read δq̈
+            tangent[1 + 2 * n..1 + 3 * n].copy_from_slice(direction.qdd);
+            tangent[1 + 3 * n..].copy_from_slice(direction.params);
+        }
+        self.eval(tape, a_v, q, qd, Some(qdd), out);
+    }
+
     /// [`Interpreted::eval`] of a tape whose outputs are `first` then `second`.
     #[allow(clippy::too_many_arguments)]
     fn eval_split(
@@ -103,13 +133,19 @@ impl Interpreted {
     }
 }
 
-/// The tape inputs, in order: a_v, q, q̇, q̈, then the parameters.
+/// The tape inputs, in order: a_v, q, q̇, q̈, the parameters, then the same for a direction.
 fn inputs(eq: &Equations) -> Vec<Id> {
+    let tangents = &eq.tangents;
     let mut inputs = vec![eq.pulse];
     inputs.extend(&eq.q);
     inputs.extend(&eq.qd);
     inputs.extend(&eq.qdd);
     inputs.extend(eq.params.iter().map(|p| p.id));
+    inputs.push(tangents.pulse);
+    inputs.extend(&tangents.q);
+    inputs.extend(&tangents.qd);
+    inputs.extend(&tangents.qdd);
+    inputs.extend(&tangents.params);
     inputs
 }
 
@@ -151,6 +187,30 @@ impl Dynamics for Interpreted {
     fn parameters(&self) -> Vec<f64> {
         self.params.clone()
     }
+
+    fn force_tangent(
+        &self,
+        a_v: f64,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        direction: &Direction<'_>,
+        out: &mut [f64],
+    ) {
+        self.eval_tangent(&self.force_tangent, a_v, q, qd, qdd, direction, out);
+    }
+
+    fn channel_tangent(
+        &self,
+        a_v: f64,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        direction: &Direction<'_>,
+        out: &mut [f64],
+    ) {
+        self.eval_tangent(&self.channel_tangent, a_v, q, qd, qdd, direction, out);
+    }
 }
 
 impl Interpreted {
@@ -158,6 +218,6 @@ impl Interpreted {
     pub fn set_parameters(&mut self, values: &[f64]) {
         self.params.copy_from_slice(values);
         let offset = 1 + 3 * self.layout.n();
-        self.scratch.get_mut().0[offset..].copy_from_slice(values);
+        self.scratch.get_mut().0[offset..offset + values.len()].copy_from_slice(values);
     }
 }

@@ -8,8 +8,9 @@ use diffsol::{
     NonLinearOpJacobian, OdeEquations, OdeEquationsRef, Op, ParameterisedOp, UnitCallable,
 };
 
+use super::Sensitivity;
 use super::linalg::{Workspace, cholesky_solve};
-use crate::equations::dynamics::Dynamics;
+use crate::equations::dynamics::{Direction, Dynamics};
 
 pub(super) type Mat = NalgebraMat<f64>;
 pub(super) type Vec64 = NalgebraVec<f64>;
@@ -26,6 +27,8 @@ pub(super) struct Model<'m> {
     pub(super) dynamics: &'m dyn Dynamics,
     pub(super) pulse: &'m dyn Fn(f64) -> f64,
     pub(super) n: usize,
+    /// The forward sensitivities integrated with the state, each as (s, ṡ) after it.
+    pub(super) sensitivities: &'m [Sensitivity<'m>],
     pub(super) nroots: usize,
     /// Expose the root functions to the solver's root finder.
     pub(super) use_roots: bool,
@@ -47,18 +50,40 @@ impl Model<'_> {
         }
     }
 
-    /// ẏ = (q̇, M⁻¹f) at (t, y).
+    /// Number of states: 2n, and 2n more per sensitivity.
+    pub(super) fn nstates(&self) -> usize {
+        2 * self.n * (1 + self.sensitivities.len())
+    }
+
+    /// ẏ = (q̇, M⁻¹f) at (t, y), and for each sensitivity (s, ṡ): (ṡ, M⁻¹·δR).
     pub(super) fn rhs(&self, y: &[f64], t: f64, out: &mut [f64]) {
         self.rhs_evals.set(self.rhs_evals.get() + 1);
         let n = self.n;
-        let (q, qd) = y.split_at(n);
+        let (q, qd) = (&y[..n], &y[n..2 * n]);
         let mut work = self.work.borrow_mut();
         let a_v = (self.pulse)(t);
         if let Err(pivot) = work.eval_qdd(self.dynamics, a_v, q, qd) {
             self.note_fault(Fault::NotPositiveDefinite(t, pivot));
         }
         out[..n].copy_from_slice(qd);
-        out[n..].copy_from_slice(&work.qdd);
+        out[n..2 * n].copy_from_slice(&work.qdd);
+        let Workspace { mass, qdd, tmp, .. } = &mut *work;
+        for (j, sensitivity) in self.sensitivities.iter().enumerate() {
+            let block = 2 * n * (j + 1);
+            let (s, sd) = (&y[block..block + n], &y[block + n..block + 2 * n]);
+            let direction = Direction {
+                a_v: (sensitivity.pulse)(t),
+                q: s,
+                qd: sd,
+                qdd,
+                params: &sensitivity.params,
+            };
+            self.dynamics
+                .force_tangent(a_v, q, qd, qdd, &direction, tmp);
+            cholesky_solve(mass, n, tmp);
+            out[block..block + n].copy_from_slice(sd);
+            out[block + n..block + 2 * n].copy_from_slice(tmp);
+        }
         if out.iter().any(|v| !v.is_finite()) {
             self.note_fault(Fault::NonFinite(t));
         }
@@ -67,7 +92,7 @@ impl Model<'_> {
     /// Evaluates q̈ and the blocks M⁻¹A (in `jac_q`) and M⁻¹B (in `jac_qd`), row-major.
     pub(super) fn jacobian_blocks(&self, y: &[f64], t: f64, work: &mut Workspace) {
         let n = self.n;
-        let (q, qd) = y.split_at(n);
+        let (q, qd) = (&y[..n], &y[n..2 * n]);
         let a_v = (self.pulse)(t);
         if let Err(pivot) = work.eval_qdd(self.dynamics, a_v, q, qd) {
             self.note_fault(Fault::NotPositiveDefinite(t, pivot));
@@ -98,26 +123,37 @@ impl Model<'_> {
         }
     }
 
-    /// Writes the dense Jacobian ∂ẏ/∂y (2n·2n, column-major) into `jac`.
+    /// Writes the dense Jacobian ∂ẏ/∂y (column-major) into `jac`.
+    ///
+    /// With sensitivities, the state's block is repeated down the diagonal and the coupling of
+    /// the sensitivities to the state, which needs second derivatives, is left out: the
+    /// matrix only serves the Newton iteration, which converges with it because the system is
+    /// block lower-triangular (the state does not depend on the sensitivities).
     pub(super) fn jacobian(&self, y: &[f64], t: f64, jac: &mut [f64]) {
         self.jacobian_evals.set(self.jacobian_evals.get() + 1);
         let n = self.n;
-        let m = 2 * n;
+        let m = self.nstates();
         let mut work = self.work.borrow_mut();
         self.jacobian_blocks(y, t, &mut work);
-        for j in 0..n {
-            // column j: ∂/∂q_j = (0, M⁻¹A[:, j])
-            let col = &mut jac[j * m..(j + 1) * m];
-            col[..n].fill(0.0);
-            for i in 0..n {
-                col[n + i] = work.jac_q[i * n + j];
-            }
-            // column n + j: ∂/∂q̇_j = (e_j, M⁻¹B[:, j])
-            let col = &mut jac[(n + j) * m..(n + j + 1) * m];
-            col[..n].fill(0.0);
-            col[j] = 1.0;
-            for i in 0..n {
-                col[n + i] = work.jac_qd[i * n + j];
+        if m > 2 * n {
+            jac.fill(0.0);
+        }
+        for block in (0..m).step_by(2 * n) {
+            for j in 0..n {
+                // column j: ∂/∂q_j = (0, M⁻¹A[:, j])
+                let col = &mut jac[(block + j) * m + block..(block + j) * m + block + 2 * n];
+                col[..n].fill(0.0);
+                for i in 0..n {
+                    col[n + i] = work.jac_q[i * n + j];
+                }
+                // column n + j: ∂/∂q̇_j = (e_j, M⁻¹B[:, j])
+                let at = (block + n + j) * m + block;
+                let col = &mut jac[at..at + 2 * n];
+                col[..n].fill(0.0);
+                col[j] = 1.0;
+                for i in 0..n {
+                    col[n + i] = work.jac_qd[i * n + j];
+                }
             }
         }
         if jac.iter().any(|v| !v.is_finite()) {
@@ -131,20 +167,23 @@ impl Model<'_> {
         let n = self.n;
         let mut work = self.work.borrow_mut();
         self.jacobian_blocks(y, t, &mut work);
-        let (vq, vqd) = v.split_at(n);
-        out[..n].copy_from_slice(vqd);
-        for i in 0..n {
-            let mut s = 0.0;
-            for j in 0..n {
-                s += work.jac_q[i * n + j] * vq[j] + work.jac_qd[i * n + j] * vqd[j];
+        // block-diagonal, as `jacobian`
+        for (v, out) in v.chunks_exact(2 * n).zip(out.chunks_exact_mut(2 * n)) {
+            let (vq, vqd) = v.split_at(n);
+            out[..n].copy_from_slice(vqd);
+            for i in 0..n {
+                let mut s = 0.0;
+                for j in 0..n {
+                    s += work.jac_q[i * n + j] * vq[j] + work.jac_qd[i * n + j] * vqd[j];
+                }
+                out[n + i] = s;
             }
-            out[n + i] = s;
         }
     }
 
     pub(super) fn roots(&self, y: &[f64], out: &mut [f64]) {
-        let (q, qd) = y.split_at(self.n);
-        self.dynamics.roots(q, qd, out);
+        let n = self.n;
+        self.dynamics.roots(&y[..n], &y[n..2 * n], out);
     }
 }
 
@@ -174,7 +213,7 @@ macro_rules! impl_op {
                 &self.model.ctx
             }
             fn nstates(&self) -> usize {
-                2 * self.model.n
+                self.model.nstates()
             }
             fn nout(&self) -> usize {
                 #[allow(clippy::redundant_closure_call)]
@@ -187,9 +226,9 @@ macro_rules! impl_op {
     };
 }
 
-impl_op!(RhsOp, |m: &Model<'_>| 2 * m.n);
+impl_op!(RhsOp, |m: &Model<'_>| m.nstates());
 impl_op!(RootOp, |m: &Model<'_>| m.nroots);
-impl_op!(InitOp, |m: &Model<'_>| 2 * m.n);
+impl_op!(InitOp, |m: &Model<'_>| m.nstates());
 
 impl NonLinearOp for RhsOp<'_, '_> {
     fn call_inplace(&self, x: &Vec64, t: f64, y: &mut Vec64) {
@@ -237,10 +276,10 @@ impl Op for Model<'_> {
         &self.ctx
     }
     fn nstates(&self) -> usize {
-        2 * self.n
+        Model::nstates(self)
     }
     fn nout(&self) -> usize {
-        2 * self.n
+        Model::nstates(self)
     }
     fn nparams(&self) -> usize {
         0

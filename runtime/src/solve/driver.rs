@@ -11,7 +11,7 @@ use diffsol::{
 
 use super::adapter::{Fault, Mat, Model, Vec64};
 use super::linalg::Workspace;
-use super::{Method, RootEvent, SolveError, SolverOptions, SolverStats, Trajectory};
+use super::{Method, RootEvent, Sensitivity, SolveError, SolverOptions, SolverStats, Trajectory};
 use crate::equations::dynamics::Dynamics;
 
 type Lu = NalgebraLU<f64>;
@@ -35,8 +35,29 @@ pub fn integrate(
     t_eval: &[f64],
     options: &SolverOptions,
 ) -> Result<Trajectory, SolveError> {
+    integrate_with_sensitivities(dynamics, pulse, breakpoints, y0, t_eval, options, &[])
+}
+
+/// [`integrate`] with forward sensitivities: the derivatives `s = ∂q/∂p` along each
+/// direction of `sensitivities`, integrated with the state as `M·s̈ = δR` (see
+/// [`Dynamics::force_tangent`](crate::equations::Dynamics::force_tangent)) under the same
+/// error control.
+///
+/// `y0` is the state `(q, q̇)` followed by each sensitivity's initial `(s, ṡ)` (2n each), and
+/// each sample of the trajectory is laid out the same way. The right-hand side is continuous
+/// at the roots and the breakpoints, so the sensitivities are too: a restart re-evaluates
+/// their derivatives like the state's.
+pub fn integrate_with_sensitivities(
+    dynamics: &dyn Dynamics,
+    pulse: &dyn Fn(f64) -> f64,
+    breakpoints: &[f64],
+    y0: &[f64],
+    t_eval: &[f64],
+    options: &SolverOptions,
+    sensitivities: &[Sensitivity<'_>],
+) -> Result<Trajectory, SolveError> {
     let n = dynamics.layout().n();
-    validate(n, y0, t_eval, options)?;
+    validate(n, sensitivities.len(), y0, t_eval, options)?;
     let nroots = dynamics.layout().roots.len();
     let t0 = t_eval[0];
     let t_end = t_eval[t_eval.len() - 1];
@@ -44,6 +65,7 @@ pub fn integrate(
         dynamics,
         pulse,
         n,
+        sensitivities,
         nroots,
         use_roots: options.restart_at_roots,
         y0,
@@ -67,7 +89,7 @@ pub fn integrate(
     problem.ode_options.min_timestep = (1e-14 * span).max(f64::EPSILON);
     let model = &problem.eqn;
 
-    let mut out = Output::new(t_eval, 2 * n, nroots);
+    let mut out = Output::new(t_eval, model.nstates(), nroots);
     out.write_initial(y0, model);
     if t_end <= t0 {
         for k in 1..t_eval.len() {
@@ -139,16 +161,17 @@ pub fn integrate(
 
 fn validate(
     n: usize,
+    sensitivities: usize,
     y0: &[f64],
     t_eval: &[f64],
     options: &SolverOptions,
 ) -> Result<(), SolveError> {
     let invalid = |msg: String| Err(SolveError::InvalidInput(msg));
-    if y0.len() != 2 * n {
+    let m = 2 * n * (1 + sensitivities);
+    if y0.len() != m {
         return invalid(format!(
-            "y0 has {} values, expected 2n = {}",
+            "y0 has {} values, expected 2n·(1 + sensitivities) = {m}",
             y0.len(),
-            2 * n
         ));
     }
     if let Some(i) = y0.iter().position(|v| !v.is_finite()) {
@@ -328,7 +351,7 @@ where
     S: OdeSolverMethod<'p, Model<'m>>,
 {
     let model: &'p Model<'m> = &solver.problem().eqn;
-    let m = 2 * model.n;
+    let m = model.nstates();
     let nroots = model.nroots;
     let t_eval = out.t_eval;
     let mut ybuf = Vec64::zeros(m, model.ctx);

@@ -23,10 +23,11 @@ mod driver;
 mod linalg;
 mod options;
 
-pub use driver::integrate;
+pub use driver::{integrate, integrate_with_sensitivities};
 pub use linalg::{Workspace, accelerations};
 pub use options::{
-    Method, RootEvent, SolveError, SolverOptions, SolverStats, Trajectory, UnknownMethod,
+    Method, RootEvent, Sensitivity, SolveError, SolverOptions, SolverStats, Trajectory,
+    UnknownMethod,
 };
 
 #[cfg(test)]

@@ -141,12 +141,30 @@ pub struct RootEvent {
     pub rising: bool,
 }
 
+/// One forward sensitivity integrated with the state: the derivative of the state along a
+/// direction in the parameters (see [`integrate_with_sensitivities`](super::integrate_with_sensitivities)).
+pub struct Sensitivity<'a> {
+    /// δp, in the order of [`Layout::parameters`](crate::equations::Layout::parameters).
+    pub params: Vec<f64>,
+    /// δa_v(t): the pulse's derivative along the direction (m/s² per unit of it) at t (s).
+    pub pulse: &'a dyn Fn(f64) -> f64,
+}
+
+impl std::fmt::Debug for Sensitivity<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Sensitivity")
+            .field("params", &self.params)
+            .finish_non_exhaustive()
+    }
+}
+
 /// The solution on the output grid.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Trajectory {
     /// Output times (s), a copy of `t_eval`.
     pub t: Vec<f64>,
-    /// States, row-major: sample k is `y[k*2n .. (k+1)*2n] = (q (rad), q̇ (rad/s))`.
+    /// States, row-major: sample k is `y[k*m .. (k+1)*m] = (q (rad), q̇ (rad/s))` with m = 2n,
+    /// followed by each sensitivity's `(s, ṡ)` when integrated with them (m = 2n·(1 + k)).
     pub y: Vec<f64>,
     /// Every root crossing, in time order.
     pub events: Vec<RootEvent>,

@@ -1,8 +1,8 @@
 use super::adapter::Model;
 use super::linalg::{Workspace, cholesky_in_place, cholesky_solve};
 use super::*;
-use crate::equations::dynamics::Dynamics;
 use crate::equations::dynamics::Layout;
+use crate::equations::dynamics::{Direction, Dynamics};
 use diffsol::NalgebraContext;
 use std::cell::{Cell, RefCell};
 
@@ -86,6 +86,32 @@ impl Dynamics for Linear {
     }
     fn parameters(&self) -> Vec<f64> {
         vec![self.inertia, self.k, self.c]
+    }
+    fn force_tangent(
+        &self,
+        a_v: f64,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        d: &Direction<'_>,
+        out: &mut [f64],
+    ) {
+        // R = −k·(q − q_eq) − c·q̇ + b·a_v − I·q̈ with p = (I, k, c)
+        let (di, dk, dc) = (d.params[0], d.params[1], d.params[2]);
+        out[0] = -dk * (q[0] - self.q_eq) - self.k * d.q[0] - dc * qd[0] - self.c * d.qd[0]
+            + self.b * d.a_v
+            - di * qdd[0];
+        let _ = a_v;
+    }
+    fn channel_tangent(
+        &self,
+        _a: f64,
+        _q: &[f64],
+        _qd: &[f64],
+        _qdd: &[f64],
+        _d: &Direction<'_>,
+        _out: &mut [f64],
+    ) {
     }
 }
 
@@ -190,6 +216,28 @@ impl Dynamics for DoublePendulum {
     fn parameters(&self) -> Vec<f64> {
         vec![self.m1, self.m2, self.l1, self.l2]
     }
+    fn force_tangent(
+        &self,
+        _a: f64,
+        _q: &[f64],
+        _qd: &[f64],
+        _qdd: &[f64],
+        _d: &Direction<'_>,
+        _out: &mut [f64],
+    ) {
+        unreachable!("the solver tests integrate no sensitivities of this model")
+    }
+    fn channel_tangent(
+        &self,
+        _a: f64,
+        _q: &[f64],
+        _qd: &[f64],
+        _qdd: &[f64],
+        _d: &Direction<'_>,
+        _out: &mut [f64],
+    ) {
+        unreachable!("the solver tests integrate no sensitivities of this model")
+    }
 }
 
 /// I·q̈ = −k(q)·q with k = k_pos for q > 0 and k_neg for q < 0; root function q.
@@ -244,6 +292,28 @@ impl Dynamics for Bilinear {
     fn parameters(&self) -> Vec<f64> {
         vec![self.inertia, self.k_pos, self.k_neg]
     }
+    fn force_tangent(
+        &self,
+        _a: f64,
+        _q: &[f64],
+        _qd: &[f64],
+        _qdd: &[f64],
+        _d: &Direction<'_>,
+        _out: &mut [f64],
+    ) {
+        unreachable!("the solver tests integrate no sensitivities of this model")
+    }
+    fn channel_tangent(
+        &self,
+        _a: f64,
+        _q: &[f64],
+        _qd: &[f64],
+        _qdd: &[f64],
+        _d: &Direction<'_>,
+        _out: &mut [f64],
+    ) {
+        unreachable!("the solver tests integrate no sensitivities of this model")
+    }
 }
 
 /// A model whose force turns NaN once q exceeds 0.05, or whose mass is negative.
@@ -279,6 +349,28 @@ impl Dynamics for Broken {
     }
     fn parameters(&self) -> Vec<f64> {
         Vec::new()
+    }
+    fn force_tangent(
+        &self,
+        _a: f64,
+        _q: &[f64],
+        _qd: &[f64],
+        _qdd: &[f64],
+        _d: &Direction<'_>,
+        _out: &mut [f64],
+    ) {
+        unreachable!("the solver tests integrate no sensitivities of this model")
+    }
+    fn channel_tangent(
+        &self,
+        _a: f64,
+        _q: &[f64],
+        _qd: &[f64],
+        _qdd: &[f64],
+        _d: &Direction<'_>,
+        _out: &mut [f64],
+    ) {
+        unreachable!("the solver tests integrate no sensitivities of this model")
     }
 }
 
@@ -524,6 +616,7 @@ fn jacobian_matches_finite_differences() {
         dynamics: &dynamics,
         pulse: &pulse,
         n: 2,
+        sensitivities: &[],
         nroots: 0,
         use_roots: false,
         y0: &y0,
