@@ -196,6 +196,63 @@ impl Pulse {
         interpolate_or_zero(points, t)
     }
 
+    /// `∂a(t)/∂p` (m/s² per SI unit of p) for the pulse parameter `path`
+    /// (`pulse.half_sine.delta_v`, `pulse.two_vehicle.bumper_stiffness`), from the half-sine's
+    /// closed form and, for a two-vehicle impact, the chain rule through its Δv and T;
+    /// `None` if `path` is not a parameter of this pulse. A table's points are data, not
+    /// parameters.
+    ///
+    /// At t = T the half-sine is zero on both sides, so moving T moves no jump: the
+    /// derivative is that of the closed form on `[0, T]` and zero after.
+    pub fn acceleration_derivative(&self, path: &str, t: f64) -> Option<f64> {
+        use std::f64::consts::PI;
+        let (delta_v, duration) = self.half_sine()?;
+        // ∂a/∂Δv and ∂a/∂T of a = (πΔv/(2T))·sin(πt/T) on [0, T]
+        let (d_delta_v, d_duration) = if (0.0..=duration).contains(&t) {
+            let amplitude = PI * delta_v / (2.0 * duration);
+            let phase = PI * t / duration;
+            (
+                PI / (2.0 * duration) * phase.sin(),
+                -amplitude / duration * (phase.sin() + phase * phase.cos()),
+            )
+        } else {
+            (0.0, 0.0)
+        };
+        match *self {
+            Pulse::HalfSine { .. } => match path {
+                "pulse.half_sine.delta_v" => Some(d_delta_v),
+                "pulse.half_sine.duration" => Some(d_duration),
+                _ => None,
+            },
+            Pulse::TwoVehicle {
+                bullet_mass: m_b,
+                target_mass: m_t,
+                bullet_speed: v,
+                bumper_stiffness: k,
+            } => {
+                // Δv = 2·m_b·v/(m_b + m_t), T = π·√(μ/k) with μ = m_b·m_t/(m_b + m_t)
+                let total = m_b + m_t;
+                let reduced = m_b * m_t / total;
+                let dt_dreduced = duration / (2.0 * reduced);
+                let (dv, dt) = match path {
+                    "pulse.two_vehicle.bullet_mass" => (
+                        2.0 * v * m_t / (total * total),
+                        dt_dreduced * m_t * m_t / (total * total),
+                    ),
+                    "pulse.two_vehicle.target_mass" => (
+                        -2.0 * v * m_b / (total * total),
+                        dt_dreduced * m_b * m_b / (total * total),
+                    ),
+                    "pulse.two_vehicle.bullet_speed" => (2.0 * m_b / total, 0.0),
+                    "pulse.two_vehicle.bumper_stiffness" => (0.0, -duration / (2.0 * k)),
+                    _ => return None,
+                };
+                Some(d_delta_v * dv + d_duration * dt)
+            }
+            Pulse::Table { .. } => None,
+        }
+    }
+
     /// The times where the pulse has a kink or a jump (s), for the integrator's stop times.
     pub fn breakpoints(&self) -> Vec<f64> {
         match self.half_sine() {
@@ -581,4 +638,78 @@ fn round(value: f64) -> String {
     let text = format!("{value:.6}");
     let text = text.trim_end_matches('0').trim_end_matches('.');
     text.to_string()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Pulse;
+
+    /// The pulse with parameter `path` scaled by `factor`.
+    fn moved(pulse: &Pulse, path: &str, factor: f64) -> Pulse {
+        let mut p = pulse.clone();
+        let field = match (&mut p, path.rsplit('.').next().unwrap()) {
+            (Pulse::HalfSine { delta_v, .. }, "delta_v") => delta_v,
+            (Pulse::HalfSine { duration, .. }, "duration") => duration,
+            (Pulse::TwoVehicle { bullet_mass, .. }, "bullet_mass") => bullet_mass,
+            (Pulse::TwoVehicle { target_mass, .. }, "target_mass") => target_mass,
+            (Pulse::TwoVehicle { bullet_speed, .. }, "bullet_speed") => bullet_speed,
+            (
+                Pulse::TwoVehicle {
+                    bumper_stiffness, ..
+                },
+                "bumper_stiffness",
+            ) => bumper_stiffness,
+            _ => unreachable!("{path}"),
+        };
+        *field *= factor;
+        p
+    }
+
+    #[test]
+    fn acceleration_derivatives_match_central_differences() {
+        let half_sine = Pulse::HalfSine {
+            delta_v: 50.0 / 9.0,
+            duration: 0.1,
+        };
+        let two_vehicle = Pulse::TwoVehicle {
+            bullet_mass: 1500.0,
+            target_mass: 1200.0,
+            bullet_speed: 5.0,
+            bumper_stiffness: 4.0e5,
+        };
+        let cases = [
+            (&half_sine, "pulse.half_sine.delta_v", 50.0 / 9.0),
+            (&half_sine, "pulse.half_sine.duration", 0.1),
+            (&two_vehicle, "pulse.two_vehicle.bullet_mass", 1500.0),
+            (&two_vehicle, "pulse.two_vehicle.target_mass", 1200.0),
+            (&two_vehicle, "pulse.two_vehicle.bullet_speed", 5.0),
+            (&two_vehicle, "pulse.two_vehicle.bumper_stiffness", 4.0e5),
+        ];
+        for (pulse, path, value) in cases {
+            let end = pulse.end();
+            let mut largest = 0.0f64;
+            for k in 1..20 {
+                // inside the pulse and after it, away from its end where a difference of a
+                // moving kink is meaningless
+                let t = end * f64::from(k) / 10.0;
+                if (t - end).abs() < 0.05 * end {
+                    continue;
+                }
+                let h = 1e-6;
+                let fd = (moved(pulse, path, 1.0 + h).acceleration(t)
+                    - moved(pulse, path, 1.0 - h).acceleration(t))
+                    / (2.0 * h * value);
+                let exact = pulse.acceleration_derivative(path, t).unwrap();
+                let size = pulse.acceleration(end / 2.0).abs() / value;
+                assert!(
+                    (fd - exact).abs() <= 1e-6 * size,
+                    "{path} at {t}: {exact} vs {fd}"
+                );
+                largest = largest.max(exact.abs() / size);
+            }
+            // every parameter moves the pulse: none of the checks is of a zero
+            assert!(largest > 0.1, "{path}: largest {largest}");
+            assert_eq!(pulse.acceleration_derivative("gravity", 0.01), None);
+        }
+    }
 }

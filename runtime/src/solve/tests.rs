@@ -453,6 +453,80 @@ fn linear_oscillator_matches_closed_form() {
     }
 }
 
+/// The forward sensitivities of the oscillator to its inertia, stiffness and damping (each
+/// scaled by its value) against central differences of the closed form, for every method;
+/// the state integrated with them stays that of the plain solve.
+#[test]
+fn linear_oscillator_sensitivities_match_closed_form() {
+    let model = Linear::new();
+    let q0 = 0.1;
+    let t_eval = grid(0.05, 501);
+    let values = model.parameters();
+    let zero = |_t: f64| 0.0;
+    let sensitivities: Vec<Sensitivity<'_>> = (0..3)
+        .map(|j| {
+            let mut params = vec![0.0; 3];
+            params[j] = values[j];
+            Sensitivity {
+                params,
+                pulse: &zero,
+            }
+        })
+        .collect();
+    let exact_derivative = |j: usize, t: f64| {
+        let at = |factor: f64| {
+            let mut moved = Linear::new();
+            let v = values[j] * factor;
+            match j {
+                0 => moved.inertia = v,
+                1 => moved.k = v,
+                _ => moved.c = v,
+            }
+            moved.exact(q0, t)
+        };
+        let h = 1e-5;
+        (at(1.0 + h) - at(1.0 - h)) / (2.0 * h)
+    };
+    let mut y0 = vec![0.0; 8];
+    y0[0] = q0;
+    for (method, rtol, tol) in [
+        (Method::Bdf, 1e-10, 1e-6),
+        (Method::Esdirk34, 1e-10, 1e-6),
+        (Method::TrBdf2, 1e-9, 2e-5),
+    ] {
+        let traj = integrate_with_sensitivities(
+            &model,
+            &no_pulse,
+            &[],
+            &y0,
+            &t_eval,
+            &options(method, rtol, 1e-12),
+            &sensitivities,
+        )
+        .unwrap();
+        assert_eq!(traj.nstates(), 8);
+        let mut largest = [0.0f64; 3];
+        for (k, &t) in t_eval.iter().enumerate() {
+            let y = traj.sample(k);
+            assert!(
+                (y[0] - model.exact(q0, t)).abs() < 1e-6 * q0,
+                "{method}: state"
+            );
+            for j in 0..3 {
+                let want = exact_derivative(j, t);
+                largest[j] = largest[j].max(want.abs());
+                let got = y[2 + 2 * j];
+                assert!(
+                    (got - want).abs() < tol * q0,
+                    "{method}: p_{j}·dq/dp_{j} at {t}: {got} vs {want}"
+                );
+            }
+        }
+        // the oscillation's phase moves with I and k, its decay with c: none is trivial
+        assert!(largest.iter().all(|&d| d > 1e-3 * q0), "{largest:?}");
+    }
+}
+
 /// (2) the undamped double pendulum conserves energy.
 #[test]
 fn double_pendulum_conserves_energy() {
