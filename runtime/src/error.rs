@@ -465,6 +465,27 @@ pub enum SensitivityError {
         /// What went wrong.
         message: String,
     },
+    /// A `--param` path is not a parameter of the model.
+    #[error(
+        "--param {path}: model `{model}` has no such parameter (see `whiplash params {model}`)"
+    )]
+    UnknownParameter {
+        /// The path as given.
+        path: String,
+        /// The model's name.
+        model: String,
+    },
+    /// A `--param` cannot be differentiated against.
+    #[error("--param {path}: not differentiable: {reason}")]
+    NotDifferentiable {
+        /// The path.
+        path: String,
+        /// Why.
+        reason: String,
+    },
+    /// The run or its sensitivities failed.
+    #[error(transparent)]
+    Run(#[from] RunError),
 }
 
 /// Why a fit (`whiplash fit`) cannot be set up, run or written.

@@ -698,44 +698,83 @@ fn validate_command(args: ValidateArgs) -> Result<ExitCode> {
 #[derive(clap::Args)]
 struct SensitivityArgs {
     /// Variance-based global indices: first-order and total Sobol indices by Saltelli
-    /// sampling of a Sobol sequence, with bootstrap 95 % intervals.
-    #[arg(long, required = true)]
+    /// sampling of a Sobol sequence, with bootstrap 95 % intervals. Without it, the exact
+    /// local sensitivities of the scenario's criteria and peaks.
+    #[arg(long)]
     global: bool,
-    /// A parameter and its range, uniform on it: NAME=LO:HI with units (backset=2cm:12cm, or
-    /// one unit after HI: pivots.oc.spring.extension=60:100 N*m/rad); NAME as `sweep --vary`
-    /// takes it. Repeat for each parameter.
-    #[arg(
-        long = "vary",
-        value_name = "NAME=LO:HI",
-        required_unless_present = "from"
-    )]
+    /// Local: a parameter to differentiate against (a path of `whiplash params`); every
+    /// parameter by default. Repeatable.
+    #[arg(long = "param", value_name = "PATH", conflicts_with = "global")]
+    param: Vec<String>,
+    /// Global: a parameter and its range, uniform on it: NAME=LO:HI with units
+    /// (backset=2cm:12cm, or one unit after HI: pivots.oc.spring.extension=60:100 N*m/rad);
+    /// NAME as `sweep --vary` takes it. Repeat for each parameter.
+    #[arg(long = "vary", value_name = "NAME=LO:HI", requires = "global")]
     vary: Vec<String>,
-    /// N, the base samples: the study runs N·(d + 2) simulations for d parameters.
-    #[arg(long, value_parser = clap::value_parser!(u32).range(2..), required_unless_present = "from")]
+    /// Global: N, the base samples: the study runs N·(d + 2) simulations for d parameters.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(2..), requires = "global")]
     samples: Option<u32>,
     #[command(flatten)]
-    base: ModelArgs,
+    scenario: ScenarioArgs,
     #[command(flatten)]
     solver: SolverArgs,
     #[command(flatten)]
     filters: FilterArgs,
-    /// Run only part K of N of the runs (i % N == K-1) and write only their table; merge the
-    /// shards with `whiplash sweep merge`, then compute the indices with --from.
-    #[arg(long, value_name = "K/N", value_parser = |s: &str| s.parse::<Shard>().map_err(|e| e.to_string()))]
+    /// Global: run only part K of N of the runs (i % N == K-1) and write only their table;
+    /// merge the shards with `whiplash sweep merge`, then compute the indices with --from.
+    #[arg(long, value_name = "K/N", requires = "global", value_parser = |s: &str| s.parse::<Shard>().map_err(|e| e.to_string()))]
     shard: Option<Shard>,
-    /// Bootstrap resamples of the confidence intervals.
+    /// Global: bootstrap resamples of the confidence intervals.
     #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u32).range(1..))]
     resamples: u32,
-    /// Write sweep.csv, sweep.json, sobol.csv and sobol_<output>.svg into this directory.
-    #[arg(long, required_unless_present = "from")]
+    /// Local: write sensitivity.csv and tornado_<output>.svg into this directory. Global
+    /// (required): write sweep.csv, sweep.json, sobol.csv and sobol_<output>.svg.
+    #[arg(long)]
     out: Option<PathBuf>,
-    /// Compute the indices from the complete (merged) table of a study in DIR, and write
-    /// sobol.csv and the charts there.
-    #[arg(long, value_name = "DIR", conflicts_with_all = ["vary", "samples", "shard", "out", "pulse"])]
+    /// Global: compute the indices from the complete (merged) table of a study in DIR, and
+    /// write sobol.csv and the charts there.
+    #[arg(long, value_name = "DIR", requires = "global", conflicts_with_all = ["vary", "samples", "shard", "out", "pulse"])]
     from: Option<PathBuf>,
 }
 
+/// `whiplash sensitivity` without `--global`: the exact local sensitivities.
+fn local_sensitivity_command(args: SensitivityArgs) -> Result<ExitCode> {
+    use whiplash::sensitivity::local;
+    let (model, _) = scenario_model(&args.scenario)?;
+    let prepared = Prepared::new(model, true)?;
+    let parameters = local::parameters(&prepared.model, &args.param)?;
+    let count = parameters.len();
+    let result = local::local(
+        &prepared,
+        &args.solver.options(),
+        &args.filters.cfc,
+        parameters,
+    )
+    .context("computing the sensitivities")?;
+    print!(
+        "{}",
+        local::table(&result, &local::headline(&prepared.model), 5)
+    );
+    println!(
+        "{count} parameters: the sensitivities took {:.0} ms, the simulation {:.1} ms",
+        result.sensitivities_ms, result.simulation_ms
+    );
+    if let Some(dir) = &args.out {
+        let written = local::write(dir, &result)
+            .with_context(|| format!("writing the sensitivities to {}", dir.display()))?;
+        println!(
+            "wrote {} and {} tornado charts",
+            dir.join(local::SENSITIVITY_FILE).display(),
+            written.len() - 1
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
 fn sensitivity_command(args: SensitivityArgs) -> Result<ExitCode> {
+    if !args.global {
+        return local_sensitivity_command(args);
+    }
     use std::io::IsTerminal;
     use whiplash::sensitivity::{self, Study, sobol::Bootstrap};
     use whiplash::study::{self, RunSettings};
@@ -749,12 +788,15 @@ fn sensitivity_command(args: SensitivityArgs) -> Result<ExitCode> {
         let model = resolve(&file.model_source).ok().map(|(model, _)| model);
         (dir, model)
     } else {
-        let out = args.out.context("--out DIR is required")?;
-        let samples = args.samples.context("--samples N is required")? as usize;
-        let (model, _) = args.base.load()?;
+        let out = args.out.context("--global needs --out DIR")?;
+        let samples = args.samples.context("--global needs --samples N")? as usize;
+        if args.vary.is_empty() {
+            bail!("--global needs a --vary NAME=LO:HI for each parameter");
+        }
+        let (model, _) = scenario_model(&args.scenario)?;
         let mut study = Study::new(
             model,
-            &args.base.model,
+            &args.scenario.base.model,
             &args.vary,
             samples,
             args.solver.options(),

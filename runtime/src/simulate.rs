@@ -20,6 +20,11 @@ pub struct Simulation {
     pub columns: Vec<Vec<f64>>,
     /// Exact times of first head restraint touch and release (s), from root finding.
     pub contact: (Option<f64>, Option<f64>),
+    /// Every root crossing (a spring changing side, the head restraint touched or left), in
+    /// time order; `root` indexes [`Simulation::roots`].
+    pub events: Vec<crate::solve::RootEvent>,
+    /// The names of the model's root functions.
+    pub roots: Vec<String>,
     /// Solver statistics.
     pub stats: SolverStats,
     /// Wall time of the solve and the channels (ms).
@@ -46,6 +51,26 @@ pub fn sample_grid(duration: f64, sample_rate: f64) -> Vec<f64> {
     (0..=samples).map(|k| k as f64 / sample_rate).collect()
 }
 
+/// The state a run starts from: the posture's link angles (rad) at rest.
+pub(crate) fn initial_state(model: &whiplash_spec::Model) -> Vec<f64> {
+    let n = model.links.len();
+    let mut y0 = vec![0.0; 2 * n];
+    for (i, link) in model.links.iter().enumerate() {
+        y0[i] = link.angle;
+    }
+    y0
+}
+
+/// The pulse's kinks inside the run (s), the integrator's stop times.
+pub(crate) fn breakpoints(model: &whiplash_spec::Model) -> Vec<f64> {
+    model
+        .pulse
+        .breakpoints()
+        .into_iter()
+        .filter(|&b| b > 0.0 && b < model.scenario.duration)
+        .collect()
+}
+
 /// [`simulate`], then the channels CFC-filtered as `filters` say ([`filter`]), as every
 /// command that takes `--cfc` runs a model.
 pub fn simulate_filtered(
@@ -66,17 +91,9 @@ pub fn simulate(prepared: &Prepared, options: &SolverOptions) -> Result<Simulati
     let layout = dynamics.layout().clone();
     let n = layout.n();
     let t = sample_grid(model.scenario.duration, model.scenario.sample_rate);
-    let mut y0 = vec![0.0; 2 * n];
-    for (i, link) in model.links.iter().enumerate() {
-        y0[i] = link.angle;
-    }
+    let y0 = initial_state(model);
     let pulse = |t: f64| model.pulse.acceleration(t);
-    let breakpoints: Vec<f64> = model
-        .pulse
-        .breakpoints()
-        .into_iter()
-        .filter(|&b| b > 0.0 && b < model.scenario.duration)
-        .collect();
+    let breakpoints = breakpoints(model);
     let trajectory = solve::integrate(dynamics, &pulse, &breakpoints, &y0, &t, options)?;
 
     let nc = layout.channels.len();
@@ -140,6 +157,8 @@ pub fn simulate(prepared: &Prepared, options: &SolverOptions) -> Result<Simulati
         channels: layout.channels,
         columns,
         contact,
+        events: trajectory.events,
+        roots: layout.roots,
         stats: trajectory.stats,
         wall_ms: started.elapsed().as_secs_f64() * 1e3,
         options: options.clone(),
@@ -196,7 +215,7 @@ impl std::fmt::Display for ChannelFilter {
 }
 
 /// Flags are 0 or 1 and stay so: a filter would give values in between.
-const FLAG_CHANNELS: [&str; 1] = ["hr_contact"];
+pub(crate) const FLAG_CHANNELS: [&str; 1] = ["hr_contact"];
 
 /// Filter the channels of `simulation` as `filters` say, in order (a later filter of a
 /// channel replaces an earlier one: each channel is filtered once, from its raw samples),

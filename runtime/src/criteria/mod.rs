@@ -485,12 +485,12 @@ fn assert_same_len(what: &str, a: usize, b: usize) {
 }
 
 /// Whether sample time `tk` (s) lies in `[0, t_end]` with [`TIME_TOL`].
-fn in_window(tk: f64, t_end: f64) -> bool {
+pub(crate) fn in_window(tk: f64, t_end: f64) -> bool {
     tk >= -TIME_TOL && tk <= t_end + TIME_TOL
 }
 
 /// Index of the first maximum.
-fn argmax(x: &[f64]) -> Option<usize> {
+pub(crate) fn argmax(x: &[f64]) -> Option<usize> {
     let mut best: Option<usize> = None;
     for (i, &v) in x.iter().enumerate() {
         if best.is_none_or(|b| v > x[b]) {
@@ -501,7 +501,7 @@ fn argmax(x: &[f64]) -> Option<usize> {
 }
 
 /// Index of the first minimum.
-fn argmin(x: &[f64]) -> Option<usize> {
+pub(crate) fn argmin(x: &[f64]) -> Option<usize> {
     let mut best: Option<usize> = None;
     for (i, &v) in x.iter().enumerate() {
         if best.is_none_or(|b| v < x[b]) {

@@ -115,6 +115,16 @@ pub fn scenario_summary(model: &Model) -> ScenarioSummary {
     }
 }
 
+/// The end of the NIC window of [`criteria::nic_max`] (s): the end of the first head restraint
+/// contact, the end of the run if the head stays in contact, `None` without contact.
+pub(crate) fn nic_window_end(sim: &Simulation) -> Option<f64> {
+    match sim.contact {
+        (Some(_), Some(end)) => Some(end),
+        (Some(_), None) => sim.t.last().copied(),
+        _ => None,
+    }
+}
+
 /// Peaks, criteria and kinematic measures of a simulation.
 pub fn summarize(model: &Model, sim: &Simulation) -> Result<Summary, RunError> {
     let column = |name: &str| {
@@ -155,11 +165,7 @@ pub fn summarize(model: &Model, sim: &Simulation) -> Result<Summary, RunError> {
         .collect();
     let nic = criteria::nic_series(&a_rel, &v_rel);
     let (start, end) = sim.contact;
-    let window_end = match (start, end) {
-        (Some(_), Some(end)) => Some(end),
-        (Some(_), None) => t.last().copied(),
-        _ => None,
-    };
+    let window_end = nic_window_end(sim);
     let shear = column(&format!("shear_{head_pivot}"))?;
     let moment = column(&format!("moment_{head_pivot}"))?;
     let nkm = criteria::nkm(shear, moment);

@@ -116,3 +116,111 @@ pub(super) fn bars(
     }
     Ok(svg)
 }
+
+/// Bars of the tornado charts: how many parameters, and the colours of a differentiable
+/// increase, decrease and a non-differentiable derivative.
+const TORNADO_BARS: usize = 12;
+const INCREASE: RGBColor = RGBColor(214, 39, 40);
+const DECREASE: RGBColor = RGBColor(31, 119, 180);
+const UNDEFINED: RGBColor = RGBColor(170, 170, 170);
+
+/// The tornado chart of one output: the normalised sensitivities (p/y)·dy/dp of its
+/// [`TORNADO_BARS`] largest parameters as horizontal bars, largest on top; a bar whose
+/// output is not differentiable there is grey.
+pub(super) fn tornado(
+    output: &super::local::Output,
+    parameters: &[super::local::Parameter],
+) -> Result<String, SensitivityError> {
+    let file = super::local::tornado_file(&output.name);
+    let err = |e: &dyn std::fmt::Display| SensitivityError::Draw {
+        chart: file.clone(),
+        message: e.to_string(),
+    };
+    let mut bars: Vec<(&str, f64, bool)> = parameters
+        .iter()
+        .zip(&output.derivatives)
+        .filter(|(_, d)| d.normalised.is_finite())
+        .map(|(p, d)| {
+            (
+                p.path.as_str(),
+                d.normalised,
+                d.not_differentiable.is_none(),
+            )
+        })
+        .collect();
+    bars.sort_by(|a, b| b.1.abs().total_cmp(&a.1.abs()));
+    bars.truncate(TORNADO_BARS);
+    let extent = bars.iter().fold(0.0f64, |m, b| m.max(b.1.abs())).max(1e-12) * 1.1;
+    let rows = bars.len().max(1) as f64;
+    let height = 26 * bars.len().max(1) as u32 + 110;
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (760, height)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| err(&e))?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(
+                format!("Normalised sensitivities of {}", output.name),
+                (FONT, 18),
+            )
+            .margin(12)
+            .margin_right(24)
+            .x_label_area_size(40)
+            .y_label_area_size(250)
+            .build_cartesian_2d(-extent..extent, 0.0..rows)
+            .map_err(|e| err(&e))?;
+        let labels: Vec<&str> = bars.iter().map(|b| b.0).collect();
+        chart
+            .configure_mesh()
+            .disable_y_mesh()
+            .y_labels(0)
+            .x_desc("(p / y) · dy/dp [1]")
+            .x_label_formatter(&|v| format!("{v:.2}"))
+            .axis_desc_style((FONT, 14))
+            .label_style((FONT, 12))
+            .light_line_style(RGBColor(240, 240, 240))
+            .bold_line_style(RGBColor(215, 215, 215))
+            .draw()
+            .map_err(|e| err(&e))?;
+        chart
+            .draw_series(LineSeries::new(
+                [(0.0, 0.0), (0.0, rows)],
+                RGBColor(120, 120, 120).stroke_width(1),
+            ))
+            .map_err(|e| err(&e))?;
+        let colour = |value: f64, differentiable: bool| match (differentiable, value >= 0.0) {
+            (false, _) => UNDEFINED,
+            (true, true) => INCREASE,
+            (true, false) => DECREASE,
+        };
+        chart
+            .draw_series(bars.iter().enumerate().map(|(i, &(_, v, ok))| {
+                let top = rows - i as f64 - 0.15;
+                Rectangle::new([(0.0, top), (v, top - 0.7)], colour(v, ok).filled())
+            }))
+            .map_err(|e| err(&e))?;
+        for (label, colour) in [
+            ("increases y", INCREASE),
+            ("decreases y", DECREASE),
+            ("not differentiable", UNDEFINED),
+        ] {
+            chart
+                .draw_series(std::iter::empty::<Rectangle<(f64, f64)>>())
+                .map_err(|e| err(&e))?
+                .label(label)
+                .legend(move |(x, y)| {
+                    Rectangle::new([(x, y - 5), (x + 14, y + 5)], colour.filled())
+                });
+        }
+        crate::present::figures::legend(&mut chart, SeriesLabelPosition::LowerRight, 12)
+            .map_err(|e| err(&e))?;
+        let style =
+            TextStyle::from((FONT, 12).into_font()).pos(Pos::new(HPos::Right, VPos::Center));
+        for (i, label) in labels.iter().enumerate() {
+            let (x, y) = chart.backend_coord(&(-extent, rows - i as f64 - 0.5));
+            root.draw(&Text::new(*label, (x - 6, y), style.clone()))
+                .map_err(|e| err(&e))?;
+        }
+        root.present().map_err(|e| err(&e))?;
+    }
+    Ok(svg)
+}

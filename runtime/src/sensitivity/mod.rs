@@ -10,6 +10,7 @@
 //! output ([`write()`]).
 
 mod chart;
+pub mod local;
 pub mod sobol;
 
 use crate::error::SensitivityError;

@@ -156,3 +156,21 @@ pub fn accelerations(
         Ok(()) => Ok(()),
     }
 }
+
+/// The sensitivity accelerations `s̈ = M⁻¹·δR` along `direction` (see
+/// [`Dynamics::force_tangent`]), after [`accelerations`] at the same instant, whose factor
+/// of M in `work` it reuses; `qdd` are those accelerations. Does not allocate.
+#[allow(clippy::too_many_arguments)]
+pub fn tangent_accelerations(
+    dynamics: &dyn Dynamics,
+    a_v: f64,
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+    direction: &crate::equations::dynamics::Direction<'_>,
+    sdd: &mut [f64],
+    work: &Workspace,
+) {
+    dynamics.force_tangent(a_v, q, qd, qdd, direction, sdd);
+    cholesky_solve(&work.mass, work.n, sdd);
+}
