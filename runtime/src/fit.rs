@@ -3,14 +3,17 @@
 //!
 //! The objective is ½‖r‖² over residuals r, minimised by a projected Levenberg–Marquardt
 //! method in parameters scaled by their start values (see [`fit`]).
-//! The Jacobian is by central finite differences through the whole runtime, the runs in
-//! parallel (rayon); exact forward sensitivities of the generated equations are to replace it.
+//! For least squares the Jacobian comes from the exact sensitivities of the channels
+//! ([`local::channel_derivatives`]); for the ISO/TS 18571 rating, whose dynamic time warping
+//! and corridors make it piecewise, by central differences through the whole runtime.
+//! The runs of either are in parallel (rayon).
 
 use crate::compare::{self, ChannelComparison, ChannelPair, Comparison, Reference};
 use crate::equations::Prepared;
 use crate::error::{FitError, RunError};
 use crate::measured::{self, Curve};
 use crate::scenario::{self, Change, Quantity};
+use crate::sensitivity::local;
 use crate::signal;
 use crate::simulate::{self, ChannelFilter};
 use crate::solve::SolverOptions;
@@ -21,8 +24,8 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use whiplash_spec::Model;
 
-/// The finite-difference step, relative: 1e-4 of the scaled parameter, i.e. of its start
-/// value (1).
+/// The finite-difference step of the ISO/TS 18571 objective's Jacobian, relative: 1e-4 of the
+/// scaled parameter, i.e. of its start value (1).
 pub const FD_STEP: f64 = 1e-4;
 
 /// A free parameter whose scaled Jacobian column norm is below this fraction of the largest
@@ -233,22 +236,12 @@ impl Problem<'_> {
 
     /// The residuals of the run's curves.
     fn residuals(&self, curves: &[Curve]) -> Result<Vec<f64>, FitError> {
-        let mut r = Vec::new();
-        for target in &self.targets {
-            let curve = compare::rated_curve(curves, &target.pair, &target.reference)?;
-            match self.settings.objective {
-                Objective::LeastSquares => {
-                    let model = signal::resample(&curve.t, &curve.values, &target.grid)
-                        .map_err(|e| signal_error(&target.reference, e))?;
-                    let weight = 1.0 / (target.grid.len() as f64).sqrt();
-                    r.extend(
-                        model
-                            .iter()
-                            .zip(&target.measured)
-                            .map(|(m, y)| (m - y) / target.scale * weight),
-                    );
-                }
-                Objective::Iso18571 => {
+        match self.settings.objective {
+            Objective::LeastSquares => self.least_squares(curves, true),
+            Objective::Iso18571 => {
+                let mut r = Vec::new();
+                for target in &self.targets {
+                    let curve = compare::rated_curve(curves, &target.pair, &target.reference)?;
                     let rated = compare::compare_curves(
                         &curve.t,
                         &curve.values,
@@ -257,7 +250,28 @@ impl Problem<'_> {
                     )?;
                     r.push(1.0 - rated.overall);
                 }
+                Ok(r)
             }
+        }
+    }
+
+    /// The least-squares residuals `(model − measured)/scale/√rows` of each target on its
+    /// grid; with `measured` false, of curves that are derivatives of the model's, whose
+    /// residuals' derivatives are the same linear map without the measured term.
+    fn least_squares(&self, curves: &[Curve], measured: bool) -> Result<Vec<f64>, FitError> {
+        let mut r = Vec::new();
+        for target in &self.targets {
+            let curve = compare::rated_curve(curves, &target.pair, &target.reference)?;
+            let model = signal::resample(&curve.t, &curve.values, &target.grid)
+                .map_err(|e| signal_error(&target.reference, e))?;
+            let weight = 1.0 / (target.grid.len() as f64).sqrt();
+            let offset = |k: usize| if measured { target.measured[k] } else { 0.0 };
+            r.extend(
+                model
+                    .iter()
+                    .enumerate()
+                    .map(|(k, m)| (m - offset(k)) / target.scale * weight),
+            );
         }
         Ok(r)
     }
@@ -267,9 +281,65 @@ impl Problem<'_> {
         self.residuals(&self.curves(x)?)
     }
 
-    /// The Jacobian of the residuals at `x` in the columns `active`, by central differences
-    /// of step [`FD_STEP`] (one-sided against a bound), the 2·n runs in parallel.
+    /// The Jacobian of the residuals at `x` in the columns `active`: from the exact
+    /// sensitivities of the channels for least squares, by central differences for the
+    /// ISO/TS 18571 rating, which dynamic time warping and its corridors make piecewise.
     fn jacobian(&self, x: &[f64], active: &[usize], rows: usize) -> Result<DMatrix<f64>, FitError> {
+        match self.settings.objective {
+            Objective::LeastSquares => self.exact_jacobian(x, active, rows),
+            Objective::Iso18571 => self.difference_jacobian(x, active, rows),
+        }
+    }
+
+    /// The least-squares Jacobian from the channels' derivatives
+    /// ([`local::channel_derivatives`]), one sensitivity run per column in parallel.
+    fn exact_jacobian(
+        &self,
+        x: &[f64],
+        active: &[usize],
+        rows: usize,
+    ) -> Result<DMatrix<f64>, FitError> {
+        let (options, filters) = (&self.settings.options, &self.settings.filters);
+        let prepared = Prepared::new(self.model(x)?, true)?;
+        let simulation = simulate::simulate_filtered(&prepared, options, filters)?;
+        let (model, compiled) = (&prepared.model, !prepared.interpreted);
+        let columns: Vec<Vec<f64>> = active
+            .par_iter()
+            .map_init(
+                // the equations keep scratch space, so each worker prepares its own
+                || Prepared::new(model.clone(), compiled),
+                |own, &j| {
+                    let own = own
+                        .as_ref()
+                        .map_err(|e| FitError::Run(RunError::Model(e.to_string())))?;
+                    let parameter = local::Parameter {
+                        path: self.free[j].path.clone(),
+                        value: x[j] * self.scale[j],
+                        unit: String::new(),
+                    };
+                    let derivatives =
+                        local::channel_derivatives(own, options, &simulation, &parameter)?;
+                    let mut derivative = simulation.clone();
+                    derivative.columns = derivatives;
+                    let column = self.least_squares(&compare::model_curves(&derivative), false)?;
+                    // ∂r/∂x = ∂r/∂p · scale
+                    Ok(column.iter().map(|v| v * self.scale[j]).collect())
+                },
+            )
+            .collect::<Result<_, FitError>>()?;
+        Ok(DMatrix::from_fn(rows, active.len(), |row, k| {
+            columns[k][row]
+        }))
+    }
+
+    /// The Jacobian by central differences of step [`FD_STEP`] (one-sided against a bound),
+    /// the 2·n runs in parallel.
+    fn difference_jacobian(
+        &self,
+        x: &[f64],
+        active: &[usize],
+        rows: usize,
+    ) -> Result<DMatrix<f64>, FitError> {
         let runs: Vec<(usize, f64)> = active
             .iter()
             .flat_map(|&j| {
@@ -373,8 +443,8 @@ pub fn identifiable(jacobian: &DMatrix<f64>) -> Vec<usize> {
 /// Levenberg–Marquardt: each iteration solves (JᵀJ + λ·diag(JᵀJ)) δ = −Jᵀr by Cholesky
 /// (nalgebra), projects x + δ onto the bounds and accepts it when ½‖r‖² decreases (λ/10),
 /// else retries with λ·10; it stops, converged, when a proposed step is below
-/// [`STEP_TOLERANCE`]. The Jacobian is by central finite differences ([`FD_STEP`]), to be
-/// replaced by exact forward sensitivities. Parameters the start Jacobian cannot identify
+/// [`STEP_TOLERANCE`]. The Jacobian is exact for least squares, by central differences
+/// ([`FD_STEP`]) for the ISO/TS 18571 objective. Parameters the start Jacobian cannot identify
 /// ([`identifiable`]) are left at their start values and listed.
 pub fn fit(
     model: &Model,
