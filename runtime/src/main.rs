@@ -553,11 +553,23 @@ fn report_command(args: ReportArgs) -> Result<ExitCode> {
         ),
         None => None,
     };
+    let sensitivity = {
+        use whiplash::sensitivity::local;
+        let parameters = local::parameters(&prepared.model, &[])?;
+        local::local(
+            &prepared,
+            &SolverOptions::default(),
+            &args.filters.cfc,
+            parameters,
+        )
+        .context("computing the sensitivities for the report")?
+    };
     let html = whiplash::present::report::report_html_with(
         &prepared.model,
         &simulation,
         &summary,
         comparison.as_ref(),
+        Some(&sensitivity),
     )
     .context("making the report")?;
     let path = whiplash::present::report::write_report(&args.out, &html)

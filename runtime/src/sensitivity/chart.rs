@@ -125,8 +125,9 @@ const DECREASE: RGBColor = RGBColor(31, 119, 180);
 const UNDEFINED: RGBColor = RGBColor(170, 170, 170);
 
 /// The tornado chart of one output: the normalised sensitivities (p/y)·dy/dp of its
-/// [`TORNADO_BARS`] largest parameters as horizontal bars, largest on top; a bar whose
-/// output is not differentiable there is grey.
+/// [`TORNADO_BARS`] largest parameters as horizontal bars, largest on top: a positive one
+/// (d ln|y| / d ln p > 0) means |y| grows with p; a bar whose output is not differentiable
+/// there is grey.
 pub(super) fn tornado(
     output: &super::local::Output,
     parameters: &[super::local::Parameter],
@@ -152,7 +153,8 @@ pub(super) fn tornado(
     bars.truncate(TORNADO_BARS);
     let extent = bars.iter().fold(0.0f64, |m, b| m.max(b.1.abs())).max(1e-12) * 1.1;
     let rows = bars.len().max(1) as f64;
-    let height = 26 * bars.len().max(1) as u32 + 110;
+    // two empty rows below the bars hold the legend
+    let height = 26 * (bars.len().max(1) as u32 + 2) + 110;
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (760, height)).into_drawing_area();
@@ -166,7 +168,7 @@ pub(super) fn tornado(
             .margin_right(24)
             .x_label_area_size(40)
             .y_label_area_size(250)
-            .build_cartesian_2d(-extent..extent, 0.0..rows)
+            .build_cartesian_2d(-extent..extent, -2.0..rows)
             .map_err(|e| err(&e))?;
         let labels: Vec<&str> = bars.iter().map(|b| b.0).collect();
         chart
@@ -183,7 +185,7 @@ pub(super) fn tornado(
             .map_err(|e| err(&e))?;
         chart
             .draw_series(LineSeries::new(
-                [(0.0, 0.0), (0.0, rows)],
+                [(0.0, -2.0), (0.0, rows)],
                 RGBColor(120, 120, 120).stroke_width(1),
             ))
             .map_err(|e| err(&e))?;
@@ -199,8 +201,8 @@ pub(super) fn tornado(
             }))
             .map_err(|e| err(&e))?;
         for (label, colour) in [
-            ("increases y", INCREASE),
-            ("decreases y", DECREASE),
+            ("|y| grows with p", INCREASE),
+            ("|y| shrinks with p", DECREASE),
             ("not differentiable", UNDEFINED),
         ] {
             chart

@@ -648,6 +648,14 @@ pub fn tornado_file(output: &str) -> String {
     format!("tornado_{output}.svg")
 }
 
+/// The tornado chart of the output `name` as SVG, `None` if the run has no such output.
+pub fn tornado_svg(local: &Local, name: &str) -> Result<Option<String>, SensitivityError> {
+    local
+        .output(name)
+        .map(|output| super::chart::tornado(output, &local.parameters))
+        .transpose()
+}
+
 /// `sensitivity.csv`: one row per output and parameter, numbers in Rust's shortest
 /// round-trip form, an undefined normalised sensitivity empty.
 pub fn sensitivity_csv(local: &Local) -> Vec<u8> {
@@ -692,6 +700,7 @@ pub fn write(
         let path = path.to_path_buf();
         move |source| SensitivityError::Io { path, source }
     };
+    std::fs::create_dir_all(dir).map_err(io(dir))?;
     let mut staged = crate::present::files::Staged::new();
     let csv = dir.join(SENSITIVITY_FILE);
     staged

@@ -11,6 +11,7 @@ use crate::compare::Comparison;
 use crate::criteria::Summary;
 use crate::present::figures::{self, FigureError, LegendCorner, LinePlot, RenderedPlot, Series};
 use crate::present::roles::{ChannelRef, Role, Roles};
+use crate::sensitivity::local::{self, Local};
 use crate::simulate::Simulation;
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -26,6 +27,9 @@ pub enum ReportError {
     /// The animation data could not be encoded.
     #[error("encoding the animation data: {0}")]
     Json(#[from] serde_json::Error),
+    /// A tornado chart could not be drawn.
+    #[error(transparent)]
+    Sensitivity(#[from] crate::error::SensitivityError),
 }
 
 /// The channels plotted in the report: channel, title (`{pivot}` stands for the word of the
@@ -380,7 +384,7 @@ pub fn report_html(
     sim: &Simulation,
     summary: &Summary,
 ) -> Result<String, ReportError> {
-    report_html_with(model, sim, summary, None)
+    report_html_with(model, sim, summary, None, None)
 }
 
 /// [`report_html`] with a section rating channels against measured curves (`whiplash report
@@ -390,6 +394,7 @@ pub fn report_html_with(
     sim: &Simulation,
     summary: &Summary,
     comparison: Option<&Comparison>,
+    sensitivity: Option<&Local>,
 ) -> Result<String, ReportError> {
     let animation = animation(model, sim)?;
     let data = serde_json::to_string(&animation)?
@@ -478,6 +483,9 @@ pub fn report_html_with(
     if let Some(comparison) = comparison {
         comparison_section(&mut out, comparison)?;
     }
+    if let Some(local) = sensitivity {
+        sensitivity_section(&mut out, local, &roles)?;
+    }
     if !missing.is_empty() {
         let _ = writeln!(
             out,
@@ -538,6 +546,29 @@ const STYLE: &str = include_str!("report.css");
 const SCRIPT: &str = include_str!("report.js");
 
 /// The scores of `comparison` in a table and an overlay plot per channel.
+/// The tornado charts of NICmax and of the head pivot's (OC's) moment, both peaks.
+fn sensitivity_section(out: &mut String, local: &Local, roles: &Roles) -> Result<(), ReportError> {
+    out.push_str(
+        "<h2>Sensitivity</h2>\n<p class=\"note\">Normalised sensitivities (p/y)·dy/dp of the \
+         largest parameters, exact (forward sensitivities of the equations); grey where the \
+         peak is not differentiable. Every output and parameter: <code>whiplash sensitivity \
+         --out DIR</code>.</p>\n<div class=\"plots\">\n",
+    );
+    let mut names = vec!["nic_max".to_string()];
+    if let Ok(moment) = roles.channel(ChannelRef::Pivot("moment", Role::HeadPivot)) {
+        names.extend([format!("{moment}.min"), format!("{moment}.max")]);
+    }
+    for name in names {
+        if let Some(svg) = local::tornado_svg(local, &name)? {
+            out.push_str("<figure>");
+            out.push_str(&svg);
+            out.push_str("</figure>\n");
+        }
+    }
+    out.push_str("</div>\n");
+    Ok(())
+}
+
 fn comparison_section(out: &mut String, comparison: &Comparison) -> Result<(), ReportError> {
     out.push_str("<h2>Against measured curves (ISO/TS 18571)</h2>\n<table class=\"peaks\">\n");
     out.push_str(
