@@ -177,6 +177,7 @@ struct Bodies {
     energy: TokenStream,
     force_tangent: TokenStream,
     channel_tangent: TokenStream,
+    root_tangent: TokenStream,
     /// The functions split off the large ones.
     parts: Vec<TokenStream>,
     /// Operations per call of each function.
@@ -234,6 +235,7 @@ impl Bodies {
             &eq.tangents.channels,
             &store("out"),
         );
+        let root_tangent = emitter.block(&eq.tangents.roots, 0, &store("out"));
 
         // What each function computes per call: the parts of a split function recompute some
         // shared subexpressions, so their counts add up to more than the unsplit graph's.
@@ -253,6 +255,10 @@ impl Bodies {
             ("energy".to_string(), eq.graph.count_ops(&[eq.energy])),
             counted("force_tangent", &eq.tangents.residual),
             counted("channel_tangent", &eq.tangents.channels),
+            (
+                "root_tangent".to_string(),
+                eq.graph.count_ops(&eq.tangents.roots),
+            ),
         ];
         Bodies {
             mass_and_force,
@@ -262,6 +268,7 @@ impl Bodies {
             energy,
             force_tangent,
             channel_tangent,
+            root_tangent,
             parts: emitter.parts,
             op_counts,
         }
@@ -362,6 +369,7 @@ fn functions(bodies: &Bodies) -> TokenStream {
         energy,
         force_tangent,
         channel_tangent,
+        root_tangent,
         parts,
         ..
     } = bodies;
@@ -444,6 +452,19 @@ fn functions(bodies: &Bodies) -> TokenStream {
             out: &mut [f64; NC],
         ) {
             #channel_tangent
+        }
+
+        /// The tangent of every root function along `(dq, dqd, dp)`.
+        pub fn root_tangent(
+            q: &[f64; N],
+            qd: &[f64; N],
+            p: &Params,
+            dq: &[f64; N],
+            dqd: &[f64; N],
+            dp: &[f64; NP],
+            out: &mut [f64; NR],
+        ) {
+            #root_tangent
         }
 
         #(#parts)*
@@ -563,6 +584,17 @@ fn dynamics_glue() -> TokenStream {
                     direction.qdd.try_into().expect("n acceleration tangents"),
                     direction.params.try_into().expect("NP parameter tangents"),
                     out.try_into().expect("NC channel tangents"),
+                )
+            }
+            fn root_tangent(&self, q: &[f64], qd: &[f64], direction: &crate::equations::dynamics::Direction<'_>, out: &mut [f64]) {
+                root_tangent(
+                    q.try_into().expect("n angles"),
+                    qd.try_into().expect("n rates"),
+                    &self.params,
+                    direction.q.try_into().expect("n angle tangents"),
+                    direction.qd.try_into().expect("n rate tangents"),
+                    direction.params.try_into().expect("NP parameter tangents"),
+                    out.try_into().expect("NR root tangents"),
                 )
             }
         }

@@ -196,6 +196,28 @@ impl Pulse {
         interpolate_or_zero(points, t)
     }
 
+    /// `da/dt` at time `t` (m/s³): the half-sine's closed form on `[0, T]`, a table's slope
+    /// on the segment that starts at or before `t` (zero outside the points).
+    pub fn jerk(&self, t: f64) -> f64 {
+        use std::f64::consts::PI;
+        if let Some((delta_v, duration)) = self.half_sine() {
+            return if (0.0..=duration).contains(&t) {
+                PI * delta_v / (2.0 * duration) * PI / duration * (PI * t / duration).cos()
+            } else {
+                0.0
+            };
+        }
+        let Pulse::Table { points, .. } = self else {
+            unreachable!("every pulse but a table is a half-sine")
+        };
+        let upper = points.partition_point(|p| p.0 <= t);
+        if upper == 0 || upper == points.len() {
+            return 0.0;
+        }
+        let ((t0, a0), (t1, a1)) = (points[upper - 1], points[upper]);
+        (a1 - a0) / (t1 - t0)
+    }
+
     /// `∂a(t)/∂p` (m/s² per SI unit of p) for the pulse parameter `path`
     /// (`pulse.half_sine.delta_v`, `pulse.two_vehicle.bumper_stiffness`), from the half-sine's
     /// closed form and, for a two-vehicle impact, the chain rule through its Δv and T;
@@ -663,6 +685,32 @@ mod tests {
         };
         *field *= factor;
         p
+    }
+
+    #[test]
+    fn jerk_is_the_derivative_in_time() {
+        let half_sine = Pulse::HalfSine {
+            delta_v: 50.0 / 9.0,
+            duration: 0.1,
+        };
+        let table = Pulse::Table {
+            points: vec![(0.0, 0.0), (0.02, 50.0), (0.05, 80.0), (0.09, 0.0)],
+            csv: None,
+        };
+        for pulse in [&half_sine, &table] {
+            for k in 1..24 {
+                let t = 0.0043 * f64::from(k);
+                let h = 1e-7;
+                let fd = (pulse.acceleration(t + h) - pulse.acceleration(t - h)) / (2.0 * h);
+                assert!(
+                    (pulse.jerk(t) - fd).abs() <= 1e-5 * (1.0 + fd.abs()),
+                    "{t}: {} vs {fd}",
+                    pulse.jerk(t)
+                );
+            }
+        }
+        assert!((table.jerk(0.03) - 1000.0).abs() < 1e-9);
+        assert_eq!(table.jerk(0.2), 0.0);
     }
 
     #[test]

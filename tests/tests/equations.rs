@@ -351,6 +351,33 @@ fn tangents_match_finite_differences() {
                 (r, channels)
             };
             let ((r_plus, c_plus), (r_minus, c_minus)) = (fd_of(1.0), fd_of(-1.0));
+            // the roots' tangents: along the same direction in (q, q̇, p)
+            let nr = d.layout().roots.len();
+            let (mut root_tangent, mut root_tangent_i) = (vec![0.0; nr], vec![0.0; nr]);
+            d.root_tangent(&q, &qd, &direction, &mut root_tangent);
+            interpreted.root_tangent(&q, &qd, &direction, &mut root_tangent_i);
+            let roots_at = |sign: f64| {
+                let at = |x: &[f64], dx: &[f64]| -> Vec<f64> {
+                    x.iter().zip(dx).map(|(x, dx)| x + sign * h * dx).collect()
+                };
+                let dyn_p = (compiled_model.build)(&at(&p0, &dp));
+                let mut roots = vec![0.0; nr];
+                dyn_p.roots(&at(&q, &dq), &at(&qd, &dqd), &mut roots);
+                roots
+            };
+            let (g_plus, g_minus) = (roots_at(1.0), roots_at(-1.0));
+            for r in 0..nr {
+                let fd = (g_plus[r] - g_minus[r]) / (2.0 * h);
+                let size = root_tangent[r].abs().max(1.0);
+                assert!(
+                    (fd - root_tangent[r]).abs() <= 1e-6 * size,
+                    "{}: tangent of root {}: fd {fd} vs {}",
+                    model.name,
+                    d.layout().roots[r],
+                    root_tangent[r]
+                );
+                assert!((root_tangent[r] - root_tangent_i[r]).abs() <= 1e-12 * size);
+            }
             let names = &d.layout().channels;
             let rows = (0..n)
                 .map(|r| (format!("residual[{r}]"), tangent[r], r_plus[r], r_minus[r]))

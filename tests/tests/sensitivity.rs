@@ -99,7 +99,9 @@ fn check_against_differences(model: &Model, filters: &[ChannelFilter]) -> Local 
         for name in &outputs {
             let output = result.output(name).unwrap();
             let d = &output.derivatives[j];
-            if d.not_differentiable.is_some() {
+            // a peak at a kink is differentiated in continuous time, which the sampled peak
+            // follows only to within a sample (checked in `peaks_at_a_kink_...`)
+            if d.not_differentiable.is_some() || d.note.is_some() {
                 skipped += 1;
                 continue;
             }
@@ -119,11 +121,11 @@ fn check_against_differences(model: &Model, filters: &[ChannelFilter]) -> Local 
         }
     }
     println!(
-        "{checked} derivatives checked, {skipped} not differentiable, worst relative error {worst:e}"
+        "{checked} derivatives checked, {skipped} skipped (not differentiable or at a kink), worst relative error {worst:e}"
     );
     assert!(
-        skipped * 5 < checked,
-        "{skipped} not differentiable, {checked} checked"
+        skipped * 3 < checked,
+        "{skipped} not differentiable or at a kink, {checked} checked"
     );
     result
 }
@@ -157,24 +159,107 @@ fn filtered_sensitivities_match_central_differences() {
     check_against_differences(&model, &filters);
 }
 
+/// The value at the head restraint's first touch τ of a series sampled at `t`, extrapolated
+/// from the three samples before τ by the parabola through them: the peak in continuous time
+/// when the series' maximum is the kink there.
+fn at_contact(t: &[f64], series: &[f64], contact: f64) -> f64 {
+    let a = t.iter().rposition(|&tk| tk < contact).unwrap();
+    let (t0, t1, t2) = (t[a - 2], t[a - 1], t[a]);
+    let (y0, y1, y2) = (series[a - 2], series[a - 1], series[a]);
+    let l0 = (contact - t1) * (contact - t2) / ((t0 - t1) * (t0 - t2));
+    let l1 = (contact - t0) * (contact - t2) / ((t1 - t0) * (t1 - t2));
+    let l2 = (contact - t0) * (contact - t1) / ((t2 - t0) * (t2 - t1));
+    y0 * l0 + y1 * l1 + y2 * l2
+}
+
+/// NICmax and the most negative head angular acceleration are where the head reaches the
+/// head restraint in the default run: a corner, whose derivative includes the contact's move
+/// in time. Checked against central differences of that corner's value in continuous time
+/// (the series extrapolated to the exact contact time of each run).
 #[test]
-fn a_peak_at_a_root_is_reported_not_differentiable() {
-    // the default run's most negative head angular acceleration is where the head reaches
-    // the head restraint: the contact's start is a kink there
+fn peaks_at_a_kink_match_central_differences_in_continuous_time() {
+    let model = default_model();
+    let options = tight();
+    let prepared = Prepared::new(model.clone(), true).unwrap();
+    let requested: Vec<String> = PARAMETERS.iter().map(|p| p.to_string()).collect();
+    let parameters = local::parameters(&model, &requested).unwrap();
+    let result = local::local(&prepared, &options, &[], parameters).unwrap();
+    // the two series, from a run's channels, and the contact's start
+    let corner = |model: &Model| -> (f64, f64) {
+        let prepared = Prepared::new(model.clone(), true).unwrap();
+        let sim = simulate_filtered(&prepared, &options, &[]).unwrap();
+        let column = |name: &str| sim.column(name).unwrap();
+        let nic: Vec<f64> = (0..sim.t.len())
+            .map(|k| {
+                let a = column("t1_ax")[k] - column("head_cg_ax")[k];
+                let v = column("t1_vx")[k] - column("head_cg_vx")[k];
+                0.2 * a + v * v
+            })
+            .collect();
+        let contact = sim.contact.0.unwrap();
+        (
+            at_contact(&sim.t, &nic, contact),
+            at_contact(&sim.t, column("head_ang_acc"), contact),
+        )
+    };
+    let (mut checked, mut worst) = (0, 0.0f64);
+    for (j, parameter) in result.parameters.iter().enumerate() {
+        let h = 1e-4;
+        let at = |factor: f64| corner(&moved(&model, &parameter.path, parameter.value, factor));
+        let (plus, minus) = (at(1.0 + h), at(1.0 - h));
+        for (name, k) in [("nic_max", 0), ("head_ang_acc.min", 1)] {
+            let output = result.output(name).unwrap();
+            let d = &output.derivatives[j];
+            let note = d
+                .note
+                .as_deref()
+                .unwrap_or_else(|| panic!("{name} / {}: no kink note ({d:?})", parameter.path));
+            assert!(note.contains("`head_restraint`"), "{note}");
+            let (p, m) = if k == 0 {
+                (plus.0, minus.0)
+            } else {
+                (plus.1, minus.1)
+            };
+            let fd = (p - m) / (2.0 * h * parameter.value);
+            let scale = (output.value / parameter.value).abs();
+            let error = (d.derivative - fd).abs() / (d.derivative.abs() + 0.05 * scale);
+            worst = worst.max(error);
+            assert!(
+                error <= 1e-3,
+                "d {name} / d {}: exact {} vs central difference at the kink {fd}",
+                parameter.path,
+                d.derivative
+            );
+            checked += 1;
+        }
+    }
+    println!("{checked} derivatives at a kink checked, worst relative error {worst:e}");
+    assert_eq!(checked, 2 * PARAMETERS.len());
+    let csv = String::from_utf8(local::sensitivity_csv(&result)).unwrap();
+    assert!(csv.starts_with(
+        "output,parameter,value,parameter_value,derivative,normalised,differentiable,unit,parameter_unit,note\n"
+    ));
+    let row = csv
+        .lines()
+        .find(|l| l.starts_with("nic_max,bodies.head.mass,"))
+        .unwrap();
+    assert!(
+        row.contains(",true,m^2/s^2,kg,the peak is at the kink of `head_restraint`"),
+        "{row}"
+    );
+}
+
+/// A peak on a plateau (the head restraint force is zero until contact, its minimum a tie
+/// of every sample before) is reported, not differentiated.
+#[test]
+fn a_peak_that_ties_is_reported_not_differentiable() {
     let model = default_model();
     let prepared = Prepared::new(model.clone(), true).unwrap();
     let parameters = local::parameters(&model, &["bodies.head.mass".to_string()]).unwrap();
     let result = local::local(&prepared, &SolverOptions::default(), &[], parameters).unwrap();
-    let output = result.output("head_ang_acc.min").unwrap();
+    let output = result.output("hr_force.min").unwrap();
     let reason = output.derivatives[0].not_differentiable.as_deref().unwrap();
-    assert!(reason.contains("`head_restraint` switches"), "{reason}");
-    let csv = String::from_utf8(local::sensitivity_csv(&result)).unwrap();
-    let row = csv
-        .lines()
-        .find(|l| l.starts_with("head_ang_acc.min,"))
-        .unwrap();
-    assert!(row.contains(",false,rad/s^2,kg,"), "{row}");
-    assert!(csv.starts_with("output,parameter,value,parameter_value,derivative,normalised,differentiable,unit,parameter_unit,reason\n"));
+    assert!(reason.contains("overtakes the peak"), "{reason}");
 }
 
 #[test]

@@ -109,6 +109,10 @@ pub struct Tangents {
     pub residual: Vec<Id>,
     /// The tangent of each channel (in the order of [`Equations::channels`]).
     pub channels: Vec<Id>,
+    /// The tangent of each root function (in the order of [`Equations::roots`]), along
+    /// `(δq, δq̇, δp)`: with `(q̇, q̈, 0)` the root's rate, with a parameter's direction the
+    /// change that moves the root's time.
+    pub roots: Vec<Id>,
 }
 
 /// Parameters the runtime uses itself (the pulse, the time grid): not inputs of the equations.
@@ -317,7 +321,7 @@ pub fn derive(model: &Model) -> Equations {
     let (jac_q, jac_qd) = b.jacobian_parts(&chain, &mass, &force);
     let energy = b.energy(&chain, &mass, loads.gravity_potential, pivots.potential);
     let channels = b.channels(&chain, &loads.velocity_product, &pivots.phi, &tau, contact);
-    let tangents = b.tangents(&chain, &mass, &force, &channels);
+    let tangents = b.tangents(&chain, &mass, &force, &channels, &roots);
     Equations {
         name: model.name.clone(),
         graph: b.g,
@@ -605,6 +609,7 @@ impl Builder<'_> {
         mass: &[Id],
         force: &[Id],
         channels: &[Channel],
+        roots: &[(String, Id)],
     ) -> Tangents {
         let n = chain.q.len();
         let pulse = self.g.var("d_a_v");
@@ -645,6 +650,8 @@ impl Builder<'_> {
         let residual = self.g.tangents(&residual_of, &seed(false));
         let channel_exprs: Vec<Id> = channels.iter().map(|c| c.expr).collect();
         let channels = self.g.tangents(&channel_exprs, &seed(true));
+        let root_exprs: Vec<Id> = roots.iter().map(|r| r.1).collect();
+        let roots = self.g.tangents(&root_exprs, &seed(false));
         Tangents {
             pulse,
             q,
@@ -653,6 +660,7 @@ impl Builder<'_> {
             params,
             residual,
             channels,
+            roots,
         }
     }
 

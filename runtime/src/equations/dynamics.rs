@@ -104,6 +104,9 @@ pub trait Dynamics: Send {
         out: &mut [f64],
     );
 
+    /// The directional derivative of every root function along `direction` (δq, δq̇, δp).
+    fn root_tangent(&self, q: &[f64], qd: &[f64], direction: &Direction<'_>, out: &mut [f64]);
+
     /// The directional derivative of every channel along `direction`, q̈'s change included.
     fn channel_tangent(
         &self,

@@ -19,6 +19,7 @@ pub struct Interpreted {
     energy: Tape,
     force_tangent: Tape,
     channel_tangent: Tape,
+    root_tangent: Tape,
     /// Inputs `[a_v, q, q̇, q̈, params, δa_v, δq, δq̇, δq̈, δparams]`, the tape's registers, and outputs that are split
     /// between two slices (M and f, the two Jacobian parts); reused, so no call allocates
     /// after the first.
@@ -59,6 +60,7 @@ impl Interpreted {
             energy: tape(vec![eq.energy])?,
             force_tangent: tape(eq.tangents.residual.clone())?,
             channel_tangent: tape(eq.tangents.channels.clone())?,
+            root_tangent: tape(eq.tangents.roots.clone())?,
             layout,
             params,
             scratch: RefCell::new((values, Vec::new(), Vec::new())),
@@ -210,6 +212,12 @@ impl Dynamics for Interpreted {
         out: &mut [f64],
     ) {
         self.eval_tangent(&self.channel_tangent, a_v, q, qd, qdd, direction, out);
+    }
+
+    fn root_tangent(&self, q: &[f64], qd: &[f64], direction: &Direction<'_>, out: &mut [f64]) {
+        // the roots read neither the pulse nor q̈: any values serve
+        let unused = vec![0.0; q.len()];
+        self.eval_tangent(&self.root_tangent, 0.0, q, qd, &unused, direction, out);
     }
 }
 

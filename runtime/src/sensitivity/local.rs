@@ -67,6 +67,9 @@ pub struct Derivative {
     pub normalised: f64,
     /// Why the envelope rule does not hold here, `None` when the output is differentiable.
     pub not_differentiable: Option<String>,
+    /// How a differentiable derivative was found, when not by the envelope rule at a sample
+    /// (a peak at a kink).
+    pub note: Option<String>,
 }
 
 /// One output (a criterion or a channel's peak) and its derivatives.
@@ -167,10 +170,50 @@ pub fn channel_derivatives(
     simulation: &Simulation,
     parameter: &Parameter,
 ) -> Result<Vec<Vec<f64>>, RunError> {
+    Ok(sensitivity_run(prepared, options, simulation, parameter, &[])?.0)
+}
+
+/// A run's channels and one root function just before or just after a root crossing.
+#[derive(Clone, Debug)]
+struct KinkSide {
+    /// The channels.
+    values: Vec<f64>,
+    /// Their rates d/dt.
+    rates: Vec<f64>,
+    /// Their derivatives d/dp per SI unit of p.
+    derivatives: Vec<f64>,
+    /// The root function's rate d/dt.
+    root_rate: f64,
+    /// The root function's derivative d/dp per SI unit of p.
+    root_derivative: f64,
+}
+
+/// How far from a root crossing its two sides are evaluated (s), at one and two times this
+/// on each side, so that each side's derivative is extrapolated to the crossing linearly:
+/// far enough that the run with sensitivities, whose own crossing is within its tolerance of
+/// the first run's, is on the right side, near enough that the error of the extrapolation,
+/// second order in this, stays below 1e-4 for modes of periods down to 0.1 ms.
+const KINK_SIDE: f64 = 1e-6;
+
+/// One parameter's channel derivatives (a column per channel) and root crossings' sides.
+type SensitivityRun = (Vec<Vec<f64>>, Vec<[KinkSide; 4]>);
+
+/// The points at which a root crossing's sides are evaluated, in units of the offset.
+const KINK_POINTS: [f64; 4] = [-2.0, -1.0, 1.0, 2.0];
+
+/// [`channel_derivatives`], and the sides of each root crossing of `kinks` (time (s), root
+/// index) for the peaks at a kink, at the [`KINK_POINTS`].
+fn sensitivity_run(
+    prepared: &Prepared,
+    options: &SolverOptions,
+    simulation: &Simulation,
+    parameter: &Parameter,
+    kinks: &[(f64, usize)],
+) -> Result<SensitivityRun, RunError> {
     let model = &prepared.model;
     let dynamics = &*prepared.dynamics;
     let layout = dynamics.layout();
-    let (n, nc) = (layout.n(), layout.channels.len());
+    let (n, nc, nr) = (layout.n(), layout.channels.len(), layout.roots.len());
     let scale = parameter.scale();
     let mut params = vec![0.0; layout.parameters.len()];
     if let Some(j) = layout.parameters.iter().position(|p| *p == parameter.path) {
@@ -199,20 +242,37 @@ pub fn channel_derivatives(
         y0[2 * n + i] = scale;
     }
     let t = &simulation.t;
+    let sample = (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64;
+    let side = KINK_SIDE.min(sample / 4.0);
+    // the samples, then the kinks' sides, integrated on one grid in time order
+    let mut times: Vec<(f64, usize)> = t.iter().copied().zip(0..).collect();
+    for (k, &(at, _)) in kinks.iter().enumerate() {
+        for (i, offset) in KINK_POINTS.iter().enumerate() {
+            times.push((at + offset * side, t.len() + KINK_POINTS.len() * k + i));
+        }
+    }
+    times.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let grid: Vec<f64> = times
+        .iter()
+        .map(|p| p.0.clamp(t[0], t[t.len() - 1]))
+        .collect();
     let trajectory = solve::integrate_with_sensitivities(
         dynamics,
         &pulse,
         &simulate::breakpoints(model),
         &y0,
-        t,
+        &grid,
         options,
         std::slice::from_ref(&sensitivity),
     )?;
-    let mut columns: Vec<Vec<f64>> = (0..nc).map(|_| Vec::with_capacity(t.len())).collect();
+    let mut columns: Vec<Vec<f64>> = (0..nc).map(|_| vec![0.0; t.len()]).collect();
+    let mut sides: Vec<Option<KinkSide>> = vec![None; KINK_POINTS.len() * kinks.len()];
     let mut work = solve::Workspace::new(n);
-    let (mut qdd, mut sdd, mut out) = (vec![0.0; n], vec![0.0; n], vec![0.0; nc]);
-    for (k, &tk) in t.iter().enumerate() {
-        let y = trajectory.sample(k);
+    let (mut qdd, mut sdd, mut jerk) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let (mut out, mut roots) = (vec![0.0; nc], vec![0.0; nr]);
+    let zero = vec![0.0; layout.parameters.len()];
+    for (position, (&tk, &(_, index))) in grid.iter().zip(&times).enumerate() {
+        let y = trajectory.sample(position);
         let (q, qd, s, sd) = (&y[..n], &y[n..2 * n], &y[2 * n..3 * n], &y[3 * n..]);
         let a_v = pulse(tk);
         solve::accelerations(dynamics, tk, a_v, q, qd, &mut qdd, &mut work)?;
@@ -226,11 +286,40 @@ pub fn channel_derivatives(
         solve::tangent_accelerations(dynamics, a_v, q, qd, &qdd, &direction, &mut sdd, &work);
         direction.qdd = &sdd;
         dynamics.channel_tangent(a_v, q, qd, &qdd, &direction, &mut out);
-        for (column, v) in columns.iter_mut().zip(&out) {
-            column.push(v / scale);
+        if index < t.len() {
+            for (column, v) in columns.iter_mut().zip(&out) {
+                column[index] = v / scale;
+            }
+            continue;
         }
+        let root = kinks[(index - t.len()) / KINK_POINTS.len()].1;
+        let derivatives: Vec<f64> = out.iter().map(|v| v / scale).collect();
+        dynamics.root_tangent(q, qd, &direction, &mut roots);
+        let root_derivative = roots[root] / scale;
+        // the rates: the derivative along time, (q̇, q̈, q⃛) and the pulse's jerk
+        let mut along_time = Direction {
+            a_v: model.pulse.jerk(tk),
+            q: qd,
+            qd: &qdd,
+            qdd: &qdd,
+            params: &zero,
+        };
+        solve::tangent_accelerations(dynamics, a_v, q, qd, &qdd, &along_time, &mut jerk, &work);
+        along_time.qdd = &jerk;
+        let mut rates = vec![0.0; nc];
+        dynamics.channel_tangent(a_v, q, qd, &qdd, &along_time, &mut rates);
+        dynamics.root_tangent(q, qd, &along_time, &mut roots);
+        let mut values = vec![0.0; nc];
+        dynamics.channels(a_v, q, qd, &qdd, &mut values);
+        sides[index - t.len()] = Some(KinkSide {
+            values,
+            rates,
+            derivatives,
+            root_rate: roots[root],
+            root_derivative,
+        });
     }
-    let rate = (t.len() - 1) as f64 / (t[t.len() - 1] - t[0]);
+    let rate = 1.0 / sample;
     for (name, &class) in &simulation.filters {
         if let Some(c) = layout.channel(name) {
             columns[c] = cfc_filter(&columns[c], rate, class)
@@ -245,7 +334,11 @@ pub fn channel_derivatives(
             });
         }
     }
-    Ok(columns)
+    let mut sides = sides.into_iter().map(|s| s.expect("every side evaluated"));
+    let kinks = (0..kinks.len())
+        .map(|_| std::array::from_fn(|_| sides.next().expect("four points per kink")))
+        .collect();
+    Ok((columns, kinks))
 }
 
 /// Run `prepared` (filtered as `filters` say) and differentiate its criteria and peaks with
@@ -262,18 +355,19 @@ pub fn local(
     let started = std::time::Instant::now();
     // the equations keep scratch space, so each worker prepares its own
     let (model, compiled) = (&prepared.model, !prepared.interpreted);
-    let derivatives: Vec<Vec<Vec<f64>>> = parameters
+    let kinks: Vec<(f64, usize)> = simulation.events.iter().map(|e| (e.t, e.root)).collect();
+    let runs: Vec<SensitivityRun> = parameters
         .par_iter()
         .map_init(
             || Prepared::new(model.clone(), compiled),
             |own, parameter| match own {
-                Ok(own) => channel_derivatives(own, options, &simulation, parameter),
+                Ok(own) => sensitivity_run(own, options, &simulation, parameter, &kinks),
                 Err(e) => Err(RunError::Model(e.to_string())),
             },
         )
         .collect::<Result<_, RunError>>()?;
     let sensitivities_ms = started.elapsed().as_secs_f64() * 1e3;
-    let outputs = outputs(&prepared.model, &simulation, &parameters, &derivatives)?;
+    let outputs = outputs(&prepared.model, &simulation, &parameters, &runs)?;
     Ok(Local {
         model: prepared.model.name.clone(),
         parameters,
@@ -283,21 +377,36 @@ pub fn local(
     })
 }
 
-/// The columns of a run by channel name.
+/// The columns of a run by channel name: every sample, or one instant.
 struct Columns<'a> {
-    simulation: &'a Simulation,
+    channels: &'a [crate::equations::ChannelInfo],
     columns: &'a [Vec<f64>],
 }
 
-impl Columns<'_> {
+impl<'a> Columns<'a> {
+    fn of(simulation: &'a Simulation, columns: &'a [Vec<f64>]) -> Columns<'a> {
+        Columns {
+            channels: &simulation.channels,
+            columns,
+        }
+    }
+
     fn get(&self, name: &str) -> Result<&[f64], RunError> {
-        self.simulation
-            .channels
+        self.channels
             .iter()
             .position(|c| c.name == name)
             .map(|i| self.columns[i].as_slice())
             .ok_or_else(|| RunError::Model(format!("no channel `{name}`, which the criteria need")))
     }
+
+    fn len(&self) -> usize {
+        self.columns.first().map_or(0, Vec::len)
+    }
+}
+
+/// One instant's channel values as one-sample columns.
+fn instant(values: &[f64]) -> Vec<Vec<f64>> {
+    values.iter().map(|&v| vec![v]).collect()
 }
 
 /// The samples an output's maximum is taken over, and what moves its start and its end
@@ -327,7 +436,7 @@ impl Kind {
     fn series(&self, base: &Columns, d: Option<&Columns>) -> Result<Vec<f64>, RunError> {
         let linear = |terms: &[(&str, f64)]| -> Result<Vec<f64>, RunError> {
             let source = d.unwrap_or(base);
-            let mut sum = vec![0.0; base.simulation.t.len()];
+            let mut sum = vec![0.0; base.len()];
             for &(name, weight) in terms {
                 for (s, v) in sum.iter_mut().zip(source.get(name)?) {
                     *s += weight * v;
@@ -401,8 +510,7 @@ impl Kind {
 
     /// The samples the maximum is taken over, and why each end moves with the parameters
     /// (`None`: it stays).
-    fn window(&self, base: &Columns) -> Result<Window, RunError> {
-        let sim = base.simulation;
+    fn window(&self, sim: &Simulation, base: &Columns) -> Result<Window, RunError> {
         let len = sim.t.len();
         Ok(match self {
             Kind::Nic => {
@@ -427,6 +535,18 @@ impl Kind {
             }
             _ => (0..len, None, None),
         })
+    }
+
+    /// The channels the series is made of.
+    fn channels(&self) -> Vec<&str> {
+        match self {
+            Kind::Peak { channel, .. } => vec![channel],
+            Kind::Nic => vec!["t1_ax", "head_cg_ax", "t1_vx", "head_cg_vx"],
+            Kind::Nkm { shear, moment } => vec![shear, moment],
+            Kind::Rebound => vec!["head_cg_vx"],
+            Kind::T1Acceleration => vec!["pulse", "t1_ax"],
+            Kind::HeadToT1Rotation => vec!["head_to_t1_rotation"],
+        }
     }
 
     /// The channels whose sign change is a kink of the series (Nkm takes absolute values).
@@ -493,47 +613,30 @@ fn kinds(model: &Model, simulation: &Simulation) -> Vec<(String, String, Kind)> 
     kinds
 }
 
-/// Each output's value and its derivative with respect to each parameter.
+/// Each output's value and its derivative with respect to each parameter, from each
+/// parameter's channel derivatives and root crossings' sides (those of `simulation.events`,
+/// at the [`KINK_POINTS`]).
 fn outputs(
     model: &Model,
     simulation: &Simulation,
     parameters: &[Parameter],
-    derivatives: &[Vec<Vec<f64>>],
+    runs: &[SensitivityRun],
 ) -> Result<Vec<Output>, RunError> {
-    let base = Columns {
-        simulation,
-        columns: &simulation.columns,
-    };
-    let sample =
-        (simulation.t[simulation.t.len() - 1] - simulation.t[0]) / (simulation.t.len() - 1) as f64;
-    let kinks: Vec<(f64, &str)> = simulation
-        .events
-        .iter()
-        .map(|e| (e.t, simulation.roots[e.root].as_str()))
-        .collect();
+    let base = Columns::of(simulation, &simulation.columns);
+    let t = &simulation.t;
+    let sample = (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64;
     let mut outputs = Vec::new();
     for (name, unit, kind) in kinds(model, simulation) {
         let series = kind.series(&base, None)?;
-        let (window, moving_start, moving_end) = kind.window(&base)?;
+        let (window, moving_start, moving_end) = kind.window(simulation, &base)?;
         let Some(offset) = criteria::argmax(&series[window.clone()]) else {
             continue;
         };
         let peak = window.start + offset;
         let sign = if kind.negated() { -1.0 } else { 1.0 };
         let value = sign * series[peak];
-        let t_peak = simulation.t[peak];
-        // reasons that hold for every parameter
-        let mut shared = None;
-        if let Some((t, root)) = kinks
-            .iter()
-            .find(|(t, _)| (t - t_peak).abs() <= 1.5 * sample)
-        {
-            shared = Some(format!(
-                "`{root}` switches at {:.2} ms, at the peak ({:.2} ms)",
-                t * 1e3,
-                t_peak * 1e3
-            ));
-        }
+        let t_peak = t[peak];
+        let (kink, mut shared) = kink_at(simulation, &kind, t_peak, sample);
         if peak == window.start && peak > 0 {
             shared = shared.or(moving_start.map(|m| format!("the peak is at {m}")));
         }
@@ -549,26 +652,43 @@ fn outputs(
         }
         let maxima = local_maxima(&series, &window, peak);
         let mut per_parameter = Vec::with_capacity(parameters.len());
-        for (parameter, columns) in parameters.iter().zip(derivatives) {
-            let d = Columns {
-                simulation,
-                columns,
-            };
-            let tangent = kind.series(&base, Some(&d))?;
-            let derivative = sign * tangent[peak];
+        for (parameter, (columns, sides)) in parameters.iter().zip(runs) {
+            let tangent = kind.series(&base, Some(&Columns::of(simulation, columns)))?;
+            let mut derivative = sign * tangent[peak];
+            let mut note = None;
+            let mut not_differentiable = shared.clone();
+            if let Some(e) = kink {
+                let root = &simulation.roots[simulation.events[e].root];
+                // a derivative this small next to y/p is zero for the sides' comparison
+                let floor = 1e-6 * (value / parameter.scale()).abs();
+                match corner(&kind, simulation, &sides[e], floor)? {
+                    Corner::Smooth => {}
+                    Corner::At(d) => {
+                        derivative = sign * d;
+                        note = Some(format!(
+                            "the peak is at the kink of `{root}` ({:.2} ms): the derivative includes the kink's motion",
+                            simulation.events[e].t * 1e3
+                        ));
+                    }
+                    Corner::Undefined(reason) => {
+                        not_differentiable = not_differentiable
+                            .or(Some(format!("`{root}` switches at the peak: {reason}")));
+                    }
+                }
+            }
             let jump = maxima.iter().find_map(|&i| {
                 let gap = series[peak] - series[i];
-                let closing = (tangent[i] - tangent[peak]).abs();
+                let closing = (tangent[i] - sign * derivative).abs();
                 (gap <= JUMP_FRACTION * parameter.scale() * closing).then(|| {
                     format!(
                         "the local maximum at {:.2} ms overtakes the peak ({:.2} ms) within a {} % change",
-                        simulation.t[i] * 1e3,
+                        t[i] * 1e3,
                         t_peak * 1e3,
                         JUMP_FRACTION * 100.0
                     )
                 })
             });
-            let not_differentiable = shared.clone().or(jump).or_else(|| {
+            let not_differentiable = not_differentiable.or(jump).or_else(|| {
                 (!derivative.is_finite()).then(|| "the derivative is not finite".to_string())
             });
             let normalised = if value != 0.0 && parameter.value != 0.0 {
@@ -580,6 +700,7 @@ fn outputs(
                 derivative,
                 normalised,
                 not_differentiable,
+                note,
             });
         }
         outputs.push(Output {
@@ -591,6 +712,107 @@ fn outputs(
         });
     }
     Ok(outputs)
+}
+
+/// The root crossing (an index of `simulation.events`) within 1.5 samples of a peak at
+/// `t_peak` whose kink the peak may sit on, or why the peak cannot be differentiated there.
+///
+/// A CFC filter smooths a kink away: when every channel of the output is filtered, no
+/// crossing counts; when only some are, the output is not differentiable there.
+fn kink_at(
+    simulation: &Simulation,
+    kind: &Kind,
+    t_peak: f64,
+    sample: f64,
+) -> (Option<usize>, Option<String>) {
+    let near: Vec<usize> = (0..simulation.events.len())
+        .filter(|&e| (simulation.events[e].t - t_peak).abs() <= 1.5 * sample)
+        .collect();
+    let filtered = kind
+        .channels()
+        .iter()
+        .filter(|c| simulation.filters.contains_key(**c))
+        .count();
+    match near.as_slice() {
+        [] => (None, None),
+        _ if filtered == kind.channels().len() => (None, None),
+        [_, _, ..] => {
+            let names: Vec<String> = near
+                .iter()
+                .map(|&e| format!("`{}`", simulation.roots[simulation.events[e].root]))
+                .collect();
+            (
+                None,
+                Some(format!("{} switch at the peak", names.join(" and "))),
+            )
+        }
+        [e] if filtered > 0 => (
+            None,
+            Some(format!(
+                "`{}` switches at the peak, and only some of the output's channels are filtered",
+                simulation.roots[simulation.events[*e].root]
+            )),
+        ),
+        [e] => (Some(*e), None),
+    }
+}
+
+/// What a root crossing near the peak makes of the peak's derivative.
+enum Corner {
+    /// The series keeps its direction through the kink: the maximum is not at it, and the
+    /// envelope rule at the sample holds.
+    Smooth,
+    /// The maximum is the kink (the series rises into it and falls after): its derivative,
+    /// the series' derivative at the kink plus its rate times the kink's motion in time.
+    At(f64),
+    /// The kink's motion is undefined, or the two sides disagree.
+    Undefined(String),
+}
+
+/// The peak of `kind`'s series at a root crossing, from the crossing's two sides: at a
+/// corner, `C(p) = y(τ(p), p)`, so `C' = ∂y/∂p + ẏ·τ'` with `τ' = −(∂g/∂p)/(dg/dt)` from the
+/// root function g, at τ: from each side, extrapolated linearly from the side's two points
+/// ([`KINK_POINTS`]); the two agree since y is continuous there (checked, to 1e-3 or
+/// `floor`).
+fn corner(
+    kind: &Kind,
+    simulation: &Simulation,
+    sides: &[KinkSide; 4],
+    floor: f64,
+) -> Result<Corner, RunError> {
+    // (rate, the total derivative ∂y/∂p + ẏ·τ') at one point
+    let at = |side: &KinkSide| -> Result<(f64, f64), RunError> {
+        let values = instant(&side.values);
+        let base = Columns::of(simulation, &values);
+        let rates = instant(&side.rates);
+        let derivatives = instant(&side.derivatives);
+        let rate = kind.series(&base, Some(&Columns::of(simulation, &rates)))?[0];
+        let derivative = kind.series(&base, Some(&Columns::of(simulation, &derivatives)))?[0];
+        let motion = -side.root_derivative / side.root_rate;
+        Ok((rate, derivative + rate * motion))
+    };
+    let points = [
+        at(&sides[0])?,
+        at(&sides[1])?,
+        at(&sides[2])?,
+        at(&sides[3])?,
+    ];
+    if !(points[1].0 > 0.0 && points[2].0 < 0.0) {
+        return Ok(Corner::Smooth);
+    }
+    if points.iter().any(|p| !p.1.is_finite()) {
+        return Ok(Corner::Undefined(
+            "the root function does not cross, it touches zero".into(),
+        ));
+    }
+    let left = 2.0 * points[1].1 - points[0].1;
+    let right = 2.0 * points[2].1 - points[3].1;
+    if (left - right).abs() > 1e-3 * (left.abs() + right.abs()) + floor {
+        return Ok(Corner::Undefined(format!(
+            "its two sides give {left:e} and {right:e}"
+        )));
+    }
+    Ok(Corner::At(0.5 * (left + right)))
 }
 
 /// The samples of `window` other than `peak` that could take its place: interior local
@@ -640,7 +862,7 @@ pub const SENSITIVITY_COLUMNS: [&str; 10] = [
     "differentiable",
     "unit",
     "parameter_unit",
-    "reason",
+    "note",
 ];
 
 /// The tornado chart of one output.
@@ -682,7 +904,10 @@ pub fn sensitivity_csv(local: &Local) -> Vec<u8> {
                     d.not_differentiable.is_none().to_string(),
                     output.unit.clone(),
                     parameter.unit.clone(),
-                    d.not_differentiable.clone().unwrap_or_default(),
+                    d.not_differentiable
+                        .clone()
+                        .or_else(|| d.note.clone())
+                        .unwrap_or_default(),
                 ])
                 .expect("in memory");
         }

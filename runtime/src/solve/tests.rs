@@ -113,6 +113,7 @@ impl Dynamics for Linear {
         _out: &mut [f64],
     ) {
     }
+    fn root_tangent(&self, _q: &[f64], _qd: &[f64], _d: &Direction<'_>, _out: &mut [f64]) {}
 }
 
 /// The textbook double pendulum (absolute angles from the downward vertical), with optional
@@ -238,6 +239,9 @@ impl Dynamics for DoublePendulum {
     ) {
         unreachable!("the solver tests integrate no sensitivities of this model")
     }
+    fn root_tangent(&self, _q: &[f64], _qd: &[f64], _d: &Direction<'_>, _out: &mut [f64]) {
+        unreachable!("the solver tests integrate no sensitivities of this model")
+    }
 }
 
 /// I·q̈ = −k(q)·q with k = k_pos for q > 0 and k_neg for q < 0; root function q.
@@ -314,6 +318,9 @@ impl Dynamics for Bilinear {
     ) {
         unreachable!("the solver tests integrate no sensitivities of this model")
     }
+    fn root_tangent(&self, _q: &[f64], _qd: &[f64], _d: &Direction<'_>, _out: &mut [f64]) {
+        unreachable!("the solver tests integrate no sensitivities of this model")
+    }
 }
 
 /// A model whose force turns NaN once q exceeds 0.05, or whose mass is negative.
@@ -370,6 +377,9 @@ impl Dynamics for Broken {
         _d: &Direction<'_>,
         _out: &mut [f64],
     ) {
+        unreachable!("the solver tests integrate no sensitivities of this model")
+    }
+    fn root_tangent(&self, _q: &[f64], _qd: &[f64], _d: &Direction<'_>, _out: &mut [f64]) {
         unreachable!("the solver tests integrate no sensitivities of this model")
     }
 }
