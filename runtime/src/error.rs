@@ -422,6 +422,22 @@ pub enum CompareError {
         /// Why.
         reason: String,
     },
+    /// Writing a result file failed.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file or directory.
+        path: std::path::PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// Drawing an overlay failed.
+    #[error("drawing {chart}: {message}")]
+    Draw {
+        /// The chart.
+        chart: String,
+        /// What went wrong.
+        message: String,
+    },
 }
 
 /// Why a global sensitivity study cannot be set up, run or analysed.
@@ -520,4 +536,96 @@ pub enum FitError {
         /// What went wrong.
         message: String,
     },
+}
+
+/// Why a run as a user asks for it (model, pulse, scenario settings) cannot be set up; the
+/// messages name the command line's flags, and the Python package shows them as they are.
+#[derive(Debug, thiserror::Error)]
+pub enum RequestError {
+    /// A model file cannot be read or is invalid (with every diagnostic).
+    #[error("loading {name}")]
+    Load {
+        /// The file as named.
+        name: String,
+        /// Why.
+        #[source]
+        source: whiplash_spec::SpecError,
+    },
+    /// No compiled model has the name, and it names no file.
+    #[error("no compiled model named `{name}` (compiled: {compiled}; or give a .yaml file)")]
+    UnknownModel {
+        /// The name as given.
+        name: String,
+        /// The compiled models, listed.
+        compiled: String,
+    },
+    /// A compiled model's embedded YAML cannot be used.
+    #[error(transparent)]
+    Compiled(#[from] RunError),
+    /// The measured pulse cannot be read.
+    #[error("--pulse {spec}")]
+    PulseFile {
+        /// `FILE[:CHANNEL]` as given.
+        spec: String,
+        /// Why.
+        #[source]
+        source: MeasuredError,
+    },
+    /// The measured pulse cannot drive the model.
+    #[error("--pulse {spec}: {curve}")]
+    Pulse {
+        /// `FILE[:CHANNEL]` as given.
+        spec: String,
+        /// The curve: its file and column.
+        curve: String,
+        /// Why.
+        #[source]
+        source: ScenarioError,
+    },
+    /// The model cannot take a scenario setting (`delta_v` on a tabulated pulse).
+    #[error("--{}", name.replace('_', "-"))]
+    Setting {
+        /// The setting (`delta_v`).
+        name: String,
+        /// Why.
+        #[source]
+        source: ScenarioError,
+    },
+    /// A scenario setting's text is not a quantity of its dimension.
+    #[error("{name}")]
+    Unit {
+        /// The setting (`delta_v`).
+        name: String,
+        /// Why.
+        #[source]
+        source: whiplash_spec::UnitError,
+    },
+    /// A `--set` lacks its `=`.
+    #[error("--set {assignment}: expected PATH=VALUE")]
+    SetSyntax {
+        /// The assignment as given.
+        assignment: String,
+    },
+    /// A `--set` names no parameter of the model.
+    #[error("--set {assignment}: no parameter `{path}` (see `whiplash params {model}`)")]
+    UnknownParameter {
+        /// The assignment as given.
+        assignment: String,
+        /// Its path.
+        path: String,
+        /// The model's name.
+        model: String,
+    },
+    /// A `--set` value is not a quantity of the parameter's dimension.
+    #[error("--set {assignment}")]
+    SetValue {
+        /// The assignment as given.
+        assignment: String,
+        /// Why.
+        #[source]
+        source: whiplash_spec::UnitError,
+    },
+    /// The settings make the model unusable (a negative backset, an invalid combination).
+    #[error("applying the scenario")]
+    Apply(#[source] ScenarioError),
 }

@@ -16,6 +16,7 @@ pub mod error;
 pub mod fit;
 pub mod measured;
 pub mod present;
+pub mod request;
 pub mod scenario;
 pub mod sensitivity;
 pub mod signal;

@@ -1,6 +1,6 @@
 //! The `whiplash` command line.
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -9,7 +9,7 @@ use whiplash::equations::Prepared;
 use whiplash::equations::registry::{self, DEFAULT_MODEL, MODELS};
 use whiplash::measured;
 use whiplash::present::files;
-use whiplash::scenario::{self, Change, Quantity};
+use whiplash::request::{self, Settings, Value};
 use whiplash::simulate::{self, ChannelFilter};
 use whiplash::solve::{Method, SolverOptions};
 use whiplash::study::{Format, Shard};
@@ -125,11 +125,7 @@ struct ModelArgs {
 impl ModelArgs {
     /// The model, with the measured pulse if one is given; the file's path when it is one.
     fn load(&self) -> Result<(Model, Option<PathBuf>)> {
-        let (mut model, file) = resolve(&self.model)?;
-        if let Some(pulse) = &self.pulse {
-            use_measured_pulse(&mut model, pulse)?;
-        }
-        Ok((model, file))
+        Ok(request::load(&self.model, self.pulse.as_deref())?)
     }
 }
 
@@ -161,43 +157,24 @@ fn positive(text: &str) -> Result<f64, String> {
 }
 
 impl ScenarioArgs {
-    /// The scenario changes the flags ask of `model`, in the order they are applied.
-    fn changes(&self, model: &Model) -> Result<Vec<Change>> {
-        let mut changes = Vec::new();
-        let flags = [
-            ("delta_v", self.delta_v),
-            ("pulse_duration", self.pulse_duration),
-            ("backset", self.backset),
-            ("awareness", self.awareness),
-        ];
-        for (name, value) in flags {
-            if let Some(value) = value {
-                let (quantity, _) = Quantity::parse(name, model)
-                    .with_context(|| format!("--{}", name.replace('_', "-")))?;
-                changes.push(Change::new(quantity, value));
-            }
+    /// The scenario settings of the flags; the note for a head restraint removed from a
+    /// model without one.
+    fn settings(&self, model: &Model) -> Result<Settings> {
+        if self.no_head_restraint && model.head_restraint.is_none() {
+            eprintln!("note: model `{}` has no head restraint", model.name);
         }
-        if self.no_head_restraint {
-            match model.head_restraint {
-                Some(_) => changes.push(Change::new(Quantity::HeadRestraint, 0.0)),
-                None => eprintln!("note: model `{}` has no head restraint", model.name),
-            }
-        }
-        for assignment in &self.set {
-            let (path, value) = assignment
-                .split_once('=')
-                .with_context(|| format!("--set {assignment}: expected PATH=VALUE"))?;
-            let dimension = model.parameter_dimension(path).with_context(|| {
-                format!(
-                    "--set {assignment}: no parameter `{path}` (see `whiplash params {}`)",
-                    model.name
-                )
-            })?;
-            let value = parse_quantity_with_unit(value, dimension)
-                .with_context(|| format!("--set {assignment}"))?;
-            changes.push(Change::new(Quantity::Parameter(path.to_string()), value));
-        }
-        Ok(changes)
+        Ok(Settings {
+            delta_v: self.delta_v.map(Value::Si),
+            pulse_duration: self.pulse_duration.map(Value::Si),
+            backset: self.backset.map(Value::Si),
+            awareness: self.awareness.map(Value::Si),
+            head_restraint: self.no_head_restraint.then_some(false),
+            set: self
+                .set
+                .iter()
+                .map(|a| request::split_assignment(a))
+                .collect::<Result<_, _>>()?,
+        })
     }
 }
 
@@ -367,28 +344,13 @@ fn run() -> Result<ExitCode> {
 
 /// A compiled model's name, or a YAML file; the file's path when it is one.
 fn resolve(name: &str) -> Result<(Model, Option<PathBuf>)> {
-    let path = Path::new(name);
-    if name.ends_with(".yaml") || name.ends_with(".yml") || path.exists() {
-        let model = whiplash_spec::load(path).with_context(|| format!("loading {name}"))?;
-        return Ok((model, Some(path.to_path_buf())));
-    }
-    match registry::find(name) {
-        Some(compiled) => Ok((whiplash::equations::compiled_model(compiled)?, None)),
-        None => {
-            let names: Vec<&str> = MODELS.iter().map(|m| m.name).collect();
-            bail!(
-                "no compiled model named `{name}` (compiled: {}; or give a .yaml file)",
-                names.join(", ")
-            )
-        }
-    }
+    Ok(request::resolve(name)?)
 }
 
 /// The model of `args` with the scenario flags applied; the file's path when it is one.
 fn scenario_model(args: &ScenarioArgs) -> Result<(Model, Option<PathBuf>)> {
     let (mut model, file) = args.base.load()?;
-    let changes = args.changes(&model)?;
-    scenario::apply(&mut model, &changes).context("applying the scenario")?;
+    args.settings(&model)?.apply(&mut model)?;
     Ok((model, file))
 }
 
@@ -424,40 +386,13 @@ fn compare_command(args: CompareArgs) -> Result<ExitCode> {
         );
     }
     if let Some(dir) = &args.out {
-        let written = write_comparison(dir, &comparison)
+        let written = compare::write(dir, &comparison)
             .with_context(|| format!("writing the comparison to {}", dir.display()))?;
         for path in written {
             println!("wrote {}", path.display());
         }
     }
     Ok(ExitCode::SUCCESS)
-}
-
-/// `DIR/compare.json` and `DIR/compare_<channel>.svg`, all or none.
-fn write_comparison(dir: &Path, comparison: &compare::Comparison) -> Result<Vec<PathBuf>> {
-    std::fs::create_dir_all(dir)?;
-    let mut staged = files::Staged::new();
-    let json = serde_json::to_string_pretty(comparison)? + "\n";
-    staged.write(&dir.join("compare.json"), json.as_bytes())?;
-    for (name, compared) in &comparison.channels {
-        let svg = whiplash::present::overlay::overlay_svg(name, compared)?;
-        staged.write(&dir.join(format!("compare_{name}.svg")), svg.as_bytes())?;
-    }
-    Ok(staged.commit()?)
-}
-
-/// `--pulse FILE[:CHANNEL]`: the measured sled acceleration as `model`'s pulse.
-fn use_measured_pulse(model: &mut Model, spec: &str) -> Result<()> {
-    let (file, channel) = match spec.rsplit_once(':') {
-        Some((file, channel)) if !channel.contains(['/', '\\']) && !file.is_empty() => {
-            (file, Some(channel))
-        }
-        _ => (spec, None),
-    };
-    let curve = measured::read_curve(Path::new(file), channel, Some(Dimension::ACCELERATION))
-        .with_context(|| format!("--pulse {spec}"))?;
-    scenario::measured_pulse(model, &curve.t, &curve.values)
-        .with_context(|| format!("--pulse {spec}: {}", curve.source))
 }
 
 fn simulate_command(args: SimulateArgs) -> Result<ExitCode> {

@@ -360,7 +360,8 @@ impl Sweep {
         let mut staged = Staged::new();
         let file = staged.create(&table).map_err(io_error(&table))?;
         let mut writer = TableWriter::new(settings.format, file, &table, &self.columns)?;
-        let (ok, errors) = self.stream(shard, count, settings.progress, &mut writer)?;
+        let (ok, errors) =
+            self.for_each_row(settings.shard, settings.progress, |row| writer.write(row))?;
         writer.finish()?;
         let file = SweepFile {
             definition: self.definition(),
@@ -384,20 +385,22 @@ impl Sweep {
         })
     }
 
-    /// Run the shard's `count` runs on the rayon pool and hand the rows to `writer` in run
-    /// order; returns (ok, errors).
+    /// Run the sweep (or its shard) on the rayon pool and hand each row to `each` in run
+    /// order; returns (ok, errors), or the first error of `each`, which stops the sweep.
     ///
-    /// The runs go in chunks of [`CHUNK`]: each chunk runs in parallel and is written in order
-    /// before the next starts, so at most one chunk of rows is held. A chunk waits for its
-    /// slowest run; at about a millisecond a run and a thousand runs a chunk that idles a
-    /// core for well under one per cent of the sweep.
-    fn stream(
+    /// The runs go in chunks of [`CHUNK`]: each chunk runs in parallel and is handed over in
+    /// order before the next starts, so at most one chunk of rows is held. A chunk waits for
+    /// its slowest run; at about a millisecond a run and a thousand runs a chunk that idles
+    /// a core for well under one per cent of the sweep. [`Sweep::run`] writes the rows to the
+    /// table; the Python package collects them into a data frame.
+    pub fn for_each_row<E>(
         &self,
-        shard: Shard,
-        count: usize,
+        shard: Option<Shard>,
         progress: bool,
-        writer: &mut TableWriter,
-    ) -> Result<(usize, usize), SweepError> {
+        mut each: impl FnMut(&Row) -> Result<(), E>,
+    ) -> Result<(usize, usize), E> {
+        let shard = shard.unwrap_or(Shard::ALL);
+        let count = shard.count(self.grid.len());
         let bar = if progress {
             let bar = indicatif::ProgressBar::new(count as u64);
             if let Ok(style) = indicatif::ProgressStyle::with_template(
@@ -421,7 +424,7 @@ impl Sweep {
                 } else {
                     counts.0 += 1;
                 }
-                writer.write(row)?;
+                each(row)?;
             }
             bar.inc(rows.len() as u64);
         }

@@ -1,0 +1,178 @@
+//! A run as a user asks for it: the model by name or file, its measured pulse and the
+//! scenario settings, turned into a model and the [`Change`]s of [`scenario`].
+//!
+//! The command line's `--model`, `--pulse`, `--delta-v` … `--set` and the Python package's
+//! keyword arguments both come through here, so they resolve the same models, make the same
+//! changes in the same order and fail with the same messages.
+
+use crate::equations::registry::{self, MODELS};
+use crate::error::RequestError;
+use crate::measured;
+use crate::scenario::{self, Change, Quantity};
+use std::path::{Path, PathBuf};
+use whiplash_spec::{Dimension, Model, parse_quantity_with_unit};
+
+/// A compiled model's name, or a YAML file (a name ending in `.yaml` or `.yml`, or one that
+/// exists as a path); the model, and the file's path when it is one.
+pub fn resolve(name: &str) -> Result<(Model, Option<PathBuf>), RequestError> {
+    let path = Path::new(name);
+    if name.ends_with(".yaml") || name.ends_with(".yml") || path.exists() {
+        let model = whiplash_spec::load(path).map_err(|source| RequestError::Load {
+            name: name.to_string(),
+            source,
+        })?;
+        return Ok((model, Some(path.to_path_buf())));
+    }
+    match registry::find(name) {
+        Some(compiled) => Ok((crate::equations::compiled_model(compiled)?, None)),
+        None => Err(RequestError::UnknownModel {
+            name: name.to_string(),
+            compiled: MODELS.iter().map(|m| m.name).collect::<Vec<_>>().join(", "),
+        }),
+    }
+}
+
+/// [`resolve`] `name`, then drive it with the measured pulse `pulse` (`FILE[:CHANNEL]`, see
+/// [`use_measured_pulse`]) when one is given.
+pub fn load(name: &str, pulse: Option<&str>) -> Result<(Model, Option<PathBuf>), RequestError> {
+    let (mut model, file) = resolve(name)?;
+    if let Some(pulse) = pulse {
+        use_measured_pulse(&mut model, pulse)?;
+    }
+    Ok((model, file))
+}
+
+/// `FILE[:CHANNEL]`: a measured sled acceleration (a CSV column or an ISO-MME channel, in
+/// any acceleration unit) as `model`'s pulse; CHANNEL may be left out when the file has one
+/// curve. A `:` followed by a path separator belongs to the file name (`C:\tests\…`).
+pub fn use_measured_pulse(model: &mut Model, spec: &str) -> Result<(), RequestError> {
+    let (file, channel) = match spec.rsplit_once(':') {
+        Some((file, channel)) if !channel.contains(['/', '\\']) && !file.is_empty() => {
+            (file, Some(channel))
+        }
+        _ => (spec, None),
+    };
+    let curve = measured::read_curve(Path::new(file), channel, Some(Dimension::ACCELERATION))
+        .map_err(|source| RequestError::PulseFile {
+            spec: spec.to_string(),
+            source,
+        })?;
+    scenario::measured_pulse(model, &curve.t, &curve.values).map_err(|source| RequestError::Pulse {
+        spec: spec.to_string(),
+        curve: curve.source.clone(),
+        source,
+    })
+}
+
+/// A value as a user gives it: text with a unit (`20 km/h`), or a number in the SI unit of
+/// the quantity.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Value {
+    /// Text with a unit, read by [`parse_quantity_with_unit`].
+    Text(String),
+    /// A number in SI (m/s, s, m, N·m/rad …; 1 for pure numbers).
+    Si(f64),
+}
+
+impl Value {
+    /// The value in SI for `dimension`.
+    fn si(&self, dimension: Dimension) -> Result<f64, whiplash_spec::UnitError> {
+        match self {
+            Value::Text(text) => parse_quantity_with_unit(text, dimension),
+            Value::Si(value) => Ok(*value),
+        }
+    }
+}
+
+impl std::fmt::Display for Value {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Value::Text(text) => f.write_str(text),
+            Value::Si(value) => write!(f, "{value}"),
+        }
+    }
+}
+
+/// The scenario settings of one run, each absent when not given.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Settings {
+    /// The half-sine pulse's Δv.
+    pub delta_v: Option<Value>,
+    /// The half-sine pulse's duration.
+    pub pulse_duration: Option<Value>,
+    /// The head restraint's backset.
+    pub backset: Option<Value>,
+    /// The awareness factor (1 unaware).
+    pub awareness: Option<Value>,
+    /// The head restraint on (`true`) or off (`false`).
+    pub head_restraint: Option<bool>,
+    /// Parameters set by path (`links.thoracic.mass`), in order.
+    pub set: Vec<(String, Value)>,
+}
+
+/// One `--set PATH=VALUE` as a path and its value; an error without `=`.
+pub fn split_assignment(assignment: &str) -> Result<(String, Value), RequestError> {
+    let (path, value) = assignment
+        .split_once('=')
+        .ok_or_else(|| RequestError::SetSyntax {
+            assignment: assignment.to_string(),
+        })?;
+    Ok((path.to_string(), Value::Text(value.to_string())))
+}
+
+impl Settings {
+    /// The changes these settings ask of `model`, in the order they are applied: Δv, pulse
+    /// duration, backset, awareness, the head restraint, then each parameter in order. A
+    /// head restraint switched off on a model without one changes nothing.
+    pub fn changes(&self, model: &Model) -> Result<Vec<Change>, RequestError> {
+        let mut changes = Vec::new();
+        let named = [
+            ("delta_v", &self.delta_v),
+            ("pulse_duration", &self.pulse_duration),
+            ("backset", &self.backset),
+            ("awareness", &self.awareness),
+        ];
+        for (name, value) in named {
+            let Some(value) = value else { continue };
+            let flag = |source| RequestError::Setting {
+                name: name.to_string(),
+                source,
+            };
+            let (quantity, dimension) = Quantity::parse(name, model).map_err(flag)?;
+            let value = value.si(dimension).map_err(|source| RequestError::Unit {
+                name: name.to_string(),
+                source,
+            })?;
+            changes.push(Change::new(quantity, value));
+        }
+        match self.head_restraint {
+            Some(on) if model.head_restraint.is_some() => changes.push(Change::new(
+                Quantity::HeadRestraint,
+                if on { 1.0 } else { 0.0 },
+            )),
+            _ => {}
+        }
+        for (path, value) in &self.set {
+            let assignment = format!("{path}={value}");
+            let dimension =
+                model
+                    .parameter_dimension(path)
+                    .ok_or_else(|| RequestError::UnknownParameter {
+                        assignment: assignment.clone(),
+                        path: path.clone(),
+                        model: model.name.clone(),
+                    })?;
+            let value = value
+                .si(dimension)
+                .map_err(|source| RequestError::SetValue { assignment, source })?;
+            changes.push(Change::new(Quantity::Parameter(path.clone()), value));
+        }
+        Ok(changes)
+    }
+
+    /// `model` with these settings applied through [`scenario::apply`] and re-checked.
+    pub fn apply(&self, model: &mut Model) -> Result<(), RequestError> {
+        let changes = self.changes(model)?;
+        scenario::apply(model, &changes).map_err(RequestError::Apply)
+    }
+}
