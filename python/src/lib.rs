@@ -1,0 +1,843 @@
+//! `whiplash._whiplash`: the Python extension module, a thin binding over the `whiplash`
+//! library.
+//!
+//! Every function here converts Python arguments into the library's types, calls the same
+//! library functions as the command line (`runtime/src/main.rs`) with the same defaults,
+//! and converts the results back; nothing is computed here. The Python package
+//! (`python/whiplash/__init__.py`) wraps these functions into the documented API: the
+//! `Run` class, pandas data frames, keyword defaults.
+//!
+//! The GIL is released around every simulation, so other Python threads run meanwhile, and
+//! a sweep runs on the rayon pool of all cores (or `threads`).
+
+use pyo3::create_exception;
+use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyByteArray, PyDict, PyList, PyString};
+use std::path::PathBuf;
+use std::str::FromStr;
+use whiplash::compare::{self, ChannelPair};
+use whiplash::equations::Prepared;
+use whiplash::equations::registry::{DEFAULT_MODEL, MODELS};
+use whiplash::error::{CompareError, FitError, RequestError, RunError, SensitivityError};
+use whiplash::request::{self, Settings, Value};
+use whiplash::simulate::{self, ChannelFilter};
+use whiplash::solve::{Method, SolverOptions};
+use whiplash::study::{Shard, Sweep, SweepError};
+use whiplash_spec::{Model, SpecError};
+
+create_exception!(
+    whiplash,
+    ModelError,
+    PyValueError,
+    "A model file or name cannot be used; `.diagnostics` lists every problem found in the file."
+);
+create_exception!(
+    whiplash,
+    SimulationError,
+    PyRuntimeError,
+    "A run, sweep, comparison, sensitivity study or fit failed after its inputs were accepted."
+);
+
+/// One problem in a model file, with where it is (see `whiplash check`).
+#[pyclass(frozen, get_all, module = "whiplash")]
+#[derive(Clone)]
+struct Diagnostic {
+    /// The file, as named.
+    file: String,
+    /// Line, from 1.
+    line: usize,
+    /// Column, from 1.
+    column: usize,
+    /// Field path, e.g. `links[2].mass` (empty for the whole document).
+    path: String,
+    /// What is wrong, lowercase, no trailing period.
+    message: String,
+}
+
+#[pymethods]
+impl Diagnostic {
+    fn __repr__(&self) -> String {
+        format!(
+            "Diagnostic(file={:?}, line={}, column={}, path={:?}, message={:?})",
+            self.file, self.line, self.column, self.path, self.message
+        )
+    }
+
+    fn __str__(&self) -> String {
+        whiplash_spec::Diagnostic {
+            file: self.file.clone(),
+            line: self.line,
+            column: self.column,
+            path: self.path.clone(),
+            message: self.message.clone(),
+        }
+        .to_string()
+    }
+}
+
+// ---- errors ----
+
+/// The message and its causes joined by `: `, as the command line prints them after
+/// `error: ` (anyhow's `{:#}`).
+fn chain(error: &(dyn std::error::Error + 'static)) -> String {
+    let mut message = error.to_string();
+    let mut source = error.source();
+    while let Some(cause) = source {
+        message.push_str(": ");
+        message.push_str(&cause.to_string());
+        source = cause.source();
+    }
+    message
+}
+
+/// The exception of a model that cannot be loaded: `ModelError` with its diagnostics, or
+/// `OSError` for a file that cannot be read.
+fn spec_error(py: Python<'_>, message: String, spec: &SpecError) -> PyErr {
+    if let SpecError::Read { .. } = spec {
+        return PyOSError::new_err(message);
+    }
+    model_error(py, message, spec.diagnostics())
+}
+
+fn model_error(
+    py: Python<'_>,
+    message: String,
+    diagnostics: &[whiplash_spec::Diagnostic],
+) -> PyErr {
+    let error = ModelError::new_err(message);
+    let list: Vec<Diagnostic> = diagnostics
+        .iter()
+        .map(|d| Diagnostic {
+            file: d.file.clone(),
+            line: d.line,
+            column: d.column,
+            path: d.path.clone(),
+            message: d.message.clone(),
+        })
+        .collect();
+    // Setting an attribute on a fresh exception cannot fail but for memory.
+    let _ = error.value(py).setattr("diagnostics", list);
+    error
+}
+
+/// A request error as the exception its cause calls for: a model problem is a
+/// `ModelError`, a bad value a `ValueError`.
+fn request_error(py: Python<'_>, error: &RequestError) -> PyErr {
+    let message = chain(error);
+    match error {
+        RequestError::Load { source, .. } => spec_error(py, message, source),
+        RequestError::UnknownModel { .. } => model_error(py, message, &[]),
+        RequestError::Compiled(_) => SimulationError::new_err(message),
+        _ => PyValueError::new_err(message),
+    }
+}
+
+fn run_error(error: &RunError) -> PyErr {
+    let message = chain(error);
+    match error {
+        RunError::Scenario(_) => PyValueError::new_err(message),
+        _ => SimulationError::new_err(message),
+    }
+}
+
+fn sweep_error(error: &SweepError) -> PyErr {
+    let message = chain(error);
+    match error {
+        SweepError::Vary { .. } | SweepError::Shard { .. } | SweepError::Grid(_) => {
+            PyValueError::new_err(message)
+        }
+        SweepError::Model(run) => run_error(run),
+        _ => SimulationError::new_err(message),
+    }
+}
+
+fn sensitivity_error(error: &SensitivityError) -> PyErr {
+    match error {
+        SensitivityError::Range { .. } | SensitivityError::Design(_) => {
+            PyValueError::new_err(chain(error))
+        }
+        SensitivityError::Sweep(sweep) => sweep_error(sweep),
+        _ => SimulationError::new_err(chain(error)),
+    }
+}
+
+/// `message` after `context` and `: `, as anyhow's `with_context` prints it; `message` alone
+/// for an empty context.
+fn in_context(context: &str, message: String) -> String {
+    if context.is_empty() {
+        message
+    } else {
+        format!("{context}: {message}")
+    }
+}
+
+/// A comparison error after `context` (`comparing with FILE`), as the command line prints it.
+fn compare_error(context: &str, error: &CompareError) -> PyErr {
+    let message = in_context(context, chain(error));
+    match error {
+        CompareError::NoChannel { .. } => PyValueError::new_err(message),
+        _ => SimulationError::new_err(message),
+    }
+}
+
+/// A fit error after `context` (`fitting to FILE`), as the command line prints it.
+fn fit_error(context: &str, error: &FitError) -> PyErr {
+    let message = in_context(context, chain(error));
+    match error {
+        FitError::Free { .. } | FitError::UnknownParameter { .. } | FitError::NoFree => {
+            PyValueError::new_err(message)
+        }
+        FitError::Compare(CompareError::NoChannel { .. }) => PyValueError::new_err(message),
+        FitError::Run(RunError::Scenario(_)) => PyValueError::new_err(message),
+        _ => SimulationError::new_err(message),
+    }
+}
+
+fn json_error(error: serde_json::Error) -> PyErr {
+    SimulationError::new_err(error.to_string())
+}
+
+// ---- arguments ----
+
+/// A quantity as Python gives it: text with a unit, or a number in SI.
+fn value(field: &str, object: &Bound<'_, PyAny>) -> PyResult<Value> {
+    if object.is_instance_of::<PyString>() {
+        return Ok(Value::Text(object.extract()?));
+    }
+    match object.extract::<f64>() {
+        Ok(number) => Ok(Value::Si(number)),
+        Err(_) => Err(PyValueError::new_err(format!(
+            "{field}: expected a quantity as text with a unit (`20 km/h`) or a number in SI, not {}",
+            object.get_type().name()?
+        ))),
+    }
+}
+
+fn optional_value(field: &str, object: Option<&Bound<'_, PyAny>>) -> PyResult<Option<Value>> {
+    object
+        .filter(|o| !o.is_none())
+        .map(|o| value(field, o))
+        .transpose()
+}
+
+/// `set`: a mapping of parameter path to value, or `PATH=VALUE` strings as `--set` takes
+/// them.
+fn assignments(py: Python<'_>, set: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<(String, Value)>> {
+    let Some(set) = set.filter(|s| !s.is_none()) else {
+        return Ok(Vec::new());
+    };
+    if let Ok(dict) = set.cast::<PyDict>() {
+        return dict
+            .iter()
+            .map(|(path, v)| {
+                let path: String = path.extract()?;
+                Ok((path.clone(), value(&format!("set {path}"), &v)?))
+            })
+            .collect();
+    }
+    let texts: Vec<String> = set.extract().map_err(|_| {
+        PyValueError::new_err("set: expected a dict of path to value or a list of `PATH=VALUE`")
+    })?;
+    texts
+        .iter()
+        .map(|a| request::split_assignment(a).map_err(|e| request_error(py, &e)))
+        .collect()
+}
+
+/// The scenario keyword arguments of `simulate`, `compare` and `fit`.
+#[allow(clippy::too_many_arguments)]
+fn settings(
+    py: Python<'_>,
+    delta_v: Option<&Bound<'_, PyAny>>,
+    pulse_duration: Option<&Bound<'_, PyAny>>,
+    backset: Option<&Bound<'_, PyAny>>,
+    awareness: Option<&Bound<'_, PyAny>>,
+    head_restraint: Option<bool>,
+    set: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Settings> {
+    Ok(Settings {
+        delta_v: optional_value("delta_v", delta_v)?,
+        pulse_duration: optional_value("pulse_duration", pulse_duration)?,
+        backset: optional_value("backset", backset)?,
+        awareness: optional_value("awareness", awareness)?,
+        head_restraint,
+        set: assignments(py, set)?,
+    })
+}
+
+/// The model named `model` (compiled name or YAML file) with the measured pulse `pulse`.
+fn load(py: Python<'_>, model: &str, pulse: Option<&str>) -> PyResult<Model> {
+    request::load(model, pulse)
+        .map(|(model, _)| model)
+        .map_err(|e| request_error(py, &e))
+}
+
+/// The model with the scenario settings applied, as `simulate`, `compare` and `fit` run it.
+fn scenario_model(
+    py: Python<'_>,
+    model: &str,
+    pulse: Option<&str>,
+    settings: &Settings,
+) -> PyResult<Model> {
+    let mut model = load(py, model, pulse)?;
+    settings
+        .apply(&mut model)
+        .map_err(|e| request_error(py, &e))?;
+    Ok(model)
+}
+
+/// The solver options of `solver`, `rtol` and `atol`, the command line's defaults for those
+/// not given.
+fn solver_options(
+    solver: Option<&str>,
+    rtol: Option<f64>,
+    atol: Option<f64>,
+) -> PyResult<SolverOptions> {
+    let defaults = SolverOptions::default();
+    let method = match solver {
+        Some(name) => {
+            Method::from_str(name).map_err(|e| PyValueError::new_err(format!("solver: {e}")))?
+        }
+        None => defaults.method,
+    };
+    let positive = |name: &str, v: Option<f64>, default: f64| match v {
+        Some(v) if v > 0.0 && v.is_finite() => Ok(v),
+        Some(_) => Err(PyValueError::new_err(format!(
+            "{name}: must be a positive number"
+        ))),
+        None => Ok(default),
+    };
+    Ok(SolverOptions {
+        method,
+        rtol: positive("rtol", rtol, defaults.rtol)?,
+        atol: positive("atol", atol, defaults.atol)?,
+        ..defaults
+    })
+}
+
+/// `cfc`: a mapping of channel (or `all`) to class, or `NAME=CLASS` strings as `--cfc`
+/// takes them.
+fn filters(cfc: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<ChannelFilter>> {
+    let Some(cfc) = cfc.filter(|c| !c.is_none()) else {
+        return Ok(Vec::new());
+    };
+    let texts: Vec<String> = if let Ok(dict) = cfc.cast::<PyDict>() {
+        dict.iter()
+            .map(|(name, class)| Ok(format!("{}={}", name.str()?, class.str()?)))
+            .collect::<PyResult<_>>()?
+    } else {
+        cfc.extract().map_err(|_| {
+            PyValueError::new_err(
+                "cfc: expected a dict of channel to class or a list of `NAME=CLASS`",
+            )
+        })?
+    };
+    texts
+        .iter()
+        .map(|t| {
+            ChannelFilter::from_str(t).map_err(|e| PyValueError::new_err(format!("cfc {t}: {e}")))
+        })
+        .collect()
+}
+
+/// `--vary` specifications from a mapping of name to values: text as `--vary` takes it
+/// (`10km/h:30km/h:5km/h`, `2cm,4cm`), or a sequence of values, each text with a unit or a
+/// number in the quantity's SI unit.
+fn vary_specs(model: &Model, vary: &Bound<'_, PyAny>) -> PyResult<Vec<String>> {
+    let dict = vary
+        .cast::<PyDict>()
+        .map_err(|_| PyValueError::new_err("vary: expected a dict of name to values"))?;
+    let mut specs = Vec::new();
+    for (name, values) in dict.iter() {
+        let name: String = name.extract()?;
+        if values.is_instance_of::<PyString>() {
+            specs.push(format!("{name}={}", values.extract::<String>()?));
+            continue;
+        }
+        let list: Vec<Bound<'_, PyAny>> = values.extract().map_err(|_| {
+            PyValueError::new_err(format!(
+                "vary {name}: expected text as --vary takes it or a list of values"
+            ))
+        })?;
+        let mut texts = Vec::new();
+        for item in &list {
+            match value(&format!("vary {name}"), item)? {
+                Value::Text(text) => texts.push(text),
+                Value::Si(number) => {
+                    // A number is SI: written with its SI unit, which converts exactly.
+                    let unit = whiplash::scenario::Quantity::parse(&name, model)
+                        .map(|(_, d)| d.si_unit())
+                        .map_err(|e| {
+                            PyValueError::new_err(format!("--vary {name}: {}", chain(&e)))
+                        })?;
+                    texts.push(if unit == "1" {
+                        format!("{number:?}")
+                    } else {
+                        format!("{number:?} {unit}")
+                    });
+                }
+            }
+        }
+        specs.push(format!("{name}={}", texts.join(",")));
+    }
+    Ok(specs)
+}
+
+/// A float slice as a bytearray of native-endian f64, which `numpy.frombuffer` views
+/// without a copy.
+fn float_bytes<'py>(py: Python<'py>, values: &[f64]) -> PyResult<Bound<'py, PyByteArray>> {
+    PyByteArray::new_with(py, values.len() * 8, |buffer| {
+        for (chunk, v) in buffer.chunks_exact_mut(8).zip(values) {
+            chunk.copy_from_slice(&v.to_ne_bytes());
+        }
+        Ok(())
+    })
+}
+
+/// A pool of `threads` threads, or `None` for rayon's pool of every core.
+fn pool(threads: Option<usize>) -> PyResult<Option<rayon::ThreadPool>> {
+    match threads {
+        None => Ok(None),
+        Some(0) => Err(PyValueError::new_err("threads: must be at least 1")),
+        Some(n) => rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .map(Some)
+            .map_err(|e| SimulationError::new_err(format!("threads: {e}"))),
+    }
+}
+
+fn in_pool<T: Send>(pool: &Option<rayon::ThreadPool>, f: impl FnOnce() -> T + Send) -> T {
+    match pool {
+        Some(pool) => pool.install(f),
+        None => f(),
+    }
+}
+
+// ---- functions ----
+
+/// The names of the compiled-in models, the default first.
+#[pyfunction]
+fn models() -> Vec<&'static str> {
+    let mut names: Vec<&str> = MODELS.iter().map(|m| m.name).collect();
+    names.sort_by_key(|&n| n != DEFAULT_MODEL);
+    names
+}
+
+/// Each parameter of `model` as (path, value in SI, SI unit), as `whiplash params` lists them.
+#[pyfunction]
+#[pyo3(signature = (model = DEFAULT_MODEL))]
+fn params(py: Python<'_>, model: &str) -> PyResult<Vec<(String, f64, String)>> {
+    let model = load(py, model, None)?;
+    Ok(model
+        .parameters()
+        .into_iter()
+        .map(|p| (p.path, p.value, p.dimension.to_string()))
+        .collect())
+}
+
+/// Check a model file: its one-line summary, or `ModelError` with every diagnostic.
+#[pyfunction]
+fn check(py: Python<'_>, path: PathBuf) -> PyResult<String> {
+    match whiplash_spec::load(&path) {
+        Ok(model) => Ok(model.summary()),
+        Err(error) => Err(spec_error(py, chain(&error), &error)),
+    }
+}
+
+/// One run, as `whiplash simulate`: (t bytes, [(name, unit, bytes)], summary JSON, whether
+/// the model ran through the interpreter).
+#[pyfunction(name = "simulate")]
+#[pyo3(signature = (model, pulse, delta_v, pulse_duration, backset, awareness, head_restraint, set, solver, rtol, atol, cfc))]
+#[allow(clippy::too_many_arguments, clippy::type_complexity)]
+fn simulate_run<'py>(
+    py: Python<'py>,
+    model: &str,
+    pulse: Option<&str>,
+    delta_v: Option<&Bound<'py, PyAny>>,
+    pulse_duration: Option<&Bound<'py, PyAny>>,
+    backset: Option<&Bound<'py, PyAny>>,
+    awareness: Option<&Bound<'py, PyAny>>,
+    head_restraint: Option<bool>,
+    set: Option<&Bound<'py, PyAny>>,
+    solver: Option<&str>,
+    rtol: Option<f64>,
+    atol: Option<f64>,
+    cfc: Option<&Bound<'py, PyAny>>,
+) -> PyResult<(
+    Bound<'py, PyByteArray>,
+    Vec<(String, String, Bound<'py, PyByteArray>)>,
+    String,
+    bool,
+)> {
+    let settings = settings(
+        py,
+        delta_v,
+        pulse_duration,
+        backset,
+        awareness,
+        head_restraint,
+        set,
+    )?;
+    let model = scenario_model(py, model, pulse, &settings)?;
+    let options = solver_options(solver, rtol, atol)?;
+    let filters = filters(cfc)?;
+    let (simulation, summary, interpreted) = py
+        .detach(|| {
+            let prepared = Prepared::new(model, true)?;
+            let simulation = simulate::simulate_filtered(&prepared, &options, &filters)?;
+            let summary = whiplash::criteria::summarize(&prepared.model, &simulation)?;
+            Ok((simulation, summary, prepared.interpreted))
+        })
+        .map_err(|e: RunError| run_error(&e))?;
+    let summary = serde_json::to_string(&summary).map_err(json_error)?;
+    let channels = simulation
+        .channels
+        .iter()
+        .zip(&simulation.columns)
+        .filter(|(c, _)| !c.auxiliary)
+        .map(|(c, column)| Ok((c.name.clone(), c.unit.clone(), float_bytes(py, column)?)))
+        .collect::<PyResult<_>>()?;
+    Ok((
+        float_bytes(py, &simulation.t)?,
+        channels,
+        summary,
+        interpreted,
+    ))
+}
+
+/// A sweep, as `whiplash sweep`, its rows kept in memory: (column names, columns), each
+/// column a bytearray of f64 (NaN for an empty cell) or a list.
+#[pyfunction]
+#[pyo3(signature = (vary, model, pulse, set, solver, rtol, atol, cfc, threads, progress))]
+#[allow(clippy::too_many_arguments)]
+fn sweep<'py>(
+    py: Python<'py>,
+    vary: &Bound<'py, PyAny>,
+    model: &str,
+    pulse: Option<&str>,
+    set: Option<&Bound<'py, PyAny>>,
+    solver: Option<&str>,
+    rtol: Option<f64>,
+    atol: Option<f64>,
+    cfc: Option<&Bound<'py, PyAny>>,
+    threads: Option<usize>,
+    progress: bool,
+) -> PyResult<(Vec<String>, Vec<Bound<'py, PyAny>>)> {
+    let set = Settings {
+        set: assignments(py, set)?,
+        ..Settings::default()
+    };
+    let model = scenario_model(py, model, pulse, &set)?;
+    let specs = vary_specs(&model, vary)?;
+    let options = solver_options(solver, rtol, atol)?;
+    let filters = filters(cfc)?;
+    let pool = pool(threads)?;
+    let source = model.name.clone();
+    let sweep = py
+        .detach(|| Sweep::new(model, &source, &specs, options)?.with_filters(filters))
+        .map_err(|e| sweep_error(&e))?;
+    let names = sweep.columns.names();
+    let axes = sweep.grid.axes.len();
+    let numbers = names.len() - axes - 5;
+    let mut run = Vec::new();
+    let mut points = vec![Vec::new(); axes];
+    let mut status = Vec::new();
+    let mut error = Vec::new();
+    let mut values = vec![Vec::new(); numbers];
+    let mut steps = Vec::new();
+    let mut rhs_evals = Vec::new();
+    let mut seen = 0usize;
+    let outcome = py.detach(|| {
+        in_pool(&pool, || {
+            sweep.for_each_row(None, progress, |row| {
+                run.push(row.run);
+                for (column, v) in points.iter_mut().zip(&row.point) {
+                    column.push(*v);
+                }
+                status.push(row.status());
+                // The error cell exactly as sweep.csv writes it (one line).
+                error.push(
+                    row.error
+                        .as_ref()
+                        .map(|_| row.csv_fields()[axes + 2].clone()),
+                );
+                for (column, v) in values.iter_mut().zip(&row.numbers) {
+                    column.push(v.unwrap_or(f64::NAN));
+                }
+                steps.push(row.steps);
+                rhs_evals.push(row.rhs_evals);
+                seen += 1;
+                // Ctrl-C in Python stops a long sweep between runs.
+                if seen % 64 == 0 {
+                    Python::attach(|py| py.check_signals())?;
+                }
+                Ok::<(), PyErr>(())
+            })
+        })
+    });
+    outcome?;
+    let mut columns: Vec<Bound<'py, PyAny>> = Vec::with_capacity(names.len());
+    columns.push(PyList::new(py, run)?.into_any());
+    for column in &points {
+        columns.push(float_bytes(py, column)?.into_any());
+    }
+    columns.push(PyList::new(py, status)?.into_any());
+    columns.push(PyList::new(py, error)?.into_any());
+    for column in &values {
+        columns.push(float_bytes(py, column)?.into_any());
+    }
+    columns.push(PyList::new(py, steps)?.into_any());
+    columns.push(PyList::new(py, rhs_evals)?.into_any());
+    Ok((names, columns))
+}
+
+fn channel_pairs(channels: &[String]) -> PyResult<Vec<ChannelPair>> {
+    channels
+        .iter()
+        .map(|c| {
+            ChannelPair::from_str(c).map_err(|e| PyValueError::new_err(format!("channel {c}: {e}")))
+        })
+        .collect()
+}
+
+/// `whiplash compare`: the comparison as `compare.json` holds it (JSON), written to `out`
+/// with the overlays when given.
+#[pyfunction(name = "compare")]
+#[pyo3(signature = (reference, channels, model, pulse, delta_v, pulse_duration, backset, awareness, head_restraint, set, cfc, run, out))]
+#[allow(clippy::too_many_arguments)]
+fn compare_run<'py>(
+    py: Python<'py>,
+    reference: PathBuf,
+    channels: Vec<String>,
+    model: &str,
+    pulse: Option<&str>,
+    delta_v: Option<&Bound<'py, PyAny>>,
+    pulse_duration: Option<&Bound<'py, PyAny>>,
+    backset: Option<&Bound<'py, PyAny>>,
+    awareness: Option<&Bound<'py, PyAny>>,
+    head_restraint: Option<bool>,
+    set: Option<&Bound<'py, PyAny>>,
+    cfc: Option<&Bound<'py, PyAny>>,
+    run: Option<PathBuf>,
+    out: Option<PathBuf>,
+) -> PyResult<String> {
+    let settings = settings(
+        py,
+        delta_v,
+        pulse_duration,
+        backset,
+        awareness,
+        head_restraint,
+        set,
+    )?;
+    let model = scenario_model(py, model, pulse, &settings)?;
+    let filters = filters(cfc)?;
+    let pairs = channel_pairs(&channels)?;
+    let iso = whiplash::measured::iso_channels(&model);
+    let comparison = py.detach(|| {
+        let model_curves = match &run {
+            Some(dir) => {
+                whiplash::measured::read_curves(&dir.join("channels.csv")).map_err(|e| {
+                    SimulationError::new_err(format!("--run {}: {}", dir.display(), chain(&e)))
+                })?
+            }
+            None => {
+                // compare runs with the default solver options, as the command line does
+                let prepared = Prepared::new(model, true).map_err(|e| run_error(&e))?;
+                let simulation =
+                    simulate::simulate_filtered(&prepared, &SolverOptions::default(), &filters)
+                        .map_err(|e| run_error(&e))?;
+                compare::model_curves(&simulation)
+            }
+        };
+        let context = format!("comparing with {}", reference.display());
+        let comparison = compare::compare(&model_curves, &reference, &pairs, &iso)
+            .map_err(|e| compare_error(&context, &e))?;
+        if let Some(dir) = &out {
+            let context = format!("writing the comparison to {}", dir.display());
+            compare::write(dir, &comparison).map_err(|e| compare_error(&context, &e))?;
+        }
+        Ok::<_, PyErr>(comparison)
+    })?;
+    serde_json::to_string(&comparison).map_err(json_error)
+}
+
+/// `whiplash fit`: the result as `fit.json` holds it (JSON), written to `out` with
+/// `fitted.yaml` and the overlays when given.
+#[pyfunction]
+#[pyo3(signature = (reference, channels, free, model, pulse, delta_v, pulse_duration, backset, awareness, head_restraint, set, solver, rtol, atol, cfc, objective, max_iterations, out))]
+#[allow(clippy::too_many_arguments)]
+fn fit<'py>(
+    py: Python<'py>,
+    reference: PathBuf,
+    channels: Vec<String>,
+    free: Vec<String>,
+    model: &str,
+    pulse: Option<&str>,
+    delta_v: Option<&Bound<'py, PyAny>>,
+    pulse_duration: Option<&Bound<'py, PyAny>>,
+    backset: Option<&Bound<'py, PyAny>>,
+    awareness: Option<&Bound<'py, PyAny>>,
+    head_restraint: Option<bool>,
+    set: Option<&Bound<'py, PyAny>>,
+    solver: Option<&str>,
+    rtol: Option<f64>,
+    atol: Option<f64>,
+    cfc: Option<&Bound<'py, PyAny>>,
+    objective: &str,
+    max_iterations: usize,
+    out: Option<PathBuf>,
+) -> PyResult<String> {
+    use whiplash::fit::{self, FitSettings, Objective};
+    let settings = settings(
+        py,
+        delta_v,
+        pulse_duration,
+        backset,
+        awareness,
+        head_restraint,
+        set,
+    )?;
+    let model = scenario_model(py, model, pulse, &settings)?;
+    let free = free
+        .iter()
+        .map(|spec| fit::parse_free(spec, &model))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| fit_error("", &e))?;
+    let objective = match objective {
+        "least-squares" => Objective::LeastSquares,
+        "iso18571" => Objective::Iso18571,
+        other => {
+            return Err(PyValueError::new_err(format!(
+                "objective: unknown objective `{other}` (expected least-squares or iso18571)"
+            )));
+        }
+    };
+    let fit_settings = FitSettings {
+        objective,
+        max_iterations,
+        options: solver_options(solver, rtol, atol)?,
+        filters: filters(cfc)?,
+    };
+    let pairs = channel_pairs(&channels)?;
+    let result = py.detach(|| {
+        let context = format!("fitting to {}", reference.display());
+        let result = fit::fit(&model, &reference, &pairs, &free, &fit_settings)
+            .map_err(|e| fit_error(&context, &e))?;
+        if let Some(dir) = &out {
+            let context = format!("writing the fit to {}", dir.display());
+            fit::write(dir, &result).map_err(|e| fit_error(&context, &e))?;
+        }
+        Ok::<_, PyErr>(result)
+    })?;
+    serde_json::to_string(&result).map_err(json_error)
+}
+
+/// `whiplash sensitivity --global`: the design run as a sweep into `out` and the indices
+/// computed from it, or from the complete table in `from_dir`; `sobol.csv`'s text, or
+/// `None` for a shard (whose table is merged and analysed later).
+#[pyfunction]
+#[pyo3(signature = (vary, samples, model, pulse, solver, rtol, atol, cfc, shard, resamples, out, from_dir, progress))]
+#[allow(clippy::too_many_arguments)]
+fn sensitivity_global<'py>(
+    py: Python<'py>,
+    vary: Vec<String>,
+    samples: Option<usize>,
+    model: &str,
+    pulse: Option<&str>,
+    solver: Option<&str>,
+    rtol: Option<f64>,
+    atol: Option<f64>,
+    cfc: Option<&Bound<'py, PyAny>>,
+    shard: Option<&str>,
+    resamples: usize,
+    out: Option<PathBuf>,
+    from_dir: Option<PathBuf>,
+    progress: bool,
+) -> PyResult<Option<String>> {
+    use whiplash::sensitivity::{self, Study, sobol::Bootstrap};
+    use whiplash::study::{Format, RunSettings, read_sweep_file};
+    if resamples == 0 {
+        return Err(PyValueError::new_err("resamples: must be at least 1"));
+    }
+    let bootstrap = Bootstrap {
+        resamples,
+        ..Bootstrap::default()
+    };
+    let shard = shard
+        .map(|s| s.parse::<Shard>().map_err(|e| sweep_error(&e)))
+        .transpose()?;
+    let (dir, model) = match from_dir {
+        Some(dir) => {
+            let file = read_sweep_file(&dir).map_err(|e| sweep_error(&e))?;
+            // the roles name the output channels; without the model, the default names serve
+            let model = request::resolve(&file.model_source).ok().map(|(m, _)| m);
+            (dir, model)
+        }
+        None => {
+            let out = out.ok_or_else(|| PyValueError::new_err("out: a directory is required"))?;
+            let samples = samples
+                .filter(|&n| n >= 2)
+                .ok_or_else(|| PyValueError::new_err("samples: at least 2 are required"))?;
+            let source = model.to_string();
+            let model = load(py, model, pulse)?;
+            let options = solver_options(solver, rtol, atol)?;
+            let filters = filters(cfc)?;
+            let study = py.detach(|| {
+                let mut study = Study::new(model, &source, &vary, samples, options)
+                    .map_err(|e| sensitivity_error(&e))?;
+                study.sweep = study
+                    .sweep
+                    .with_filters(filters)
+                    .map_err(|e| sweep_error(&e))?;
+                let settings = RunSettings {
+                    format: Format::Csv,
+                    shard,
+                    progress,
+                };
+                let context = format!("running the design into {}", out.display());
+                study
+                    .sweep
+                    .run(&out, settings)
+                    .map_err(|e| SimulationError::new_err(in_context(&context, chain(&e))))?;
+                Ok::<_, PyErr>(study)
+            })?;
+            if shard.is_some() {
+                return Ok(None);
+            }
+            (out, Some(study.sweep.base))
+        }
+    };
+    py.detach(|| {
+        let context = format!("computing the indices from {}", dir.display());
+        let results = sensitivity::analyse(&dir, model.as_ref(), &bootstrap)
+            .map_err(|e| SimulationError::new_err(in_context(&context, chain(&e))))?;
+        sensitivity::write(&dir, &results).map_err(|e| sensitivity_error(&e))?;
+        String::from_utf8(sensitivity::sobol_csv(&results))
+            .map(Some)
+            .map_err(|e| SimulationError::new_err(e.to_string()))
+    })
+}
+
+/// The extension module `whiplash._whiplash`.
+#[pymodule]
+fn _whiplash(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add("ModelError", py.get_type::<ModelError>())?;
+    m.add("SimulationError", py.get_type::<SimulationError>())?;
+    m.add("DEFAULT_MODEL", DEFAULT_MODEL)?;
+    m.add("VERSION", env!("CARGO_PKG_VERSION"))?;
+    m.add_class::<Diagnostic>()?;
+    m.add_function(wrap_pyfunction!(models, m)?)?;
+    m.add_function(wrap_pyfunction!(params, m)?)?;
+    m.add_function(wrap_pyfunction!(check, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate_run, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(compare_run, m)?)?;
+    m.add_function(wrap_pyfunction!(fit, m)?)?;
+    // One function per sensitivity mode; the Python package maps `method` to it.
+    m.add_function(wrap_pyfunction!(sensitivity_global, m)?)?;
+    Ok(())
+}
