@@ -567,9 +567,9 @@ pub enum RequestError {
     PulseFile {
         /// `FILE[:CHANNEL]` as given.
         spec: String,
-        /// Why.
+        /// Why (boxed: a measured-data error is large and rare).
         #[source]
-        source: MeasuredError,
+        source: Box<MeasuredError>,
     },
     /// The measured pulse cannot drive the model.
     #[error("--pulse {spec}: {curve}")]
@@ -578,9 +578,9 @@ pub enum RequestError {
         spec: String,
         /// The curve: its file and column.
         curve: String,
-        /// Why.
+        /// Why (boxed, as rare as it is large).
         #[source]
-        source: ScenarioError,
+        source: Box<ScenarioError>,
     },
     /// The model cannot take a scenario setting (`delta_v` on a tabulated pulse).
     #[error("--{}", name.replace('_', "-"))]

@@ -55,12 +55,12 @@ pub fn use_measured_pulse(model: &mut Model, spec: &str) -> Result<(), RequestEr
     let curve = measured::read_curve(Path::new(file), channel, Some(Dimension::ACCELERATION))
         .map_err(|source| RequestError::PulseFile {
             spec: spec.to_string(),
-            source,
+            source: Box::new(source),
         })?;
     scenario::measured_pulse(model, &curve.t, &curve.values).map_err(|source| RequestError::Pulse {
         spec: spec.to_string(),
         curve: curve.source.clone(),
-        source,
+        source: Box::new(source),
     })
 }
 
