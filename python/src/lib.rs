@@ -136,7 +136,7 @@ fn request_error(py: Python<'_>, error: &RequestError) -> PyErr {
 fn run_error(error: &RunError) -> PyErr {
     let message = chain(error);
     match error {
-        RunError::Scenario(_) => PyValueError::new_err(message),
+        RunError::Scenario(_) | RunError::Filter(_) => PyValueError::new_err(message),
         _ => SimulationError::new_err(message),
     }
 }
@@ -189,7 +189,9 @@ fn fit_error(context: &str, error: &FitError) -> PyErr {
             PyValueError::new_err(message)
         }
         FitError::Compare(CompareError::NoChannel { .. }) => PyValueError::new_err(message),
-        FitError::Run(RunError::Scenario(_)) => PyValueError::new_err(message),
+        FitError::Run(RunError::Scenario(_) | RunError::Filter(_)) => {
+            PyValueError::new_err(message)
+        }
         _ => SimulationError::new_err(message),
     }
 }

@@ -351,10 +351,18 @@ def fit(
     return json.loads(text)
 
 
-def _sobol_frame(text: str) -> "Any":
+def _read_csv(source: Any) -> "Any":
+    """A CSV table whose numbers read back to the very floats written: pandas before 3
+    needs ``float_precision="round_trip"`` for that, pandas 3 does it by default."""
     import pandas as pd
 
-    return pd.read_csv(io.StringIO(text), float_precision="round_trip")
+    if int(pd.__version__.split(".")[0]) < 3:
+        return pd.read_csv(source, float_precision="round_trip")
+    return pd.read_csv(source)
+
+
+def _sobol_frame(text: str) -> "Any":
+    return _read_csv(io.StringIO(text))
 
 
 def _sensitivity_global(

@@ -1,0 +1,97 @@
+"""Every error path: the command line's messages as Python exceptions."""
+
+from __future__ import annotations
+
+import pytest
+
+import whiplash
+
+
+
+def test_an_invalid_model_file_raises_model_error_with_diagnostics(repo, tmp_path, cli):
+    path = tmp_path / "bad.yaml"
+    good = (repo / "model-spec/models/four-segment.yaml").read_text()
+    bad = good.replace("mass: 8.14 kg", "mass: -8.14 kg").replace("length: 3.75 cm", "length: 3.75 kg")
+    assert bad != good
+    path.write_text(bad)
+    with pytest.raises(whiplash.ModelError) as caught:
+        whiplash.check(path)
+    diagnostics = caught.value.diagnostics
+    assert diagnostics, "no diagnostics"
+    for d in diagnostics:
+        assert d.file == str(path)
+        assert d.line >= 1 and d.column >= 1
+        assert isinstance(d.path, str) and d.message
+    # the same problems, in the same words, as `whiplash check` prints
+    printed = cli("check", str(path), check=False).stderr.splitlines()
+    assert [str(d) for d in diagnostics] == printed[: len(diagnostics)]
+    assert len(diagnostics) >= 2
+    assert any(d.path == "links[0].mass" for d in diagnostics), diagnostics
+    with pytest.raises(whiplash.ModelError) as again:
+        whiplash.simulate(path)
+    assert str(again.value).startswith(f"loading {path}: ")
+    assert [str(d) for d in again.value.diagnostics] == [str(d) for d in diagnostics]
+
+
+def test_an_unknown_model_is_a_model_error():
+    with pytest.raises(whiplash.ModelError, match=r"no compiled model named `seven-segment` \(compiled: "):
+        whiplash.simulate("seven-segment")
+    with pytest.raises(whiplash.ModelError):
+        whiplash.params("seven-segment")
+
+
+def test_a_missing_file_is_an_os_error():
+    with pytest.raises(OSError, match="loading no/such/model.yaml: cannot read no/such/model.yaml"):
+        whiplash.simulate("no/such/model.yaml")
+
+
+@pytest.mark.parametrize(
+    "kwargs,message",
+    [
+        ({"delta_v": "20"}, "delta_v: `20` has no unit, expected a speed (m/s)"),
+        ({"backset": "8kg"}, "backset: `8kg` is a mass (kg), expected a length (m)"),
+        ({"pulse_duration": "100 fortnights"}, "pulse_duration: unknown unit `fortnights`"),
+        ({"backset": "-2cm"}, "applying the scenario: `backset` = -0.02 m: the head would start inside the head restraint"),
+        ({"awareness": 0}, "applying the scenario: `awareness` = 0: must be positive"),
+        ({"awareness": [1]}, "awareness: expected a quantity"),
+        ({"set": {"links.femur.mass": "1kg"}}, "--set links.femur.mass=1kg: no parameter `links.femur.mass` (see `whiplash params four-segment`)"),
+        ({"set": ["links.thoracic.mass"]}, "--set links.thoracic.mass: expected PATH=VALUE"),
+        ({"set": ["links.thoracic.mass=8"]}, "--set links.thoracic.mass=8: `8` has no unit, expected a mass (kg)"),
+        ({"solver": "rk4"}, "solver: "),
+        ({"rtol": -1.0}, "rtol: must be a positive number"),
+        ({"cfc": {"all": 7}}, "cfc all=7: unknown channel frequency class `7`"),
+        ({"cfc": {"no_such_channel": 60}}, "no_such_channel"),
+    ],
+)
+def test_a_bad_value_is_a_value_error_naming_the_field(kwargs, message):
+    with pytest.raises(ValueError) as caught:
+        whiplash.simulate(**kwargs)
+    assert message in str(caught.value)
+    assert not isinstance(caught.value, whiplash.ModelError)
+
+
+def test_the_messages_are_the_command_lines(cli):
+    for flags, kwargs in [
+        (["--set", "links.femur.mass=1kg"], {"set": ["links.femur.mass=1kg"]}),
+        (["--backset=-2cm"], {"backset": "-2cm"}),
+        (["--model", "seven-segment"], {"model": "seven-segment"}),
+    ]:
+        stderr = cli("simulate", *flags, check=False).stderr.strip()
+        kwargs = dict(kwargs)
+        with pytest.raises(ValueError) as caught:
+            whiplash.simulate(kwargs.pop("model", "four-segment"), **kwargs)
+        assert stderr == f"error: {caught.value}"
+
+
+def test_a_bad_sweep_axis_is_a_value_error():
+    with pytest.raises(ValueError, match="--vary"):
+        whiplash.sweep({"no_such_thing": "1,2"})
+    with pytest.raises(ValueError, match="threads"):
+        whiplash.sweep({"awareness": "1,2"}, threads=0)
+
+
+def test_a_bad_sensitivity_method_or_range_is_a_value_error():
+    with pytest.raises(ValueError, match="method"):
+        whiplash.sensitivity({"backset": "2cm:12cm"}, method="local-ish", samples=4)
+    with pytest.raises(ValueError, match="--vary"):
+        whiplash.sensitivity({"backset": "2cm"}, samples=4)
