@@ -656,10 +656,10 @@ struct SensitivityArgs {
     /// Global: a parameter and its range, uniform on it: NAME=LO:HI with units
     /// (backset=2cm:12cm, or one unit after HI: pivots.oc.spring.extension=60:100 N*m/rad);
     /// NAME as `sweep --vary` takes it. Repeat for each parameter.
-    #[arg(long = "vary", value_name = "NAME=LO:HI", requires = "global")]
+    #[arg(long = "vary", value_name = "NAME=LO:HI")]
     vary: Vec<String>,
     /// Global: N, the base samples: the study runs N·(d + 2) simulations for d parameters.
-    #[arg(long, value_parser = clap::value_parser!(u32).range(2..), requires = "global")]
+    #[arg(long, value_parser = clap::value_parser!(u32).range(2..))]
     samples: Option<u32>,
     #[command(flatten)]
     scenario: ScenarioArgs,
@@ -669,7 +669,7 @@ struct SensitivityArgs {
     filters: FilterArgs,
     /// Global: run only part K of N of the runs (i % N == K-1) and write only their table;
     /// merge the shards with `whiplash sweep merge`, then compute the indices with --from.
-    #[arg(long, value_name = "K/N", requires = "global", value_parser = |s: &str| s.parse::<Shard>().map_err(|e| e.to_string()))]
+    #[arg(long, value_name = "K/N", value_parser = |s: &str| s.parse::<Shard>().map_err(|e| e.to_string()))]
     shard: Option<Shard>,
     /// Global: bootstrap resamples of the confidence intervals.
     #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u32).range(1..))]
@@ -680,13 +680,22 @@ struct SensitivityArgs {
     out: Option<PathBuf>,
     /// Global: compute the indices from the complete (merged) table of a study in DIR, and
     /// write sobol.csv and the charts there.
-    #[arg(long, value_name = "DIR", requires = "global", conflicts_with_all = ["vary", "samples", "shard", "out", "pulse"])]
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["vary", "samples", "shard", "out", "pulse"])]
     from: Option<PathBuf>,
 }
 
 /// `whiplash sensitivity` without `--global`: the exact local sensitivities.
 fn local_sensitivity_command(args: SensitivityArgs) -> Result<ExitCode> {
     use whiplash::sensitivity::local;
+    let global_only = [
+        ("--vary", !args.vary.is_empty()),
+        ("--samples", args.samples.is_some()),
+        ("--shard", args.shard.is_some()),
+        ("--from", args.from.is_some()),
+    ];
+    if let Some((flag, _)) = global_only.iter().find(|(_, given)| *given) {
+        bail!("{flag} belongs to the global study: add --global");
+    }
     let (model, _) = scenario_model(&args.scenario)?;
     let prepared = Prepared::new(model, true)?;
     let parameters = local::parameters(&prepared.model, &args.param)?;

@@ -824,3 +824,70 @@ fn fit_says_what_is_wrong_and_writes_nothing() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `whiplash sensitivity` without `--global`: the exact local sensitivities of the chosen
+/// parameters, printed for the headline outputs and written as sensitivity.csv and one
+/// tornado chart per output; a bad `--param` is refused before anything is written.
+#[test]
+fn sensitivity_local_writes_the_table_and_tornado_charts() {
+    let dir = temp_dir("local-sensitivity");
+    let out = dir.to_str().unwrap();
+    let (ok, stdout, stderr) = whiplash(&[
+        "sensitivity",
+        "--param",
+        "head_restraint.backset",
+        "--param",
+        "pulse.half_sine.delta_v",
+        "--delta-v",
+        "20km/h",
+        "--out",
+        out,
+    ]);
+    assert!(ok, "{stderr}");
+    assert!(stdout.contains("nic_max"), "{stdout}");
+    assert!(
+        stdout.contains("2 parameters: the sensitivities took"),
+        "{stdout}"
+    );
+    let names = files(&dir);
+    assert!(names.contains(&"sensitivity.csv".to_string()), "{names:?}");
+    assert!(
+        names.contains(&"tornado_nic_max.svg".to_string()),
+        "{names:?}"
+    );
+    assert!(
+        names.contains(&"tornado_moment_oc.min.svg".to_string()),
+        "{names:?}"
+    );
+    let csv = std::fs::read_to_string(dir.join("sensitivity.csv")).unwrap();
+    let mut reader = csv::Reader::from_reader(csv.as_bytes());
+    assert_eq!(
+        reader.headers().unwrap().iter().collect::<Vec<_>>(),
+        whiplash::sensitivity::local::SENSITIVITY_COLUMNS
+    );
+    let rows: Vec<csv::StringRecord> = reader.records().map(|r| r.unwrap()).collect();
+    // every output once per parameter, and a tornado chart per output
+    assert_eq!(rows.len() % 2, 0);
+    assert_eq!(names.len(), 1 + rows.len() / 2);
+    let backset = rows
+        .iter()
+        .find(|r| &r[0] == "moment_oc.min" && &r[1] == "head_restraint.backset")
+        .unwrap();
+    assert_eq!(&backset[3], "0.08");
+    assert_eq!(&backset[8], "m");
+    let _ = std::fs::remove_dir_all(&dir);
+    for (param, message) in [
+        ("links.neck.mass", "no such parameter"),
+        ("head_restraint.enabled", "not differentiable: it is a flag"),
+        (
+            "scenario.sample_rate",
+            "not differentiable: it sets the sample grid",
+        ),
+    ] {
+        let (ok, _, stderr) = whiplash(&["sensitivity", "--param", param, "--out", out]);
+        assert!(!ok && stderr.contains(message), "{param}: {stderr}");
+        assert!(!dir.exists(), "{param} wrote files");
+    }
+    let (ok, _, stderr) = whiplash(&["sensitivity", "--param", "gravity", "--samples", "4"]);
+    assert!(!ok && stderr.contains("--global"), "{stderr}");
+}
