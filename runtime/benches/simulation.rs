@@ -185,6 +185,40 @@ fn whole_simulation(bencher: Bencher) {
         });
 }
 
+/// One parameter's sensitivity run: the state with its sensitivities integrated, every
+/// channel's derivative at every sample and the sides of each root crossing; the cost of a
+/// sensitivity against `whole_simulation`.
+#[divan::bench]
+fn sensitivity_one_parameter(bencher: Bencher) {
+    use whiplash::sensitivity::local;
+    let model = default_model();
+    let options = SolverOptions::default();
+    let prepared = Prepared::new(model.clone(), true).unwrap();
+    let parameters = local::parameters(&model, &["pivots.oc.spring.extension".into()]).unwrap();
+    bencher.bench_local(|| local::local(&prepared, &options, &[], parameters.clone()).unwrap());
+}
+
+/// Every parameter's sensitivities (44 for the default model) on one thread, with the run and
+/// the outputs' envelope rule.
+#[divan::bench(sample_count = 5, sample_size = 1)]
+fn sensitivity_all_parameters_one_thread(bencher: Bencher) {
+    use whiplash::sensitivity::local;
+    let model = default_model();
+    let options = SolverOptions::default();
+    let parameters = local::parameters(&model, &[]).unwrap();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    // the prepared model is not shared between threads: each call prepares its own
+    bencher.bench_local(|| {
+        pool.install(|| {
+            let prepared = Prepared::new(model.clone(), true).unwrap();
+            local::local(&prepared, &options, &[], parameters.clone()).unwrap()
+        })
+    });
+}
+
 /// The whole default simulation from the embedded YAML, as the command line starts it.
 #[divan::bench]
 fn whole_simulation_from_yaml(bencher: Bencher) {
