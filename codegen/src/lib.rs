@@ -5,6 +5,7 @@ pub mod emit;
 pub mod error;
 pub mod expr;
 pub mod generate;
+pub mod hoist;
 pub mod tape;
 
 pub use derive::{Equations, derive};

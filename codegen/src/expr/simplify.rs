@@ -394,11 +394,16 @@ impl Graph {
     /// Replace nodes (normally variables) by expressions, simultaneously: the replacements
     /// themselves are not substituted into.  The first entry for a key wins.
     pub fn substitute(&mut self, e: Id, map: &[(Id, Id)]) -> Id {
+        self.substitute_all(&[e], map)[0]
+    }
+
+    /// [`Graph::substitute`] into every one of `roots` in one sweep.
+    pub fn substitute_all(&mut self, roots: &[Id], map: &[(Id, Id)]) -> Vec<Id> {
         let mut memo: HashMap<Id, Id> = HashMap::with_capacity(map.len());
         for &(k, v) in map {
             memo.entry(k).or_insert(v);
         }
-        for n in self.reachable(&[e]) {
+        for n in self.reachable(roots) {
             if memo.contains_key(&n) {
                 continue;
             }
@@ -411,7 +416,7 @@ impl Graph {
             };
             memo.insert(n, new);
         }
-        memo[&e]
+        roots.iter().map(|r| memo[r]).collect()
     }
 }
 

@@ -1,0 +1,95 @@
+//! Parameter-only subexpressions hoisted out of the generated functions: computed once per
+//! run (`Hoisted::new`), not in every call of the right-hand side, the Jacobian and the
+//! channels (the posture preload's sines of the initial angles, products of masses and
+//! lengths, the awareness factor on every stiffness).
+
+use crate::derive::Equations;
+use crate::expr::{Id, Node};
+
+/// The hoisted values of a model's equations.
+#[derive(Debug, Default)]
+pub struct Hoisting {
+    /// The variable standing for each value in the functions, in field order.
+    pub vars: Vec<Id>,
+    /// Each value's expression in the parameters.
+    pub exprs: Vec<Id>,
+}
+
+impl Hoisting {
+    /// The field index of the hoisted variable `id`, if it is one.
+    pub fn field(&self, id: Id) -> Option<usize> {
+        self.vars.iter().position(|&v| v == id)
+    }
+}
+
+/// Every output of the generated functions, in a fixed order, as mutable references.
+fn outputs(eq: &mut Equations) -> Vec<&mut Id> {
+    let Equations {
+        mass,
+        force,
+        jac_q,
+        jac_qd,
+        channels,
+        roots,
+        energy,
+        tangents,
+        ..
+    } = eq;
+    let mut out: Vec<&mut Id> = Vec::new();
+    out.extend(mass.iter_mut());
+    out.extend(force.iter_mut());
+    out.extend(jac_q.iter_mut());
+    out.extend(jac_qd.iter_mut());
+    out.extend(channels.iter_mut().map(|c| &mut c.expr));
+    out.extend(roots.iter_mut().map(|r| &mut r.1));
+    out.push(energy);
+    out.extend(tangents.residual.iter_mut());
+    out.extend(tangents.channels.iter_mut());
+    out.extend(tangents.roots.iter_mut());
+    out
+}
+
+/// Replace, in every output of `eq`, each largest subexpression of the parameters alone (an
+/// operation whose operands are parameters and constants, used by an expression that is
+/// not) by a variable, and return the hoisted values. The equations' meaning is unchanged;
+/// their ids are those of the substituted graph.
+pub fn hoist(eq: &mut Equations) -> Hoisting {
+    let roots: Vec<Id> = outputs(eq).into_iter().map(|id| *id).collect();
+    let graph = &eq.graph;
+    let live = graph.reachable(&roots);
+    let size = live.last().map_or(0, |l| l.index() + 1);
+    let mut param_only = vec![false; size];
+    for &n in &live {
+        param_only[n.index()] = match graph.node(n) {
+            Node::Const(_) => true,
+            Node::Var(_) => eq.params.iter().any(|p| p.id == n),
+            node => node.children().all(|c| param_only[c.index()]),
+        };
+    }
+    let operation = |n: Id| !matches!(graph.node(n), Node::Const(_) | Node::Var(_));
+    let mut hoisted = vec![false; size];
+    for &n in &live {
+        if !param_only[n.index()] {
+            for c in graph.node(n).children() {
+                hoisted[c.index()] |= param_only[c.index()] && operation(c);
+            }
+        }
+    }
+    for &r in &roots {
+        hoisted[r.index()] |= param_only[r.index()] && operation(r);
+    }
+    let exprs: Vec<Id> = live
+        .iter()
+        .copied()
+        .filter(|n| hoisted[n.index()])
+        .collect();
+    let vars: Vec<Id> = (0..exprs.len())
+        .map(|k| eq.graph.var(&format!("hoisted_{k}")))
+        .collect();
+    let map: Vec<(Id, Id)> = exprs.iter().copied().zip(vars.iter().copied()).collect();
+    let substituted = eq.graph.substitute_all(&roots, &map);
+    for (slot, new) in outputs(eq).into_iter().zip(substituted) {
+        *slot = new;
+    }
+    Hoisting { vars, exprs }
+}
