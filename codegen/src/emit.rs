@@ -43,20 +43,49 @@ pub fn emit_block_with_prefix(
     var_expr: &dyn Fn(Id, &str) -> TokenStream,
     prefix: &str,
 ) -> (TokenStream, Vec<TokenStream>) {
+    emit_phases(graph, &[outputs], var_expr, prefix)
+        .pop()
+        .expect("one phase")
+}
+
+/// [`emit_block_with_prefix`] for outputs computed in phases in one scope, code of the
+/// caller's between them (a phase's outputs may be inputs of the next, such as q̈ solved
+/// from M and f): each phase binds only the nodes no earlier phase bound, and uses those.
+///
+/// Returns each phase's statements and output expressions.
+pub fn emit_phases(
+    graph: &Graph,
+    phases: &[&[Id]],
+    var_expr: &dyn Fn(Id, &str) -> TokenStream,
+    prefix: &str,
+) -> Vec<(TokenStream, Vec<TokenStream>)> {
+    let mut em = Emitter {
+        graph,
+        var_expr,
+        names: HashMap::new(),
+    };
+    let mut counter = 0usize;
+    phases
+        .iter()
+        .map(|outputs| emit_phase(&mut em, outputs, prefix, &mut counter))
+        .collect()
+}
+
+fn emit_phase(
+    em: &mut Emitter<'_>,
+    outputs: &[Id],
+    prefix: &str,
+    counter: &mut usize,
+) -> (TokenStream, Vec<TokenStream>) {
+    let graph = em.graph;
     let live = graph.live_nodes(outputs);
     let mut is_live = vec![false; live.last().map_or(0, |l| l.index() + 1)];
     for n in &live {
         is_live[n.index()] = true;
     }
-    let mut em = Emitter {
-        graph,
-        var_expr,
-        names: HashMap::with_capacity(live.len()),
-    };
-    let mut counter = 0usize;
     let mut fresh = || {
         let ident = Ident::new(&format!("{prefix}{counter}"), Span::call_site());
-        counter += 1;
+        *counter += 1;
         ident
     };
     let mut lets = TokenStream::new();

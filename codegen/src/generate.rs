@@ -1,7 +1,7 @@
 //! Rust source of a model's equations: one module per model, formatted, deterministic.
 
 use crate::derive::{Equations, derive};
-use crate::emit::{emit_block, f64_literal, format_file};
+use crate::emit::{emit_block, emit_phases, f64_literal, format_file};
 use crate::error::CodegenError;
 use crate::expr::{Graph, Id, OpCount};
 use crate::hoist::{Hoisting, hoist};
@@ -175,6 +175,51 @@ impl Emitter<'_> {
     }
 }
 
+impl Emitter<'_> {
+    /// The body of `sample`: M and f, the Cholesky solve for q̈, then the channels, in one
+    /// scope so the channels reuse the sines, cosines and kinematics of M and f; a model too
+    /// large for one function ([`MAX_OPS_PER_FUNCTION`]) calls the three functions instead.
+    fn sample(&self, mass_force: &[Id], channels: &[Id]) -> TokenStream {
+        let graph = &self.eq.graph;
+        let all: Vec<Id> = mass_force.iter().chain(channels).copied().collect();
+        let solve = quote! {
+            crate::solve::factor_and_solve(&mut mass, &mut force)?;
+            *qdd = force;
+        };
+        if graph.count_ops(&all).total() > MAX_OPS_PER_FUNCTION {
+            return quote! {
+                let (mut mass, mut force) = ([0.0; N * N], [0.0; N]);
+                mass_and_force(a_v, q, qd, p, h, &mut mass, &mut force);
+                #solve
+                channels(a_v, q, qd, qdd, p, h, out);
+                Ok(())
+            };
+        }
+        let phases = emit_phases(
+            graph,
+            &[mass_force, channels],
+            &|id, _name| variable(self.eq, self.hoisting, id),
+            "t",
+        );
+        let n2 = self.eq.n * self.eq.n;
+        let (first, second) = (&phases[0], &phases[1]);
+        let (lets1, lets2) = (&first.0, &second.0);
+        let mass = &first.1[..n2];
+        let force = &first.1[n2..];
+        let out = &second.1;
+        let out_index = 0..out.len();
+        quote! {
+            #lets1
+            let mut mass = [#(#mass),*];
+            let mut force = [#(#force),*];
+            #solve
+            #lets2
+            #(out[#out_index] = #out;)*
+            Ok(())
+        }
+    }
+}
+
 /// The bodies of the generated functions.
 struct Bodies {
     mass_and_force: TokenStream,
@@ -185,6 +230,7 @@ struct Bodies {
     force_tangent: TokenStream,
     channel_tangent: TokenStream,
     root_tangent: TokenStream,
+    sample: TokenStream,
     /// The functions split off the large ones.
     parts: Vec<TokenStream>,
     /// Operations per call of each function.
@@ -244,6 +290,7 @@ impl Bodies {
             &store("out"),
         );
         let root_tangent = emitter.block(&eq.tangents.roots, 0, &store("out"));
+        let sample = emitter.sample(&mass_force_outputs, &channel_outputs);
 
         // What each function computes per call: the parts of a split function recompute some
         // shared subexpressions, so their counts add up to more than the unsplit graph's.
@@ -267,6 +314,16 @@ impl Bodies {
                 "root_tangent".to_string(),
                 eq.graph.count_ops(&eq.tangents.roots),
             ),
+            (
+                "sample (M, f and the channels; the Cholesky solve besides)".to_string(),
+                eq.graph.count_ops(
+                    &mass_force_outputs
+                        .iter()
+                        .chain(&channel_outputs)
+                        .copied()
+                        .collect::<Vec<_>>(),
+                ),
+            ),
         ];
         Bodies {
             mass_and_force,
@@ -277,6 +334,7 @@ impl Bodies {
             force_tangent,
             channel_tangent,
             root_tangent,
+            sample,
             parts: emitter.parts,
             op_counts,
         }
@@ -420,6 +478,7 @@ fn functions(bodies: &Bodies) -> TokenStream {
         force_tangent,
         channel_tangent,
         root_tangent,
+        sample,
         parts,
         ..
     } = bodies;
@@ -507,6 +566,21 @@ fn functions(bodies: &Bodies) -> TokenStream {
             out: &mut [f64; NC],
         ) {
             #channel_tangent
+        }
+
+        /// One sample: q̈ = M⁻¹f into `qdd` and every channel into `out`, the numbers of
+        /// `mass_and_force`, the Cholesky solve and `channels`, from one set of shared values.
+        /// Returns the index of a non-positive pivot of M.
+        pub fn sample(
+            a_v: f64,
+            q: &[f64; N],
+            qd: &[f64; N],
+            p: &Params,
+            h: &Hoisted,
+            qdd: &mut [f64; N],
+            out: &mut [f64; NC],
+        ) -> Result<(), usize> {
+            #sample
         }
 
         /// The tangent of every root function along `(dq, dqd, dp)`.
@@ -647,6 +721,17 @@ fn dynamics_glue() -> TokenStream {
                     direction.qdd.try_into().expect("n acceleration tangents"),
                     direction.params.try_into().expect("NP parameter tangents"),
                     out.try_into().expect("NC channel tangents"),
+                )
+            }
+            fn sample(&self, a_v: f64, q: &[f64], qd: &[f64], qdd: &mut [f64], out: &mut [f64]) -> Result<(), usize> {
+                sample(
+                    a_v,
+                    q.try_into().expect("n angles"),
+                    qd.try_into().expect("n rates"),
+                    &self.params,
+                    &self.hoisted,
+                    qdd.try_into().expect("n accelerations"),
+                    out.try_into().expect("NC channels"),
                 )
             }
             fn root_tangent(&self, q: &[f64], qd: &[f64], direction: &crate::equations::dynamics::Direction<'_>, out: &mut [f64]) {

@@ -103,7 +103,6 @@ pub fn simulate(prepared: &Prepared, options: &SolverOptions) -> Result<Simulati
     const BLOCK: usize = 64;
     let mut rows = vec![0.0; BLOCK * nc];
     let mut columns: Vec<Vec<f64>> = (0..nc).map(|_| Vec::with_capacity(t.len())).collect();
-    let mut work = solve::Workspace::new(n);
     let mut qdd = vec![0.0; n];
     for (times, states) in t.chunks(BLOCK).zip(trajectory.y.chunks(BLOCK * 2 * n)) {
         let samples = states.chunks_exact(2 * n);
@@ -114,8 +113,18 @@ pub fn simulate(prepared: &Prepared, options: &SolverOptions) -> Result<Simulati
         {
             let (q, qd) = y.split_at(n);
             let a_v = pulse(tk);
-            solve::accelerations(dynamics, tk, a_v, q, qd, &mut qdd, &mut work)?;
-            dynamics.channels(a_v, q, qd, &qdd, &mut row[..nc]);
+            // q̈ and the channels from one generated function (as `solve::accelerations`, then
+            // `channels`, would give them)
+            dynamics
+                .sample(a_v, q, qd, &mut qdd, &mut row[..nc])
+                .map_err(|pivot| solve::SolveError::MassNotPositiveDefinite { t: tk, pivot })?;
+            if qdd.iter().any(|v| !v.is_finite()) {
+                return Err(solve::SolveError::NonFinite {
+                    t: tk,
+                    what: "acceleration",
+                }
+                .into());
+            }
         }
         let block = &rows[..times.len() * nc];
         for (c, column) in columns.iter_mut().enumerate() {

@@ -401,3 +401,33 @@ fn tangents_match_finite_differences() {
         }
     }
 }
+
+/// The per-sample function gives, bit for bit, what M and f, a Cholesky solve and the
+/// channels give separately, compiled and interpreted.
+#[test]
+fn sample_is_accelerations_then_channels() {
+    let mut rng = Lcg(17);
+    for compiled_model in MODELS {
+        let model = load(compiled_model.name);
+        let interpreted = Interpreted::new(&model).unwrap();
+        let d = compiled(&model);
+        for dynamics in [&*d as &dyn Dynamics, &interpreted] {
+            let (n, nc) = (model.links.len(), dynamics.layout().channels.len());
+            let mut work = whiplash::solve::Workspace::new(n);
+            for _ in 0..20 {
+                let (a_v, q, qd) = random_state(&mut rng, &model);
+                let mut qdd = vec![0.0; n];
+                whiplash::solve::accelerations(dynamics, 0.0, a_v, &q, &qd, &mut qdd, &mut work)
+                    .unwrap();
+                let mut channels = vec![0.0; nc];
+                dynamics.channels(a_v, &q, &qd, &qdd, &mut channels);
+                let (mut sampled_qdd, mut sampled) = (vec![0.0; n], vec![0.0; nc]);
+                dynamics
+                    .sample(a_v, &q, &qd, &mut sampled_qdd, &mut sampled)
+                    .unwrap();
+                assert_eq!(sampled_qdd, qdd, "{}", model.name);
+                assert_eq!(sampled, channels, "{}", model.name);
+            }
+        }
+    }
+}

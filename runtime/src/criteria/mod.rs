@@ -84,7 +84,7 @@ pub struct Peak {
 /// Panics if `t` and `x` differ in length.
 pub fn peak(t: &[f64], x: &[f64]) -> Peak {
     assert_same_len("peak", t.len(), x.len());
-    let (Some(i_max), Some(i_min)) = (argmax(x), argmin(x)) else {
+    let Some(&first) = x.first() else {
         return Peak {
             max: f64::NAN,
             t_max: f64::NAN,
@@ -92,10 +92,20 @@ pub fn peak(t: &[f64], x: &[f64]) -> Peak {
             t_min: f64::NAN,
         };
     };
+    // one pass for both, finding what `argmax` and `argmin` find: the first of equal values
+    let (mut i_max, mut i_min, mut max, mut min) = (0, 0, first, first);
+    for (i, &v) in x.iter().enumerate().skip(1) {
+        if v > max {
+            (i_max, max) = (i, v);
+        }
+        if v < min {
+            (i_min, min) = (i, v);
+        }
+    }
     Peak {
-        max: x[i_max],
+        max,
         t_max: t[i_max],
-        min: x[i_min],
+        min,
         t_min: t[i_min],
     }
 }

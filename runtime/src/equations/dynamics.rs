@@ -83,6 +83,18 @@ pub trait Dynamics: Send {
     /// Every channel at one instant.
     fn channels(&self, a_v: f64, q: &[f64], qd: &[f64], qdd: &[f64], out: &mut [f64]);
 
+    /// One sample: the accelerations q̈ = M⁻¹f (into `qdd`) and every channel (into `out`),
+    /// the same numbers as `mass_and_force`, a Cholesky solve and `channels`, from one set of
+    /// shared values. Returns the index of a non-positive pivot of M (then `out` is unset).
+    fn sample(
+        &self,
+        a_v: f64,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &mut [f64],
+        out: &mut [f64],
+    ) -> Result<(), usize>;
+
     /// Root functions: their sign changes mark kinks of the right-hand side.
     fn roots(&self, q: &[f64], qd: &[f64], out: &mut [f64]);
 

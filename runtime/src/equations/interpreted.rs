@@ -24,6 +24,8 @@ pub struct Interpreted {
     /// between two slices (M and f, the two Jacobian parts); reused, so no call allocates
     /// after the first.
     scratch: RefCell<(Vec<f64>, Vec<f64>, Vec<f64>)>,
+    /// M and f of [`Dynamics::sample`], reused.
+    sample_scratch: RefCell<(Vec<f64>, Vec<f64>)>,
 }
 
 impl Interpreted {
@@ -64,6 +66,7 @@ impl Interpreted {
             layout,
             params,
             scratch: RefCell::new((values, Vec::new(), Vec::new())),
+            sample_scratch: RefCell::new((vec![0.0; eq.n * eq.n], vec![0.0; eq.n])),
         })
     }
 
@@ -174,6 +177,23 @@ impl Dynamics for Interpreted {
 
     fn channels(&self, a_v: f64, q: &[f64], qd: &[f64], qdd: &[f64], out: &mut [f64]) {
         self.eval(&self.channels, a_v, q, qd, Some(qdd), out);
+    }
+
+    fn sample(
+        &self,
+        a_v: f64,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &mut [f64],
+        out: &mut [f64],
+    ) -> Result<(), usize> {
+        let mut scratch = self.sample_scratch.borrow_mut();
+        let (mass, force) = &mut *scratch;
+        self.mass_and_force(a_v, q, qd, mass, force);
+        crate::solve::factor_and_solve(mass, force)?;
+        qdd.copy_from_slice(force);
+        self.channels(a_v, q, qd, qdd, out);
+        Ok(())
     }
 
     fn roots(&self, q: &[f64], qd: &[f64], out: &mut [f64]) {

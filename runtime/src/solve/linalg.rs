@@ -174,3 +174,14 @@ pub fn tangent_accelerations(
     dynamics.force_tangent(a_v, q, qd, qdd, direction, sdd);
     cholesky_solve(&work.mass, work.n, sdd);
 }
+
+/// Solves `M·x = b` in place (`b` becomes x) by factoring `mass` (n·n, row-major, n =
+/// `b.len()`) into its Cholesky factor in place, as [`accelerations`] does: the generated
+/// per-sample functions call it between the mass matrix and the channels. Returns the index
+/// of a non-positive pivot.
+pub fn factor_and_solve(mass: &mut [f64], b: &mut [f64]) -> Result<(), usize> {
+    let n = b.len();
+    cholesky_in_place(mass, n)?;
+    cholesky_solve(mass, n, b);
+    Ok(())
+}

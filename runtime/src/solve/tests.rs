@@ -80,6 +80,16 @@ impl Dynamics for Linear {
         jqd[0] = -self.c;
     }
     fn channels(&self, _a: f64, _q: &[f64], _qd: &[f64], _qdd: &[f64], _out: &mut [f64]) {}
+    fn sample(
+        &self,
+        _a: f64,
+        _q: &[f64],
+        _qd: &[f64],
+        _qdd: &mut [f64],
+        _out: &mut [f64],
+    ) -> Result<(), usize> {
+        unreachable!("the solver tests sample no channels")
+    }
     fn roots(&self, _q: &[f64], _qd: &[f64], _out: &mut [f64]) {}
     fn energy(&self, q: &[f64], qd: &[f64]) -> f64 {
         0.5 * self.inertia * qd[0] * qd[0] + 0.5 * self.k * q[0] * q[0]
@@ -203,6 +213,16 @@ impl Dynamics for DoublePendulum {
         jqd[3] = -c;
     }
     fn channels(&self, _a: f64, _q: &[f64], _qd: &[f64], _qdd: &[f64], _out: &mut [f64]) {}
+    fn sample(
+        &self,
+        _a: f64,
+        _q: &[f64],
+        _qd: &[f64],
+        _qdd: &mut [f64],
+        _out: &mut [f64],
+    ) -> Result<(), usize> {
+        unreachable!("the solver tests sample no channels")
+    }
     fn roots(&self, _q: &[f64], _qd: &[f64], _out: &mut [f64]) {}
     fn energy(&self, q: &[f64], qd: &[f64]) -> f64 {
         let Self {
@@ -287,6 +307,16 @@ impl Dynamics for Bilinear {
         jqd[0] = 0.0;
     }
     fn channels(&self, _a: f64, _q: &[f64], _qd: &[f64], _qdd: &[f64], _out: &mut [f64]) {}
+    fn sample(
+        &self,
+        _a: f64,
+        _q: &[f64],
+        _qd: &[f64],
+        _qdd: &mut [f64],
+        _out: &mut [f64],
+    ) -> Result<(), usize> {
+        unreachable!("the solver tests sample no channels")
+    }
     fn roots(&self, q: &[f64], _qd: &[f64], out: &mut [f64]) {
         out[0] = q[0];
     }
@@ -350,6 +380,16 @@ impl Dynamics for Broken {
         jqd[0] = 0.0;
     }
     fn channels(&self, _a: f64, _q: &[f64], _qd: &[f64], _qdd: &[f64], _out: &mut [f64]) {}
+    fn sample(
+        &self,
+        _a: f64,
+        _q: &[f64],
+        _qd: &[f64],
+        _qdd: &mut [f64],
+        _out: &mut [f64],
+    ) -> Result<(), usize> {
+        unreachable!("the solver tests sample no channels")
+    }
     fn roots(&self, _q: &[f64], _qd: &[f64], _out: &mut [f64]) {}
     fn energy(&self, _q: &[f64], _qd: &[f64]) -> f64 {
         0.0
