@@ -79,7 +79,10 @@ fn type_check(source: &str, n: usize) {
         "/../runtime/src/equations/dynamics.rs"
     ));
     let lib = format!(
-        "pub mod equations {{\n    #[path = {:?}]\n    pub mod dynamics;\n}}\n#[allow(clippy::all, unused, missing_docs)]\npub mod model {{\n    include!(\"model.rs\");\n}}\n",
+        "pub mod equations {{\n    #[path = {:?}]\n    pub mod dynamics;\n}}\n\
+         // the one solver function the generated code calls, by its signature\n\
+         pub mod solve {{\n    pub fn factor_and_solve(_: &mut [f64], _: &mut [f64]) -> Result<(), usize> {{ Ok(()) }}\n}}\n\
+         #[allow(clippy::all, unused, missing_docs)]\npub mod model {{\n    include!(\"model.rs\");\n}}\n",
         dynamics.canonicalize().unwrap()
     );
     std::fs::write(dir.join("lib.rs"), lib).unwrap();
