@@ -882,6 +882,11 @@ fn sensitivity_local<'py>(
     String::from_utf8(csv).map_err(|e| SimulationError::new_err(e.to_string()))
 }
 
+/// The command line's allocator, for the same sweep speed (see the `whiplash` binary): Rust's
+/// allocations only; Python's objects keep Python's.
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 /// The extension module `whiplash._whiplash`.
 #[pymodule]
 fn _whiplash(m: &Bound<'_, PyModule>) -> PyResult<()> {

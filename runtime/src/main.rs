@@ -15,6 +15,12 @@ use whiplash::solve::{Method, SolverOptions};
 use whiplash::study::{Format, Shard};
 use whiplash_spec::{Dimension, Model, parse_quantity_with_unit};
 
+/// A sweep run frees and allocates again its trajectory and channel columns (about 1 MB);
+/// glibc's malloc serves blocks that large from fresh pages by mmap, and their page faults
+/// took 17 % of a 10 000-run sweep. mimalloc keeps them in its thread-local heaps.
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 /// Simulate the neck of a car occupant in a rear-end collision.
 #[derive(Parser)]
 #[command(name = "whiplash", version, about)]
