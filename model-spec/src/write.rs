@@ -20,7 +20,9 @@ impl Model {
     /// Check the model's values again (after parameters were set at run time), by the same
     /// rules as a file: each problem as `path: message`.
     pub fn check(&self) -> Result<(), Vec<String>> {
-        match crate::parse_model(&self.to_yaml(), &self.name, &self.name, None) {
+        // the document itself, not its YAML text: the rules are the same, the places unused
+        let places = crate::source_map::SourceMap::new("");
+        match crate::check::check_document(&self.to_raw(), &self.name, &self.name, &places, None) {
             Ok(_) => Ok(()),
             Err(error) => Err(error
                 .diagnostics()

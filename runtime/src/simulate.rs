@@ -128,7 +128,7 @@ pub fn simulate(prepared: &Prepared, options: &SolverOptions) -> Result<Simulati
         }
         let block = &rows[..times.len() * nc];
         for (c, column) in columns.iter_mut().enumerate() {
-            column.extend(block[c..].iter().step_by(nc));
+            column.extend(block.chunks_exact(nc).map(|row| row[c]));
         }
     }
     for (channel, column) in layout.channels.iter().zip(&columns) {

@@ -49,13 +49,25 @@ pub fn parse_model(
             )])));
         }
     };
+    check_document(&raw, file, name, &map, base_dir)
+}
+
+/// Check a document already read (by serde from `file`, whose places `map` knows, or made in
+/// memory with an empty map): the model, or every diagnostic sorted by place.
+pub(crate) fn check_document(
+    raw: &raw::ModelFile,
+    file: &str,
+    name: &str,
+    map: &SourceMap,
+    base_dir: Option<&Path>,
+) -> Result<Model, SpecError> {
     let mut checker = Checker {
         file,
-        map: &map,
+        map,
         diagnostics: Vec::new(),
         base_dir,
     };
-    let model = checker.model(&raw, name);
+    let model = checker.model(raw, name);
     let mut diagnostics = checker.diagnostics;
     if diagnostics.is_empty() {
         if let Some(model) = model {
