@@ -75,8 +75,10 @@ macro_rules! dispatch_size {
 }
 
 /// In-place Cholesky factorisation of the symmetric positive definite row-major n·n matrix `a`
-/// (only its lower triangle is read). On success the lower triangle holds L with A = L·Lᵀ; on a
-/// non-positive or non-finite pivot returns its index.
+/// (only its lower triangle is read). On success the strict lower triangle holds L with
+/// A = L·Lᵀ and the diagonal the reciprocals 1/L_jj, so that a solve multiplies where it would
+/// divide (a division's latency is on the solve's critical path); on a non-positive or
+/// non-finite pivot returns its index.
 pub(super) fn cholesky_in_place(a: &mut [f64], n: usize) -> Result<(), usize> {
     dispatch_size!(cholesky_in_place_n(a), n)
 }
@@ -93,9 +95,8 @@ fn cholesky_in_place_n(a: &mut [f64], n: usize) -> Result<(), usize> {
         if !(d > 0.0 && d.is_finite()) {
             return Err(j);
         }
-        let ljj = d.sqrt();
-        row_j[j] = ljj;
-        let inv = 1.0 / ljj;
+        let inv = 1.0 / d.sqrt();
+        row_j[j] = inv;
         for i in j + 1..n {
             let mut s = a[i * n + j];
             for k in 0..j {
@@ -107,7 +108,8 @@ fn cholesky_in_place_n(a: &mut [f64], n: usize) -> Result<(), usize> {
     Ok(())
 }
 
-/// Solves L·Lᵀ·x = b in place, L the lower triangle of the row-major n·n `l`.
+/// Solves L·Lᵀ·x = b in place, L the factor [`cholesky_in_place`] leaves in the row-major n·n
+/// `l` (its diagonal the reciprocals).
 pub(super) fn cholesky_solve(l: &[f64], n: usize, b: &mut [f64]) {
     dispatch_size!(cholesky_solve_n(l, b), n)
 }
@@ -121,14 +123,14 @@ fn cholesky_solve_n(l: &[f64], b: &mut [f64], n: usize) {
         for (lk, bk) in row.iter().zip(&b[..i]) {
             s -= lk * bk;
         }
-        b[i] = s / l[i * n + i];
+        b[i] = s * l[i * n + i];
     }
     for i in (0..n).rev() {
         let mut s = b[i];
         for k in i + 1..n {
             s -= l[k * n + i] * b[k];
         }
-        b[i] = s / l[i * n + i];
+        b[i] = s * l[i * n + i];
     }
 }
 
