@@ -6,6 +6,53 @@ use crate::equations::dynamics::{Direction, Dynamics};
 use diffsol::NalgebraContext;
 use std::cell::{Cell, RefCell};
 
+/// The `Dynamics` methods a solver test double never has called: the per-sample function.
+macro_rules! no_samples {
+    () => {
+        fn sample(
+            &self,
+            _a: f64,
+            _q: &[f64],
+            _qd: &[f64],
+            _qdd: &mut [f64],
+            _out: &mut [f64],
+        ) -> Result<(), usize> {
+            unreachable!("the solver tests sample no channels")
+        }
+    };
+}
+
+/// The `Dynamics` methods of the sensitivities, for a test double that integrates none.
+macro_rules! no_tangents {
+    () => {
+        fn force_tangent(
+            &self,
+            _a: f64,
+            _q: &[f64],
+            _qd: &[f64],
+            _qdd: &[f64],
+            _d: &Direction<'_>,
+            _out: &mut [f64],
+        ) {
+            unreachable!("the solver tests integrate no sensitivities of this model")
+        }
+        fn channel_tangent(
+            &self,
+            _a: f64,
+            _q: &[f64],
+            _qd: &[f64],
+            _qdd: &[f64],
+            _d: &Direction<'_>,
+            _out: &mut [f64],
+        ) {
+            unreachable!("the solver tests integrate no sensitivities of this model")
+        }
+        fn root_tangent(&self, _q: &[f64], _qd: &[f64], _d: &Direction<'_>, _out: &mut [f64]) {
+            unreachable!("the solver tests integrate no sensitivities of this model")
+        }
+    };
+}
+
 fn layout(name: &str, n: usize, roots: &[&str]) -> Layout {
     Layout {
         name: name.to_string(),
@@ -80,16 +127,7 @@ impl Dynamics for Linear {
         jqd[0] = -self.c;
     }
     fn channels(&self, _a: f64, _q: &[f64], _qd: &[f64], _qdd: &[f64], _out: &mut [f64]) {}
-    fn sample(
-        &self,
-        _a: f64,
-        _q: &[f64],
-        _qd: &[f64],
-        _qdd: &mut [f64],
-        _out: &mut [f64],
-    ) -> Result<(), usize> {
-        unreachable!("the solver tests sample no channels")
-    }
+    no_samples!();
     fn roots(&self, _q: &[f64], _qd: &[f64], _out: &mut [f64]) {}
     fn energy(&self, q: &[f64], qd: &[f64]) -> f64 {
         0.5 * self.inertia * qd[0] * qd[0] + 0.5 * self.k * q[0] * q[0]
@@ -213,16 +251,7 @@ impl Dynamics for DoublePendulum {
         jqd[3] = -c;
     }
     fn channels(&self, _a: f64, _q: &[f64], _qd: &[f64], _qdd: &[f64], _out: &mut [f64]) {}
-    fn sample(
-        &self,
-        _a: f64,
-        _q: &[f64],
-        _qd: &[f64],
-        _qdd: &mut [f64],
-        _out: &mut [f64],
-    ) -> Result<(), usize> {
-        unreachable!("the solver tests sample no channels")
-    }
+    no_samples!();
     fn roots(&self, _q: &[f64], _qd: &[f64], _out: &mut [f64]) {}
     fn energy(&self, q: &[f64], qd: &[f64]) -> f64 {
         let Self {
@@ -237,31 +266,7 @@ impl Dynamics for DoublePendulum {
     fn parameters(&self) -> Vec<f64> {
         vec![self.m1, self.m2, self.l1, self.l2]
     }
-    fn force_tangent(
-        &self,
-        _a: f64,
-        _q: &[f64],
-        _qd: &[f64],
-        _qdd: &[f64],
-        _d: &Direction<'_>,
-        _out: &mut [f64],
-    ) {
-        unreachable!("the solver tests integrate no sensitivities of this model")
-    }
-    fn channel_tangent(
-        &self,
-        _a: f64,
-        _q: &[f64],
-        _qd: &[f64],
-        _qdd: &[f64],
-        _d: &Direction<'_>,
-        _out: &mut [f64],
-    ) {
-        unreachable!("the solver tests integrate no sensitivities of this model")
-    }
-    fn root_tangent(&self, _q: &[f64], _qd: &[f64], _d: &Direction<'_>, _out: &mut [f64]) {
-        unreachable!("the solver tests integrate no sensitivities of this model")
-    }
+    no_tangents!();
 }
 
 /// I·q̈ = −k(q)·q with k = k_pos for q > 0 and k_neg for q < 0; root function q.
@@ -307,16 +312,7 @@ impl Dynamics for Bilinear {
         jqd[0] = 0.0;
     }
     fn channels(&self, _a: f64, _q: &[f64], _qd: &[f64], _qdd: &[f64], _out: &mut [f64]) {}
-    fn sample(
-        &self,
-        _a: f64,
-        _q: &[f64],
-        _qd: &[f64],
-        _qdd: &mut [f64],
-        _out: &mut [f64],
-    ) -> Result<(), usize> {
-        unreachable!("the solver tests sample no channels")
-    }
+    no_samples!();
     fn roots(&self, q: &[f64], _qd: &[f64], out: &mut [f64]) {
         out[0] = q[0];
     }
@@ -326,31 +322,7 @@ impl Dynamics for Bilinear {
     fn parameters(&self) -> Vec<f64> {
         vec![self.inertia, self.k_pos, self.k_neg]
     }
-    fn force_tangent(
-        &self,
-        _a: f64,
-        _q: &[f64],
-        _qd: &[f64],
-        _qdd: &[f64],
-        _d: &Direction<'_>,
-        _out: &mut [f64],
-    ) {
-        unreachable!("the solver tests integrate no sensitivities of this model")
-    }
-    fn channel_tangent(
-        &self,
-        _a: f64,
-        _q: &[f64],
-        _qd: &[f64],
-        _qdd: &[f64],
-        _d: &Direction<'_>,
-        _out: &mut [f64],
-    ) {
-        unreachable!("the solver tests integrate no sensitivities of this model")
-    }
-    fn root_tangent(&self, _q: &[f64], _qd: &[f64], _d: &Direction<'_>, _out: &mut [f64]) {
-        unreachable!("the solver tests integrate no sensitivities of this model")
-    }
+    no_tangents!();
 }
 
 /// A model whose force turns NaN once q exceeds 0.05, or whose mass is negative.
@@ -380,16 +352,7 @@ impl Dynamics for Broken {
         jqd[0] = 0.0;
     }
     fn channels(&self, _a: f64, _q: &[f64], _qd: &[f64], _qdd: &[f64], _out: &mut [f64]) {}
-    fn sample(
-        &self,
-        _a: f64,
-        _q: &[f64],
-        _qd: &[f64],
-        _qdd: &mut [f64],
-        _out: &mut [f64],
-    ) -> Result<(), usize> {
-        unreachable!("the solver tests sample no channels")
-    }
+    no_samples!();
     fn roots(&self, _q: &[f64], _qd: &[f64], _out: &mut [f64]) {}
     fn energy(&self, _q: &[f64], _qd: &[f64]) -> f64 {
         0.0
@@ -397,31 +360,7 @@ impl Dynamics for Broken {
     fn parameters(&self) -> Vec<f64> {
         Vec::new()
     }
-    fn force_tangent(
-        &self,
-        _a: f64,
-        _q: &[f64],
-        _qd: &[f64],
-        _qdd: &[f64],
-        _d: &Direction<'_>,
-        _out: &mut [f64],
-    ) {
-        unreachable!("the solver tests integrate no sensitivities of this model")
-    }
-    fn channel_tangent(
-        &self,
-        _a: f64,
-        _q: &[f64],
-        _qd: &[f64],
-        _qdd: &[f64],
-        _d: &Direction<'_>,
-        _out: &mut [f64],
-    ) {
-        unreachable!("the solver tests integrate no sensitivities of this model")
-    }
-    fn root_tangent(&self, _q: &[f64], _qd: &[f64], _d: &Direction<'_>, _out: &mut [f64]) {
-        unreachable!("the solver tests integrate no sensitivities of this model")
-    }
+    no_tangents!();
 }
 
 fn options(method: Method, rtol: f64, atol: f64) -> SolverOptions {
