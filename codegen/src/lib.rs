@@ -6,6 +6,7 @@ pub mod error;
 pub mod expr;
 pub mod generate;
 pub mod hoist;
+mod readable;
 pub mod tape;
 
 pub use derive::{Equations, derive};
