@@ -435,6 +435,87 @@ pub fn identifiable(jacobian: &DMatrix<f64>) -> Vec<usize> {
     kept
 }
 
+/// Where Levenberg–Marquardt stopped.
+struct Minimum {
+    /// The scaled parameters.
+    x: Vec<f64>,
+    /// ½‖r‖² there.
+    objective: f64,
+    /// The accepted steps.
+    iterations: usize,
+    /// True when the stopping rule was met.
+    converged: bool,
+}
+
+/// Projected Levenberg–Marquardt in the columns `active` from `x` (residuals `r`, their
+/// `jacobian` in those columns, ½‖r‖² = `f`), as [`fit`] describes it.
+fn levenberg_marquardt(
+    problem: &Problem<'_>,
+    mut x: Vec<f64>,
+    mut r: Vec<f64>,
+    mut jacobian: DMatrix<f64>,
+    active: &[usize],
+    f: f64,
+) -> Result<Minimum, FitError> {
+    let settings = problem.settings;
+    let mut f = f;
+    let mut lambda = 1e-3;
+    let (mut iterations, mut converged) = (0, active.is_empty());
+    while !converged && iterations < settings.max_iterations {
+        let residual = DVector::from_column_slice(&r);
+        let gradient = jacobian.transpose() * &residual;
+        let normal = jacobian.transpose() * &jacobian;
+        let diagonal_floor = normal.diagonal().max() * 1e-12;
+        let mut accepted = false;
+        while !accepted {
+            let mut damped = normal.clone();
+            for k in 0..active.len() {
+                damped[(k, k)] += lambda * normal[(k, k)].max(diagonal_floor);
+            }
+            let Some(cholesky) = damped.cholesky() else {
+                lambda *= 10.0;
+                continue;
+            };
+            let step = cholesky.solve(&(-&gradient));
+            let mut trial = x.clone();
+            for (k, &j) in active.iter().enumerate() {
+                trial[j] = problem.project_one(j, x[j] + step[k], x[j]);
+            }
+            let size = active
+                .iter()
+                .map(|&j| (trial[j] - x[j]).abs())
+                .fold(0.0, f64::max);
+            let largest = x.iter().fold(0.0, |m: f64, v| m.max(v.abs()));
+            if size <= STEP_TOLERANCE * (1.0 + largest) {
+                converged = true;
+                break;
+            }
+            // A run that fails (a value the model rejects) counts as no decrease.
+            match problem.residuals_at(&trial) {
+                Ok(trial_r) if half_square(&trial_r) < f => {
+                    f = half_square(&trial_r);
+                    (x, r) = (trial, trial_r);
+                    lambda = (lambda / 10.0).max(1e-12);
+                    accepted = true;
+                }
+                _ => lambda *= 10.0,
+            }
+        }
+        if accepted {
+            iterations += 1;
+            if iterations < settings.max_iterations {
+                jacobian = problem.jacobian(&x, active, r.len())?;
+            }
+        }
+    }
+    Ok(Minimum {
+        x,
+        objective: f,
+        iterations,
+        converged,
+    })
+}
+
 /// Fit the parameters `free` (from [`parse_free`]) of `model` (with its scenario applied) so
 /// that its channels `pairs` match their columns of the reference file `reference` (CSV or
 /// ISO-MME, read as `whiplash compare` reads it).
@@ -507,12 +588,12 @@ pub fn fit(
         targets,
         settings,
     };
-    let mut x: Vec<f64> = free
+    let x: Vec<f64> = free
         .iter()
         .zip(&problem.scale)
         .map(|(f, s)| f.start / s)
         .collect();
-    let mut r = problem.residuals(&start_curves)?;
+    let r = problem.residuals(&start_curves)?;
     let start_objective = half_square(&r);
     let all: Vec<usize> = (0..free.len()).collect();
     let jacobian = problem.jacobian(&x, &all, r.len())?;
@@ -522,57 +603,13 @@ pub fn fit(
         .filter(|j| !active.contains(j))
         .map(|&j| free[j].path.clone())
         .collect();
-    let mut jacobian = DMatrix::from_fn(r.len(), active.len(), |i, k| jacobian[(i, active[k])]);
-    let mut f = start_objective;
-    let mut lambda = 1e-3;
-    let (mut iterations, mut converged) = (0, active.is_empty());
-    while !converged && iterations < settings.max_iterations {
-        let residual = DVector::from_column_slice(&r);
-        let gradient = jacobian.transpose() * &residual;
-        let normal = jacobian.transpose() * &jacobian;
-        let diagonal_floor = normal.diagonal().max() * 1e-12;
-        let mut accepted = false;
-        while !accepted {
-            let mut damped = normal.clone();
-            for k in 0..active.len() {
-                damped[(k, k)] += lambda * normal[(k, k)].max(diagonal_floor);
-            }
-            let Some(cholesky) = damped.cholesky() else {
-                lambda *= 10.0;
-                continue;
-            };
-            let step = cholesky.solve(&(-&gradient));
-            let mut trial = x.clone();
-            for (k, &j) in active.iter().enumerate() {
-                trial[j] = problem.project_one(j, x[j] + step[k], x[j]);
-            }
-            let size = active
-                .iter()
-                .map(|&j| (trial[j] - x[j]).abs())
-                .fold(0.0, f64::max);
-            let largest = x.iter().fold(0.0, |m: f64, v| m.max(v.abs()));
-            if size <= STEP_TOLERANCE * (1.0 + largest) {
-                converged = true;
-                break;
-            }
-            // A run that fails (a value the model rejects) counts as no decrease.
-            match problem.residuals_at(&trial) {
-                Ok(trial_r) if half_square(&trial_r) < f => {
-                    f = half_square(&trial_r);
-                    (x, r) = (trial, trial_r);
-                    lambda = (lambda / 10.0).max(1e-12);
-                    accepted = true;
-                }
-                _ => lambda *= 10.0,
-            }
-        }
-        if accepted {
-            iterations += 1;
-            if iterations < settings.max_iterations {
-                jacobian = problem.jacobian(&x, &active, r.len())?;
-            }
-        }
-    }
+    let jacobian = DMatrix::from_fn(r.len(), active.len(), |i, k| jacobian[(i, active[k])]);
+    let Minimum {
+        x,
+        objective: f,
+        iterations,
+        converged,
+    } = levenberg_marquardt(&problem, x, r, jacobian, &active, start_objective)?;
     let fitted = problem.model(&x)?;
     let end_curves = run_curves(fitted.clone(), settings)?;
     let comparison = |curves: &[Curve]| -> Result<Comparison, FitError> {
