@@ -47,13 +47,8 @@ impl Workspace {
         qd: &[f64],
     ) -> Result<(), usize> {
         dynamics.mass_and_force(a_v, q, qd, &mut self.mass, &mut self.force);
-        if let Err(pivot) = cholesky_in_place(&mut self.mass, self.n) {
-            self.qdd.fill(f64::NAN);
-            return Err(pivot);
-        }
         self.qdd.copy_from_slice(&self.force);
-        cholesky_solve(&self.mass, self.n, &mut self.qdd);
-        Ok(())
+        factor_and_solve(&mut self.mass, &mut self.qdd).inspect_err(|_| self.qdd.fill(f64::NAN))
     }
 }
 
