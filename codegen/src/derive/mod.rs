@@ -573,19 +573,25 @@ impl Builder<'_> {
         }
     }
 
-    /// Jacobian parts: ∂f/∂q − ∂(M·a)/∂q at a = q̈, and ∂f/∂q̇.
-    fn jacobian_parts(&mut self, chain: &Chain, mass: &[Id], force: &[Id]) -> (Vec<Id>, Vec<Id>) {
+    /// M·q̈, row by row, with q̈ the accelerations' variables.
+    fn mass_times_accelerations(&mut self, chain: &Chain, mass: &[Id]) -> Vec<Id> {
         let n = chain.q.len();
-        let mut jac_q = Vec::with_capacity(n * n);
-        let mut jac_qd = Vec::with_capacity(n * n);
-        let m_a: Vec<Id> = (0..n)
+        (0..n)
             .map(|r| {
                 let terms: Vec<Id> = (0..n)
                     .map(|c| self.g.mul(mass[r * n + c], chain.qdd[c]))
                     .collect();
                 self.g.sum(terms)
             })
-            .collect();
+            .collect()
+    }
+
+    /// Jacobian parts: ∂f/∂q − ∂(M·a)/∂q at a = q̈, and ∂f/∂q̇.
+    fn jacobian_parts(&mut self, chain: &Chain, mass: &[Id], force: &[Id]) -> (Vec<Id>, Vec<Id>) {
+        let n = chain.q.len();
+        let mut jac_q = Vec::with_capacity(n * n);
+        let mut jac_qd = Vec::with_capacity(n * n);
+        let m_a = self.mass_times_accelerations(chain, mass);
         for r in 0..n {
             for &qc in &chain.q {
                 let df = self.g.diff(force[r], qc);
@@ -601,8 +607,8 @@ impl Builder<'_> {
         (jac_q, jac_qd)
     }
 
-    /// The tangents of the residual and the channels, built last so the nodes of the other
-    /// functions keep their ids.
+    /// The tangents of the residual, the channels and the roots, built last so the nodes of
+    /// the other functions keep their ids.
     fn tangents(
         &mut self,
         chain: &Chain,
@@ -622,15 +628,8 @@ impl Builder<'_> {
             .map(|p| format!("d_{}", p.field))
             .collect();
         let params: Vec<Id> = fields.iter().map(|f| self.g.var(f)).collect();
-        let residual_of: Vec<Id> = (0..n)
-            .map(|r| {
-                let terms: Vec<Id> = (0..n)
-                    .map(|c| self.g.mul(mass[r * n + c], chain.qdd[c]))
-                    .collect();
-                let m_a = self.g.sum(terms);
-                self.g.sub(force[r], m_a)
-            })
-            .collect();
+        let m_a = self.mass_times_accelerations(chain, mass);
+        let residual_of: Vec<Id> = (0..n).map(|r| self.g.sub(force[r], m_a[r])).collect();
         let param_ids: Vec<Id> = self.params.iter().map(|p| p.id).collect();
         let seed = |with_qdd: bool| {
             let (chain_q, chain_qd, chain_qdd) = (&chain.q, &chain.qd, &chain.qdd);
