@@ -115,16 +115,7 @@ pub fn simulate(prepared: &Prepared, options: &SolverOptions) -> Result<Simulati
             let a_v = pulse(tk);
             // q̈ and the channels from one generated function (as `solve::accelerations`, then
             // `channels`, would give them)
-            dynamics
-                .sample(a_v, q, qd, &mut qdd, &mut row[..nc])
-                .map_err(|pivot| solve::SolveError::MassNotPositiveDefinite { t: tk, pivot })?;
-            if qdd.iter().any(|v| !v.is_finite()) {
-                return Err(solve::SolveError::NonFinite {
-                    t: tk,
-                    what: "acceleration",
-                }
-                .into());
-            }
+            solve::sample(dynamics, tk, a_v, q, qd, &mut qdd, &mut row[..nc])?;
         }
         let block = &rows[..times.len() * nc];
         for (c, column) in columns.iter_mut().enumerate() {

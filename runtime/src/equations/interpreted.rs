@@ -236,7 +236,15 @@ impl Dynamics for Interpreted {
 
     fn root_tangent(&self, q: &[f64], qd: &[f64], direction: &Direction<'_>, out: &mut [f64]) {
         // the roots read neither the pulse nor q̈: any values serve
-        self.eval_tangent(&self.root_tangent, 0.0, q, qd, direction.qdd, direction, out);
+        self.eval_tangent(
+            &self.root_tangent,
+            0.0,
+            q,
+            qd,
+            direction.qdd,
+            direction,
+            out,
+        );
     }
 }
 

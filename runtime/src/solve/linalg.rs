@@ -144,6 +144,27 @@ pub fn accelerations(
 ) -> Result<(), SolveError> {
     let result = work.eval_qdd(dynamics, a_v, q, qd);
     qdd.copy_from_slice(&work.qdd);
+    checked(result, t, qdd)
+}
+
+/// One output sample through [`Dynamics::sample`]: q̈ into `qdd` and every channel into `out`,
+/// with the errors of [`accelerations`]. Does not allocate.
+#[allow(clippy::too_many_arguments)]
+pub fn sample(
+    dynamics: &dyn Dynamics,
+    t: f64,
+    a_v: f64,
+    q: &[f64],
+    qd: &[f64],
+    qdd: &mut [f64],
+    out: &mut [f64],
+) -> Result<(), SolveError> {
+    let result = dynamics.sample(a_v, q, qd, qdd, out);
+    checked(result, t, qdd)
+}
+
+/// The error of accelerations `qdd` at time `t` (s) whose solve gave `result`.
+fn checked(result: Result<(), usize>, t: f64, qdd: &[f64]) -> Result<(), SolveError> {
     match result {
         Err(pivot) => Err(SolveError::MassNotPositiveDefinite { t, pivot }),
         Ok(()) if qdd.iter().any(|v| !v.is_finite()) => Err(SolveError::NonFinite {

@@ -24,7 +24,7 @@ mod linalg;
 mod options;
 
 pub use driver::{integrate, integrate_with_sensitivities};
-pub use linalg::{Workspace, accelerations, factor_and_solve, tangent_accelerations};
+pub use linalg::{Workspace, accelerations, factor_and_solve, sample, tangent_accelerations};
 pub use options::{
     Method, RootEvent, Sensitivity, SolveError, SolverOptions, SolverStats, Trajectory,
     UnknownMethod,
