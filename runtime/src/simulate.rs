@@ -222,19 +222,44 @@ pub(crate) const FLAG_CHANNELS: [&str; 1] = ["hr_contact"];
 /// at the output sample rate; the criteria are then computed from the filtered channels.
 pub fn filter(simulation: &mut Simulation, filters: &[ChannelFilter]) -> Result<(), RunError> {
     let classes = filter_classes(&simulation.channels, filters)?;
-    let rate = match simulation.t.as_slice() {
-        [t0, .., last] if last > t0 => (simulation.t.len() - 1) as f64 / (last - t0),
+    let named: BTreeMap<String, CfcClass> = classes
+        .iter()
+        .map(|(&i, &class)| (simulation.channels[i].name.clone(), class))
+        .collect();
+    apply_filters(
+        &simulation.t,
+        &simulation.channels,
+        &mut simulation.columns,
+        &named,
+    )?;
+    simulation.filters.extend(named);
+    Ok(())
+}
+
+/// The CFC filters `named` (class by channel name, as [`Simulation::filters`] holds them)
+/// applied to `columns` of `channels` sampled at times `t`: a run's channels, or their
+/// derivatives, which the filter being linear are filtered the same way.
+pub(crate) fn apply_filters(
+    t: &[f64],
+    channels: &[ChannelInfo],
+    columns: &mut [Vec<f64>],
+    named: &BTreeMap<String, CfcClass>,
+) -> Result<(), RunError> {
+    let rate = match t {
+        [t0, .., last] if last > t0 => (t.len() - 1) as f64 / (last - t0),
         _ => {
             return Err(RunError::Filter(
                 "a single sample cannot be filtered".into(),
             ));
         }
     };
-    for (&i, &class) in &classes {
-        let name = &simulation.channels[i].name;
-        simulation.columns[i] = cfc_filter(&simulation.columns[i], rate, class)
-            .map_err(|e| RunError::Filter(format!("`{name}`: {e}")))?;
-        simulation.filters.insert(name.clone(), class);
+    // in channel order, so the first channel that cannot be filtered is the one named
+    for (channel, column) in channels.iter().zip(columns.iter_mut()) {
+        if let Some(&class) = named.get(&channel.name) {
+            let name = &channel.name;
+            *column = cfc_filter(column, rate, class)
+                .map_err(|e| RunError::Filter(format!("`{name}`: {e}")))?;
+        }
     }
     Ok(())
 }

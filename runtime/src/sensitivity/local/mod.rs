@@ -23,7 +23,6 @@ use crate::equations::dynamics::Direction;
 use crate::equations::prepare::Prepared;
 use crate::error::{RunError, SensitivityError};
 use crate::present::roles::Roles;
-use crate::signal::cfc_filter;
 use crate::simulate::{self, ChannelFilter, Simulation};
 use crate::solve::{self, Sensitivity, SolverOptions};
 use rayon::prelude::*;
@@ -319,13 +318,7 @@ fn sensitivity_run(
             root_derivative,
         });
     }
-    let rate = 1.0 / sample;
-    for (name, &class) in &simulation.filters {
-        if let Some(c) = layout.channel(name) {
-            columns[c] = cfc_filter(&columns[c], rate, class)
-                .map_err(|e| RunError::Filter(format!("`{name}`: {e}")))?;
-        }
-    }
+    simulate::apply_filters(t, &layout.channels, &mut columns, &simulation.filters)?;
     for (channel, column) in layout.channels.iter().zip(&columns) {
         if let Some(k) = column.iter().position(|v| !v.is_finite()) {
             return Err(RunError::NotFinite {
