@@ -212,7 +212,7 @@ fn sensitivity_run(
     let model = &prepared.model;
     let dynamics = &*prepared.dynamics;
     let layout = dynamics.layout();
-    let (n, nc, nr) = (layout.n(), layout.channels.len(), layout.roots.len());
+    let (n, nc) = (layout.n(), layout.channels.len());
     let scale = parameter.scale();
     let mut params = vec![0.0; layout.parameters.len()];
     if let Some(j) = layout.parameters.iter().position(|p| *p == parameter.path) {
@@ -267,9 +267,7 @@ fn sensitivity_run(
     let mut columns: Vec<Vec<f64>> = (0..nc).map(|_| vec![0.0; t.len()]).collect();
     let mut sides: Vec<Option<KinkSide>> = vec![None; KINK_POINTS.len() * kinks.len()];
     let mut work = solve::Workspace::new(n);
-    let (mut qdd, mut sdd, mut jerk) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-    let (mut out, mut roots) = (vec![0.0; nc], vec![0.0; nr]);
-    let zero = vec![0.0; layout.parameters.len()];
+    let (mut qdd, mut sdd, mut out) = (vec![0.0; n], vec![0.0; n], vec![0.0; nc]);
     for (position, (&tk, &(_, index))) in grid.iter().zip(&times).enumerate() {
         let y = trajectory.sample(position);
         let (q, qd, s, sd) = (&y[..n], &y[n..2 * n], &y[2 * n..3 * n], &y[3 * n..]);
@@ -292,31 +290,22 @@ fn sensitivity_run(
             continue;
         }
         let root = kinks[(index - t.len()) / KINK_POINTS.len()].1;
-        let derivatives: Vec<f64> = out.iter().map(|v| v / scale).collect();
-        dynamics.root_tangent(q, qd, &direction, &mut roots);
-        let root_derivative = roots[root] / scale;
-        // the rates: the derivative along time, (q̇, q̈, q⃛) and the pulse's jerk
-        let mut along_time = Direction {
-            a_v: model.pulse.jerk(tk),
-            q: qd,
-            qd: &qdd,
+        let at = Instant {
+            t: tk,
+            a_v,
+            q,
+            qd,
             qdd: &qdd,
-            params: &zero,
         };
-        solve::tangent_accelerations(dynamics, a_v, q, qd, &qdd, &along_time, &mut jerk, &work);
-        along_time.qdd = &jerk;
-        let mut rates = vec![0.0; nc];
-        dynamics.channel_tangent(a_v, q, qd, &qdd, &along_time, &mut rates);
-        dynamics.root_tangent(q, qd, &along_time, &mut roots);
-        let mut values = vec![0.0; nc];
-        dynamics.channels(a_v, q, qd, &qdd, &mut values);
-        sides[index - t.len()] = Some(KinkSide {
-            values,
-            rates,
+        let derivatives: Vec<f64> = out.iter().map(|v| v / scale).collect();
+        sides[index - t.len()] = Some(kink_side(
+            prepared,
+            &at,
+            &direction,
             derivatives,
-            root_rate: roots[root],
-            root_derivative,
-        });
+            (root, scale),
+            &work,
+        ));
     }
     simulate::apply_filters(t, &layout.channels, &mut columns, &simulation.filters)?;
     for (channel, column) in layout.channels.iter().zip(&columns) {
@@ -332,6 +321,60 @@ fn sensitivity_run(
         .map(|_| std::array::from_fn(|_| sides.next().expect("four points per kink")))
         .collect();
     Ok((columns, kinks))
+}
+
+/// One instant of a run: time (s), pulse, state and accelerations.
+struct Instant<'a> {
+    t: f64,
+    a_v: f64,
+    q: &'a [f64],
+    qd: &'a [f64],
+    qdd: &'a [f64],
+}
+
+/// One side of a root crossing at `at`: the channels, their rates and their derivatives along
+/// the parameter's `direction` (already found, per SI unit), and the root function's rate and
+/// derivative; `root` is the root's index, `scale` the direction's size. `work` holds the
+/// factor of M at `at`.
+fn kink_side(
+    prepared: &Prepared,
+    at: &Instant<'_>,
+    direction: &Direction<'_>,
+    derivatives: Vec<f64>,
+    (root, scale): (usize, f64),
+    work: &solve::Workspace,
+) -> KinkSide {
+    let dynamics = &*prepared.dynamics;
+    let layout = dynamics.layout();
+    let (n, nc) = (layout.n(), layout.channels.len());
+    let Instant { t, a_v, q, qd, qdd } = *at;
+    let mut roots = vec![0.0; layout.roots.len()];
+    dynamics.root_tangent(q, qd, direction, &mut roots);
+    let root_derivative = roots[root] / scale;
+    // the rates: the derivative along time, (q̇, q̈, q⃛) and the pulse's jerk
+    let zero = vec![0.0; layout.parameters.len()];
+    let mut jerk = vec![0.0; n];
+    let mut along_time = Direction {
+        a_v: prepared.model.pulse.jerk(t),
+        q: qd,
+        qd: qdd,
+        qdd,
+        params: &zero,
+    };
+    solve::tangent_accelerations(dynamics, a_v, q, qd, qdd, &along_time, &mut jerk, work);
+    along_time.qdd = &jerk;
+    let mut rates = vec![0.0; nc];
+    dynamics.channel_tangent(a_v, q, qd, qdd, &along_time, &mut rates);
+    dynamics.root_tangent(q, qd, &along_time, &mut roots);
+    let mut values = vec![0.0; nc];
+    dynamics.channels(a_v, q, qd, qdd, &mut values);
+    KinkSide {
+        values,
+        rates,
+        derivatives,
+        root_rate: roots[root],
+        root_derivative,
+    }
 }
 
 /// Run `prepared` (filtered as `filters` say) and differentiate its criteria and peaks with
