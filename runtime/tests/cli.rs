@@ -278,6 +278,14 @@ fn compare_rates_channels_against_a_reference() {
     let html = std::fs::read_to_string(report.join("report.html")).unwrap();
     assert!(html.contains("Against measured curves (ISO/TS 18571)"));
     assert!(html.contains("<td>excellent</td>"));
+    // the sensitivity section: the tornado charts of NICmax and both OC moment peaks
+    assert!(html.contains("<h2>Sensitivity</h2>"));
+    for output in ["nic_max", "moment_oc.min", "moment_oc.max"] {
+        assert!(
+            html.contains(&format!("Normalised sensitivities of {output}")),
+            "{output}"
+        );
+    }
     let _ = std::fs::remove_dir_all(report);
 
     let csv = run.join("channels.csv");
