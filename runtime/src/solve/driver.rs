@@ -1,7 +1,7 @@
 //! The integration driver: builds the solver, steps it through the stop times, locates the
 //! roots, restarts at them and fills the output grid from the dense output.
 
-use std::cell::{Cell, RefCell};
+use std::cell::Cell;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
 use diffsol::{
@@ -9,9 +9,10 @@ use diffsol::{
     Vector, error::OdeSolverError,
 };
 
-use super::adapter::{Fault, Mat, Model, Vec64};
-use super::linalg::Workspace;
-use super::{Method, RootEvent, Sensitivity, SolveError, SolverOptions, SolverStats, Trajectory};
+use super::adapter::{Mat, Model, Vec64};
+use super::grid::{Output, Stops, record_crossings, validate};
+use super::system::System;
+use super::{Method, Sensitivity, SolveError, SolverOptions, SolverStats, Trajectory};
 use crate::equations::dynamics::Dynamics;
 
 type Lu = NalgebraLU<f64>;
@@ -58,24 +59,11 @@ pub fn integrate_with_sensitivities(
 ) -> Result<Trajectory, SolveError> {
     let n = dynamics.layout().n();
     validate(n, sensitivities.len(), y0, t_eval, options)?;
-    let nroots = dynamics.layout().roots.len();
     let t0 = t_eval[0];
     let t_end = t_eval[t_eval.len() - 1];
     let model = Model {
-        dynamics,
-        pulse,
-        n,
-        sensitivities,
-        nroots,
-        use_roots: options.restart_at_roots,
-        y0,
+        system: System::new(dynamics, pulse, sensitivities, options.restart_at_roots, y0),
         ctx: NalgebraContext::default(),
-        work: RefCell::new(Workspace::new(n)),
-        rhs_evals: Cell::new(0),
-        jacobian_evals: Cell::new(0),
-        jac_mul_evals: Cell::new(0),
-        root_evals: Cell::new(0),
-        fault: Cell::new(None),
     };
     let mut problem = OdeBuilder::<Mat>::new()
         .t0(t0)
@@ -88,39 +76,22 @@ pub fn integrate_with_sensitivities(
     // a step this short on the solve's time scale means the integration has failed
     problem.ode_options.min_timestep = (1e-14 * span).max(f64::EPSILON);
     let model = &problem.eqn;
+    let system = &model.system;
 
-    let mut out = Output::new(t_eval, model.nstates(), nroots);
-    out.write_initial(y0, model);
+    let mut out = Output::new(t_eval, system.nstates(), system.nroots);
+    out.write_initial(y0, system);
     if t_end <= t0 {
         for k in 1..t_eval.len() {
-            out.write(k, y0, model);
+            out.write(k, y0, system);
         }
-        return Ok(out.finish(model, Default::default(), 0));
+        return Ok(out.finish(system, Default::default(), 0));
     }
-    // stop times: the breakpoints strictly inside (t0, t_end), then t_end
-    let guard = 1e-12 * span;
-    let mut stops: Vec<f64> = breakpoints
-        .iter()
-        .copied()
-        .filter(|&b| b.is_finite() && b > t0 + guard && b < t_end - guard)
-        .collect();
-    stops.sort_by(f64::total_cmp);
-    stops.dedup_by(|a, b| (*a - *b).abs() <= guard);
-    stops.push(t_end);
-    let max_step = options.max_step.unwrap_or_else(|| {
-        let mut shortest = span;
-        let mut previous = t0;
-        for &stop in &stops {
-            shortest = shortest.min(stop - previous);
-            previous = stop;
-        }
-        shortest / 20.0
-    });
+    let stops = Stops::new(t0, t_end, breakpoints, options);
 
     let last_t = Cell::new(t0);
     let ctx = Ctx {
-        stops: &stops,
-        max_step,
+        stops: &stops.times,
+        max_step: stops.max_step,
         options,
         last_t: &last_t,
     };
@@ -143,7 +114,7 @@ pub fn integrate_with_sensitivities(
         }
     }));
     match result {
-        Ok(Ok((stats, restarts))) => Ok(out.finish(model, stats, restarts)),
+        Ok(Ok((stats, restarts))) => Ok(out.finish(system, stats, restarts)),
         Ok(Err(e)) => Err(e),
         Err(payload) => {
             let cause = payload
@@ -157,45 +128,6 @@ pub fn integrate_with_sensitivities(
             })
         }
     }
-}
-
-fn validate(
-    n: usize,
-    sensitivities: usize,
-    y0: &[f64],
-    t_eval: &[f64],
-    options: &SolverOptions,
-) -> Result<(), SolveError> {
-    let invalid = |msg: String| Err(SolveError::InvalidInput(msg));
-    let m = 2 * n * (1 + sensitivities);
-    if y0.len() != m {
-        return invalid(format!(
-            "y0 has {} values, expected 2n·(1 + sensitivities) = {m}",
-            y0.len(),
-        ));
-    }
-    if let Some(i) = y0.iter().position(|v| !v.is_finite()) {
-        return invalid(format!("y0[{i}] is not finite"));
-    }
-    if t_eval.is_empty() {
-        return invalid("t_eval is empty".to_string());
-    }
-    if let Some(i) = t_eval.iter().position(|v| !v.is_finite()) {
-        return invalid(format!("t_eval[{i}] is not finite"));
-    }
-    if let Some(i) = t_eval.windows(2).position(|w| w[1] < w[0]) {
-        return invalid(format!("t_eval decreases at index {}", i + 1));
-    }
-    if let Some(h) = options.max_step.filter(|h| h.is_nan() || *h <= 0.0) {
-        return invalid(format!("max_step must be positive, got {h}"));
-    }
-    if !(options.rtol > 0.0 && options.atol > 0.0) {
-        return invalid(format!(
-            "tolerances must be positive (rtol {}, atol {})",
-            options.rtol, options.atol
-        ));
-    }
-    Ok(())
 }
 
 /// Maps a diffsol error to a [`SolveError`].
@@ -233,16 +165,10 @@ fn solver_error(e: DiffsolError, t: f64) -> SolveError {
 
 /// A failed step is reported by its first fault (NaN, indefinite M) if there was one.
 fn fault_or(model: &Model<'_>, e: DiffsolError, t: f64) -> SolveError {
-    match model.fault.get() {
-        Some(Fault::NonFinite(t)) => SolveError::NonFinite {
-            t,
-            what: "right-hand side",
-        },
-        Some(Fault::NotPositiveDefinite(t, pivot)) => {
-            SolveError::MassNotPositiveDefinite { t, pivot }
-        }
-        None => solver_error(e, t),
-    }
+    model
+        .system
+        .take_fault()
+        .unwrap_or_else(|| solver_error(e, t))
 }
 
 struct Ctx<'a> {
@@ -251,91 +177,6 @@ struct Ctx<'a> {
     max_step: f64,
     options: &'a SolverOptions,
     last_t: &'a Cell<f64>,
-}
-
-/// The output grid being filled, and the root crossings found.
-struct Output<'a> {
-    t_eval: &'a [f64],
-    m: usize,
-    y: Vec<f64>,
-    /// Next sample to write.
-    col: usize,
-    events: Vec<RootEvent>,
-    /// Grid detection: last non-zero sign of each root function and the time it was seen.
-    last_sign: Vec<(f64, f64)>,
-    g: Vec<f64>,
-}
-
-impl<'a> Output<'a> {
-    fn new(t_eval: &'a [f64], m: usize, nroots: usize) -> Self {
-        Self {
-            t_eval,
-            m,
-            y: vec![0.0; t_eval.len() * m],
-            col: 0,
-            events: Vec::new(),
-            last_sign: vec![(0.0, 0.0); nroots],
-            g: vec![0.0; nroots],
-        }
-    }
-
-    fn write_initial(&mut self, y0: &[f64], model: &Model<'_>) {
-        self.y[..self.m].copy_from_slice(y0);
-        model.roots(y0, &mut self.g);
-        for (s, &g) in self.last_sign.iter_mut().zip(&self.g) {
-            *s = (self.t_eval[0], g);
-        }
-        self.col = 1;
-    }
-
-    /// Writes sample k; without the solver's root finder, detects crossings between samples.
-    /// Returns false if the sample is not finite.
-    fn write(&mut self, k: usize, y: &[f64], model: &Model<'_>) -> bool {
-        // one pass that copies and checks (a short `copy_from_slice` is a libc call per sample)
-        let mut finite = true;
-        for (d, &v) in self.y[k * self.m..(k + 1) * self.m].iter_mut().zip(y) {
-            *d = v;
-            finite &= v.is_finite();
-        }
-        if model.use_roots || self.g.is_empty() {
-            return finite;
-        }
-        let t = self.t_eval[k];
-        model.roots(y, &mut self.g);
-        for (i, (&g, last)) in self.g.iter().zip(self.last_sign.iter_mut()).enumerate() {
-            if g == 0.0 || !g.is_finite() {
-                continue;
-            }
-            let (t_last, g_last) = *last;
-            if g_last != 0.0 && (g > 0.0) != (g_last > 0.0) {
-                // secant estimate of the crossing between the two samples
-                let tc = t_last + (t - t_last) * g_last / (g_last - g);
-                self.events.push(RootEvent {
-                    t: tc,
-                    root: i,
-                    rising: g > 0.0,
-                });
-            }
-            *last = (t, g);
-        }
-        finite
-    }
-
-    fn finish(mut self, model: &Model<'_>, mut stats: SolverStats, restarts: usize) -> Trajectory {
-        // grid detection finds crossings sample by sample, their secant times can interleave
-        self.events.sort_by(|a, b| a.t.total_cmp(&b.t));
-        stats.rhs_evals = model.rhs_evals.get();
-        stats.jacobian_evals = model.jacobian_evals.get();
-        stats.jac_mul_evals = model.jac_mul_evals.get();
-        stats.root_evals = model.root_evals.get();
-        stats.restarts = restarts;
-        Trajectory {
-            t: self.t_eval.to_vec(),
-            y: self.y,
-            events: self.events,
-            stats,
-        }
-    }
 }
 
 /// Steps `solver` through the stop times, writing the output grid and handling roots.
@@ -351,14 +192,14 @@ where
     S: OdeSolverMethod<'p, Model<'m>>,
 {
     let model: &'p Model<'m> = &solver.problem().eqn;
-    let m = model.nstates();
-    let nroots = model.nroots;
+    let m = model.system.nstates();
+    let nroots = model.system.nroots;
     let t_eval = out.t_eval;
     let mut ybuf = Vec64::zeros(m, model.ctx);
     let mut dybuf = vec![0.0; m];
     // the state at the start of the current step, whose root values (those the solver's root
     // finder compares with) are computed only when a root is found; and the values at a root
-    let mut y_last = model.y0.to_vec();
+    let mut y_last = model.system.y0.to_vec();
     let mut g_last = vec![0.0; nroots];
     let mut g_root = vec![0.0; nroots];
     let mut restarts = 0;
@@ -376,7 +217,7 @@ where
             solver
                 .interpolate_inplace(t, ybuf)
                 .map_err(|e| solver_error(e, t))?;
-            if !out.write(out.col, ybuf.batch_as_slice(0), model) {
+            if !out.write(out.col, ybuf.batch_as_slice(0), &model.system) {
                 return Err(SolveError::NonFinite { t, what: "state" });
             }
             out.col += 1;
@@ -405,11 +246,11 @@ where
         let reason = solver
             .step()
             .map_err(|e| fault_or(model, e, solver.state().t))?;
-        model.fault.set(None);
+        model.system.fault.set(None);
         match reason {
             OdeSolverStopReason::InternalTimestep => {
                 write_until(&solver, out, &mut ybuf, solver.state().t)?;
-                if model.use_roots {
+                if model.system.use_roots {
                     y_last.copy_from_slice(solver.state().y.batch_as_slice(0));
                 }
             }
@@ -429,7 +270,7 @@ where
                     }
                     stop += 1;
                 }
-                if model.use_roots {
+                if model.system.use_roots {
                     y_last.copy_from_slice(solver.state().y.batch_as_slice(0));
                 }
             }
@@ -438,8 +279,8 @@ where
                 solver
                     .interpolate_inplace(t_root, &mut ybuf)
                     .map_err(|e| solver_error(e, t_root))?;
-                model.roots(ybuf.batch_as_slice(0), &mut g_root);
-                model.roots(&y_last, &mut g_last);
+                model.system.roots(ybuf.batch_as_slice(0), &mut g_root);
+                model.system.roots(&y_last, &mut g_last);
                 record_crossings(&mut out.events, t_root, index, &g_last, &g_root);
                 y_last.copy_from_slice(ybuf.batch_as_slice(0));
                 // continue from the root: the next step starts on the far side of the kink
@@ -453,7 +294,7 @@ where
                         if stop + 1 == ctx.stops.len() {
                             let y = solver.state().y.batch_as_slice(0).to_vec();
                             while out.col < t_eval.len() {
-                                if !out.write(out.col, &y, model) {
+                                if !out.write(out.col, &y, &model.system) {
                                     return Err(SolveError::NonFinite {
                                         t: t_root,
                                         what: "state",
@@ -486,21 +327,6 @@ where
     Ok((stats, restarts))
 }
 
-/// Record the root `index` located at `t`, and any other root function that crossed with it
-/// (values `before` at the start of the step, `at` the root).
-fn record_crossings(events: &mut Vec<RootEvent>, t: f64, index: usize, before: &[f64], at: &[f64]) {
-    for (i, (&g0, &g1)) in before.iter().zip(at).enumerate() {
-        let crossed = g0 != 0.0 && g1 * g0 < 0.0;
-        if i == index || crossed {
-            events.push(RootEvent {
-                t,
-                root: i,
-                rising: g0 < 0.0,
-            });
-        }
-    }
-}
-
 /// Pins the solver at `t` (within its last step) and restarts it there, with ẏ re-evaluated
 /// on the far side of the kink.
 fn restart<'p, 'm: 'p, S>(
@@ -513,17 +339,9 @@ where
     S: OdeSolverMethod<'p, Model<'m>>,
 {
     solver.state_mut_back(t).map_err(|e| solver_error(e, t))?;
-    model.rhs(solver.state().y.batch_as_slice(0), t, dy);
-    if let Some(fault) = model.fault.take() {
-        return Err(match fault {
-            Fault::NonFinite(t) => SolveError::NonFinite {
-                t,
-                what: "right-hand side",
-            },
-            Fault::NotPositiveDefinite(t, pivot) => {
-                SolveError::MassNotPositiveDefinite { t, pivot }
-            }
-        });
+    model.system.rhs(solver.state().y.batch_as_slice(0), t, dy);
+    if let Some(fault) = model.system.take_fault() {
+        return Err(fault);
     }
     solver
         .state_mut()

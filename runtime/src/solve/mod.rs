@@ -20,8 +20,10 @@
 
 mod adapter;
 mod driver;
+mod grid;
 mod linalg;
 mod options;
+mod system;
 
 pub use driver::{integrate, integrate_with_sensitivities};
 pub use linalg::{Workspace, accelerations, factor_and_solve, sample, tangent_accelerations};

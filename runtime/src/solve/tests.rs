@@ -1,10 +1,8 @@
-use super::adapter::Model;
 use super::linalg::{Workspace, cholesky_in_place, cholesky_solve};
+use super::system::System;
 use super::*;
 use crate::equations::dynamics::Layout;
 use crate::equations::dynamics::{Direction, Dynamics};
-use diffsol::NalgebraContext;
-use std::cell::{Cell, RefCell};
 
 /// The `Dynamics` methods a solver test double never has called: the per-sample function.
 macro_rules! no_samples {
@@ -675,22 +673,7 @@ fn jacobian_matches_finite_differences() {
     let dynamics = DoublePendulum::new(0.3);
     let pulse = |t: f64| 80.0 * (std::f64::consts::PI * t / 0.1).sin();
     let y0 = [0.3, -0.4, 1.5, -2.0];
-    let model = Model {
-        dynamics: &dynamics,
-        pulse: &pulse,
-        n: 2,
-        sensitivities: &[],
-        nroots: 0,
-        use_roots: false,
-        y0: &y0,
-        ctx: NalgebraContext::default(),
-        work: RefCell::new(Workspace::new(2)),
-        rhs_evals: Cell::new(0),
-        jacobian_evals: Cell::new(0),
-        jac_mul_evals: Cell::new(0),
-        root_evals: Cell::new(0),
-        fault: Cell::new(None),
-    };
+    let model = System::new(&dynamics, &pulse, &[], false, &y0);
     let (m, t) = (4, 0.03);
     let mut jac = vec![f64::NAN; m * m];
     model.jacobian(&y0, t, &mut jac);

@@ -1,0 +1,223 @@
+//! The equations as every method integrates them: the first-order system y = (q, q̇), its
+//! right-hand side with the forward sensitivities, its Jacobian blocks and root functions,
+//! the work counters, and the faults noted for the driver to report. Nothing here names a
+//! solver library.
+
+use std::cell::{Cell, RefCell};
+
+use super::linalg::{Workspace, cholesky_solve};
+use super::{Sensitivity, SolveError};
+use crate::equations::dynamics::{Direction, Dynamics};
+
+/// What went wrong inside a right-hand side or Jacobian evaluation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) enum Fault {
+    NonFinite(f64),
+    NotPositiveDefinite(f64, usize),
+}
+
+/// The equations of one solve.
+pub(super) struct System<'m> {
+    pub(super) dynamics: &'m dyn Dynamics,
+    pub(super) pulse: &'m dyn Fn(f64) -> f64,
+    pub(super) n: usize,
+    /// The forward sensitivities integrated with the state, each as (s, ṡ) after it.
+    pub(super) sensitivities: &'m [Sensitivity<'m>],
+    pub(super) nroots: usize,
+    /// Expose the root functions to the solver's root finder.
+    pub(super) use_roots: bool,
+    pub(super) y0: &'m [f64],
+    pub(super) work: RefCell<Workspace>,
+    pub(super) rhs_evals: Cell<usize>,
+    pub(super) jacobian_evals: Cell<usize>,
+    pub(super) jac_mul_evals: Cell<usize>,
+    pub(super) root_evals: Cell<usize>,
+    /// The first fault since the last accepted step.
+    pub(super) fault: Cell<Option<Fault>>,
+}
+
+impl System<'_> {
+    pub(super) fn note_fault(&self, fault: Fault) {
+        if self.fault.get().is_none() {
+            self.fault.set(Some(fault));
+        }
+    }
+
+    /// Number of states: 2n, and 2n more per sensitivity.
+    pub(super) fn nstates(&self) -> usize {
+        2 * self.n * (1 + self.sensitivities.len())
+    }
+
+    /// ẏ = (q̇, M⁻¹f) at (t, y), and for each sensitivity (s, ṡ): (ṡ, M⁻¹·δR).
+    pub(super) fn rhs(&self, y: &[f64], t: f64, out: &mut [f64]) {
+        self.rhs_evals.set(self.rhs_evals.get() + 1);
+        let n = self.n;
+        let (q, qd) = (&y[..n], &y[n..2 * n]);
+        let mut work = self.work.borrow_mut();
+        let a_v = (self.pulse)(t);
+        if let Err(pivot) = work.eval_qdd(self.dynamics, a_v, q, qd) {
+            self.note_fault(Fault::NotPositiveDefinite(t, pivot));
+        }
+        out[..n].copy_from_slice(qd);
+        out[n..2 * n].copy_from_slice(&work.qdd);
+        let Workspace { mass, qdd, tmp, .. } = &mut *work;
+        for (j, sensitivity) in self.sensitivities.iter().enumerate() {
+            let block = 2 * n * (j + 1);
+            let (s, sd) = (&y[block..block + n], &y[block + n..block + 2 * n]);
+            let direction = Direction {
+                a_v: (sensitivity.pulse)(t),
+                q: s,
+                qd: sd,
+                qdd,
+                params: &sensitivity.params,
+            };
+            self.dynamics
+                .force_tangent(a_v, q, qd, qdd, &direction, tmp);
+            cholesky_solve(mass, n, tmp);
+            out[block..block + n].copy_from_slice(sd);
+            out[block + n..block + 2 * n].copy_from_slice(tmp);
+        }
+        if out.iter().any(|v| !v.is_finite()) {
+            self.note_fault(Fault::NonFinite(t));
+        }
+    }
+
+    /// Evaluates q̈ and the blocks M⁻¹A (in `jac_q`) and M⁻¹B (in `jac_qd`), row-major.
+    pub(super) fn jacobian_blocks(&self, y: &[f64], t: f64, work: &mut Workspace) {
+        let n = self.n;
+        let (q, qd) = (&y[..n], &y[n..2 * n]);
+        let a_v = (self.pulse)(t);
+        if let Err(pivot) = work.eval_qdd(self.dynamics, a_v, q, qd) {
+            self.note_fault(Fault::NotPositiveDefinite(t, pivot));
+            work.jac_q.fill(f64::NAN);
+            work.jac_qd.fill(f64::NAN);
+            return;
+        }
+        let Workspace {
+            mass,
+            qdd,
+            jac_q,
+            jac_qd,
+            tmp,
+            ..
+        } = work;
+        self.dynamics.jacobian(a_v, q, qd, qdd, jac_q, jac_qd);
+        // columns of M⁻¹A and M⁻¹B, solved through the Cholesky factor in `mass`
+        for block in [jac_q, jac_qd] {
+            for j in 0..n {
+                for i in 0..n {
+                    tmp[i] = block[i * n + j];
+                }
+                cholesky_solve(mass, n, tmp);
+                for i in 0..n {
+                    block[i * n + j] = tmp[i];
+                }
+            }
+        }
+    }
+
+    /// Writes the dense Jacobian ∂ẏ/∂y (column-major) into `jac`.
+    ///
+    /// With sensitivities, the state's block is repeated down the diagonal and the coupling of
+    /// the sensitivities to the state, which needs second derivatives, is left out: the
+    /// matrix only serves the Newton iteration, which converges with it because the system is
+    /// block lower-triangular (the state does not depend on the sensitivities).
+    pub(super) fn jacobian(&self, y: &[f64], t: f64, jac: &mut [f64]) {
+        self.jacobian_evals.set(self.jacobian_evals.get() + 1);
+        let n = self.n;
+        let m = self.nstates();
+        let mut work = self.work.borrow_mut();
+        self.jacobian_blocks(y, t, &mut work);
+        if m > 2 * n {
+            jac.fill(0.0);
+        }
+        for block in (0..m).step_by(2 * n) {
+            for j in 0..n {
+                // column j: ∂/∂q_j = (0, M⁻¹A[:, j])
+                let col = &mut jac[(block + j) * m + block..(block + j) * m + block + 2 * n];
+                col[..n].fill(0.0);
+                for i in 0..n {
+                    col[n + i] = work.jac_q[i * n + j];
+                }
+                // column n + j: ∂/∂q̇_j = (e_j, M⁻¹B[:, j])
+                let at = (block + n + j) * m + block;
+                let col = &mut jac[at..at + 2 * n];
+                col[..n].fill(0.0);
+                col[j] = 1.0;
+                for i in 0..n {
+                    col[n + i] = work.jac_qd[i * n + j];
+                }
+            }
+        }
+        if jac.iter().any(|v| !v.is_finite()) {
+            self.note_fault(Fault::NonFinite(t));
+        }
+    }
+
+    /// (∂ẏ/∂y)·v, from a fresh Jacobian evaluation.
+    pub(super) fn jac_mul(&self, y: &[f64], t: f64, v: &[f64], out: &mut [f64]) {
+        self.jac_mul_evals.set(self.jac_mul_evals.get() + 1);
+        let n = self.n;
+        let mut work = self.work.borrow_mut();
+        self.jacobian_blocks(y, t, &mut work);
+        // block-diagonal, as `jacobian`
+        for (v, out) in v.chunks_exact(2 * n).zip(out.chunks_exact_mut(2 * n)) {
+            let (vq, vqd) = v.split_at(n);
+            out[..n].copy_from_slice(vqd);
+            for i in 0..n {
+                let mut s = 0.0;
+                for j in 0..n {
+                    s += work.jac_q[i * n + j] * vq[j] + work.jac_qd[i * n + j] * vqd[j];
+                }
+                out[n + i] = s;
+            }
+        }
+    }
+
+    pub(super) fn roots(&self, y: &[f64], out: &mut [f64]) {
+        let n = self.n;
+        self.dynamics.roots(&y[..n], &y[n..2 * n], out);
+    }
+}
+
+impl System<'_> {
+    /// The equations of `dynamics` under `pulse` (m/s² at t in s), with the state followed by
+    /// each sensitivity's (s, ṡ); `y0` the initial state.
+    pub(super) fn new<'m>(
+        dynamics: &'m dyn Dynamics,
+        pulse: &'m dyn Fn(f64) -> f64,
+        sensitivities: &'m [Sensitivity<'m>],
+        use_roots: bool,
+        y0: &'m [f64],
+    ) -> System<'m> {
+        let n = dynamics.layout().n();
+        System {
+            dynamics,
+            pulse,
+            n,
+            sensitivities,
+            nroots: dynamics.layout().roots.len(),
+            use_roots,
+            y0,
+            work: RefCell::new(Workspace::new(n)),
+            rhs_evals: Cell::new(0),
+            jacobian_evals: Cell::new(0),
+            jac_mul_evals: Cell::new(0),
+            root_evals: Cell::new(0),
+            fault: Cell::new(None),
+        }
+    }
+
+    /// The first fault noted since the last call, as the error it is, and cleared.
+    pub(super) fn take_fault(&self) -> Option<SolveError> {
+        self.fault.take().map(|fault| match fault {
+            Fault::NonFinite(t) => SolveError::NonFinite {
+                t,
+                what: "right-hand side",
+            },
+            Fault::NotPositiveDefinite(t, pivot) => {
+                SolveError::MassNotPositiveDefinite { t, pivot }
+            }
+        })
+    }
+}
