@@ -129,16 +129,9 @@ fn default_tolerance_converges_peaks_to_a_tenth_of_a_percent() {
     assert_peaks_agree(&default, &reference, 1e-3, "rtol default vs 1e-10");
 }
 
-/// Every published peak and every criterion of the seed paper's scenarios at the default
-/// tolerances stays within 0.1 % of a solve at rtol 1e-10: the guard any change of solver
-/// or tolerance must pass.
-#[test]
-fn the_papers_scenarios_converge_at_the_default_tolerance() {
-    let tight = SolverOptions {
-        rtol: 1e-10,
-        atol: 1e-12,
-        ..SolverOptions::default()
-    };
+/// The seed paper's scenarios: the default, Δv 10–30 km/h, awareness 1.1 and 1.2, no head
+/// restraint, and backsets 2–16 cm.
+fn the_papers_scenarios() -> Vec<(String, Vec<Change>)> {
     let mut scenarios: Vec<(String, Vec<Change>)> = vec![("default".into(), vec![])];
     for kmh in [10.0, 15.0, 25.0, 30.0] {
         scenarios.push((
@@ -162,11 +155,22 @@ fn the_papers_scenarios_converge_at_the_default_tolerance() {
             vec![Change::new(Quantity::Backset, cm / 100.0)],
         ));
     }
-    for (name, changes) in scenarios {
+    scenarios
+}
+
+/// Every published peak and every criterion of each of the paper's scenarios agree within
+/// 0.1 % between a run at `options` and one at `reference`.
+fn assert_the_papers_scenarios_agree(options: &SolverOptions, reference: &SolverOptions) {
+    let what = format!("{} vs {}", options.method, reference.method);
+    for (name, changes) in the_papers_scenarios() {
         let m = scenario::changed(&model("four-segment"), &changes).unwrap();
-        let (default, a) = run(m.clone(), &SolverOptions::default());
-        let (reference, b) = run(m, &tight);
-        assert_peaks_agree(&default, &reference, 1e-3, &name);
+        let (sim_a, a) = run(m.clone(), options);
+        let (sim_b, b) = run(m, reference);
+        let name = format!(
+            "{name} ({what}, rtol {} vs {})",
+            options.rtol, reference.rtol
+        );
+        assert_peaks_agree(&sim_a, &sim_b, 1e-3, &name);
         let (ca, cb) = (&a.criteria, &b.criteria);
         let pairs = [
             ("nic_max", ca.nic_max, cb.nic_max),
@@ -192,7 +196,7 @@ fn the_papers_scenarios_converge_at_the_default_tolerance() {
         for (criterion, x, y) in pairs {
             assert!(
                 (x - y).abs() <= 1e-3 * y.abs().max(1e-6),
-                "{name}: {criterion}: {x} at the default tolerance, {y} at rtol 1e-10"
+                "{name}: {criterion}: {x} against {y}"
             );
         }
         assert_eq!(
@@ -201,6 +205,31 @@ fn the_papers_scenarios_converge_at_the_default_tolerance() {
             "{name}"
         );
     }
+}
+
+/// Every published peak and every criterion of the seed paper's scenarios at the default
+/// tolerances stays within 0.1 % of a solve at rtol 1e-10: the guard any change of solver
+/// or tolerance must pass.
+#[test]
+fn the_papers_scenarios_converge_at_the_default_tolerance() {
+    let tight = SolverOptions {
+        rtol: 1e-10,
+        atol: 1e-12,
+        ..SolverOptions::default()
+    };
+    assert_the_papers_scenarios_agree(&SolverOptions::default(), &tight);
+}
+
+/// The default method, the product's own BDF, agrees with diffsol's BDF on every peak and
+/// criterion of the paper's scenarios within 0.1 %, both at the default tolerances.
+#[test]
+fn the_default_bdf_agrees_with_diffsols_on_the_papers_scenarios() {
+    let diffsol = SolverOptions {
+        method: Method::DiffsolBdf,
+        ..SolverOptions::default()
+    };
+    assert_eq!(SolverOptions::default().method, Method::Bdf);
+    assert_the_papers_scenarios_agree(&SolverOptions::default(), &diffsol);
 }
 
 #[test]

@@ -10,45 +10,16 @@ use diffsol::{
 };
 
 use super::adapter::{Mat, Model, Vec64};
-use super::grid::{Output, Stops, record_crossings, validate};
+use super::grid::{Output, Stops, record_crossings};
 use super::system::System;
 use super::{Method, Sensitivity, SolveError, SolverOptions, SolverStats, Trajectory};
 use crate::equations::dynamics::Dynamics;
 
 type Lu = NalgebraLU<f64>;
 
-/// Integrates `dynamics` from `y0 = (q (rad), q̇ (rad/s))` at `t_eval[0]` to the last time of
-/// `t_eval` (s, non-decreasing), returning the state at every time of `t_eval`.
-///
-/// `pulse(t)` is the sled acceleration a_v (m/s²) at time t (s); `breakpoints` (s) are the
-/// times where it has a kink (those outside the interval are ignored); the integration stops
-/// exactly at each. Root crossings of [`Dynamics::roots`](crate::equations::Dynamics::roots) are returned as events (see
-/// [`SolverOptions::restart_at_roots`]). Allocates once per call; the right-hand side and
-/// Jacobian evaluations do not allocate.
-///
-/// Never panics: every failure is a [`SolveError`] (a panic inside the model or the solver is
-/// caught and returned as [`SolveError::Solver`]).
-pub fn integrate(
-    dynamics: &dyn Dynamics,
-    pulse: &dyn Fn(f64) -> f64,
-    breakpoints: &[f64],
-    y0: &[f64],
-    t_eval: &[f64],
-    options: &SolverOptions,
-) -> Result<Trajectory, SolveError> {
-    integrate_with_sensitivities(dynamics, pulse, breakpoints, y0, t_eval, options, &[])
-}
-
-/// [`integrate`] with forward sensitivities: the derivatives `s = ∂q/∂p` along each
-/// direction of `sensitivities`, integrated with the state as `M·s̈ = δR` (see
-/// [`Dynamics::force_tangent`](crate::equations::Dynamics::force_tangent)) under the same
-/// error control.
-///
-/// `y0` is the state `(q, q̇)` followed by each sensitivity's initial `(s, ṡ)` (2n each), and
-/// each sample of the trajectory is laid out the same way. The right-hand side is continuous
-/// at the roots and the breakpoints, so the sensitivities are too: a restart re-evaluates
-/// their derivatives like the state's.
-pub fn integrate_with_sensitivities(
+/// Integrates as [`super::integrate_with_sensitivities`] documents, with one of diffsol's
+/// methods; the arguments are already validated and `t_eval` spans a positive interval.
+pub(super) fn integrate(
     dynamics: &dyn Dynamics,
     pulse: &dyn Fn(f64) -> f64,
     breakpoints: &[f64],
@@ -57,8 +28,6 @@ pub fn integrate_with_sensitivities(
     options: &SolverOptions,
     sensitivities: &[Sensitivity<'_>],
 ) -> Result<Trajectory, SolveError> {
-    let n = dynamics.layout().n();
-    validate(n, sensitivities.len(), y0, t_eval, options)?;
     let t0 = t_eval[0];
     let t_end = t_eval[t_eval.len() - 1];
     let model = Model {
@@ -80,12 +49,6 @@ pub fn integrate_with_sensitivities(
 
     let mut out = Output::new(t_eval, system.nstates(), system.nroots);
     out.write_initial(y0, system);
-    if t_end <= t0 {
-        for k in 1..t_eval.len() {
-            out.write(k, y0, system);
-        }
-        return Ok(out.finish(system, Default::default(), 0));
-    }
     let stops = Stops::new(t0, t_end, breakpoints, options);
 
     let last_t = Cell::new(t0);
@@ -96,7 +59,7 @@ pub fn integrate_with_sensitivities(
         last_t: &last_t,
     };
     let result = catch_unwind(AssertUnwindSafe(|| match options.method {
-        Method::Bdf => {
+        Method::DiffsolBdf | Method::Bdf => {
             let solver = problem.bdf::<Lu>().map_err(|e| fault_or(model, e, t0))?;
             drive(solver, &ctx, &mut out)
         }

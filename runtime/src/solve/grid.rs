@@ -2,7 +2,32 @@
 //! and the output grid being filled with the root crossings found.
 
 use super::system::System;
-use super::{RootEvent, SolveError, SolverOptions, SolverStats, Trajectory};
+use super::{RootEvent, Sensitivity, SolveError, SolverOptions, SolverStats, Trajectory};
+use crate::equations::Dynamics;
+
+/// The trajectory of a solve over an interval of no length: y0 at every time.
+pub(super) fn constant(
+    dynamics: &dyn Dynamics,
+    y0: &[f64],
+    t_eval: &[f64],
+    options: &SolverOptions,
+    sensitivities: &[Sensitivity<'_>],
+) -> Trajectory {
+    let no_pulse = |_t: f64| 0.0;
+    let system = System::new(
+        dynamics,
+        &no_pulse,
+        sensitivities,
+        options.restart_at_roots,
+        y0,
+    );
+    let mut out = Output::new(t_eval, system.nstates(), system.nroots);
+    out.write_initial(y0, &system);
+    for k in 1..t_eval.len() {
+        out.write(k, y0, &system);
+    }
+    out.finish(&system, SolverStats::default(), 0)
+}
 
 pub(super) fn validate(
     n: usize,

@@ -1,14 +1,17 @@
-//! Integration: a [`Dynamics`](crate::equations::Dynamics) model solved with diffsol.
+//! Integration: a [`Dynamics`] model solved by the product's own BDF (the default) or by one
+//! of diffsol's methods.
 //!
 //! A model is `M(q)·q̈ = f(a_v(t), q, q̇)` with n link angles q (rad). It is integrated as the
 //! first-order system y = (q, q̇), ẏ = (q̇, M⁻¹f), with a dense analytic Jacobian
 //! `∂ẏ/∂y = [[0, I], [M⁻¹·A, M⁻¹·B]]` where A and B come from [`Dynamics::jacobian`](crate::equations::Dynamics::jacobian).
 //!
-//! This is the only module that names diffsol: the equations are a custom type implementing
-//! diffsol's `OdeEquations` / `NonLinearOpJacobian` traits, so the solver calls
-//! `jacobian_inplace`, which writes the dense matrix directly (no Jacobian–vector products, no
-//! sparsity detection). The mass matrix is factored by a small in-place Cholesky on buffers
-//! allocated once per solve: the right-hand side and the Jacobian do not allocate.
+//! [`Method::Bdf`] (`bdf.rs`) is written for these equations: it solves its Newton systems
+//! through their n×n Schur complement and allocates nothing per step. For diffsol's methods
+//! the equations are a custom type implementing diffsol's `OdeEquations` /
+//! `NonLinearOpJacobian` traits (`adapter.rs`, the only other file that names diffsol
+//! but `driver.rs`), so the solver calls `jacobian_inplace`, which writes the dense matrix
+//! directly. The mass matrix is factored by a small in-place Cholesky on buffers allocated
+//! once per solve: the right-hand side and the Jacobian do not allocate.
 //!
 //! Kinks of the right-hand side are handled two ways:
 //! - the pulse breakpoints are stop times, so no step straddles the end of the pulse, and the
@@ -19,18 +22,86 @@
 //! Output is interpolated on the caller's grid from the solver's dense output.
 
 mod adapter;
+mod bdf;
 mod driver;
 mod grid;
 mod linalg;
 mod options;
 mod system;
 
-pub use driver::{integrate, integrate_with_sensitivities};
 pub use linalg::{Workspace, accelerations, factor_and_solve, sample, tangent_accelerations};
 pub use options::{
     Method, RootEvent, Sensitivity, SolveError, SolverOptions, SolverStats, Trajectory,
     UnknownMethod,
 };
+
+use crate::equations::Dynamics;
+
+/// Integrates `dynamics` from `y0 = (q (rad), q̇ (rad/s))` at `t_eval[0]` to the last time of
+/// `t_eval` (s, non-decreasing), returning the state at every time of `t_eval`.
+///
+/// `pulse(t)` is the sled acceleration a_v (m/s²) at time t (s); `breakpoints` (s) are the
+/// times where it has a kink (those outside the interval are ignored); the integration stops
+/// exactly at each. Root crossings of [`Dynamics::roots`] are returned as events (see
+/// [`SolverOptions::restart_at_roots`]). Allocates once per call; the right-hand side and
+/// Jacobian evaluations do not allocate.
+///
+/// Never panics: every failure is a [`SolveError`] (a panic inside the model or the solver is
+/// caught and returned as [`SolveError::Solver`]).
+pub fn integrate(
+    dynamics: &dyn Dynamics,
+    pulse: &dyn Fn(f64) -> f64,
+    breakpoints: &[f64],
+    y0: &[f64],
+    t_eval: &[f64],
+    options: &SolverOptions,
+) -> Result<Trajectory, SolveError> {
+    integrate_with_sensitivities(dynamics, pulse, breakpoints, y0, t_eval, options, &[])
+}
+
+/// [`integrate`] with forward sensitivities: the derivatives `s = ∂q/∂p` along each
+/// direction of `sensitivities`, integrated with the state as `M·s̈ = δR` (see
+/// [`Dynamics::force_tangent`]) under the same error control.
+///
+/// `y0` is the state `(q, q̇)` followed by each sensitivity's initial `(s, ṡ)` (2n each), and
+/// each sample of the trajectory is laid out the same way. The right-hand side is continuous
+/// at the roots and the breakpoints, so the sensitivities are too: a restart re-evaluates
+/// their derivatives like the state's.
+pub fn integrate_with_sensitivities(
+    dynamics: &dyn Dynamics,
+    pulse: &dyn Fn(f64) -> f64,
+    breakpoints: &[f64],
+    y0: &[f64],
+    t_eval: &[f64],
+    options: &SolverOptions,
+    sensitivities: &[Sensitivity<'_>],
+) -> Result<Trajectory, SolveError> {
+    let n = dynamics.layout().n();
+    grid::validate(n, sensitivities.len(), y0, t_eval, options)?;
+    if t_eval[t_eval.len() - 1] <= t_eval[0] {
+        return Ok(grid::constant(dynamics, y0, t_eval, options, sensitivities));
+    }
+    match options.method {
+        Method::Bdf => bdf::integrate(
+            dynamics,
+            pulse,
+            breakpoints,
+            y0,
+            t_eval,
+            options,
+            sensitivities,
+        ),
+        Method::DiffsolBdf | Method::Esdirk34 | Method::TrBdf2 => driver::integrate(
+            dynamics,
+            pulse,
+            breakpoints,
+            y0,
+            t_eval,
+            options,
+            sensitivities,
+        ),
+    }
+}
 
 #[cfg(test)]
 mod tests;

@@ -9,10 +9,15 @@ use serde::Serialize;
 /// An implicit integration method.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, clap::ValueEnum)]
 pub enum Method {
-    /// Variable-order (1–5) BDF, as in CVODE/`ode15s` (`"bdf"`).
+    /// Variable-order (1–5) BDF in NDF form, as in `ode15s`, written for these equations: its
+    /// Newton systems are solved through their n×n Schur complement (`"bdf"`).
     #[default]
     #[value(name = "bdf")]
     Bdf,
+    /// diffsol's variable-order (1–5) BDF, the same method in a generic implementation
+    /// (`"diffsol-bdf"`).
+    #[value(name = "diffsol-bdf")]
+    DiffsolBdf,
     /// ESDIRK3(4): a 4-stage, third-order singly diagonally implicit Runge–Kutta method with an
     /// embedded error estimate (`"esdirk34"`).
     #[value(name = "esdirk34")]
@@ -24,12 +29,19 @@ pub enum Method {
 
 impl Method {
     /// Every method, in the order of the enum.
-    pub const ALL: [Method; 3] = [Method::Bdf, Method::Esdirk34, Method::TrBdf2];
+    pub const ALL: [Method; 4] = [
+        Method::Bdf,
+        Method::DiffsolBdf,
+        Method::Esdirk34,
+        Method::TrBdf2,
+    ];
 
-    /// The method's name as parsed by [`FromStr`] (`bdf`, `esdirk34`, `tr-bdf2`).
+    /// The method's name as parsed by [`FromStr`] (`bdf`, `diffsol-bdf`, `esdirk34`,
+    /// `tr-bdf2`).
     pub fn name(self) -> &'static str {
         match self {
             Method::Bdf => "bdf",
+            Method::DiffsolBdf => "diffsol-bdf",
             Method::Esdirk34 => "esdirk34",
             Method::TrBdf2 => "tr-bdf2",
         }
@@ -42,9 +54,10 @@ impl fmt::Display for Method {
     }
 }
 
-/// The name given to [`Method::from_str`] is none of `bdf`, `esdirk34`, `tr-bdf2`.
+/// The name given to [`Method::from_str`] is none of `bdf`, `diffsol-bdf`, `esdirk34`,
+/// `tr-bdf2`.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
-#[error("unknown solver method `{0}` (expected bdf, esdirk34 or tr-bdf2)")]
+#[error("unknown solver method `{0}` (expected bdf, diffsol-bdf, esdirk34 or tr-bdf2)")]
 pub struct UnknownMethod(pub String);
 
 impl FromStr for Method {
@@ -53,6 +66,7 @@ impl FromStr for Method {
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         match s {
             "bdf" => Ok(Method::Bdf),
+            "diffsol-bdf" => Ok(Method::DiffsolBdf),
             "esdirk34" => Ok(Method::Esdirk34),
             "tr-bdf2" => Ok(Method::TrBdf2),
             other => Err(UnknownMethod(other.to_string())),

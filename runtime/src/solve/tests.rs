@@ -378,7 +378,7 @@ fn method_names_round_trip() {
     let err = "rk4".parse::<Method>().unwrap_err();
     assert_eq!(
         err.to_string(),
-        "unknown solver method `rk4` (expected bdf, esdirk34 or tr-bdf2)"
+        "unknown solver method `rk4` (expected bdf, diffsol-bdf, esdirk34 or tr-bdf2)"
     );
 }
 
@@ -407,6 +407,7 @@ fn linear_oscillator_matches_closed_form() {
     let t_eval = grid(0.05, 501);
     for (method, rtol, tol) in [
         (Method::Bdf, 1e-10, 5e-8),
+        (Method::DiffsolBdf, 1e-10, 5e-8),
         (Method::Esdirk34, 1e-10, 3e-7),
         (Method::TrBdf2, 1e-9, 5e-6),
     ] {
@@ -478,6 +479,7 @@ fn linear_oscillator_sensitivities_match_closed_form() {
     y0[0] = q0;
     for (method, rtol, tol) in [
         (Method::Bdf, 1e-10, 1e-6),
+        (Method::DiffsolBdf, 1e-10, 1e-6),
         (Method::Esdirk34, 1e-10, 1e-6),
         (Method::TrBdf2, 1e-9, 2e-5),
     ] {

@@ -1,0 +1,894 @@
+//! The default method: a variable-order (1–5) BDF in the NDF form of Shampine and Reichelt
+//! (1997), the method of MATLAB's `ode15s` and SciPy's `BDF` that diffsol's BDF follows too,
+//! written for the equations this product integrates rather than for any ODE.
+//!
+//! What it knows of them:
+//! - The state is y = (q, q̇) and the Jacobian `[[0, I], [M⁻¹A, M⁻¹B]]`, so the Newton matrix
+//!   `I − c·J` is solved through its n×n Schur complement `S = I − c·M⁻¹B − c²·M⁻¹A`: the
+//!   correction to q̇ solves `S·z = r₂ + c·M⁻¹A·r₁`, the one to q is `r₁ + c·z`. One n×n LU
+//!   replaces a 2n×2n one, and refactoring it when the step changes costs next to nothing.
+//! - With forward sensitivities the Newton matrix is block diagonal (see
+//!   [`System::jacobian`]), so the one factor serves every block.
+//! - Every buffer is allocated once per solve; a step allocates nothing, and no call goes
+//!   through a generic vector type.
+//!
+//! The rest is the textbook method, as SciPy's `BDF` implements it: the backward differences
+//! of the solution scaled by the step (`D`), rescaled when the step changes; a modified Newton
+//! iteration with a convergence-rate test; the local error estimated from the corrector's
+//! correction; the order raised or lowered after order + 1 steps of one size; and the dense
+//! output the interpolating polynomial of the differences. Roots are located on that
+//! polynomial (Illinois) and the integration restarts from them at order 1, with a fresh
+//! Jacobian, as the diffsol methods do.
+
+// the method's formulas index differences by order and states by number, as the papers do
+#![allow(clippy::needless_range_loop)]
+
+use std::cell::Cell;
+use std::panic::{AssertUnwindSafe, catch_unwind};
+
+use super::grid::{Output, Stops, record_crossings};
+use super::system::System;
+use super::{Sensitivity, SolveError, SolverOptions, SolverStats, Trajectory};
+use crate::equations::dynamics::Dynamics;
+
+/// Highest order.
+const MAX_ORDER: usize = 5;
+/// Rows of the difference array: orders 0 to MAX_ORDER, and the two the error estimates use.
+const ROWS: usize = MAX_ORDER + 3;
+/// Newton iterations per attempt.
+const NEWTON_MAXITER: usize = 4;
+/// Smallest and largest change of the step in one adjustment.
+const MIN_FACTOR: f64 = 0.2;
+const MAX_FACTOR: f64 = 10.0;
+/// The step's change after a Newton failure with a current Jacobian (diffsol's; SciPy halves).
+const NEWTON_FAILURE_FACTOR: f64 = 0.3;
+/// Consecutive error test failures, and Newton failures within one step, before giving up
+/// (diffsol's defaults).
+const MAX_ERROR_TEST_FAILURES: usize = 40;
+const MAX_NEWTON_FAILURES: usize = 10;
+/// A Jacobian older than this many steps is re-evaluated when the Newton matrix is next
+/// refactored: a stale one costs Newton iterations, which cost more than a Jacobian.
+const JACOBIAN_MAX_AGE: usize = 20;
+/// The NDF coefficients κ of Shampine and Reichelt (1997), Table 1.
+const KAPPA: [f64; MAX_ORDER + 1] = [0.0, -0.1850, -1.0 / 9.0, -0.0823, -0.0415, 0.0];
+
+/// The method's coefficients by order: γ_k = Σ 1/j, α_k = (1 − κ_k)·γ_k, the error
+/// constants κ_k·γ_k + 1/(k + 1), 1/k, and the spacing matrix U of each order at factor 1.
+struct Coefficients {
+    gamma: [f64; MAX_ORDER + 2],
+    alpha: [f64; MAX_ORDER + 2],
+    error: [f64; MAX_ORDER + 2],
+    reciprocal: [f64; MAX_ORDER + 2],
+    unit_spacing: [[[f64; MAX_ORDER + 1]; MAX_ORDER + 1]; MAX_ORDER + 1],
+}
+
+impl Coefficients {
+    fn new() -> Self {
+        let mut c = Self {
+            gamma: [0.0; MAX_ORDER + 2],
+            alpha: [0.0; MAX_ORDER + 2],
+            error: [0.0; MAX_ORDER + 2],
+            reciprocal: [0.0; MAX_ORDER + 2],
+            unit_spacing: [[[0.0; MAX_ORDER + 1]; MAX_ORDER + 1]; MAX_ORDER + 1],
+        };
+        for k in 0..=MAX_ORDER + 1 {
+            let kappa = KAPPA.get(k).copied().unwrap_or(0.0);
+            if k > 0 {
+                c.gamma[k] = c.gamma[k - 1] + 1.0 / k as f64;
+            }
+            c.alpha[k] = (1.0 - kappa) * c.gamma[k];
+            c.error[k] = kappa * c.gamma[k] + 1.0 / (k + 1) as f64;
+            c.reciprocal[k] = if k > 0 { 1.0 / k as f64 } else { 0.0 };
+        }
+        for (order, u) in c.unit_spacing.iter_mut().enumerate() {
+            *u = spacing_matrix(order, 1.0);
+        }
+        c
+    }
+}
+
+/// Integrates as [`super::integrate_with_sensitivities`] documents, with this module's BDF;
+/// the arguments are already validated and `t_eval` spans a positive interval.
+pub(super) fn integrate(
+    dynamics: &dyn Dynamics,
+    pulse: &dyn Fn(f64) -> f64,
+    breakpoints: &[f64],
+    y0: &[f64],
+    t_eval: &[f64],
+    options: &SolverOptions,
+    sensitivities: &[Sensitivity<'_>],
+) -> Result<Trajectory, SolveError> {
+    let system = System::new(dynamics, pulse, sensitivities, options.restart_at_roots, y0);
+    let t0 = t_eval[0];
+    let t_end = t_eval[t_eval.len() - 1];
+    let mut out = Output::new(t_eval, system.nstates(), system.nroots);
+    out.write_initial(y0, &system);
+    let stops = Stops::new(t0, t_end, breakpoints, options);
+    let last_t = Cell::new(t0);
+    let result = catch_unwind(AssertUnwindSafe(|| {
+        let mut bdf = Bdf::new(&system, options, t0, t_end, stops.max_step)?;
+        let restarts = drive(&mut bdf, &stops, &mut out, &last_t)?;
+        Ok::<_, SolveError>((bdf.stats, restarts))
+    }));
+    match result {
+        Ok(Ok((stats, restarts))) => Ok(out.finish(&system, stats, restarts)),
+        Ok(Err(e)) => Err(e),
+        Err(payload) => {
+            let cause = payload
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| payload.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "unknown panic".to_string());
+            Err(SolveError::Solver {
+                t: last_t.get(),
+                cause: format!("panic: {cause}"),
+            })
+        }
+    }
+}
+
+/// Steps through the stop times, writes the output grid, locates the roots and restarts at
+/// them; returns the number of restarts.
+fn drive(
+    bdf: &mut Bdf<'_, '_>,
+    stops: &Stops,
+    out: &mut Output<'_>,
+    last_t: &Cell<f64>,
+) -> Result<usize, SolveError> {
+    let system = bdf.system;
+    let m = bdf.m;
+    let locate = system.use_roots && system.nroots > 0;
+    let mut g_old = vec![0.0; system.nroots];
+    let mut g_new = vec![0.0; system.nroots];
+    let mut g_root = vec![0.0; system.nroots];
+    let mut ybuf = vec![0.0; m];
+    if locate {
+        system.roots(&bdf.diff[..m], &mut g_old);
+    }
+    let mut restarts = 0;
+    let mut stop = 0;
+    loop {
+        let t_stop = stops.times[stop];
+        last_t.set(bdf.t);
+        bdf.step(t_stop, stops.max_step)?;
+        let t_old = bdf.t - bdf.h;
+        if locate {
+            system.roots(&bdf.diff[..m], &mut g_new);
+            system.root_evals.set(system.root_evals.get() + 1);
+            if let Some((t_root, index)) =
+                bdf.locate_root(t_old, &g_old, &g_new, &mut ybuf, &mut g_root)
+            {
+                write_until(bdf, out, t_root, &mut ybuf)?;
+                bdf.interpolate(t_root, &mut ybuf);
+                system.roots(&ybuf, &mut g_new);
+                record_crossings(&mut out.events, t_root, index, &g_old, &g_new);
+                g_old.copy_from_slice(&g_new);
+                bdf.restart(t_root, &ybuf)?;
+                restarts += 1;
+                if t_root < t_stop {
+                    continue;
+                }
+            } else {
+                g_old.copy_from_slice(&g_new);
+            }
+        }
+        let t = bdf.t;
+        write_until(bdf, out, t, &mut ybuf)?;
+        if t == t_stop {
+            if stop + 1 == stops.times.len() {
+                return Ok(restarts);
+            }
+            stop += 1;
+            if bdf.options.restart_at_breakpoints {
+                let y = bdf.diff[..m].to_vec();
+                bdf.restart(t, &y)?;
+                restarts += 1;
+            }
+        }
+    }
+}
+
+/// Writes every sample at or before `t_limit` (s) from the last step's polynomial.
+fn write_until(
+    bdf: &Bdf<'_, '_>,
+    out: &mut Output<'_>,
+    t_limit: f64,
+    ybuf: &mut [f64],
+) -> Result<(), SolveError> {
+    while out.col < out.t_eval.len() && out.t_eval[out.col] <= t_limit {
+        let t = out.t_eval[out.col];
+        bdf.interpolate(t, ybuf);
+        if !out.write(out.col, ybuf, bdf.system) {
+            return Err(SolveError::NonFinite { t, what: "state" });
+        }
+        out.col += 1;
+    }
+    Ok(())
+}
+
+/// The integrator's state between steps.
+struct Bdf<'s, 'm> {
+    system: &'s System<'m>,
+    options: &'s SolverOptions,
+    coefficients: Coefficients,
+    /// Coordinates n and states m = 2n·(1 + sensitivities).
+    n: usize,
+    m: usize,
+    /// Time (s) of the last accepted step and its size (s).
+    t: f64,
+    h: f64,
+    order: usize,
+    /// Steps taken at the current order and step size.
+    equal_steps: usize,
+    /// The change of order and step the last accepted step chose, applied before the next.
+    pending: Option<(usize, f64)>,
+    /// D: the backward differences at `t`, `ROWS` rows of m, row j scaled by h^j; row 0 is y.
+    diff: Vec<f64>,
+    /// M⁻¹A and M⁻¹B (n·n, row-major) at the last Jacobian evaluation.
+    jac_q: Vec<f64>,
+    jac_qd: Vec<f64>,
+    /// The Jacobian was evaluated at the current step's prediction.
+    jacobian_current: bool,
+    /// Steps since the Jacobian was evaluated; `usize::MAX` asks for a new one.
+    jacobian_age: usize,
+    /// LU of S (n·n, row-major, unit lower part below the diagonal) with its row swaps, and the
+    /// c it was factored for (NaN: none).
+    lu: Vec<f64>,
+    pivots: Vec<usize>,
+    lu_c: f64,
+    /// The Newton iteration's last convergence rate since the factor was made (1 after).
+    rate: f64,
+    y_predict: Vec<f64>,
+    y_new: Vec<f64>,
+    psi: Vec<f64>,
+    /// The corrector's total correction y_new − y_predict.
+    correction: Vec<f64>,
+    residual: Vec<f64>,
+    scale: Vec<f64>,
+    /// The differences before a rescaling.
+    scratch: Vec<f64>,
+    /// Smallest step (s) before the solve is declared failed.
+    min_step: f64,
+    newton_tol: f64,
+    stats: SolverStats,
+}
+
+impl<'s, 'm> Bdf<'s, 'm> {
+    /// Starts at `t0` from the system's y0, with an initial step chosen as Hairer, Nørsett and
+    /// Wanner (1993, II.4) do.
+    fn new(
+        system: &'s System<'m>,
+        options: &'s SolverOptions,
+        t0: f64,
+        t_end: f64,
+        max_step: f64,
+    ) -> Result<Self, SolveError> {
+        let n = system.n;
+        let m = system.nstates();
+        let mut bdf = Self {
+            system,
+            options,
+            coefficients: Coefficients::new(),
+            n,
+            m,
+            t: t0,
+            h: 0.0,
+            order: 1,
+            equal_steps: 0,
+            pending: None,
+            diff: vec![0.0; ROWS * m],
+            jac_q: vec![0.0; n * n],
+            jac_qd: vec![0.0; n * n],
+            jacobian_current: false,
+            jacobian_age: usize::MAX,
+            lu: vec![0.0; n * n],
+            pivots: vec![0; n],
+            lu_c: f64::NAN,
+            rate: 1.0,
+            y_predict: vec![0.0; m],
+            y_new: vec![0.0; m],
+            psi: vec![0.0; m],
+            correction: vec![0.0; m],
+            residual: vec![0.0; m],
+            scale: vec![0.0; m],
+            scratch: vec![0.0; (MAX_ORDER + 1) * m],
+            min_step: (1e-14 * (t_end - t0)).max(f64::EPSILON),
+            newton_tol: (10.0 * f64::EPSILON / options.rtol).max(options.rtol.sqrt().min(0.03)),
+            stats: SolverStats::default(),
+        };
+        let y0 = system.y0;
+        let mut f0 = vec![0.0; m];
+        bdf.rhs(t0, y0, &mut f0)?;
+        bdf.h = bdf.initial_step(t0, y0, &f0, t_end, max_step)?;
+        bdf.diff[..m].copy_from_slice(y0);
+        for (d, f) in bdf.diff[m..2 * m].iter_mut().zip(&f0) {
+            *d = f * bdf.h;
+        }
+        Ok(bdf)
+    }
+
+    /// ẏ at (t, y) into `out`, failing on a fault of the equations.
+    fn rhs(&self, t: f64, y: &[f64], out: &mut [f64]) -> Result<(), SolveError> {
+        self.system.rhs(y, t, out);
+        match self.system.take_fault() {
+            Some(fault) => Err(fault),
+            None => Ok(()),
+        }
+    }
+
+    fn initial_step(
+        &self,
+        t0: f64,
+        y0: &[f64],
+        f0: &[f64],
+        t_end: f64,
+        max_step: f64,
+    ) -> Result<f64, SolveError> {
+        let (rtol, atol) = (self.options.rtol, self.options.atol);
+        // the trial step is bounded like the steps, so that it sees the pulse
+        let span = (t_end - t0).min(max_step);
+        let norm = |v: &dyn Fn(usize) -> f64| rms((0..self.m).map(v), self.m);
+        let scale = |i: usize| atol + rtol * y0[i].abs();
+        let d0 = norm(&|i| y0[i] / scale(i));
+        let d1 = norm(&|i| f0[i] / scale(i));
+        let h0 = if d0 < 1e-5 || d1 < 1e-5 {
+            1e-6
+        } else {
+            0.01 * d0 / d1
+        }
+        .min(span);
+        let y1: Vec<f64> = y0.iter().zip(f0).map(|(y, f)| y + h0 * f).collect();
+        let mut f1 = vec![0.0; self.m];
+        self.rhs(t0 + h0, &y1, &mut f1)?;
+        let d2 = norm(&|i| (f1[i] - f0[i]) / scale(i)) / h0;
+        let h1 = if d1 <= 1e-15 && d2 <= 1e-15 {
+            (h0 * 1e-3).max(1e-6)
+        } else {
+            (0.01 / d1.max(d2)).sqrt()
+        };
+        Ok((100.0 * h0).min(h1).min(span).min(max_step))
+    }
+
+    /// Rescales the differences of the current order to the step h·factor (the same
+    /// polynomial at the new spacing), and the step with them.
+    fn change_step(&mut self, factor: f64) {
+        let order = self.order;
+        let m = self.m;
+        let r = spacing_matrix(order, factor);
+        let u = &self.coefficients.unit_spacing[order];
+        // row i of the new differences is Σ_k (R·U)[k][i] times row k of the old; row 0 stays
+        let rows = (order + 1) * m;
+        self.scratch[..rows].copy_from_slice(&self.diff[..rows]);
+        for i in 1..=order {
+            let row = &mut self.diff[i * m..(i + 1) * m];
+            row.fill(0.0);
+            for k in 0..=order {
+                let mut ru = 0.0;
+                for l in 0..=order {
+                    ru += r[k][l] * u[l][i];
+                }
+                for (d, old) in row.iter_mut().zip(&self.scratch[k * m..(k + 1) * m]) {
+                    *d += ru * old;
+                }
+            }
+        }
+        self.h *= factor;
+        self.equal_steps = 0;
+    }
+
+    /// Applies the pending change, bounds the step by `max_step` and lands it on `t_stop`,
+    /// in one rescaling of the differences. Returns the time the step ends at.
+    fn plan_step(&mut self, t_stop: f64, max_step: f64) -> f64 {
+        let mut factor = 1.0;
+        if let Some((order, pending)) = self.pending.take() {
+            self.order = order;
+            factor = pending;
+        }
+        if self.h * factor > max_step {
+            factor = max_step / self.h;
+        }
+        let roundoff = 1000.0 * f64::EPSILON * (self.t.abs() + self.h * factor);
+        let lands = self.t + self.h * factor >= t_stop - roundoff;
+        if lands {
+            factor = (t_stop - self.t) / self.h;
+        }
+        if factor != 1.0 {
+            self.change_step(factor);
+        }
+        if lands { t_stop } else { self.t + self.h }
+    }
+
+    /// Takes one accepted step towards `t_stop` (s), at most `max_step` (s) long.
+    fn step(&mut self, t_stop: f64, max_step: f64) -> Result<(), SolveError> {
+        if self.stats.steps >= self.options.max_steps {
+            return Err(SolveError::TooManySteps {
+                t: self.t,
+                steps: self.stats.steps,
+            });
+        }
+        let mut error_failures = 0;
+        let mut newton_failures = 0;
+        let mut t_new = self.plan_step(t_stop, max_step);
+        let m = self.m;
+        loop {
+            if self.h < self.min_step {
+                return Err(SolveError::StepSizeCollapse { t: self.t });
+            }
+            let order = self.order;
+            let alpha = self.coefficients.alpha[order];
+            for s in 0..m {
+                let mut y = 0.0;
+                let mut psi = 0.0;
+                for k in 0..=order {
+                    let d = self.diff[k * m + s];
+                    y += d;
+                    psi += self.coefficients.gamma[k] * d;
+                }
+                self.y_predict[s] = y;
+                self.psi[s] = psi / alpha;
+                self.scale[s] = self.options.atol + self.options.rtol * y.abs();
+            }
+            let c = self.h / alpha;
+            let outcome = self.newton(t_new, c)?;
+            let Some(iterations) = outcome else {
+                newton_failures += 1;
+                self.stats.newton_failures += 1;
+                if newton_failures > MAX_NEWTON_FAILURES {
+                    return Err(self
+                        .system
+                        .take_fault()
+                        .unwrap_or(SolveError::NewtonFailures {
+                            t: self.t,
+                            failures: newton_failures,
+                        }));
+                }
+                if !self.jacobian_current {
+                    self.jacobian_age = usize::MAX;
+                } else {
+                    self.change_step(NEWTON_FAILURE_FACTOR);
+                    t_new = self.t + self.h;
+                }
+                continue;
+            };
+            self.system.fault.set(None);
+            let safety =
+                0.9 * (2 * NEWTON_MAXITER + 1) as f64 / (2 * NEWTON_MAXITER + iterations) as f64;
+            for s in 0..m {
+                self.scale[s] = self.options.atol + self.options.rtol * self.y_new[s].abs();
+            }
+            let error_const = self.coefficients.error[order];
+            let error = self.norm(|s| error_const * self.correction[s]);
+            if error.is_finite() && error <= 1.0 {
+                self.accept(t_new, error, safety);
+                return Ok(());
+            }
+            error_failures += 1;
+            self.stats.error_test_failures += 1;
+            if error_failures >= MAX_ERROR_TEST_FAILURES {
+                return Err(SolveError::ErrorTestFailures {
+                    t: self.t,
+                    failures: error_failures,
+                });
+            }
+            let factor = if error.is_finite() {
+                (safety * error.powf(-1.0 / (order + 1) as f64)).max(MIN_FACTOR)
+            } else {
+                MIN_FACTOR
+            };
+            self.change_step(factor);
+            t_new = self.t + self.h;
+        }
+    }
+
+    /// The weighted root mean square of `value(s)` over the states, by the current scale.
+    fn norm(&self, value: impl Fn(usize) -> f64) -> f64 {
+        rms((0..self.m).map(|s| value(s) / self.scale[s]), self.m)
+    }
+
+    /// The corrector: a modified Newton iteration on the NDF equation from the prediction.
+    /// Returns the iterations it took, or `None` if it did not converge.
+    fn newton(&mut self, t_new: f64, c: f64) -> Result<Option<usize>, SolveError> {
+        self.jacobian_current = false;
+        if self.jacobian_age >= JACOBIAN_MAX_AGE
+            && (c != self.lu_c || self.jacobian_age == usize::MAX)
+        {
+            self.evaluate_jacobian(t_new)?;
+        }
+        if c != self.lu_c && !self.factor(c) {
+            return Ok(None);
+        }
+        let m = self.m;
+        self.y_new.copy_from_slice(&self.y_predict);
+        self.correction.fill(0.0);
+        let mut previous: Option<f64> = None;
+        for k in 0..NEWTON_MAXITER {
+            self.stats.newton_iterations += 1;
+            self.system.rhs(&self.y_new, t_new, &mut self.residual);
+            if self.residual.iter().any(|v| !v.is_finite()) {
+                return Ok(None);
+            }
+            for s in 0..m {
+                self.residual[s] = c * self.residual[s] - self.psi[s] - self.correction[s];
+            }
+            self.solve_newton(c);
+            let dy_norm = self.norm(|s| self.residual[s]);
+            let rate = previous.map(|p| dy_norm / p);
+            // converged when the remaining error, estimated from this iteration's rate (or
+            // the last one seen while the factor was current, as CVODE does), is below the
+            // tolerance: at rest the corrections are roundoff, whose rate means nothing
+            let estimate = rate.unwrap_or(self.rate).min(1.0);
+            let converged = dy_norm == 0.0
+                || match rate {
+                    Some(rate) if rate < 1.0 => rate / (1.0 - rate) * dy_norm < self.newton_tol,
+                    _ => estimate * dy_norm < self.newton_tol,
+                };
+            if !converged
+                && let Some(rate) = rate
+                && (rate >= 1.0
+                    || rate.powi((NEWTON_MAXITER - k) as i32) / (1.0 - rate) * dy_norm
+                        > self.newton_tol)
+            {
+                return Ok(None);
+            }
+            for s in 0..m {
+                self.y_new[s] += self.residual[s];
+                self.correction[s] += self.residual[s];
+            }
+            if let Some(rate) = rate {
+                self.rate = rate;
+            }
+            if converged {
+                return Ok(Some(k + 1));
+            }
+            previous = Some(dy_norm);
+        }
+        Ok(None)
+    }
+
+    /// The Jacobian blocks at the prediction.
+    fn evaluate_jacobian(&mut self, t_new: f64) -> Result<(), SolveError> {
+        self.system
+            .jacobian_evals
+            .set(self.system.jacobian_evals.get() + 1);
+        let mut work = self.system.work.borrow_mut();
+        self.system
+            .jacobian_blocks(&self.y_predict[..2 * self.n], t_new, &mut work);
+        self.jac_q.copy_from_slice(&work.jac_q);
+        self.jac_qd.copy_from_slice(&work.jac_qd);
+        drop(work);
+        if let Some(fault) = self.system.take_fault() {
+            return Err(fault);
+        }
+        self.jacobian_current = true;
+        self.jacobian_age = 0;
+        self.lu_c = f64::NAN;
+        Ok(())
+    }
+
+    /// Factors S = I − c·M⁻¹B − c²·M⁻¹A; false if it is singular.
+    fn factor(&mut self, c: f64) -> bool {
+        self.stats.linear_solver_setups += 1;
+        let n = self.n;
+        for i in 0..n {
+            for j in 0..n {
+                let identity = if i == j { 1.0 } else { 0.0 };
+                self.lu[i * n + j] =
+                    identity - c * self.jac_qd[i * n + j] - c * c * self.jac_q[i * n + j];
+            }
+        }
+        self.rate = 1.0;
+        let factored = lu_in_place(&mut self.lu, n, &mut self.pivots);
+        self.lu_c = if factored { c } else { f64::NAN };
+        factored
+    }
+
+    /// Solves (I − c·J)·x = r in place in `residual`, block by block.
+    fn solve_newton(&mut self, c: f64) {
+        let n = self.n;
+        for block in self.residual.chunks_exact_mut(2 * n) {
+            let (r1, r2) = block.split_at_mut(n);
+            for i in 0..n {
+                let row = &self.jac_q[i * n..(i + 1) * n];
+                let a_r1: f64 = row.iter().zip(r1.iter()).map(|(a, r)| a * r).sum();
+                r2[i] += c * a_r1;
+            }
+            lu_solve(&self.lu, n, &self.pivots, r2);
+            for i in 0..n {
+                r1[i] += c * r2[i];
+            }
+        }
+    }
+
+    /// Accepts the step to `t_new` with error norm `error`: updates the differences and
+    /// chooses the next order and step.
+    fn accept(&mut self, t_new: f64, error: f64, safety: f64) {
+        let m = self.m;
+        let order = self.order;
+        self.stats.steps += 1;
+        self.t = t_new;
+        if self.jacobian_age != usize::MAX {
+            self.jacobian_age += 1;
+        }
+        for s in 0..m {
+            let d = self.correction[s];
+            self.diff[(order + 2) * m + s] = d - self.diff[(order + 1) * m + s];
+            self.diff[(order + 1) * m + s] = d;
+        }
+        for k in (0..=order).rev() {
+            for s in 0..m {
+                self.diff[k * m + s] += self.diff[(k + 1) * m + s];
+            }
+        }
+        self.equal_steps += 1;
+        if self.equal_steps < order + 1 {
+            return;
+        }
+        let coefficients = &self.coefficients;
+        let error_m = if order > 1 {
+            self.norm(|s| coefficients.error[order - 1] * self.diff[order * m + s])
+        } else {
+            f64::INFINITY
+        };
+        let error_p = if order < MAX_ORDER {
+            self.norm(|s| coefficients.error[order + 1] * self.diff[(order + 2) * m + s])
+        } else {
+            f64::INFINITY
+        };
+        let factors = [
+            error_m.powf(-1.0 / order as f64),
+            error.powf(-1.0 / (order + 1) as f64),
+            error_p.powf(-1.0 / (order + 2) as f64),
+        ];
+        let mut best = 1;
+        for i in [0, 2] {
+            if factors[i] > factors[best] {
+                best = i;
+            }
+        }
+        let factor = (safety * factors[best]).min(MAX_FACTOR);
+        self.pending = Some((order + best - 1, factor));
+    }
+
+    /// The last step's polynomial at `t` (s), into `out` (m values).
+    fn interpolate(&self, t: f64, out: &mut [f64]) {
+        let m = self.m;
+        let (y, differences) = self.diff.split_at(m);
+        out.copy_from_slice(y);
+        // Π_{i<j} (t − (t_n − i·h)) / ((i + 1)·h), with t in steps from t_n
+        let x = (t - self.t) / self.h;
+        let mut p = 1.0;
+        for j in 1..=self.order {
+            p *= (x + (j - 1) as f64) * self.coefficients.reciprocal[j];
+            for (o, d) in out.iter_mut().zip(&differences[(j - 1) * m..j * m]) {
+                *o += p * d;
+            }
+        }
+    }
+
+    /// The earliest sign change of a root function within the last step, from `t_old` (s),
+    /// where they were `g_old`, to `self.t`, where they are `g_new`: its time (the first
+    /// located time on the far side) and index.
+    fn locate_root(
+        &self,
+        t_old: f64,
+        g_old: &[f64],
+        g_new: &[f64],
+        ybuf: &mut [f64],
+        g: &mut [f64],
+    ) -> Option<(f64, usize)> {
+        let mut earliest: Option<(f64, usize)> = None;
+        for (i, (&a, &b)) in g_old.iter().zip(g_new).enumerate() {
+            if a == 0.0 || a * b > 0.0 || !b.is_finite() {
+                continue;
+            }
+            let root = illinois(t_old, a, self.t, b, |t| {
+                self.interpolate(t, ybuf);
+                self.system.roots(ybuf, g);
+                self.system.root_evals.set(self.system.root_evals.get() + 1);
+                g[i]
+            });
+            if earliest.is_none_or(|(t, _)| root < t) {
+                earliest = Some((root, i));
+            }
+        }
+        earliest
+    }
+
+    /// Starts again at order 1 from (t, y), with ẏ and the Jacobian evaluated there.
+    fn restart(&mut self, t: f64, y: &[f64]) -> Result<(), SolveError> {
+        let m = self.m;
+        self.t = t;
+        self.order = 1;
+        self.equal_steps = 0;
+        self.pending = None;
+        self.jacobian_age = usize::MAX;
+        self.diff.fill(0.0);
+        self.diff[..m].copy_from_slice(y);
+        let mut f = std::mem::take(&mut self.residual);
+        let result = self.rhs(t, y, &mut f);
+        for (d, f) in self.diff[m..2 * m].iter_mut().zip(&f) {
+            *d = f * self.h;
+        }
+        self.residual = f;
+        self.lu_c = f64::NAN;
+        result
+    }
+}
+
+/// The root of `g` between `a` (g = `ga`) and `b` (g = `gb`, of the other sign) by the
+/// Illinois method, to a few units of roundoff in t: the end of the final bracket on `b`'s
+/// side, where g has crossed and is not zero.
+fn illinois(
+    mut a: f64,
+    mut ga: f64,
+    mut b: f64,
+    mut gb: f64,
+    mut g: impl FnMut(f64) -> f64,
+) -> f64 {
+    let tolerance = 100.0 * f64::EPSILON * (a.abs() + b.abs());
+    // which end was kept last time, to halve its value when it is kept twice
+    let mut kept = 0i8;
+    for _ in 0..100 {
+        if (b - a).abs() <= tolerance {
+            break;
+        }
+        let mut t = b - gb * (b - a) / (gb - ga);
+        if !(t > a.min(b) && t < a.max(b)) {
+            t = 0.5 * (a + b);
+        }
+        let gt = g(t);
+        // a zero counts as not crossed: the restart must be strictly on the far side, where
+        // the equations take their new branch
+        if gt != 0.0 && (gt > 0.0) == (gb > 0.0) {
+            b = t;
+            gb = gt;
+            if kept == -1 {
+                ga *= 0.5;
+            }
+            kept = -1;
+        } else {
+            a = t;
+            ga = gt;
+            if kept == 1 {
+                gb *= 0.5;
+            }
+            kept = 1;
+        }
+    }
+    b
+}
+
+/// The root mean square of `values` over `m` entries.
+fn rms(values: impl Iterator<Item = f64>, m: usize) -> f64 {
+    (values.map(|v| v * v).sum::<f64>() / m as f64).sqrt()
+}
+
+/// The matrix R of Shampine and Reichelt (1997) that maps differences at one spacing to
+/// another `factor` times it: R[i][j] = Π_{k=1..i} (k − 1 − factor·j)/k, R[0][j] = 1.
+fn spacing_matrix(order: usize, factor: f64) -> [[f64; MAX_ORDER + 1]; MAX_ORDER + 1] {
+    let mut r = [[0.0; MAX_ORDER + 1]; MAX_ORDER + 1];
+    r[0][..=order].fill(1.0);
+    for i in 1..=order {
+        for j in 1..=order {
+            r[i][j] = r[i - 1][j] * (i as f64 - 1.0 - factor * j as f64) / i as f64;
+        }
+    }
+    r
+}
+
+/// LU factorisation with partial pivoting of the row-major n·n `a` in place; false if a pivot
+/// is zero or not finite.
+fn lu_in_place(a: &mut [f64], n: usize, pivots: &mut [usize]) -> bool {
+    for k in 0..n {
+        let mut p = k;
+        for i in k + 1..n {
+            if a[i * n + k].abs() > a[p * n + k].abs() {
+                p = i;
+            }
+        }
+        pivots[k] = p;
+        if p != k {
+            for j in 0..n {
+                a.swap(k * n + j, p * n + j);
+            }
+        }
+        let pivot = a[k * n + k];
+        if pivot == 0.0 || !pivot.is_finite() {
+            return false;
+        }
+        let inv = 1.0 / pivot;
+        for i in k + 1..n {
+            let l = a[i * n + k] * inv;
+            a[i * n + k] = l;
+            for j in k + 1..n {
+                a[i * n + j] -= l * a[k * n + j];
+            }
+        }
+    }
+    true
+}
+
+/// Solves A·x = b in place with the factors of [`lu_in_place`].
+fn lu_solve(lu: &[f64], n: usize, pivots: &[usize], b: &mut [f64]) {
+    for k in 0..n {
+        b.swap(k, pivots[k]);
+    }
+    for i in 0..n {
+        let mut s = b[i];
+        for k in 0..i {
+            s -= lu[i * n + k] * b[k];
+        }
+        b[i] = s;
+    }
+    for i in (0..n).rev() {
+        let mut s = b[i];
+        for k in i + 1..n {
+            s -= lu[i * n + k] * b[k];
+        }
+        b[i] = s / lu[i * n + i];
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn spacing_matrix_rescales_a_polynomial_exactly() {
+        // y(t) = t³ sampled backwards from t = 1 at spacing h: its differences at spacing
+        // h·factor after the change equal those computed directly
+        let (h, factor, order) = (0.1, 0.37, 3);
+        let differences = |h: f64| {
+            let y: Vec<f64> = (0..=order).map(|k| (1.0 - k as f64 * h).powi(3)).collect();
+            let mut d = vec![y.clone()];
+            for j in 1..=order {
+                let prev = &d[j - 1];
+                d.push((0..=order - j).map(|k| prev[k] - prev[k + 1]).collect());
+            }
+            (0..=order).map(|j| d[j][0]).collect::<Vec<f64>>()
+        };
+        let before = differences(h);
+        let r = spacing_matrix(order, factor);
+        let u = spacing_matrix(order, 1.0);
+        for i in 0..=order {
+            let ru: Vec<f64> = (0..=order)
+                .map(|k| (0..=order).map(|l| r[k][l] * u[l][i]).sum())
+                .collect();
+            let rescaled: f64 = (0..=order).map(|k| ru[k] * before[k]).sum();
+            let direct = differences(h * factor)[i];
+            assert!(
+                (rescaled - direct).abs() < 1e-13,
+                "row {i}: {rescaled} vs {direct}"
+            );
+        }
+    }
+
+    #[test]
+    fn lu_solves_a_system_that_needs_pivoting() {
+        let a = [0.0, 2.0, 1.0, 1.0, 1.0, 0.0, 3.0, 0.5, 4.0];
+        let x = [1.5, -2.0, 0.25];
+        let mut b: Vec<f64> = (0..3)
+            .map(|i| (0..3).map(|j| a[i * 3 + j] * x[j]).sum())
+            .collect();
+        let (mut lu, mut pivots) = (a, [0; 3]);
+        assert!(lu_in_place(&mut lu, 3, &mut pivots));
+        lu_solve(&lu, 3, &pivots, &mut b);
+        for i in 0..3 {
+            assert!((b[i] - x[i]).abs() < 1e-14, "{b:?}");
+        }
+        let mut singular = [1.0, 2.0, 2.0, 4.0];
+        assert!(!lu_in_place(&mut singular, 2, &mut [0; 2]));
+    }
+
+    #[test]
+    fn illinois_finds_a_root_to_roundoff() {
+        let root = illinois(0.0, -1.0, 2.0, 3.0, |t| t * t - 2.0);
+        assert!((root - 2f64.sqrt()).abs() < 1e-14);
+        assert!(root * root - 2.0 > 0.0, "the far side");
+        // a function that is zero on a whole interval: the root is past it
+        let root = illinois(0.0, -1.0, 3.0, 1.0, |t: f64| {
+            (t - 2.0).max(0.0) - (1.0 - t).max(0.0)
+        });
+        assert!(root > 2.0 && root - 2.0 < 1e-13, "{root}");
+    }
+}
