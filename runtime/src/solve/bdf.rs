@@ -40,6 +40,12 @@ const NEWTON_MAXITER: usize = 4;
 /// Smallest and largest change of the step in one adjustment.
 const MIN_FACTOR: f64 = 0.2;
 const MAX_FACTOR: f64 = 10.0;
+/// The Newton iteration has converged when its remaining error, estimated from its rate, is
+/// below this fraction of the error tolerance (weighted norm). SciPy's `BDF` takes
+/// min(0.03, √rtol), 0.001 at rtol 1e-6; on the default run 0.03 takes 849 right-hand sides
+/// instead of 1041, and the largest peak error against rtol 1e-10 goes from 4.6e-5 to 5.0e-5
+/// of its channel's range (BENCHMARKS.md).
+const NEWTON_TOLERANCE: f64 = 0.03;
 /// The step's change after a Newton failure with a current Jacobian (diffsol's; SciPy halves).
 const NEWTON_FAILURE_FACTOR: f64 = 0.3;
 /// Consecutive error test failures, and Newton failures within one step, before giving up
@@ -158,7 +164,7 @@ fn drive(
             if let Some((t_root, index)) =
                 bdf.locate_root(t_old, &g_old, &g_new, &mut ybuf, &mut g_root)
             {
-                write_until(bdf, out, t_root, &mut ybuf)?;
+                write_until(bdf, out, t_root)?;
                 bdf.interpolate(t_root, &mut ybuf);
                 system.roots(&ybuf, &mut g_new);
                 record_crossings(&mut out.events, t_root, index, &g_old, &g_new);
@@ -173,7 +179,7 @@ fn drive(
             }
         }
         let t = bdf.t;
-        write_until(bdf, out, t, &mut ybuf)?;
+        write_until(bdf, out, t)?;
         if t == t_stop {
             if stop + 1 == stops.times.len() {
                 return Ok(restarts);
@@ -189,16 +195,10 @@ fn drive(
 }
 
 /// Writes every sample at or before `t_limit` (s) from the last step's polynomial.
-fn write_until(
-    bdf: &Bdf<'_, '_>,
-    out: &mut Output<'_>,
-    t_limit: f64,
-    ybuf: &mut [f64],
-) -> Result<(), SolveError> {
+fn write_until(bdf: &Bdf<'_, '_>, out: &mut Output<'_>, t_limit: f64) -> Result<(), SolveError> {
     while out.col < out.t_eval.len() && out.t_eval[out.col] <= t_limit {
         let t = out.t_eval[out.col];
-        bdf.interpolate(t, ybuf);
-        if !out.write(out.col, ybuf, bdf.system) {
+        if !out.fill(out.col, bdf.system, |row| bdf.interpolate(t, row)) {
             return Err(SolveError::NonFinite { t, what: "state" });
         }
         out.col += 1;
@@ -249,7 +249,6 @@ struct Bdf<'s, 'm> {
     scratch: Vec<f64>,
     /// Smallest step (s) before the solve is declared failed.
     min_step: f64,
-    newton_tol: f64,
     stats: SolverStats,
 }
 
@@ -293,7 +292,6 @@ impl<'s, 'm> Bdf<'s, 'm> {
             scale: vec![0.0; m],
             scratch: vec![0.0; (MAX_ORDER + 1) * m],
             min_step: (1e-14 * (t_end - t0)).max(f64::EPSILON),
-            newton_tol: (10.0 * f64::EPSILON / options.rtol).max(options.rtol.sqrt().min(0.03)),
             stats: SolverStats::default(),
         };
         let y0 = system.y0;
@@ -519,14 +517,14 @@ impl<'s, 'm> Bdf<'s, 'm> {
             let estimate = rate.unwrap_or(self.rate).min(1.0);
             let converged = dy_norm == 0.0
                 || match rate {
-                    Some(rate) if rate < 1.0 => rate / (1.0 - rate) * dy_norm < self.newton_tol,
-                    _ => estimate * dy_norm < self.newton_tol,
+                    Some(rate) if rate < 1.0 => rate / (1.0 - rate) * dy_norm < NEWTON_TOLERANCE,
+                    _ => estimate * dy_norm < NEWTON_TOLERANCE,
                 };
             if !converged
                 && let Some(rate) = rate
                 && (rate >= 1.0
                     || rate.powi((NEWTON_MAXITER - k) as i32) / (1.0 - rate) * dy_norm
-                        > self.newton_tol)
+                        > NEWTON_TOLERANCE)
             {
                 return Ok(None);
             }
@@ -651,16 +649,27 @@ impl<'s, 'm> Bdf<'s, 'm> {
 
     /// The last step's polynomial at `t` (s), into `out` (m values).
     fn interpolate(&self, t: f64, out: &mut [f64]) {
-        let m = self.m;
-        let (y, differences) = self.diff.split_at(m);
+        // with m a literal for the compiled models' sizes the loops unroll
+        match self.m {
+            6 => self.interpolate_m(t, out, 6),
+            8 => self.interpolate_m(t, out, 8),
+            10 => self.interpolate_m(t, out, 10),
+            m => self.interpolate_m(t, out, m),
+        }
+    }
+
+    #[inline(always)]
+    fn interpolate_m(&self, t: f64, out: &mut [f64], m: usize) {
+        let (out, y) = (&mut out[..m], &self.diff[..m]);
         out.copy_from_slice(y);
         // Π_{i<j} (t − (t_n − i·h)) / ((i + 1)·h), with t in steps from t_n
         let x = (t - self.t) / self.h;
         let mut p = 1.0;
         for j in 1..=self.order {
             p *= (x + (j - 1) as f64) * self.coefficients.reciprocal[j];
-            for (o, d) in out.iter_mut().zip(&differences[(j - 1) * m..j * m]) {
-                *o += p * d;
+            let row = &self.diff[j * m..(j + 1) * m];
+            for s in 0..m {
+                out[s] += p * row[s];
             }
         }
     }

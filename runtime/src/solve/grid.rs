@@ -141,17 +141,24 @@ impl<'a> Output<'a> {
     /// Writes sample k; without the solver's root finder, detects crossings between samples.
     /// Returns false if the sample is not finite.
     pub(super) fn write(&mut self, k: usize, y: &[f64], system: &System<'_>) -> bool {
-        // one pass that copies and checks (a short `copy_from_slice` is a libc call per sample)
-        let mut finite = true;
-        for (d, &v) in self.y[k * self.m..(k + 1) * self.m].iter_mut().zip(y) {
-            *d = v;
-            finite &= v.is_finite();
-        }
+        self.fill(k, system, |row| row.copy_from_slice(y))
+    }
+
+    /// Writes sample k by `write_row` into its row of the grid, then as [`Output::write`].
+    pub(super) fn fill(
+        &mut self,
+        k: usize,
+        system: &System<'_>,
+        write_row: impl FnOnce(&mut [f64]),
+    ) -> bool {
+        let row = &mut self.y[k * self.m..(k + 1) * self.m];
+        write_row(row);
+        let finite = row.iter().all(|v| v.is_finite());
         if system.use_roots || self.g.is_empty() {
             return finite;
         }
         let t = self.t_eval[k];
-        system.roots(y, &mut self.g);
+        system.roots(&self.y[k * self.m..(k + 1) * self.m], &mut self.g);
         for (i, (&g, last)) in self.g.iter().zip(self.last_sign.iter_mut()).enumerate() {
             if g == 0.0 || !g.is_finite() {
                 continue;
