@@ -162,7 +162,7 @@ def simulate(
         head_restraint: ``False`` removes the head restraint force (``--no-head-restraint``),
             ``True`` keeps it on.
         set: parameters by path (see ``params``), values with units or SI.
-        solver: ``"bdf"`` (default), ``"esdirk34"`` or ``"tr-bdf2"``.
+        solver: ``"bdf"`` (default), ``"diffsol-bdf"``, ``"esdirk34"`` or ``"tr-bdf2"``.
         rtol: the relative tolerance (the command line's default when None).
         atol: the absolute tolerance (the command line's default when None).
         cfc: CFC filters applied before the criteria (``{"all": 60}``); none by default.

@@ -186,8 +186,8 @@ fn drive(
             }
             stop += 1;
             if bdf.options.restart_at_breakpoints {
-                let y = bdf.diff[..m].to_vec();
-                bdf.restart(t, &y)?;
+                ybuf.copy_from_slice(&bdf.diff[..m]);
+                bdf.restart(t, &ybuf)?;
                 restarts += 1;
             }
         }
@@ -350,10 +350,29 @@ impl<'s, 'm> Bdf<'s, 'm> {
     /// Rescales the differences of the current order to the step h·factor (the same
     /// polynomial at the new spacing), and the step with them.
     fn change_step(&mut self, factor: f64) {
+        match self.m {
+            6 => self.change_step_m(factor, 6),
+            8 => self.change_step_m(factor, 8),
+            10 => self.change_step_m(factor, 10),
+            m => self.change_step_m(factor, m),
+        }
+        self.h *= factor;
+        self.equal_steps = 0;
+    }
+
+    #[inline(always)]
+    fn change_step_m(&mut self, factor: f64, m: usize) {
         let order = self.order;
-        let m = self.m;
         let r = spacing_matrix(order, factor);
         let u = &self.coefficients.unit_spacing[order];
+        let mut ru = [[0.0; MAX_ORDER + 1]; MAX_ORDER + 1];
+        for k in 0..=order {
+            for i in 1..=order {
+                for l in 0..=order {
+                    ru[k][i] += r[k][l] * u[l][i];
+                }
+            }
+        }
         // row i of the new differences is Σ_k (R·U)[k][i] times row k of the old; row 0 stays
         let rows = (order + 1) * m;
         self.scratch[..rows].copy_from_slice(&self.diff[..rows]);
@@ -361,17 +380,12 @@ impl<'s, 'm> Bdf<'s, 'm> {
             let row = &mut self.diff[i * m..(i + 1) * m];
             row.fill(0.0);
             for k in 0..=order {
-                let mut ru = 0.0;
-                for l in 0..=order {
-                    ru += r[k][l] * u[l][i];
-                }
-                for (d, old) in row.iter_mut().zip(&self.scratch[k * m..(k + 1) * m]) {
-                    *d += ru * old;
+                let old = &self.scratch[k * m..(k + 1) * m];
+                for s in 0..m {
+                    row[s] += ru[k][i] * old[s];
                 }
             }
         }
-        self.h *= factor;
-        self.equal_steps = 0;
     }
 
     /// Applies the pending change, bounds the step by `max_step` and lands it on `t_stop`,
