@@ -1,7 +1,12 @@
-//! Generate the equations of every model in `model-spec/models/` into `OUT_DIR`.
+//! Generate the equations of every model in `model-spec/models/` into `OUT_DIR`; with the
+//! `bench-chains` feature, also of the generated chains of 4, 8, 12 and 16 links, for the
+//! benchmarks of how a compiled simulation grows with the chain.
 
 use anyhow::{Context, Result};
 use std::path::PathBuf;
+
+/// The chain lengths compiled with `bench-chains`.
+const CHAIN_LINKS: [usize; 4] = [4, 8, 12, 16];
 
 fn main() -> Result<()> {
     let manifest =
@@ -9,7 +14,21 @@ fn main() -> Result<()> {
     let models = manifest.join("../model-spec/models");
     let out = PathBuf::from(std::env::var("OUT_DIR").context("OUT_DIR")?);
     println!("cargo:rerun-if-changed={}", models.display());
-    let files = whiplash_codegen::compile(&models, &out)
+    let mut chains = Vec::new();
+    if std::env::var_os("CARGO_FEATURE_BENCH_CHAINS").is_some() {
+        let dir = out.join("chains");
+        std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+        for n in CHAIN_LINKS {
+            let file = dir.join(format!("chain-{n}.yaml"));
+            let yaml = whiplash_spec::examples::chain_yaml(n);
+            if std::fs::read_to_string(&file).ok().as_deref() != Some(yaml.as_str()) {
+                std::fs::write(&file, yaml)
+                    .with_context(|| format!("writing {}", file.display()))?;
+            }
+            chains.push(file);
+        }
+    }
+    let files = whiplash_codegen::compile_with(&models, &chains, &out)
         .with_context(|| format!("generating the models of {}", models.display()))?;
     for file in files {
         println!("cargo:rerun-if-changed={}", file.display());

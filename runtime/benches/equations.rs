@@ -295,4 +295,22 @@ mod chain {
         let options = SolverOptions::default();
         bencher.bench_local(|| simulate::simulate(black_box(&prepared), &options).unwrap());
     }
+
+    /// The same whole simulation (prepare, solve, channels, criteria) with the chain's
+    /// equations compiled in: `cargo bench -p whiplash --features bench-chains --bench
+    /// equations -- simulate_compiled`.
+    #[cfg(feature = "bench-chains")]
+    #[divan::bench(args = LINKS, sample_count = 20, sample_size = 1)]
+    fn simulate_compiled(bencher: Bencher, links: usize) {
+        let model = chain(links);
+        let options = SolverOptions::default();
+        bencher
+            .with_inputs(|| model.clone())
+            .bench_local_values(|model| {
+                let prepared = Prepared::new(model, true).expect("prepared");
+                assert!(!prepared.interpreted, "chain-{links} is compiled in");
+                let sim = simulate::simulate(&prepared, &options).unwrap();
+                whiplash::criteria::summarize(&prepared.model, &sim).unwrap()
+            });
+    }
 }

@@ -111,10 +111,18 @@ pub(super) fn integrate(
     out.write_initial(y0, &system);
     let stops = Stops::new(t0, t_end, breakpoints, options);
     let last_t = Cell::new(t0);
+    let (n, m) = (system.n, system.nstates());
     let result = catch_unwind(AssertUnwindSafe(|| {
-        let mut bdf = Bdf::new(&system, options, t0, t_end, stops.max_step)?;
-        let restarts = drive(&mut bdf, &stops, &mut out, &last_t)?;
-        Ok::<_, SolveError>((bdf.stats, restarts))
+        let (system, out, last_t) = (&system, &mut out, &last_t);
+        // the compiled models' sizes (four and five links), alone and with one sensitivity,
+        // known to the compiler: the loops over the states unroll
+        match (n, m) {
+            (4, 8) => solve(Fixed::<4, 8>, system, options, &stops, out, last_t),
+            (5, 10) => solve(Fixed::<5, 10>, system, options, &stops, out, last_t),
+            (4, 16) => solve(Fixed::<4, 16>, system, options, &stops, out, last_t),
+            (5, 20) => solve(Fixed::<5, 20>, system, options, &stops, out, last_t),
+            _ => solve(Dynamic { n, m }, system, options, &stops, out, last_t),
+        }
     }));
     match result {
         Ok(Ok((stats, restarts))) => Ok(out.finish(&system, stats, restarts)),
@@ -133,16 +141,68 @@ pub(super) fn integrate(
     }
 }
 
+/// The sizes of a solve: n coordinates and m = 2n·(1 + sensitivities) states.
+trait Dims: Copy {
+    fn n(self) -> usize;
+    fn m(self) -> usize;
+}
+
+/// Sizes known at compile time.
+#[derive(Clone, Copy)]
+struct Fixed<const N: usize, const M: usize>;
+
+impl<const N: usize, const M: usize> Dims for Fixed<N, M> {
+    #[inline(always)]
+    fn n(self) -> usize {
+        N
+    }
+    #[inline(always)]
+    fn m(self) -> usize {
+        M
+    }
+}
+
+/// Sizes known at run time.
+#[derive(Clone, Copy)]
+struct Dynamic {
+    n: usize,
+    m: usize,
+}
+
+impl Dims for Dynamic {
+    fn n(self) -> usize {
+        self.n
+    }
+    fn m(self) -> usize {
+        self.m
+    }
+}
+
+/// The whole solve at sizes `dims`: returns the statistics and the number of restarts.
+fn solve<D: Dims>(
+    dims: D,
+    system: &System<'_>,
+    options: &SolverOptions,
+    stops: &Stops,
+    out: &mut Output<'_>,
+    last_t: &Cell<f64>,
+) -> Result<(SolverStats, usize), SolveError> {
+    let (t0, t_end) = (out.t_eval[0], out.t_eval[out.t_eval.len() - 1]);
+    let mut bdf = Bdf::new(system, options, dims, t0, t_end, stops.max_step)?;
+    let restarts = drive(&mut bdf, stops, out, last_t)?;
+    Ok((bdf.stats, restarts))
+}
+
 /// Steps through the stop times, writes the output grid, locates the roots and restarts at
 /// them; returns the number of restarts.
 fn drive(
-    bdf: &mut Bdf<'_, '_>,
+    bdf: &mut Bdf<'_, '_, impl Dims>,
     stops: &Stops,
     out: &mut Output<'_>,
     last_t: &Cell<f64>,
 ) -> Result<usize, SolveError> {
     let system = bdf.system;
-    let m = bdf.m;
+    let m = bdf.dims.m();
     let locate = system.use_roots && system.nroots > 0;
     let mut g_old = vec![0.0; system.nroots];
     let mut g_new = vec![0.0; system.nroots];
@@ -195,7 +255,11 @@ fn drive(
 }
 
 /// Writes every sample at or before `t_limit` (s) from the last step's polynomial.
-fn write_until(bdf: &Bdf<'_, '_>, out: &mut Output<'_>, t_limit: f64) -> Result<(), SolveError> {
+fn write_until(
+    bdf: &Bdf<'_, '_, impl Dims>,
+    out: &mut Output<'_>,
+    t_limit: f64,
+) -> Result<(), SolveError> {
     while out.col < out.t_eval.len() && out.t_eval[out.col] <= t_limit {
         let t = out.t_eval[out.col];
         if !out.fill(out.col, bdf.system, |row| bdf.interpolate(t, row)) {
@@ -207,13 +271,11 @@ fn write_until(bdf: &Bdf<'_, '_>, out: &mut Output<'_>, t_limit: f64) -> Result<
 }
 
 /// The integrator's state between steps.
-struct Bdf<'s, 'm> {
+struct Bdf<'s, 'm, D: Dims> {
     system: &'s System<'m>,
     options: &'s SolverOptions,
     coefficients: Coefficients,
-    /// Coordinates n and states m = 2n·(1 + sensitivities).
-    n: usize,
-    m: usize,
+    dims: D,
     /// Time (s) of the last accepted step and its size (s).
     t: f64,
     h: f64,
@@ -252,24 +314,23 @@ struct Bdf<'s, 'm> {
     stats: SolverStats,
 }
 
-impl<'s, 'm> Bdf<'s, 'm> {
+impl<'s, 'm, D: Dims> Bdf<'s, 'm, D> {
     /// Starts at `t0` from the system's y0, with an initial step chosen as Hairer, Nørsett and
     /// Wanner (1993, II.4) do.
     fn new(
         system: &'s System<'m>,
         options: &'s SolverOptions,
+        dims: D,
         t0: f64,
         t_end: f64,
         max_step: f64,
     ) -> Result<Self, SolveError> {
-        let n = system.n;
-        let m = system.nstates();
+        let (n, m) = (dims.n(), dims.m());
         let mut bdf = Self {
             system,
             options,
             coefficients: Coefficients::new(),
-            n,
-            m,
+            dims,
             t: t0,
             h: 0.0,
             order: 1,
@@ -325,7 +386,7 @@ impl<'s, 'm> Bdf<'s, 'm> {
         let (rtol, atol) = (self.options.rtol, self.options.atol);
         // the trial step is bounded like the steps, so that it sees the pulse
         let span = (t_end - t0).min(max_step);
-        let norm = |v: &dyn Fn(usize) -> f64| rms((0..self.m).map(v), self.m);
+        let norm = |v: &dyn Fn(usize) -> f64| rms((0..self.dims.m()).map(v), self.dims.m());
         let scale = |i: usize| atol + rtol * y0[i].abs();
         let d0 = norm(&|i| y0[i] / scale(i));
         let d1 = norm(&|i| f0[i] / scale(i));
@@ -336,7 +397,7 @@ impl<'s, 'm> Bdf<'s, 'm> {
         }
         .min(span);
         let y1: Vec<f64> = y0.iter().zip(f0).map(|(y, f)| y + h0 * f).collect();
-        let mut f1 = vec![0.0; self.m];
+        let mut f1 = vec![0.0; self.dims.m()];
         self.rhs(t0 + h0, &y1, &mut f1)?;
         let d2 = norm(&|i| (f1[i] - f0[i]) / scale(i)) / h0;
         let h1 = if d1 <= 1e-15 && d2 <= 1e-15 {
@@ -350,18 +411,7 @@ impl<'s, 'm> Bdf<'s, 'm> {
     /// Rescales the differences of the current order to the step h·factor (the same
     /// polynomial at the new spacing), and the step with them.
     fn change_step(&mut self, factor: f64) {
-        match self.m {
-            6 => self.change_step_m(factor, 6),
-            8 => self.change_step_m(factor, 8),
-            10 => self.change_step_m(factor, 10),
-            m => self.change_step_m(factor, m),
-        }
-        self.h *= factor;
-        self.equal_steps = 0;
-    }
-
-    #[inline(always)]
-    fn change_step_m(&mut self, factor: f64, m: usize) {
+        let m = self.dims.m();
         let order = self.order;
         let r = spacing_matrix(order, factor);
         let u = &self.coefficients.unit_spacing[order];
@@ -386,6 +436,8 @@ impl<'s, 'm> Bdf<'s, 'm> {
                 }
             }
         }
+        self.h *= factor;
+        self.equal_steps = 0;
     }
 
     /// Applies the pending change, bounds the step by `max_step` and lands it on `t_stop`,
@@ -421,7 +473,7 @@ impl<'s, 'm> Bdf<'s, 'm> {
         let mut error_failures = 0;
         let mut newton_failures = 0;
         let mut t_new = self.plan_step(t_stop, max_step);
-        let m = self.m;
+        let m = self.dims.m();
         loop {
             if self.h < self.min_step {
                 return Err(SolveError::StepSizeCollapse { t: self.t });
@@ -494,7 +546,10 @@ impl<'s, 'm> Bdf<'s, 'm> {
 
     /// The weighted root mean square of `value(s)` over the states, by the current scale.
     fn norm(&self, value: impl Fn(usize) -> f64) -> f64 {
-        rms((0..self.m).map(|s| value(s) / self.scale[s]), self.m)
+        rms(
+            (0..self.dims.m()).map(|s| value(s) / self.scale[s]),
+            self.dims.m(),
+        )
     }
 
     /// The corrector: a modified Newton iteration on the NDF equation from the prediction.
@@ -509,7 +564,7 @@ impl<'s, 'm> Bdf<'s, 'm> {
         if c != self.lu_c && !self.factor(c) {
             return Ok(None);
         }
-        let m = self.m;
+        let m = self.dims.m();
         self.y_new.copy_from_slice(&self.y_predict);
         self.correction.fill(0.0);
         let mut previous: Option<f64> = None;
@@ -564,7 +619,7 @@ impl<'s, 'm> Bdf<'s, 'm> {
             .set(self.system.jacobian_evals.get() + 1);
         let mut work = self.system.work.borrow_mut();
         self.system
-            .jacobian_blocks(&self.y_predict[..2 * self.n], t_new, &mut work);
+            .jacobian_blocks(&self.y_predict[..2 * self.dims.n()], t_new, &mut work);
         self.jac_q.copy_from_slice(&work.jac_q);
         self.jac_qd.copy_from_slice(&work.jac_qd);
         drop(work);
@@ -580,7 +635,7 @@ impl<'s, 'm> Bdf<'s, 'm> {
     /// Factors S = I − c·M⁻¹B − c²·M⁻¹A; false if it is singular.
     fn factor(&mut self, c: f64) -> bool {
         self.stats.linear_solver_setups += 1;
-        let n = self.n;
+        let n = self.dims.n();
         for i in 0..n {
             for j in 0..n {
                 let identity = if i == j { 1.0 } else { 0.0 };
@@ -596,7 +651,7 @@ impl<'s, 'm> Bdf<'s, 'm> {
 
     /// Solves (I − c·J)·x = r in place in `residual`, block by block.
     fn solve_newton(&mut self, c: f64) {
-        let n = self.n;
+        let n = self.dims.n();
         for block in self.residual.chunks_exact_mut(2 * n) {
             let (r1, r2) = block.split_at_mut(n);
             for i in 0..n {
@@ -614,7 +669,7 @@ impl<'s, 'm> Bdf<'s, 'm> {
     /// Accepts the step to `t_new` with error norm `error`: updates the differences and
     /// chooses the next order and step.
     fn accept(&mut self, t_new: f64, error: f64, safety: f64) {
-        let m = self.m;
+        let m = self.dims.m();
         let order = self.order;
         self.stats.steps += 1;
         self.t = t_new;
@@ -663,17 +718,7 @@ impl<'s, 'm> Bdf<'s, 'm> {
 
     /// The last step's polynomial at `t` (s), into `out` (m values).
     fn interpolate(&self, t: f64, out: &mut [f64]) {
-        // with m a literal for the compiled models' sizes the loops unroll
-        match self.m {
-            6 => self.interpolate_m(t, out, 6),
-            8 => self.interpolate_m(t, out, 8),
-            10 => self.interpolate_m(t, out, 10),
-            m => self.interpolate_m(t, out, m),
-        }
-    }
-
-    #[inline(always)]
-    fn interpolate_m(&self, t: f64, out: &mut [f64], m: usize) {
+        let m = self.dims.m();
         let (out, y) = (&mut out[..m], &self.diff[..m]);
         out.copy_from_slice(y);
         // Π_{i<j} (t − (t_n − i·h)) / ((i + 1)·h), with t in steps from t_n
@@ -719,7 +764,7 @@ impl<'s, 'm> Bdf<'s, 'm> {
 
     /// Starts again at order 1 from (t, y), with ẏ and the Jacobian evaluated there.
     fn restart(&mut self, t: f64, y: &[f64]) -> Result<(), SolveError> {
-        let m = self.m;
+        let m = self.dims.m();
         self.t = t;
         self.order = 1;
         self.equal_steps = 0;
@@ -801,6 +846,7 @@ fn spacing_matrix(order: usize, factor: f64) -> [[f64; MAX_ORDER + 1]; MAX_ORDER
 
 /// LU factorisation with partial pivoting of the row-major n·n `a` in place; false if a pivot
 /// is zero or not finite.
+#[inline(always)]
 fn lu_in_place(a: &mut [f64], n: usize, pivots: &mut [usize]) -> bool {
     for k in 0..n {
         let mut p = k;
@@ -832,6 +878,7 @@ fn lu_in_place(a: &mut [f64], n: usize, pivots: &mut [usize]) -> bool {
 }
 
 /// Solves A·x = b in place with the factors of [`lu_in_place`].
+#[inline(always)]
 fn lu_solve(lu: &[f64], n: usize, pivots: &[usize], b: &mut [f64]) {
     for k in 0..n {
         b.swap(k, pivots[k]);
@@ -884,6 +931,51 @@ mod tests {
                 "row {i}: {rescaled} vs {direct}"
             );
         }
+    }
+
+    #[test]
+    fn sizes_known_at_compile_time_change_no_bit() {
+        let compiled = crate::equations::registry::find("four-segment").unwrap();
+        let model = crate::equations::compiled_model(compiled).unwrap();
+        let prepared = crate::equations::Prepared::new(model.clone(), true).unwrap();
+        let y0 = crate::simulate::initial_state(&model);
+        let t_eval = crate::simulate::sample_grid(0.3, 10_000.0);
+        let pulse = |t: f64| model.pulse.acceleration(t);
+        let breakpoints = crate::simulate::breakpoints(&model);
+        let options = SolverOptions::default();
+        let stops = Stops::new(0.0, 0.3, &breakpoints, &options);
+        let run = |fixed: bool| {
+            let system = System::new(&*prepared.dynamics, &pulse, &[], true, &y0);
+            let mut out = Output::new(&t_eval, 8, system.nroots);
+            out.write_initial(&y0, &system);
+            let last_t = Cell::new(0.0);
+            let (stats, restarts) = if fixed {
+                solve(Fixed::<4, 8>, &system, &options, &stops, &mut out, &last_t)
+            } else {
+                solve(
+                    Dynamic { n: 4, m: 8 },
+                    &system,
+                    &options,
+                    &stops,
+                    &mut out,
+                    &last_t,
+                )
+            }
+            .unwrap();
+            out.finish(&system, stats, restarts)
+        };
+        let (fixed, dynamic) = (run(true), run(false));
+        assert_eq!(fixed.stats, dynamic.stats);
+        assert_eq!(fixed.y.len(), dynamic.y.len());
+        assert!(
+            fixed
+                .y
+                .iter()
+                .zip(&dynamic.y)
+                .all(|(a, b)| a.to_bits() == b.to_bits())
+        );
+        assert_eq!(fixed.events, dynamic.events);
+        assert!(fixed.stats.restarts > 0, "the run crosses roots");
     }
 
     #[test]
