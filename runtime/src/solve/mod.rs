@@ -3,21 +3,23 @@
 //!
 //! A model is `M(q)·q̈ = f(a_v(t), q, q̇)` with n link angles q (rad). It is integrated as the
 //! first-order system y = (q, q̇), ẏ = (q̇, M⁻¹f), with a dense analytic Jacobian
-//! `∂ẏ/∂y = [[0, I], [M⁻¹·A, M⁻¹·B]]` where A and B come from [`Dynamics::jacobian`](crate::equations::Dynamics::jacobian).
+//! `∂ẏ/∂y = [[0, I], [M⁻¹·A, M⁻¹·B]]` where A and B come from [`Dynamics::jacobian`].
 //!
 //! [`Method::Bdf`] (`bdf.rs`) is written for these equations: it solves its Newton systems
 //! through their n×n Schur complement and allocates nothing per step. For diffsol's methods
 //! the equations are a custom type implementing diffsol's `OdeEquations` /
-//! `NonLinearOpJacobian` traits (`adapter.rs`, the only other file that names diffsol
-//! but `driver.rs`), so the solver calls `jacobian_inplace`, which writes the dense matrix
+//! `NonLinearOpJacobian` traits (`adapter.rs`; it and `driver.rs` are the only files that
+//! name diffsol), so the solver calls `jacobian_inplace`, which writes the dense matrix
 //! directly. The mass matrix is factored by a small in-place Cholesky on buffers allocated
 //! once per solve: the right-hand side and the Jacobian do not allocate.
 //!
 //! Kinks of the right-hand side are handled two ways:
 //! - the pulse breakpoints are stop times, so no step straddles the end of the pulse, and the
 //!   step is bounded ([`SolverOptions::max_step`]) so that no step jumps over the pulse;
-//! - the sign changes of [`Dynamics::roots`](crate::equations::Dynamics::roots) are located by diffsol's root finder and the
-//!   integration restarts from the root (see [`SolverOptions::restart_at_roots`]).
+//! - the sign changes of [`Dynamics::roots`] are located within the step that crosses them
+//!   (by the default BDF on its interpolating polynomial, by diffsol's root finder for its
+//!   methods) and the integration restarts from the root (see
+//!   [`SolverOptions::restart_at_roots`]).
 //!
 //! Output is interpolated on the caller's grid from the solver's dense output.
 

@@ -18,11 +18,11 @@ pub enum Method {
     /// (`"diffsol-bdf"`).
     #[value(name = "diffsol-bdf")]
     DiffsolBdf,
-    /// ESDIRK3(4): a 4-stage, third-order singly diagonally implicit Runge–Kutta method with an
-    /// embedded error estimate (`"esdirk34"`).
+    /// diffsol's ESDIRK3(4): a 4-stage, third-order singly diagonally implicit Runge–Kutta
+    /// method with an embedded error estimate (`"esdirk34"`).
     #[value(name = "esdirk34")]
     Esdirk34,
-    /// TR-BDF2: a second-order, L-stable one-step method (`"tr-bdf2"`).
+    /// diffsol's TR-BDF2: a second-order, L-stable one-step method (`"tr-bdf2"`).
     #[value(name = "tr-bdf2")]
     TrBdf2,
 }
