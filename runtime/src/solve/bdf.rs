@@ -24,12 +24,10 @@
 #![allow(clippy::needless_range_loop)]
 
 use std::cell::Cell;
-use std::panic::{AssertUnwindSafe, catch_unwind};
 
-use super::grid::{Output, Stops, record_crossings};
+use super::grid::{Output, Problem, Stops, caught, record_crossings};
 use super::system::System;
-use super::{Sensitivity, SolveError, SolverOptions, SolverStats, Trajectory};
-use crate::equations::dynamics::Dynamics;
+use super::{SolveError, SolverOptions, SolverStats, Trajectory};
 
 /// Highest order.
 const MAX_ORDER: usize = 5;
@@ -95,24 +93,16 @@ impl Coefficients {
 
 /// Integrates as [`super::integrate_with_sensitivities`] documents, with this module's BDF;
 /// the arguments are already validated and `t_eval` spans a positive interval.
-pub(super) fn integrate(
-    dynamics: &dyn Dynamics,
-    pulse: &dyn Fn(f64) -> f64,
-    breakpoints: &[f64],
-    y0: &[f64],
-    t_eval: &[f64],
-    options: &SolverOptions,
-    sensitivities: &[Sensitivity<'_>],
-) -> Result<Trajectory, SolveError> {
-    let system = System::new(dynamics, pulse, sensitivities, options.restart_at_roots, y0);
-    let t0 = t_eval[0];
-    let t_end = t_eval[t_eval.len() - 1];
-    let mut out = Output::new(t_eval, system.nstates(), system.nroots);
-    out.write_initial(y0, &system);
-    let stops = Stops::new(t0, t_end, breakpoints, options);
+pub(super) fn integrate(problem: &Problem<'_>) -> Result<Trajectory, SolveError> {
+    let system = problem.system();
+    let (t0, t_end) = problem.span();
+    let options = problem.options;
+    let mut out = Output::new(problem.t_eval, system.nstates(), system.nroots);
+    out.write_initial(problem.y0, &system);
+    let stops = Stops::new(t0, t_end, problem.breakpoints, options);
     let last_t = Cell::new(t0);
     let (n, m) = (system.n, system.nstates());
-    let result = catch_unwind(AssertUnwindSafe(|| {
+    let (stats, restarts) = caught(&last_t, || {
         let (system, out, last_t) = (&system, &mut out, &last_t);
         // the compiled models' sizes (four and five links), alone and with one sensitivity,
         // known to the compiler: the loops over the states unroll
@@ -123,22 +113,8 @@ pub(super) fn integrate(
             (5, 20) => solve(Fixed::<5, 20>, system, options, &stops, out, last_t),
             _ => solve(Dynamic { n, m }, system, options, &stops, out, last_t),
         }
-    }));
-    match result {
-        Ok(Ok((stats, restarts))) => Ok(out.finish(&system, stats, restarts)),
-        Ok(Err(e)) => Err(e),
-        Err(payload) => {
-            let cause = payload
-                .downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| payload.downcast_ref::<String>().cloned())
-                .unwrap_or_else(|| "unknown panic".to_string());
-            Err(SolveError::Solver {
-                t: last_t.get(),
-                cause: format!("panic: {cause}"),
-            })
-        }
-    }
+    })?;
+    Ok(out.finish(&system, stats, restarts))
 }
 
 /// The sizes of a solve: n coordinates and m = 2n·(1 + sensitivities) states.

@@ -2,7 +2,6 @@
 //! roots, restarts at them and fills the output grid from the dense output.
 
 use std::cell::Cell;
-use std::panic::{AssertUnwindSafe, catch_unwind};
 
 use diffsol::{
     DiffsolError, NalgebraContext, NalgebraLU, OdeBuilder, OdeSolverMethod, OdeSolverStopReason,
@@ -10,28 +9,18 @@ use diffsol::{
 };
 
 use super::adapter::{Mat, Model, Vec64};
-use super::grid::{Output, Stops, record_crossings};
-use super::system::System;
-use super::{Method, Sensitivity, SolveError, SolverOptions, SolverStats, Trajectory};
-use crate::equations::dynamics::Dynamics;
+use super::grid::{Output, Problem, Stops, caught, record_crossings};
+use super::{Method, SolveError, SolverOptions, SolverStats, Trajectory};
 
 type Lu = NalgebraLU<f64>;
 
 /// Integrates as [`super::integrate_with_sensitivities`] documents, with one of diffsol's
 /// methods; the arguments are already validated and `t_eval` spans a positive interval.
-pub(super) fn integrate(
-    dynamics: &dyn Dynamics,
-    pulse: &dyn Fn(f64) -> f64,
-    breakpoints: &[f64],
-    y0: &[f64],
-    t_eval: &[f64],
-    options: &SolverOptions,
-    sensitivities: &[Sensitivity<'_>],
-) -> Result<Trajectory, SolveError> {
-    let t0 = t_eval[0];
-    let t_end = t_eval[t_eval.len() - 1];
+pub(super) fn integrate(from: &Problem<'_>) -> Result<Trajectory, SolveError> {
+    let (t0, t_end) = from.span();
+    let options = from.options;
     let model = Model {
-        system: System::new(dynamics, pulse, sensitivities, options.restart_at_roots, y0),
+        system: from.system(),
         ctx: NalgebraContext::default(),
     };
     let mut problem = OdeBuilder::<Mat>::new()
@@ -47,9 +36,9 @@ pub(super) fn integrate(
     let model = &problem.eqn;
     let system = &model.system;
 
-    let mut out = Output::new(t_eval, system.nstates(), system.nroots);
-    out.write_initial(y0, system);
-    let stops = Stops::new(t0, t_end, breakpoints, options);
+    let mut out = Output::new(from.t_eval, system.nstates(), system.nroots);
+    out.write_initial(from.y0, system);
+    let stops = Stops::new(t0, t_end, from.breakpoints, options);
 
     let last_t = Cell::new(t0);
     let ctx = Ctx {
@@ -58,7 +47,7 @@ pub(super) fn integrate(
         options,
         last_t: &last_t,
     };
-    let result = catch_unwind(AssertUnwindSafe(|| match options.method {
+    let (stats, restarts) = caught(&last_t, || match options.method {
         Method::DiffsolBdf | Method::Bdf => {
             let solver = problem.bdf::<Lu>().map_err(|e| fault_or(model, e, t0))?;
             drive(solver, &ctx, &mut out)
@@ -75,22 +64,8 @@ pub(super) fn integrate(
                 .map_err(|e| fault_or(model, e, t0))?;
             drive(solver, &ctx, &mut out)
         }
-    }));
-    match result {
-        Ok(Ok((stats, restarts))) => Ok(out.finish(system, stats, restarts)),
-        Ok(Err(e)) => Err(e),
-        Err(payload) => {
-            let cause = payload
-                .downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| payload.downcast_ref::<String>().cloned())
-                .unwrap_or_else(|| "unknown panic".to_string());
-            Err(SolveError::Solver {
-                t: last_t.get(),
-                cause: format!("panic: {cause}"),
-            })
-        }
-    }
+    })?;
+    Ok(out.finish(system, stats, restarts))
 }
 
 /// Maps a diffsol error to a [`SolveError`].

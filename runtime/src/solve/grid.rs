@@ -1,34 +1,73 @@
 //! What every method shares: the checks of a solve's arguments, its stop times and step cap,
 //! and the output grid being filled with the root crossings found.
 
+use std::cell::Cell;
+use std::panic::{AssertUnwindSafe, catch_unwind};
+
 use super::system::System;
 use super::{RootEvent, Sensitivity, SolveError, SolverOptions, SolverStats, Trajectory};
 use crate::equations::Dynamics;
 
+/// One solve as [`super::integrate_with_sensitivities`] was asked for it.
+pub(super) struct Problem<'a> {
+    pub(super) dynamics: &'a dyn Dynamics,
+    pub(super) pulse: &'a dyn Fn(f64) -> f64,
+    pub(super) breakpoints: &'a [f64],
+    pub(super) y0: &'a [f64],
+    pub(super) t_eval: &'a [f64],
+    pub(super) options: &'a SolverOptions,
+    pub(super) sensitivities: &'a [Sensitivity<'a>],
+}
+
+impl<'a> Problem<'a> {
+    /// The first and last output times (s).
+    pub(super) fn span(&self) -> (f64, f64) {
+        (self.t_eval[0], self.t_eval[self.t_eval.len() - 1])
+    }
+
+    /// The equations of the solve.
+    pub(super) fn system(&self) -> System<'a> {
+        System::new(
+            self.dynamics,
+            self.pulse,
+            self.sensitivities,
+            self.options.restart_at_roots,
+            self.y0,
+        )
+    }
+}
+
+/// Runs `solve`, turning a panic inside the model or the solver into
+/// [`SolveError::Solver`] at the last time `last_t` (s) recorded.
+pub(super) fn caught<T>(
+    last_t: &Cell<f64>,
+    solve: impl FnOnce() -> Result<T, SolveError>,
+) -> Result<T, SolveError> {
+    catch_unwind(AssertUnwindSafe(solve)).unwrap_or_else(|payload| {
+        let cause = payload
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| payload.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "unknown panic".to_string());
+        Err(SolveError::Solver {
+            t: last_t.get(),
+            cause: format!("panic: {cause}"),
+        })
+    })
+}
+
 /// The trajectory of a solve over an interval of no length: y0 at every time.
-pub(super) fn constant(
-    dynamics: &dyn Dynamics,
-    y0: &[f64],
-    t_eval: &[f64],
-    options: &SolverOptions,
-    sensitivities: &[Sensitivity<'_>],
-) -> Trajectory {
-    let no_pulse = |_t: f64| 0.0;
-    let system = System::new(
-        dynamics,
-        &no_pulse,
-        sensitivities,
-        options.restart_at_roots,
-        y0,
-    );
-    let mut out = Output::new(t_eval, system.nstates(), system.nroots);
-    out.write_initial(y0, &system);
-    for k in 1..t_eval.len() {
-        out.write(k, y0, &system);
+pub(super) fn constant(problem: &Problem<'_>) -> Trajectory {
+    let system = problem.system();
+    let mut out = Output::new(problem.t_eval, system.nstates(), system.nroots);
+    out.write_initial(problem.y0, &system);
+    for k in 1..problem.t_eval.len() {
+        out.write(k, problem.y0, &system);
     }
     out.finish(&system, SolverStats::default(), 0)
 }
 
+/// Checks the arguments of a solve of n coordinates with `sensitivities` sensitivities.
 pub(super) fn validate(
     n: usize,
     sensitivities: usize,

@@ -80,28 +80,21 @@ pub fn integrate_with_sensitivities(
 ) -> Result<Trajectory, SolveError> {
     let n = dynamics.layout().n();
     grid::validate(n, sensitivities.len(), y0, t_eval, options)?;
+    let problem = grid::Problem {
+        dynamics,
+        pulse,
+        breakpoints,
+        y0,
+        t_eval,
+        options,
+        sensitivities,
+    };
     if t_eval[t_eval.len() - 1] <= t_eval[0] {
-        return Ok(grid::constant(dynamics, y0, t_eval, options, sensitivities));
+        return Ok(grid::constant(&problem));
     }
     match options.method {
-        Method::Bdf => bdf::integrate(
-            dynamics,
-            pulse,
-            breakpoints,
-            y0,
-            t_eval,
-            options,
-            sensitivities,
-        ),
-        Method::DiffsolBdf | Method::Esdirk34 | Method::TrBdf2 => driver::integrate(
-            dynamics,
-            pulse,
-            breakpoints,
-            y0,
-            t_eval,
-            options,
-            sensitivities,
-        ),
+        Method::Bdf => bdf::integrate(&problem),
+        Method::DiffsolBdf | Method::Esdirk34 | Method::TrBdf2 => driver::integrate(&problem),
     }
 }
 
