@@ -10,15 +10,18 @@
 //! - With forward sensitivities the Newton matrix is block diagonal (see
 //!   [`System::jacobian`]), so the one factor serves every block.
 //! - Every buffer is allocated once per solve; a step allocates nothing, and no call goes
-//!   through a generic vector type.
+//!   through a generic vector type. The compiled models' sizes are const-generic
+//!   instantiations ([`Fixed`]), so the loops over the states unroll; any other size runs the
+//!   same code with its sizes known at run time ([`Dynamic`]).
 //!
 //! The rest is the textbook method, as SciPy's `BDF` implements it: the backward differences
 //! of the solution scaled by the step (`D`), rescaled when the step changes; a modified Newton
-//! iteration with a convergence-rate test; the local error estimated from the corrector's
-//! correction; the order raised or lowered after order + 1 steps of one size; and the dense
-//! output the interpolating polynomial of the differences. Roots are located on that
-//! polynomial (Illinois) and the integration restarts from them at order 1, with a fresh
-//! Jacobian, as the diffsol methods do.
+//! iteration with a convergence-rate test (its first iteration judged by the last rate under
+//! the same factor, as in CVODE); the local error estimated from the corrector's correction;
+//! the order raised or lowered after order + 1 steps of one size; and the dense output the
+//! interpolating polynomial of the differences. Roots are located on that polynomial
+//! (Illinois), strictly on their far side, and the integration restarts from them at order 1
+//! with a fresh Jacobian, as the diffsol methods do.
 
 // the method's formulas index differences by order and states by number, as the papers do
 #![allow(clippy::needless_range_loop)]
@@ -452,7 +455,7 @@ impl<'s, 'm, D: Dims> Bdf<'s, 'm, D> {
         let m = self.dims.m();
         loop {
             if self.h < self.min_step {
-                return Err(SolveError::StepSizeCollapse { t: self.t });
+                return Err(self.failure(SolveError::StepSizeCollapse { t: self.t }));
             }
             let order = self.order;
             let alpha = self.coefficients.alpha[order];
@@ -469,18 +472,14 @@ impl<'s, 'm, D: Dims> Bdf<'s, 'm, D> {
                 self.scale[s] = self.options.atol + self.options.rtol * y.abs();
             }
             let c = self.h / alpha;
-            let outcome = self.newton(t_new, c)?;
-            let Some(iterations) = outcome else {
+            let Some(iterations) = self.newton(t_new, c) else {
                 newton_failures += 1;
                 self.stats.newton_failures += 1;
                 if newton_failures > MAX_NEWTON_FAILURES {
-                    return Err(self
-                        .system
-                        .take_fault()
-                        .unwrap_or(SolveError::NewtonFailures {
-                            t: self.t,
-                            failures: newton_failures,
-                        }));
+                    return Err(self.failure(SolveError::NewtonFailures {
+                        t: self.t,
+                        failures: newton_failures,
+                    }));
                 }
                 if !self.jacobian_current {
                     self.jacobian_age = usize::MAX;
@@ -505,10 +504,10 @@ impl<'s, 'm, D: Dims> Bdf<'s, 'm, D> {
             error_failures += 1;
             self.stats.error_test_failures += 1;
             if error_failures >= MAX_ERROR_TEST_FAILURES {
-                return Err(SolveError::ErrorTestFailures {
+                return Err(self.failure(SolveError::ErrorTestFailures {
                     t: self.t,
                     failures: error_failures,
-                });
+                }));
             }
             let factor = if error.is_finite() {
                 (safety * error.powf(-1.0 / (order + 1) as f64)).max(MIN_FACTOR)
@@ -518,6 +517,12 @@ impl<'s, 'm, D: Dims> Bdf<'s, 'm, D> {
             self.change_step(factor);
             t_new = self.t + self.h;
         }
+    }
+
+    /// A failed step is reported by the first fault of the equations since the last accepted
+    /// step (NaN, an indefinite M), if there was one, else as `error`.
+    fn failure(&self, error: SolveError) -> SolveError {
+        self.system.take_fault().unwrap_or(error)
     }
 
     /// The weighted root mean square of `value(s)` over the states, by the current scale.
@@ -530,15 +535,15 @@ impl<'s, 'm, D: Dims> Bdf<'s, 'm, D> {
 
     /// The corrector: a modified Newton iteration on the NDF equation from the prediction.
     /// Returns the iterations it took, or `None` if it did not converge.
-    fn newton(&mut self, t_new: f64, c: f64) -> Result<Option<usize>, SolveError> {
+    fn newton(&mut self, t_new: f64, c: f64) -> Option<usize> {
         self.jacobian_current = false;
-        if self.jacobian_age >= JACOBIAN_MAX_AGE
-            && (c != self.lu_c || self.jacobian_age == usize::MAX)
-        {
-            self.evaluate_jacobian(t_new)?;
+        let due = self.jacobian_age >= JACOBIAN_MAX_AGE
+            && (c != self.lu_c || self.jacobian_age == usize::MAX);
+        if due && !self.evaluate_jacobian(t_new) {
+            return None;
         }
         if c != self.lu_c && !self.factor(c) {
-            return Ok(None);
+            return None;
         }
         let m = self.dims.m();
         self.y_new.copy_from_slice(&self.y_predict);
@@ -548,7 +553,7 @@ impl<'s, 'm, D: Dims> Bdf<'s, 'm, D> {
             self.stats.newton_iterations += 1;
             self.system.rhs(&self.y_new, t_new, &mut self.residual);
             if self.residual.iter().any(|v| !v.is_finite()) {
-                return Ok(None);
+                return None;
             }
             for s in 0..m {
                 self.residual[s] = c * self.residual[s] - self.psi[s] - self.correction[s];
@@ -571,7 +576,7 @@ impl<'s, 'm, D: Dims> Bdf<'s, 'm, D> {
                     || rate.powi((NEWTON_MAXITER - k) as i32) / (1.0 - rate) * dy_norm
                         > NEWTON_TOLERANCE)
             {
-                return Ok(None);
+                return None;
             }
             for s in 0..m {
                 self.y_new[s] += self.residual[s];
@@ -581,15 +586,15 @@ impl<'s, 'm, D: Dims> Bdf<'s, 'm, D> {
                 self.rate = rate;
             }
             if converged {
-                return Ok(Some(k + 1));
+                return Some(k + 1);
             }
             previous = Some(dy_norm);
         }
-        Ok(None)
+        None
     }
 
-    /// The Jacobian blocks at the prediction.
-    fn evaluate_jacobian(&mut self, t_new: f64) -> Result<(), SolveError> {
+    /// The Jacobian blocks at the prediction; false on a fault of the equations.
+    fn evaluate_jacobian(&mut self, t_new: f64) -> bool {
         self.system
             .jacobian_evals
             .set(self.system.jacobian_evals.get() + 1);
@@ -599,13 +604,12 @@ impl<'s, 'm, D: Dims> Bdf<'s, 'm, D> {
         self.jac_q.copy_from_slice(&work.jac_q);
         self.jac_qd.copy_from_slice(&work.jac_qd);
         drop(work);
-        if let Some(fault) = self.system.take_fault() {
-            return Err(fault);
-        }
         self.jacobian_current = true;
         self.jacobian_age = 0;
         self.lu_c = f64::NAN;
-        Ok(())
+        // a fault (M not positive definite, NaN) at a trial point fails this attempt, which a
+        // shorter step may mend; it stays noted for the error if none does
+        self.system.fault.get().is_none()
     }
 
     /// Factors S = I − c·M⁻¹B − c²·M⁻¹A; false if it is singular.
@@ -808,7 +812,7 @@ fn rms(values: impl Iterator<Item = f64>, m: usize) -> f64 {
 }
 
 /// The matrix R of Shampine and Reichelt (1997) that maps differences at one spacing to
-/// another `factor` times it: R[i][j] = Π_{k=1..i} (k − 1 − factor·j)/k, R[0][j] = 1.
+/// another `factor` times it: `R[i][j] = Π_{k=1..i} (k − 1 − factor·j)/k`, `R[0][j] = 1`.
 fn spacing_matrix(order: usize, factor: f64) -> [[f64; MAX_ORDER + 1]; MAX_ORDER + 1] {
     let mut r = [[0.0; MAX_ORDER + 1]; MAX_ORDER + 1];
     r[0][..=order].fill(1.0);

@@ -247,7 +247,7 @@ fn kinds(model: &Model, simulation: &Simulation) -> Vec<(String, String, Kind)> 
 
 /// Each output's value and its derivative with respect to each parameter, from each
 /// parameter's channel derivatives and root crossings' sides (those of `simulation.events`,
-/// at the [`KINK_POINTS`]).
+/// at the [`KINK_POINTS`](super::KINK_POINTS)).
 pub(super) fn outputs(
     model: &Model,
     simulation: &Simulation,
@@ -404,7 +404,7 @@ enum Corner {
 /// The peak of `kind`'s series at a root crossing, from the crossing's two sides: at a
 /// corner, `C(p) = y(τ(p), p)`, so `C' = ∂y/∂p + ẏ·τ'` with `τ' = −(∂g/∂p)/(dg/dt)` from the
 /// root function g, at τ: from each side, extrapolated linearly from the side's two points
-/// ([`KINK_POINTS`]); the two agree since y is continuous there (checked, to 1e-3 or
+/// ([`KINK_POINTS`](super::KINK_POINTS)); the two agree since y is continuous there (checked, to 1e-3 or
 /// `floor`).
 fn corner(
     kind: &Kind,
