@@ -4,7 +4,7 @@
 //! the grid is their Cartesian product in the order given, the last varying fastest, and
 //! each run has an index `0..N`. A shard `K/N` runs the indices `i` with `i % N == K − 1`,
 //! so shards partition the grid and can run on separate machines (a Slurm job array) and be
-//! merged afterwards ([`merge`](mod@merge)).
+//! merged afterwards ([`merge`](fn@merge)).
 //!
 //! Each run clones the base model, applies its values, re-checks the model (so a bad
 //! combination is reported like a bad YAML value), prepares its equations, simulates and
