@@ -290,6 +290,8 @@ struct Bdf<'s, 'm, D: Dims> {
     scratch: Vec<f64>,
     /// Smallest step (s) before the solve is declared failed.
     min_step: f64,
+    /// A zero per parameter, the parameters' part of the direction of a restart's q⃛.
+    zero_params: Vec<f64>,
     stats: SolverStats,
 }
 
@@ -332,6 +334,7 @@ impl<'s, 'm, D: Dims> Bdf<'s, 'm, D> {
             scale: vec![0.0; m],
             scratch: vec![0.0; (MAX_ORDER + 1) * m],
             min_step: (1e-14 * (t_end - t0)).max(f64::EPSILON),
+            zero_params: vec![0.0; system.dynamics.layout().parameters.len()],
             stats: SolverStats::default(),
         };
         let y0 = system.y0;
@@ -742,24 +745,45 @@ impl<'s, 'm, D: Dims> Bdf<'s, 'm, D> {
         earliest
     }
 
-    /// Starts again at order 1 from (t, y), with ẏ and the Jacobian evaluated there.
+    /// Starts again from (t, y), with ẏ and the Jacobian evaluated there: at order 2 when the
+    /// state is (q, q̇) alone, its second derivative (q̈, q⃛) the far side's, else at order 1
+    /// (the sensitivities' second derivative would need second-order tangents).
     fn restart(&mut self, t: f64, y: &[f64]) -> Result<(), SolveError> {
-        let m = self.dims.m();
+        let (n, m) = (self.dims.n(), self.dims.m());
         self.t = t;
-        self.order = 1;
         self.equal_steps = 0;
         self.pending = None;
         self.jacobian_age = usize::MAX;
+        self.lu_c = f64::NAN;
         self.diff.fill(0.0);
         self.diff[..m].copy_from_slice(y);
         let mut f = std::mem::take(&mut self.residual);
         let result = self.rhs(t, y, &mut f);
-        for (d, f) in self.diff[m..2 * m].iter_mut().zip(&f) {
-            *d = f * self.h;
+        let h = self.h;
+        if result.is_ok() && m == 2 * n {
+            // ÿ = (q̈, q⃛) into the scratch row; the differences of the quadratic through
+            // y, ẏ and ÿ at spacing h are ∇y = h·ẏ − h²/2·ÿ and ∇²y = h²·ÿ
+            let ydd = &mut self.scratch[..m];
+            ydd[..n].copy_from_slice(&f[n..2 * n]);
+            let dt = 1e-7 * (t.abs() + h);
+            self.system
+                .acceleration_rate(y, &f[n..2 * n], t, dt, &self.zero_params, &mut ydd[n..]);
+            for s in 0..m {
+                self.diff[m + s] = h * f[s] - 0.5 * h * h * ydd[s];
+                self.diff[2 * m + s] = h * h * ydd[s];
+            }
+            self.order = 2;
+        } else {
+            for (d, f) in self.diff[m..2 * m].iter_mut().zip(&f) {
+                *d = f * h;
+            }
+            self.order = 1;
         }
         self.residual = f;
-        self.lu_c = f64::NAN;
-        result
+        match self.system.take_fault() {
+            Some(fault) => Err(fault),
+            None => result,
+        }
     }
 }
 
@@ -956,6 +980,38 @@ mod tests {
         );
         assert_eq!(fixed.events, dynamic.events);
         assert!(fixed.stats.restarts > 0, "the run crosses roots");
+    }
+
+    #[test]
+    fn a_restarts_acceleration_rate_is_the_derivative_along_the_motion() {
+        // q⃛ at a state in the middle of the crash against the central difference of q̈ along
+        // (t, y) + δ·(1, ẏ), for the compiled model
+        let compiled = crate::equations::registry::find("four-segment").unwrap();
+        let model = crate::equations::compiled_model(compiled).unwrap();
+        let prepared = crate::equations::Prepared::new(model.clone(), true).unwrap();
+        let pulse = |t: f64| model.pulse.acceleration(t);
+        let y = [0.1, 0.3, 0.2, -0.1, 2.0, -3.0, 5.0, 1.0];
+        let t = 0.04;
+        let system = System::new(&*prepared.dynamics, &pulse, &[], true, &y);
+        let zero_params = vec![0.0; prepared.dynamics.layout().parameters.len()];
+        let mut ydot = [0.0; 8];
+        system.rhs(&y, t, &mut ydot);
+        let mut rate = [0.0; 4];
+        system.acceleration_rate(&y, &ydot[4..], t, 1e-7, &zero_params, &mut rate);
+        let delta = 1e-6;
+        let (mut plus, mut minus) = ([0.0; 8], [0.0; 8]);
+        let shifted =
+            |sign: f64| -> [f64; 8] { std::array::from_fn(|i| y[i] + sign * delta * ydot[i]) };
+        system.rhs(&shifted(1.0), t + delta, &mut plus);
+        system.rhs(&shifted(-1.0), t - delta, &mut minus);
+        for i in 0..4 {
+            let difference = (plus[4 + i] - minus[4 + i]) / (2.0 * delta);
+            assert!(
+                (rate[i] - difference).abs() <= 1e-7 * difference.abs().max(1.0),
+                "q⃛[{i}]: {} against {difference}",
+                rate[i]
+            );
+        }
     }
 
     #[test]

@@ -82,6 +82,40 @@ impl System<'_> {
         }
     }
 
+    /// q⃛ (rad/s³, into `out`, n values) at (t, y = (q, q̇)) whose accelerations are `qdd`:
+    /// the rate of M·q̈ = f along the motion, `M·q⃛ = ∂f/∂a_v·ȧ_v + ∂(f − M·q̈)/∂q·q̇ +
+    /// ∂f/∂q̇·q̈` (the generated force tangent), the pulse's rate ȧ_v by a central difference
+    /// over `dt` (s). `zero_params` holds a zero per parameter.
+    pub(super) fn acceleration_rate(
+        &self,
+        y: &[f64],
+        qdd: &[f64],
+        t: f64,
+        dt: f64,
+        zero_params: &[f64],
+        out: &mut [f64],
+    ) {
+        let n = self.n;
+        let (q, qd) = (&y[..n], &y[n..2 * n]);
+        let mut work = self.work.borrow_mut();
+        let a_v = (self.pulse)(t);
+        if let Err(pivot) = work.eval_qdd(self.dynamics, a_v, q, qd) {
+            self.note_fault(Fault::NotPositiveDefinite(t, pivot));
+            out.fill(f64::NAN);
+            return;
+        }
+        let direction = Direction {
+            a_v: ((self.pulse)(t + dt) - (self.pulse)(t - dt)) / (2.0 * dt),
+            q: qd,
+            qd: qdd,
+            qdd,
+            params: zero_params,
+        };
+        self.dynamics
+            .force_tangent(a_v, q, qd, qdd, &direction, out);
+        cholesky_solve(&work.mass, n, out);
+    }
+
     /// Evaluates q̈ and the blocks M⁻¹A (in `jac_q`) and M⁻¹B (in `jac_qd`), row-major.
     pub(super) fn jacobian_blocks(&self, y: &[f64], t: f64, work: &mut Workspace) {
         let n = self.n;

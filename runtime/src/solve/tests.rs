@@ -20,19 +20,33 @@ macro_rules! no_samples {
     };
 }
 
-/// The `Dynamics` methods of the sensitivities, for a test double that integrates none.
+/// The `Dynamics` tangents of a test double that integrates no sensitivities: the force
+/// tangent along a direction in the state and the pulse only (what a restart of the default
+/// BDF asks for, its q⃛), from the double's own `jacobian` and its forces at a_v ± 1 (exact,
+/// the forces being linear in a_v); the others are never called.
 macro_rules! no_tangents {
     () => {
         fn force_tangent(
             &self,
-            _a: f64,
-            _q: &[f64],
-            _qd: &[f64],
-            _qdd: &[f64],
-            _d: &Direction<'_>,
-            _out: &mut [f64],
+            a: f64,
+            q: &[f64],
+            qd: &[f64],
+            qdd: &[f64],
+            d: &Direction<'_>,
+            out: &mut [f64],
         ) {
-            unreachable!("the solver tests integrate no sensitivities of this model")
+            let n = q.len();
+            let (mut jq, mut jqd) = (vec![0.0; n * n], vec![0.0; n * n]);
+            self.jacobian(a, q, qd, qdd, &mut jq, &mut jqd);
+            let (mut mass, mut up, mut down) = (vec![0.0; n * n], vec![0.0; n], vec![0.0; n]);
+            self.mass_and_force(a + 1.0, q, qd, &mut mass, &mut up);
+            self.mass_and_force(a - 1.0, q, qd, &mut mass, &mut down);
+            for i in 0..n {
+                out[i] = 0.5 * (up[i] - down[i]) * d.a_v;
+                for j in 0..n {
+                    out[i] += jq[i * n + j] * d.q[j] + jqd[i * n + j] * d.qd[j];
+                }
+            }
         }
         fn channel_tangent(
             &self,
@@ -86,7 +100,12 @@ struct Linear {
 impl Linear {
     fn new() -> Self {
         Self {
-            layout: layout("linear", 1, &[]),
+            layout: Layout {
+                parameters: ["inertia", "stiffness", "damping"]
+                    .map(String::from)
+                    .to_vec(),
+                ..layout("linear", 1, &[])
+            },
             q_eq: 0.0,
             inertia: 0.01,
             k: 1.0e4,
