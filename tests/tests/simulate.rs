@@ -232,6 +232,29 @@ fn the_default_bdf_agrees_with_diffsols_on_the_papers_scenarios() {
     assert_the_papers_scenarios_agree(&SolverOptions::default(), &diffsol);
 }
 
+/// The generated chains of 4 to 16 links, through the interpreter, run to the end of the
+/// default scenario: their springs start at rest on a kink, where a root function sits at
+/// rounding level about 0 (a step ending on exactly 0 once made the default BDF restart at
+/// the same root a million times).
+#[test]
+fn chains_of_4_to_16_links_simulate_to_the_end() {
+    for n in [4, 8, 12, 16] {
+        let yaml = whiplash_spec::examples::chain_yaml(n);
+        let model = whiplash_spec::parse(&yaml, &format!("chain-{n}.yaml")).unwrap();
+        let prepared = Prepared::new(model, true).unwrap();
+        assert!(prepared.interpreted, "chain-{n} is not compiled in");
+        let sim = simulate::simulate(&prepared, &SolverOptions::default()).unwrap();
+        assert_eq!(sim.columns[0].len(), sim.t.len(), "chain-{n}");
+        assert!(
+            sim.events
+                .windows(2)
+                .all(|w| w[0].t < w[1].t || w[0].root != w[1].root),
+            "chain-{n}: one root twice at one time"
+        );
+        assert!(sim.stats.restarts <= sim.events.len(), "chain-{n}");
+    }
+}
+
 #[test]
 fn bdf_and_esdirk34_agree_on_all_peaks() {
     let bdf = run(model("four-segment"), &SolverOptions::default()).0;

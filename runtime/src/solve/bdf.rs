@@ -207,14 +207,14 @@ fn drive(
                 bdf.interpolate(t_root, &mut ybuf);
                 system.roots(&ybuf, &mut g_new);
                 record_crossings(&mut out.events, t_root, index, &g_old, &g_new);
-                g_old.copy_from_slice(&g_new);
+                keep_signs(&mut g_old, &g_new);
                 bdf.restart(t_root, &ybuf)?;
                 restarts += 1;
                 if t_root < t_stop {
                     continue;
                 }
             } else {
-                g_old.copy_from_slice(&g_new);
+                keep_signs(&mut g_old, &g_new);
             }
         }
         let t = bdf.t;
@@ -229,6 +229,23 @@ fn drive(
                 bdf.restart(t, &ybuf)?;
                 restarts += 1;
             }
+        }
+    }
+}
+
+/// A sign change from `a` to `b`, from one side to the other: a value of exactly 0 is on
+/// neither side.
+fn crosses(a: f64, b: f64) -> bool {
+    a != 0.0 && b != 0.0 && (a > 0.0) != (b > 0.0) && b.is_finite()
+}
+
+/// The root functions' values to compare the next step's with: `g`, but where a function is
+/// exactly 0, the side it was last seen on, so a crossing through 0 is seen when it arrives on
+/// the other side.
+fn keep_signs(last: &mut [f64], g: &[f64]) {
+    for (last, &g) in last.iter_mut().zip(g) {
+        if g != 0.0 {
+            *last = g;
         }
     }
 }
@@ -729,7 +746,7 @@ impl<'s, 'm, D: Dims> Bdf<'s, 'm, D> {
     ) -> Option<(f64, usize)> {
         let mut earliest: Option<(f64, usize)> = None;
         for (i, (&a, &b)) in g_old.iter().zip(g_new).enumerate() {
-            if a == 0.0 || a * b > 0.0 || !b.is_finite() {
+            if !crosses(a, b) {
                 continue;
             }
             let root = illinois(t_old, a, self.t, b, |t| {
@@ -1012,6 +1029,19 @@ mod tests {
                 rate[i]
             );
         }
+    }
+
+    #[test]
+    fn a_root_function_at_exactly_zero_is_on_neither_side() {
+        assert!(crosses(-1e-17, 2e-17) && crosses(3.0, -1.0));
+        assert!(!crosses(-1e-17, 0.0) && !crosses(0.0, 1.0) && !crosses(1.0, 2.0));
+        assert!(!crosses(-1.0, f64::NAN));
+        // a step ending on 0 keeps the side last seen, so the next step that leaves 0 to the
+        // other side is a crossing, and one that returns is not
+        let mut last = [-1e-17, 4.0];
+        keep_signs(&mut last, &[0.0, 3.0]);
+        assert_eq!(last, [-1e-17, 3.0]);
+        assert!(crosses(last[0], 2e-17) && !crosses(last[0], -2e-17));
     }
 
     #[test]
