@@ -29,6 +29,7 @@
 use std::cell::Cell;
 
 use super::grid::{Output, Problem, Stops, caught, record_crossings};
+use super::linalg::{lu_in_place, lu_solve};
 use super::system::System;
 use super::{SolveError, SolverOptions, SolverStats, Trajectory};
 
@@ -865,61 +866,6 @@ fn spacing_matrix(order: usize, factor: f64) -> [[f64; MAX_ORDER + 1]; MAX_ORDER
     r
 }
 
-/// LU factorisation with partial pivoting of the row-major n·n `a` in place; false if a pivot
-/// is zero or not finite.
-#[inline(always)]
-fn lu_in_place(a: &mut [f64], n: usize, pivots: &mut [usize]) -> bool {
-    for k in 0..n {
-        let mut p = k;
-        for i in k + 1..n {
-            if a[i * n + k].abs() > a[p * n + k].abs() {
-                p = i;
-            }
-        }
-        pivots[k] = p;
-        if p != k {
-            for j in 0..n {
-                a.swap(k * n + j, p * n + j);
-            }
-        }
-        let pivot = a[k * n + k];
-        if pivot == 0.0 || !pivot.is_finite() {
-            return false;
-        }
-        let inv = 1.0 / pivot;
-        for i in k + 1..n {
-            let l = a[i * n + k] * inv;
-            a[i * n + k] = l;
-            for j in k + 1..n {
-                a[i * n + j] -= l * a[k * n + j];
-            }
-        }
-    }
-    true
-}
-
-/// Solves A·x = b in place with the factors of [`lu_in_place`].
-#[inline(always)]
-fn lu_solve(lu: &[f64], n: usize, pivots: &[usize], b: &mut [f64]) {
-    for k in 0..n {
-        b.swap(k, pivots[k]);
-    }
-    for i in 0..n {
-        let mut s = b[i];
-        for k in 0..i {
-            s -= lu[i * n + k] * b[k];
-        }
-        b[i] = s;
-    }
-    for i in (0..n).rev() {
-        let mut s = b[i];
-        for k in i + 1..n {
-            s -= lu[i * n + k] * b[k];
-        }
-        b[i] = s / lu[i * n + i];
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -1042,23 +988,6 @@ mod tests {
         keep_signs(&mut last, &[0.0, 3.0]);
         assert_eq!(last, [-1e-17, 3.0]);
         assert!(crosses(last[0], 2e-17) && !crosses(last[0], -2e-17));
-    }
-
-    #[test]
-    fn lu_solves_a_system_that_needs_pivoting() {
-        let a = [0.0, 2.0, 1.0, 1.0, 1.0, 0.0, 3.0, 0.5, 4.0];
-        let x = [1.5, -2.0, 0.25];
-        let mut b: Vec<f64> = (0..3)
-            .map(|i| (0..3).map(|j| a[i * 3 + j] * x[j]).sum())
-            .collect();
-        let (mut lu, mut pivots) = (a, [0; 3]);
-        assert!(lu_in_place(&mut lu, 3, &mut pivots));
-        lu_solve(&lu, 3, &pivots, &mut b);
-        for i in 0..3 {
-            assert!((b[i] - x[i]).abs() < 1e-14, "{b:?}");
-        }
-        let mut singular = [1.0, 2.0, 2.0, 4.0];
-        assert!(!lu_in_place(&mut singular, 2, &mut [0; 2]));
     }
 
     #[test]

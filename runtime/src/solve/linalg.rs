@@ -1,5 +1,6 @@
-//! Small dense linear algebra on the mass matrix: buffers allocated once per solve and an
-//! in-place Cholesky, unrolled for the sizes of the compiled models.
+//! Small dense linear algebra: on the mass matrix, buffers allocated once per solve and an
+//! in-place Cholesky, unrolled for the sizes of the compiled models; and the LU with partial
+//! pivoting of the default BDF's n×n Newton matrix.
 
 use super::SolveError;
 use crate::equations::dynamics::Dynamics;
@@ -202,4 +203,59 @@ pub fn factor_and_solve(mass: &mut [f64], b: &mut [f64]) -> Result<(), usize> {
     cholesky_in_place(mass, n)?;
     cholesky_solve(mass, n, b);
     Ok(())
+}
+
+/// LU factorisation with partial pivoting of the row-major n·n `a` in place; false if a pivot
+/// is zero or not finite.
+#[inline(always)]
+pub(super) fn lu_in_place(a: &mut [f64], n: usize, pivots: &mut [usize]) -> bool {
+    for k in 0..n {
+        let mut p = k;
+        for i in k + 1..n {
+            if a[i * n + k].abs() > a[p * n + k].abs() {
+                p = i;
+            }
+        }
+        pivots[k] = p;
+        if p != k {
+            for j in 0..n {
+                a.swap(k * n + j, p * n + j);
+            }
+        }
+        let pivot = a[k * n + k];
+        if pivot == 0.0 || !pivot.is_finite() {
+            return false;
+        }
+        let inv = 1.0 / pivot;
+        for i in k + 1..n {
+            let l = a[i * n + k] * inv;
+            a[i * n + k] = l;
+            for j in k + 1..n {
+                a[i * n + j] -= l * a[k * n + j];
+            }
+        }
+    }
+    true
+}
+
+/// Solves A·x = b in place with the factors of [`lu_in_place`].
+#[inline(always)]
+pub(super) fn lu_solve(lu: &[f64], n: usize, pivots: &[usize], b: &mut [f64]) {
+    for (k, &p) in pivots[..n].iter().enumerate() {
+        b.swap(k, p);
+    }
+    for i in 0..n {
+        let mut s = b[i];
+        for k in 0..i {
+            s -= lu[i * n + k] * b[k];
+        }
+        b[i] = s;
+    }
+    for i in (0..n).rev() {
+        let mut s = b[i];
+        for k in i + 1..n {
+            s -= lu[i * n + k] * b[k];
+        }
+        b[i] = s / lu[i * n + i];
+    }
 }

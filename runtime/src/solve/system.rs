@@ -48,16 +48,27 @@ impl System<'_> {
         2 * self.n * (1 + self.sensitivities.len())
     }
 
+    /// M and f at (t, y = (q, q̇)), M factored in `work` and q̈ = M⁻¹f in `work.qdd`: the
+    /// pulse a_v (m/s²) at t, and false (a fault noted, q̈ NaN) on a non-positive pivot.
+    fn accelerations(&self, y: &[f64], t: f64, work: &mut Workspace) -> (f64, bool) {
+        let n = self.n;
+        let a_v = (self.pulse)(t);
+        match work.eval_qdd(self.dynamics, a_v, &y[..n], &y[n..2 * n]) {
+            Ok(()) => (a_v, true),
+            Err(pivot) => {
+                self.note_fault(Fault::NotPositiveDefinite(t, pivot));
+                (a_v, false)
+            }
+        }
+    }
+
     /// ẏ = (q̇, M⁻¹f) at (t, y), and for each sensitivity (s, ṡ): (ṡ, M⁻¹·δR).
     pub(super) fn rhs(&self, y: &[f64], t: f64, out: &mut [f64]) {
         self.rhs_evals.set(self.rhs_evals.get() + 1);
         let n = self.n;
         let (q, qd) = (&y[..n], &y[n..2 * n]);
         let mut work = self.work.borrow_mut();
-        let a_v = (self.pulse)(t);
-        if let Err(pivot) = work.eval_qdd(self.dynamics, a_v, q, qd) {
-            self.note_fault(Fault::NotPositiveDefinite(t, pivot));
-        }
+        let (a_v, _) = self.accelerations(y, t, &mut work);
         out[..n].copy_from_slice(qd);
         out[n..2 * n].copy_from_slice(&work.qdd);
         let Workspace { mass, qdd, tmp, .. } = &mut *work;
@@ -98,9 +109,8 @@ impl System<'_> {
         let n = self.n;
         let (q, qd) = (&y[..n], &y[n..2 * n]);
         let mut work = self.work.borrow_mut();
-        let a_v = (self.pulse)(t);
-        if let Err(pivot) = work.eval_qdd(self.dynamics, a_v, q, qd) {
-            self.note_fault(Fault::NotPositiveDefinite(t, pivot));
+        let (a_v, factored) = self.accelerations(y, t, &mut work);
+        if !factored {
             out.fill(f64::NAN);
             return;
         }
@@ -120,9 +130,8 @@ impl System<'_> {
     pub(super) fn jacobian_blocks(&self, y: &[f64], t: f64, work: &mut Workspace) {
         let n = self.n;
         let (q, qd) = (&y[..n], &y[n..2 * n]);
-        let a_v = (self.pulse)(t);
-        if let Err(pivot) = work.eval_qdd(self.dynamics, a_v, q, qd) {
-            self.note_fault(Fault::NotPositiveDefinite(t, pivot));
+        let (a_v, factored) = self.accelerations(y, t, work);
+        if !factored {
             work.jac_q.fill(f64::NAN);
             work.jac_qd.fill(f64::NAN);
             return;

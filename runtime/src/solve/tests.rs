@@ -1,4 +1,4 @@
-use super::linalg::{Workspace, cholesky_in_place, cholesky_solve};
+use super::linalg::{Workspace, cholesky_in_place, cholesky_solve, lu_in_place, lu_solve};
 use super::system::System;
 use super::*;
 use crate::equations::dynamics::Layout;
@@ -416,6 +416,23 @@ fn cholesky_solves_spd_system() {
     }
     let mut indefinite = [1.0, 2.0, 2.0, 1.0];
     assert_eq!(cholesky_in_place(&mut indefinite, 2), Err(1));
+}
+
+#[test]
+fn lu_solves_a_system_that_needs_pivoting() {
+    let a = [0.0, 2.0, 1.0, 1.0, 1.0, 0.0, 3.0, 0.5, 4.0];
+    let x = [1.5, -2.0, 0.25];
+    let mut b: Vec<f64> = (0..3)
+        .map(|i| (0..3).map(|j| a[i * 3 + j] * x[j]).sum())
+        .collect();
+    let (mut lu, mut pivots) = (a, [0; 3]);
+    assert!(lu_in_place(&mut lu, 3, &mut pivots));
+    lu_solve(&lu, 3, &pivots, &mut b);
+    for i in 0..3 {
+        assert!((b[i] - x[i]).abs() < 1e-14, "{b:?}");
+    }
+    let mut singular = [1.0, 2.0, 2.0, 4.0];
+    assert!(!lu_in_place(&mut singular, 2, &mut [0; 2]));
 }
 
 /// (1) every method against the closed-form damped oscillator.
