@@ -327,15 +327,8 @@ fn fit<'py>(
         .map(|spec| fit::parse_free(spec, &model))
         .collect::<Result<Vec<_>, _>>()
         .map_err(|e| fit_error("", &e))?;
-    let objective = match objective {
-        "least-squares" => Objective::LeastSquares,
-        "iso18571" => Objective::Iso18571,
-        other => {
-            return Err(PyValueError::new_err(format!(
-                "objective: unknown objective `{other}` (expected least-squares or iso18571)"
-            )));
-        }
-    };
+    let objective = Objective::from_str(objective)
+        .map_err(|e| PyValueError::new_err(format!("objective: {e}")))?;
     let fit_settings = FitSettings {
         objective,
         max_iterations,

@@ -56,6 +56,26 @@ pub enum Objective {
     Iso18571,
 }
 
+impl std::str::FromStr for Objective {
+    type Err = String;
+
+    /// The objective by its command-line name (`least-squares`, `iso18571`).
+    fn from_str(name: &str) -> Result<Self, String> {
+        use clap::ValueEnum;
+        <Self as ValueEnum>::from_str(name, false).map_err(|_| {
+            let names: Vec<String> = Self::value_variants()
+                .iter()
+                .filter_map(|o| o.to_possible_value())
+                .map(|v| v.get_name().to_string())
+                .collect();
+            format!(
+                "unknown objective `{name}` (expected {})",
+                names.join(" or ")
+            )
+        })
+    }
+}
+
 /// One `--free PATH[=LO:HI]`: a parameter to fit and its bounds.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Free {
@@ -758,6 +778,16 @@ pub fn table(result: &FitResult) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn objectives_parse_by_their_command_line_names() {
+        assert_eq!("least-squares".parse(), Ok(Objective::LeastSquares));
+        assert_eq!("iso18571".parse(), Ok(Objective::Iso18571));
+        assert_eq!(
+            "l2".parse::<Objective>(),
+            Err("unknown objective `l2` (expected least-squares or iso18571)".to_string())
+        );
+    }
 
     fn model() -> Model {
         crate::equations::compiled_model(crate::equations::registry::find("four-segment").unwrap())
