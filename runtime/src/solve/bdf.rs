@@ -28,7 +28,7 @@
 
 use std::cell::Cell;
 
-use super::grid::{Output, Problem, Stops, caught, record_crossings};
+use super::grid::{Output, Problem, Stops, caught, crosses, record_crossings};
 use super::linalg::{lu_in_place, lu_solve};
 use super::system::System;
 use super::{SolveError, SolverOptions, SolverStats, Trajectory};
@@ -232,12 +232,6 @@ fn drive(
             }
         }
     }
-}
-
-/// A sign change from `a` to `b`, from one side to the other: a value of exactly 0 is on
-/// neither side.
-fn crosses(a: f64, b: f64) -> bool {
-    a != 0.0 && b != 0.0 && (a > 0.0) != (b > 0.0) && b.is_finite()
 }
 
 /// The root functions' values to compare the next step's with: `g`, but where a function is

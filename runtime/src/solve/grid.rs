@@ -203,7 +203,7 @@ impl<'a> Output<'a> {
                 continue;
             }
             let (t_last, g_last) = *last;
-            if g_last != 0.0 && (g > 0.0) != (g_last > 0.0) {
+            if crosses(g_last, g) {
                 // secant estimate of the crossing between the two samples
                 let tc = t_last + (t - t_last) * g_last / (g_last - g);
                 self.events.push(RootEvent {
@@ -239,6 +239,12 @@ impl<'a> Output<'a> {
     }
 }
 
+/// A sign change of a root function from `a` to `b`, from one side to the other: a value of
+/// exactly 0 is on neither side, and a non-finite one on none.
+pub(super) fn crosses(a: f64, b: f64) -> bool {
+    a != 0.0 && b != 0.0 && a.is_finite() && b.is_finite() && (a > 0.0) != (b > 0.0)
+}
+
 /// Record the root `index` located at `t`, and any other root function that crossed with it
 /// (values `before` at the start of the step, `at` the root).
 pub(super) fn record_crossings(
@@ -249,8 +255,7 @@ pub(super) fn record_crossings(
     at: &[f64],
 ) {
     for (i, (&g0, &g1)) in before.iter().zip(at).enumerate() {
-        let crossed = g0 != 0.0 && g1 * g0 < 0.0;
-        if i == index || crossed {
+        if i == index || crosses(g0, g1) {
             events.push(RootEvent {
                 t,
                 root: i,
