@@ -264,3 +264,24 @@ pub(super) fn record_crossings(
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_panic_in_a_solve_is_an_error_at_the_last_time() {
+        let last_t = Cell::new(0.25);
+        let result: Result<(), SolveError> = caught(&last_t, || panic!("boom"));
+        assert_eq!(
+            result,
+            Err(SolveError::Solver {
+                t: 0.25,
+                cause: "panic: boom".to_string()
+            })
+        );
+        let error = SolveError::StepSizeCollapse { t: 0.1 };
+        assert_eq!(caught(&last_t, || Err::<(), _>(error.clone())), Err(error));
+        assert_eq!(caught(&last_t, || Ok(7)), Ok(7));
+    }
+}
