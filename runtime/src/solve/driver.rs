@@ -42,11 +42,12 @@ pub(super) fn integrate(from: &Problem<'_>) -> Result<Trajectory, SolveError> {
 
     let last_t = Cell::new(t0);
     let ctx = Ctx {
-        stops: &stops.times,
-        max_step: stops.max_step,
+        stops: &stops,
         options,
         last_t: &last_t,
     };
+    // `Method::Bdf` is the product's own and never comes here (`super::integrate` sends it to
+    // `bdf.rs`); it is matched with diffsol's BDF to keep the match total
     let (stats, restarts) = caught(&last_t, || match options.method {
         Method::DiffsolBdf | Method::Bdf => {
             let solver = problem.bdf::<Lu>().map_err(|e| fault_or(model, e, t0))?;
@@ -110,9 +111,8 @@ fn fault_or(model: &Model<'_>, e: DiffsolError, t: f64) -> SolveError {
 }
 
 struct Ctx<'a> {
-    stops: &'a [f64],
-    /// Largest step (s), enforced with intermediate stop times.
-    max_step: f64,
+    /// The stop times, and the largest step, enforced with intermediate stop times.
+    stops: &'a Stops,
     options: &'a SolverOptions,
     last_t: &'a Cell<f64>,
 }
@@ -143,8 +143,8 @@ where
     let mut restarts = 0;
     // index of the next breakpoint or final time
     let mut stop = 0;
-    // the stop time set in the solver (NaN: none): `ctx.stops[stop]`, or an intermediate time
-    // that bounds the next step by `ctx.max_step`
+    // the stop time set in the solver (NaN: none): `ctx.stops.times[stop]`, or an intermediate
+    // time that bounds the next step by `ctx.stops.max_step`
     let mut current_stop = f64::NAN;
     let roundoff = |t: f64, h: f64| 1000.0 * f64::EPSILON * (t.abs() + h.abs());
 
@@ -169,9 +169,9 @@ where
         ctx.last_t.set(t);
         // diffsol has no maximum step: a stop time shortens a step that would be too long
         // (BDF rescales its history to the shorter step, it does not restart)
-        let target = ctx.stops[stop];
-        let wanted = if h > ctx.max_step && t + ctx.max_step < target - roundoff(t, h) {
-            t + ctx.max_step
+        let target = ctx.stops.times[stop];
+        let wanted = if h > ctx.stops.max_step && t + ctx.stops.max_step < target - roundoff(t, h) {
+            t + ctx.stops.max_step
         } else {
             target
         };
@@ -199,7 +199,7 @@ where
                 // the solver unsets a stop time once reached
                 current_stop = f64::NAN;
                 if reached_target {
-                    if stop + 1 == ctx.stops.len() {
+                    if stop + 1 == ctx.stops.times.len() {
                         break;
                     }
                     if ctx.options.restart_at_breakpoints {
@@ -229,7 +229,7 @@ where
                     // the root is at the stop time, which counts as reached (the solver would
                     // refuse to restart with a stop time at its current time)
                     if current_stop == target {
-                        if stop + 1 == ctx.stops.len() {
+                        if stop + 1 == ctx.stops.times.len() {
                             let y = solver.state().y.batch_as_slice(0).to_vec();
                             while out.col < t_eval.len() {
                                 if !out.write(out.col, &y, &model.system) {
@@ -244,7 +244,7 @@ where
                         }
                         stop += 1;
                     }
-                    let next = ctx.stops[stop];
+                    let next = ctx.stops.times[stop];
                     solver
                         .set_stop_time(next)
                         .map_err(|e| solver_error(e, t_root))?;
