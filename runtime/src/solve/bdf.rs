@@ -972,6 +972,44 @@ mod tests {
     }
 
     #[test]
+    fn a_restart_starts_from_the_quadratic_through_the_far_sides_derivatives() {
+        // the restarted polynomial at t + s is y + s·ẏ + s²/2·ÿ, ÿ = (q̈, q⃛)
+        let compiled = crate::equations::registry::find("four-segment").unwrap();
+        let model = crate::equations::compiled_model(compiled).unwrap();
+        let prepared = crate::equations::Prepared::new(model.clone(), true).unwrap();
+        let pulse = |t: f64| model.pulse.acceleration(t);
+        let y = [0.1, 0.3, 0.2, -0.1, 2.0, -3.0, 5.0, 1.0];
+        let t = 0.04;
+        let system = System::new(&*prepared.dynamics, &pulse, &[], true, &y);
+        let options = SolverOptions::default();
+        let mut bdf = Bdf::new(&system, &options, Fixed::<4, 8>, 0.0, 0.3, 0.005).unwrap();
+        bdf.restart(t, &y).unwrap();
+        assert_eq!(bdf.order, 2);
+        let mut ydot = [0.0; 8];
+        system.rhs(&y, t, &mut ydot);
+        let mut jerk = [0.0; 4];
+        system.acceleration_rate(
+            &y,
+            &ydot[4..],
+            t,
+            1e-7 * (t + bdf.h),
+            &bdf.zero_params,
+            &mut jerk,
+        );
+        let ydd: Vec<f64> = ydot[4..].iter().chain(&jerk).copied().collect();
+        let s = 0.3 * bdf.h;
+        let mut at = [0.0; 8];
+        bdf.interpolate(t + s, &mut at);
+        for i in 0..8 {
+            let taylor = y[i] + s * ydot[i] + 0.5 * s * s * ydd[i];
+            assert!(
+                (at[i] - taylor).abs() <= 1e-12 * taylor.abs().max(1.0),
+                "y[{i}]"
+            );
+        }
+    }
+
+    #[test]
     fn a_root_function_at_exactly_zero_is_on_neither_side() {
         assert!(crosses(-1e-17, 2e-17) && crosses(3.0, -1.0));
         assert!(!crosses(-1e-17, 0.0) && !crosses(0.0, 1.0) && !crosses(1.0, 2.0));
