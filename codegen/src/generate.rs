@@ -184,7 +184,7 @@ impl Emitter<'_> {
         let graph = &self.eq.graph;
         let all: Vec<Id> = mass_force.iter().chain(channels).copied().collect();
         let solve = quote! {
-            crate::solve::factor_and_solve(&mut mass, &mut force)?;
+            crate::equations::cholesky::factor_and_solve(&mut mass, &mut force)?;
             *qdd = force;
         };
         if graph.count_ops(&all).total() > MAX_OPS_PER_FUNCTION {

@@ -278,7 +278,8 @@ fn compare_run<'py>(
             .map_err(|e| compare_error(&context, &e))?;
         if let Some(dir) = &out {
             let context = format!("writing the comparison to {}", dir.display());
-            compare::write(dir, &comparison).map_err(|e| compare_error(&context, &e))?;
+            whiplash::present::files::write_comparison(dir, &comparison)
+                .map_err(|e| compare_error(&context, &e))?;
         }
         Ok::<_, PyErr>(comparison)
     })?;
@@ -342,7 +343,8 @@ fn fit<'py>(
             .map_err(|e| fit_error(&context, &e))?;
         if let Some(dir) = &out {
             let context = format!("writing the fit to {}", dir.display());
-            fit::write(dir, &result).map_err(|e| fit_error(&context, &e))?;
+            whiplash::present::files::write_fit(dir, &result)
+                .map_err(|e| fit_error(&context, &e))?;
         }
         Ok::<_, PyErr>(result)
     })?;

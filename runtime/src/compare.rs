@@ -8,7 +8,7 @@ use crate::signal::{self, Iso18571Params, Rating};
 use crate::simulate::Simulation;
 use serde::Serialize;
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use whiplash_spec::Dimension;
 
 /// The rate both curves are resampled to before rating (Hz): the rate ISO/TS 18571 assumes.
@@ -256,37 +256,6 @@ pub fn compare_curves(
         measured,
         rating,
     })
-}
-
-/// Write `DIR/compare.json` and one overlay `DIR/compare_<channel>.svg` per channel, all
-/// renamed into place only when every one is complete. Returns the paths.
-pub fn write(dir: &Path, comparison: &Comparison) -> Result<Vec<PathBuf>, CompareError> {
-    let io = |path: &Path| {
-        let path = path.to_path_buf();
-        move |source| CompareError::Io { path, source }
-    };
-    std::fs::create_dir_all(dir).map_err(io(dir))?;
-    let mut staged = crate::present::files::Staged::new();
-    let json_path = dir.join("compare.json");
-    let json = serde_json::to_string_pretty(comparison).map_err(|e| CompareError::Io {
-        path: json_path.clone(),
-        source: std::io::Error::other(e),
-    })? + "\n";
-    staged
-        .write(&json_path, json.as_bytes())
-        .map_err(io(&json_path))?;
-    for (name, compared) in &comparison.channels {
-        let chart = format!("compare_{name}.svg");
-        let svg = crate::present::overlay::overlay_svg(name, compared).map_err(|e| {
-            CompareError::Draw {
-                chart: chart.clone(),
-                message: e.to_string(),
-            }
-        })?;
-        let path = dir.join(&chart);
-        staged.write(&path, svg.as_bytes()).map_err(io(&path))?;
-    }
-    staged.commit().map_err(io(dir))
 }
 
 #[cfg(test)]

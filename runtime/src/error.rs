@@ -1,4 +1,7 @@
-//! Errors of changing a scenario, preparing and running a simulation.
+//! The library's errors, one enum per stage: changing a scenario, preparing and running a
+//! simulation, solving, sweeping, signals, measured data, comparison, sensitivity and fitting.
+//!
+//! Below every stage, it imports none of them.
 
 /// Why a simulation could not be run.
 #[derive(Debug, thiserror::Error)]
@@ -11,7 +14,7 @@ pub enum RunError {
     Scenario(#[from] ScenarioError),
     /// The integration failed.
     #[error(transparent)]
-    Solve(#[from] crate::solve::SolveError),
+    Solve(#[from] SolveError),
     /// A channel cannot be filtered as asked.
     #[error("--cfc: {0}")]
     Filter(String),
@@ -23,6 +26,114 @@ pub enum RunError {
         /// The first sample time where it is not finite (s).
         t: f64,
     },
+}
+
+/// A failed integration.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum SolveError {
+    /// The arguments are inconsistent (lengths, ordering, non-finite values).
+    #[error("invalid input: {0}")]
+    InvalidInput(String),
+    /// The right-hand side or the state became NaN or infinite.
+    #[error("non-finite {what} at t = {t} s")]
+    NonFinite {
+        /// Time (s).
+        t: f64,
+        /// What was non-finite.
+        what: &'static str,
+    },
+    /// The Cholesky factorisation of M(q) met a non-positive pivot.
+    #[error("mass matrix is not positive definite at t = {t} s (pivot {pivot})")]
+    MassNotPositiveDefinite {
+        /// Time (s).
+        t: f64,
+        /// Index of the failing pivot.
+        pivot: usize,
+    },
+    /// The step budget [`SolverOptions::max_steps`] is exhausted.
+    #[error("too many steps ({steps}) at t = {t} s")]
+    TooManySteps {
+        /// Time reached (s).
+        t: f64,
+        /// Steps taken.
+        steps: usize,
+    },
+    /// The step size fell below the minimum step.
+    #[error("step size collapsed at t = {t} s")]
+    StepSizeCollapse {
+        /// Time (s).
+        t: f64,
+    },
+    /// Too many consecutive steps were rejected by the error test.
+    #[error("too many error test failures ({failures}) at t = {t} s")]
+    ErrorTestFailures {
+        /// Time (s).
+        t: f64,
+        /// Failures counted.
+        failures: usize,
+    },
+    /// The Newton iteration failed to converge too often within one step.
+    #[error("newton iteration failed to converge ({failures} times) at t = {t} s")]
+    NewtonFailures {
+        /// Time (s).
+        t: f64,
+        /// Failures counted.
+        failures: usize,
+    },
+    /// Any other solver failure, with diffsol's message.
+    #[error("solver failed at t = {t} s: {cause}")]
+    Solver {
+        /// Time (s).
+        t: f64,
+        /// Cause, as reported by the solver.
+        cause: String,
+    },
+}
+
+/// Why a sweep could not be set up, written or merged.
+#[derive(Debug, thiserror::Error)]
+pub enum SweepError {
+    /// A `--vary` specification is malformed.
+    #[error("--vary {spec}: {reason}")]
+    Vary {
+        /// The specification as given.
+        spec: String,
+        /// What is wrong.
+        reason: String,
+    },
+    /// A `--shard` specification is malformed.
+    #[error("--shard {spec}: {reason}")]
+    Shard {
+        /// The specification as given.
+        spec: String,
+        /// What is wrong.
+        reason: String,
+    },
+    /// The grid as a whole is unusable.
+    #[error("{0}")]
+    Grid(String),
+    /// The base model cannot be run at all.
+    #[error(transparent)]
+    Model(#[from] RunError),
+    /// Reading or writing a file failed.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: std::path::PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// Writing the Parquet table failed.
+    #[error("writing {}: {source}", path.display())]
+    Parquet {
+        /// The file.
+        path: std::path::PathBuf,
+        /// The cause.
+        source: ::parquet::errors::ParquetError,
+    },
+    /// Shards do not form one complete grid, or a shard directory is unusable.
+    #[error("{0}")]
+    Merge(String),
 }
 
 /// Why a scenario change cannot be made.
@@ -456,7 +567,7 @@ pub enum SensitivityError {
     Design(String),
     /// Running the design's sweep or writing its table failed.
     #[error(transparent)]
-    Sweep(#[from] crate::study::SweepError),
+    Sweep(#[from] SweepError),
     /// A sweep directory is not a complete sensitivity design, or its table is unreadable.
     #[error("{}: {reason}", path.display())]
     Table {

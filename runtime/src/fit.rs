@@ -21,7 +21,7 @@ use nalgebra::{DMatrix, DVector};
 use rayon::prelude::*;
 use serde::Serialize;
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use whiplash_spec::Model;
 
 /// The finite-difference step of the ISO/TS 18571 objective's Jacobian, relative: 1e-4 of the
@@ -679,51 +679,6 @@ pub fn fit(
         start_comparison,
         end_comparison,
     })
-}
-
-/// Write `DIR/fit.json`, `DIR/fitted.yaml` and `DIR/fit_<channel>_start.svg` and
-/// `DIR/fit_<channel>_end.svg`, all or none (`present::files::Staged`); the fitted model is
-/// re-read by the model checker first. Returns the files written.
-pub fn write(dir: &Path, result: &FitResult) -> Result<Vec<PathBuf>, FitError> {
-    let io = |path: &Path| {
-        let path = path.to_path_buf();
-        move |source| FitError::Io { path, source }
-    };
-    let yaml = result.model.to_yaml();
-    whiplash_spec::parse(&yaml, "fitted.yaml").map_err(|e| FitError::Fitted(e.to_string()))?;
-    let json = serde_json::to_string_pretty(result).map_err(|e| FitError::Io {
-        path: dir.join("fit.json"),
-        source: std::io::Error::other(e),
-    })? + "\n";
-    let mut svgs = Vec::new();
-    for (when, comparison) in [
-        ("start", &result.start_comparison),
-        ("end", &result.end_comparison),
-    ] {
-        for (name, compared) in &comparison.channels {
-            let svg = crate::present::overlay::overlay_svg(name, compared).map_err(|e| {
-                FitError::Draw {
-                    chart: format!("fit_{name}_{when}.svg"),
-                    message: e.to_string(),
-                }
-            })?;
-            svgs.push((dir.join(format!("fit_{name}_{when}.svg")), svg));
-        }
-    }
-    std::fs::create_dir_all(dir).map_err(io(dir))?;
-    let mut staged = crate::present::files::Staged::new();
-    let json_path = dir.join("fit.json");
-    staged
-        .write(&json_path, json.as_bytes())
-        .map_err(io(&json_path))?;
-    let yaml_path = dir.join("fitted.yaml");
-    staged
-        .write(&yaml_path, yaml.as_bytes())
-        .map_err(io(&yaml_path))?;
-    for (path, svg) in &svgs {
-        staged.write(path, svg.as_bytes()).map_err(io(path))?;
-    }
-    staged.commit().map_err(io(dir))
 }
 
 /// The table printed after a fit: parameter, start, fitted and unit, then the objective,

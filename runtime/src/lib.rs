@@ -9,6 +9,7 @@
 //! [`sensitivity`] (Sobol indices over a study), [`fit`] (calibration against measured curves) and [`present`] (files, figures, findings
 //! and the report).
 
+pub mod base;
 pub mod compare;
 pub mod criteria;
 pub mod equations;

@@ -392,7 +392,7 @@ fn compare_command(args: CompareArgs) -> Result<ExitCode> {
         );
     }
     if let Some(dir) = &args.out {
-        let written = compare::write(dir, &comparison)
+        let written = whiplash::present::files::write_comparison(dir, &comparison)
             .with_context(|| format!("writing the comparison to {}", dir.display()))?;
         for path in written {
             println!("wrote {}", path.display());
@@ -863,7 +863,7 @@ fn fit_command(args: FitArgs) -> Result<ExitCode> {
     )
     .with_context(|| format!("fitting to {}", measured.reference.display()))?;
     print!("{}", fit::table(&result));
-    let written = fit::write(&args.out, &result)
+    let written = whiplash::present::files::write_fit(&args.out, &result)
         .with_context(|| format!("writing the fit to {}", args.out.display()))?;
     for path in written {
         println!("wrote {}", path.display());

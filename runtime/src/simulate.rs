@@ -1,7 +1,6 @@
 //! One simulation: a prepared model integrated over its scenario and every channel sampled on
 //! its grid.
 
-use crate::criteria;
 use crate::equations::ChannelInfo;
 use crate::equations::prepare::Prepared;
 use crate::error::RunError;
@@ -146,7 +145,7 @@ pub fn simulate(prepared: &Prepared, options: &SolverOptions) -> Result<Simulati
             });
             // Without root restarts the events come from the grid; fall back to the samples.
             match (start, layout.channel("hr_penetration")) {
-                (None, Some(c)) => criteria::contact_interval(&t, &columns[c]),
+                (None, Some(c)) => contact_interval(&t, &columns[c]),
                 _ => (start, end),
             }
         }
@@ -301,4 +300,100 @@ pub fn filter_classes(
         }
     }
     Ok(classes)
+}
+
+/// First head restraint contact interval `(start, end)`, s, located from a
+/// sampled penetration signal `penetration` (δ, any length unit; contact
+/// while δ > 0) at times `t` (s).
+///
+/// The start is the zero crossing between the last non-contact sample
+/// (δ ≤ 0) and the first contact sample (δ > 0), and the end the crossing
+/// between the last contact sample and the next sample with δ ≤ 0, both by
+/// linear interpolation of δ between those two samples. If the very first
+/// sample is already in contact, the start is `t[0]`. `end` is `None` when the
+/// first contact lasts to the end of the run; both are `None` when δ is never
+/// positive. Later contact intervals are ignored.
+///
+/// # Panics
+///
+/// Panics if `t` and `penetration` differ in length.
+pub fn contact_interval(t: &[f64], penetration: &[f64]) -> (Option<f64>, Option<f64>) {
+    assert_eq!(
+        t.len(),
+        penetration.len(),
+        "contact_interval: lengths differ"
+    );
+    let d = penetration;
+    let Some(k) = d.iter().position(|&x| x > 0.0) else {
+        return (None, None);
+    };
+    let start = if k == 0 {
+        t[0]
+    } else {
+        // d[k-1] <= 0 < d[k], so the denominator is > 0.
+        zero_crossing(t[k - 1], d[k - 1], t[k], d[k])
+    };
+    let end = d[k..].iter().position(|&x| x <= 0.0).map(|off| {
+        let j = k + off;
+        // d[j-1] > 0 >= d[j], so the denominator is < 0.
+        zero_crossing(t[j - 1], d[j - 1], t[j], d[j])
+    });
+    (Some(start), end)
+}
+
+/// Time where the line through `(t0, d0)` and `(t1, d1)` crosses zero.
+/// Requires `d0 != d1` (guaranteed by the callers' sign conditions).
+fn zero_crossing(t0: f64, d0: f64, t1: f64, d1: f64) -> f64 {
+    t0 + (0.0 - d0) / (d1 - d0) * (t1 - t0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn assert_opt_close(got: Option<f64>, want: Option<f64>) {
+        match (got, want) {
+            (None, None) => {}
+            (Some(g), Some(w)) => assert!((g - w).abs() <= 1e-12 * (1.0 + g.abs().max(w.abs()))),
+            _ => panic!("got {got:?}, want {want:?}"),
+        }
+    }
+
+    #[test]
+    fn contact_intervals() {
+        let t = [0.0, 1.0, 2.0, 3.0, 4.0, 5.0];
+        // (δ, start, end)
+        type Case = ([f64; 6], Option<f64>, Option<f64>);
+        let cases: &[Case] = &[
+            // Up between t=1 (-0.5) and t=2 (0.5): 1 + 0.5/1.0 = 1.5.
+            // Down between t=3 (1.0) and t=4 (-1.0): 3 + 1/2 = 3.5.
+            ([-1.0, -0.5, 0.5, 1.0, -1.0, -2.0], Some(1.5), Some(3.5)),
+            // Unequal slopes: up between t=0 (-3) and t=1 (1): 0 + 3/4 = 0.75;
+            // down between t=2 (2) and t=3 (-6): 2 + 2/8 = 2.25.
+            ([-3.0, 1.0, 2.0, -6.0, -1.0, -1.0], Some(0.75), Some(2.25)),
+            // Two contacts: only the first (0.5 .. 1.5) is reported.
+            ([-1.0, 1.0, -1.0, -1.0, 3.0, -1.0], Some(0.5), Some(1.5)),
+            // Never positive (δ = 0 is not contact).
+            ([-1.0, 0.0, -2.0, 0.0, -1.0, -1.0], None, None),
+            // Contact to the end of the run: up at 2 + 1/(1+3) = 2.25.
+            ([-1.0, -1.0, -1.0, 3.0, 2.0, 0.1], Some(2.25), None),
+            // In contact at the first sample: start = t0; down at 0 + 1/2 = 0.5.
+            ([1.0, -1.0, -1.0, -1.0, -1.0, -1.0], Some(0.0), Some(0.5)),
+            // Exact zeros bracket the contact: start at t=1, end at t=3.
+            ([-1.0, 0.0, 2.0, 0.0, -1.0, -1.0], Some(1.0), Some(3.0)),
+            // Contact only in the last sample: up at 4 + 1/(1+1) = 4.5, no end.
+            ([-1.0, -1.0, -1.0, -1.0, -1.0, 1.0], Some(4.5), None),
+        ];
+        for (d, start, end) in cases {
+            let (s, e) = contact_interval(&t, d);
+            assert_opt_close(s, *start);
+            assert_opt_close(e, *end);
+        }
+        // Non-unit, non-zero-based grid: t = 0.010, 0.011 s, δ = -1 mm, 3 mm
+        // -> 0.010 + 0.001 * 1/4 = 0.01025 s.
+        let (s, e) = contact_interval(&[0.010, 0.011], &[-1e-3, 3e-3]);
+        assert_opt_close(s, Some(0.01025));
+        assert_eq!(e, None);
+        assert_eq!(contact_interval(&[], &[]), (None, None));
+    }
 }

@@ -78,12 +78,13 @@ fn type_check(source: &str, n: usize) {
         env!("CARGO_MANIFEST_DIR"),
         "/../runtime/src/equations/dynamics.rs"
     ));
+    // the Cholesky solve the generated per-sample function calls, as the runtime has it
+    let cholesky = dynamics.with_file_name("cholesky.rs");
     let lib = format!(
-        "pub mod equations {{\n    #[path = {:?}]\n    pub mod dynamics;\n}}\n\
-         // the one solver function the generated code calls, by its signature\n\
-         pub mod solve {{\n    pub fn factor_and_solve(_: &mut [f64], _: &mut [f64]) -> Result<(), usize> {{ Ok(()) }}\n}}\n\
+        "pub mod equations {{\n    #[path = {:?}]\n    pub mod dynamics;\n    #[path = {:?}]\n    pub mod cholesky;\n}}\n\
          #[allow(clippy::all, unused, missing_docs)]\npub mod model {{\n    include!(\"model.rs\");\n}}\n",
-        dynamics.canonicalize().unwrap()
+        dynamics.canonicalize().unwrap(),
+        cholesky.canonicalize().unwrap()
     );
     std::fs::write(dir.join("lib.rs"), lib).unwrap();
     let rustc = std::env::var("RUSTC").unwrap_or_else(|_| "rustc".to_string());

@@ -190,7 +190,7 @@ impl Dynamics for Interpreted {
         let mut scratch = self.sample_scratch.borrow_mut();
         let (mass, force) = &mut *scratch;
         self.mass_and_force(a_v, q, qd, mass, force);
-        crate::solve::factor_and_solve(mass, force)?;
+        crate::equations::cholesky::factor_and_solve(mass, force)?;
         qdd.copy_from_slice(force);
         self.channels(a_v, q, qd, qdd, out);
         Ok(())

@@ -1,10 +1,12 @@
 //! A model's equations behind the [`Dynamics`] trait: compiled in at build time or
 //! interpreted from any YAML.
 
+pub mod cholesky;
 pub mod dynamics;
 pub mod interpreted;
 pub mod prepare;
 pub mod registry;
+pub mod roles;
 
 pub use dynamics::{ChannelInfo, Dynamics, Layout};
 pub use prepare::{Prepared, compiled_model};

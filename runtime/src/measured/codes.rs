@@ -273,7 +273,7 @@ pub fn simulation_curves(
         // Through the shortest text that reads back, so the conversion to SI is exact.
         let values = simulation.columns[i]
             .iter()
-            .map(|v| unit.value(&crate::study::number(*v)).unwrap_or(f64::NAN))
+            .map(|v| unit.value(&crate::base::number(*v)).unwrap_or(f64::NAN))
             .collect();
         Ok((values, si_unit(unit.dimension)))
     };

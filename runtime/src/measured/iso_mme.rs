@@ -15,9 +15,9 @@ use whiplash_spec::Dimension;
 use super::codes::IsoChannel;
 use super::units::{self, Unit, describe, si_unit};
 use super::{Curve, Select, listed};
+use crate::base::Staged;
+use crate::base::number;
 use crate::error::MeasuredError;
-use crate::present::files::Staged;
-use crate::study::number;
 
 /// Header lines `Name :value`, the names and values trimmed, in file order.
 type Header = Vec<(String, String)>;

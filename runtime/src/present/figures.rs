@@ -5,9 +5,10 @@
 //! folder inside the output folder and renames them into place only when all are written,
 //! so a failed run leaves no partial set.
 
-use super::files::Staged;
-use super::roles::{ChannelRef, Missing, Role, Roles};
+use crate::base::Staged;
+use crate::base::plot::{FONT, legend};
 use crate::equations::Prepared;
+use crate::equations::roles::{ChannelRef, Missing, Role, Roles};
 use crate::error::RunError;
 use crate::scenario::{self, Change, Quantity};
 use crate::simulate::{self, Simulation};
@@ -115,22 +116,6 @@ pub struct RenderedPlot {
     pub x_range: (f64, f64),
 }
 
-/// The legend of every chart: at `position`, in the figures' font at `size` px, on a
-/// translucent white box with a grey border.
-pub(crate) fn legend<'a, DB: DrawingBackend + 'a, CT: plotters::coord::CoordTranslate>(
-    chart: &mut ChartContext<'a, DB, CT>,
-    position: SeriesLabelPosition,
-    size: u32,
-) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
-    chart
-        .configure_series_labels()
-        .position(position)
-        .label_font((FONT, size))
-        .background_style(WHITE.mix(0.9))
-        .border_style(RGBColor(160, 160, 160))
-        .draw()
-}
-
 /// Colours of successive curves: distinguishable, and readable on white.
 const COLOURS: [RGBColor; 8] = [
     RGBColor(31, 119, 180),
@@ -142,8 +127,6 @@ const COLOURS: [RGBColor; 8] = [
     RGBColor(227, 119, 194),
     RGBColor(23, 190, 207),
 ];
-
-const FONT: &str = "sans-serif";
 
 fn draw_error(figure: &str) -> impl Fn(&dyn std::fmt::Display) -> FigureError + '_ {
     move |e| FigureError::Draw {

@@ -1,11 +1,16 @@
-//! Result files: `channels.csv`, `summary.json`, and the staged writing that every command
-//! uses so a failed run leaves no partial file; and the summary table of the terminal.
+//! Result files: `channels.csv` and `summary.json` of a run, `compare.json` and `fit.json` with
+//! their overlays, each set written all or none through [`Staged`]; and the summary table of
+//! the terminal.
 
+use super::overlay::overlay_svg;
+use crate::base::{Staged, with_unit};
+use crate::compare::Comparison;
 use crate::criteria::Summary;
 use crate::equations::ChannelInfo;
+use crate::error::{CompareError, FitError};
+use crate::fit::FitResult;
 use crate::simulate::Simulation;
 use std::fmt::Write as _;
-use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 /// The readable summary: scenario, channel peaks with times and units (from `channels`),
@@ -113,12 +118,6 @@ pub fn summary_table(summary: &Summary, channels: &[ChannelInfo]) -> String {
     out
 }
 
-/// A column header: the name, then its SI unit in brackets (`moment_oc [N*m]`), so that a
-/// person sees the unit and pandas or polars read the table with default arguments.
-pub fn with_unit(name: &str, unit: &str) -> String {
-    format!("{name} [{unit}]")
-}
-
 /// `channels.csv`: `t [s]` then the published channels with their units, one row per
 /// sample.
 pub fn channels_csv(simulation: &Simulation) -> String {
@@ -166,66 +165,74 @@ pub fn write_results(
     Ok(())
 }
 
-/// Result files written together, the one way every command writes its results.
-///
-/// Each file goes to a temporary file beside its target and all are renamed into place by
-/// [`Staged::commit`], after every one is complete and synced. Dropping a `Staged` without
-/// committing removes its temporaries, so a failed run leaves no partial file and overwrites
-/// none from an earlier run.
-#[derive(Debug, Default)]
-pub struct Staged {
-    files: Vec<(tempfile::NamedTempFile, PathBuf)>,
+/// Write `DIR/compare.json` and one overlay `DIR/compare_<channel>.svg` per channel, all
+/// renamed into place only when every one is complete. Returns the paths.
+pub fn write_comparison(dir: &Path, comparison: &Comparison) -> Result<Vec<PathBuf>, CompareError> {
+    let io = |path: &Path| {
+        let path = path.to_path_buf();
+        move |source| CompareError::Io { path, source }
+    };
+    std::fs::create_dir_all(dir).map_err(io(dir))?;
+    let mut staged = Staged::new();
+    let json_path = dir.join("compare.json");
+    let json = serde_json::to_string_pretty(comparison).map_err(|e| CompareError::Io {
+        path: json_path.clone(),
+        source: std::io::Error::other(e),
+    })? + "\n";
+    staged
+        .write(&json_path, json.as_bytes())
+        .map_err(io(&json_path))?;
+    for (name, compared) in &comparison.channels {
+        let chart = format!("compare_{name}.svg");
+        let svg = overlay_svg(name, compared).map_err(|e| CompareError::Draw {
+            chart: chart.clone(),
+            message: e.to_string(),
+        })?;
+        let path = dir.join(&chart);
+        staged.write(&path, svg.as_bytes()).map_err(io(&path))?;
+    }
+    staged.commit().map_err(io(dir))
 }
 
-impl Staged {
-    /// Nothing staged yet.
-    pub fn new() -> Staged {
-        Staged::default()
-    }
-
-    /// A new temporary file that [`Staged::commit`] renames to `target`, whose folder must
-    /// exist; a folder at `target` is refused now, before anything is written.
-    pub fn create(&mut self, target: &Path) -> std::io::Result<std::fs::File> {
-        if target.is_dir() {
-            return Err(std::io::Error::other(format!(
-                "{} is a directory",
-                target.display()
-            )));
+/// Write `DIR/fit.json`, `DIR/fitted.yaml` and `DIR/fit_<channel>_start.svg` and
+/// `DIR/fit_<channel>_end.svg`, all or none (`base::Staged`); the fitted model is
+/// re-read by the model checker first. Returns the files written.
+pub fn write_fit(dir: &Path, result: &FitResult) -> Result<Vec<PathBuf>, FitError> {
+    let io = |path: &Path| {
+        let path = path.to_path_buf();
+        move |source| FitError::Io { path, source }
+    };
+    let yaml = result.model.to_yaml();
+    whiplash_spec::parse(&yaml, "fitted.yaml").map_err(|e| FitError::Fitted(e.to_string()))?;
+    let json = serde_json::to_string_pretty(result).map_err(|e| FitError::Io {
+        path: dir.join("fit.json"),
+        source: std::io::Error::other(e),
+    })? + "\n";
+    let mut svgs = Vec::new();
+    for (when, comparison) in [
+        ("start", &result.start_comparison),
+        ("end", &result.end_comparison),
+    ] {
+        for (name, compared) in &comparison.channels {
+            let svg = overlay_svg(name, compared).map_err(|e| FitError::Draw {
+                chart: format!("fit_{name}_{when}.svg"),
+                message: e.to_string(),
+            })?;
+            svgs.push((dir.join(format!("fit_{name}_{when}.svg")), svg));
         }
-        let folder = match target.parent() {
-            Some(parent) if !parent.as_os_str().is_empty() => parent,
-            _ => Path::new("."),
-        };
-        let name = target
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        let temporary = tempfile::Builder::new()
-            .prefix(&format!(".{name}."))
-            .suffix(".tmp")
-            .tempfile_in(folder)?;
-        let file = temporary.as_file().try_clone()?;
-        self.files.push((temporary, target.to_path_buf()));
-        Ok(file)
     }
-
-    /// Stage `contents` for `target`.
-    pub fn write(&mut self, target: &Path, contents: &[u8]) -> std::io::Result<()> {
-        let mut file = self.create(target)?;
-        file.write_all(contents)
+    std::fs::create_dir_all(dir).map_err(io(dir))?;
+    let mut staged = Staged::new();
+    let json_path = dir.join("fit.json");
+    staged
+        .write(&json_path, json.as_bytes())
+        .map_err(io(&json_path))?;
+    let yaml_path = dir.join("fitted.yaml");
+    staged
+        .write(&yaml_path, yaml.as_bytes())
+        .map_err(io(&yaml_path))?;
+    for (path, svg) in &svgs {
+        staged.write(path, svg.as_bytes()).map_err(io(path))?;
     }
-
-    /// Sync every staged file and rename each into place, in the order staged; returns the
-    /// targets.
-    pub fn commit(self) -> std::io::Result<Vec<PathBuf>> {
-        for (temporary, _) in &self.files {
-            temporary.as_file().sync_all()?;
-        }
-        let mut written = Vec::with_capacity(self.files.len());
-        for (temporary, target) in self.files {
-            temporary.persist(&target).map_err(|e| e.error)?;
-            written.push(target);
-        }
-        Ok(written)
-    }
+    staged.commit().map_err(io(dir))
 }

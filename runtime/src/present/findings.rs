@@ -4,9 +4,9 @@
 //! one quantity at a time, and judged `yes`, `no` or `partly` with the numbers behind it.
 //! The model is never tuned here: a finding it does not show is a result, reported as such.
 
-use super::roles::{ChannelRef, Missing, Role, Roles};
 use crate::criteria::Peak;
 use crate::criteria::Summary;
+use crate::equations::roles::{ChannelRef, Missing, Role, Roles};
 use crate::error::RunError;
 use crate::solve::SolverOptions;
 use crate::study::{self, Axis, SweepError};

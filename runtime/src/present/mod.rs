@@ -5,4 +5,3 @@ pub mod files;
 pub mod findings;
 pub mod overlay;
 pub mod report;
-pub mod roles;

@@ -2,11 +2,11 @@
 //! with its confidence interval as a whisker (plotters, no system fonts).
 
 use super::sobol::Index;
+use crate::base::plot::FONT;
 use crate::error::SensitivityError;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-const FONT: &str = "sans-serif";
 const FIRST: RGBColor = RGBColor(31, 119, 180);
 const TOTAL: RGBColor = RGBColor(255, 127, 14);
 
@@ -104,7 +104,7 @@ pub(super) fn bars(
             });
             chart.draw_series(whiskers).map_err(|e| err(&e))?;
         }
-        crate::present::figures::legend(&mut chart, SeriesLabelPosition::UpperRight, 14)
+        crate::base::plot::legend(&mut chart, SeriesLabelPosition::UpperRight, 14)
             .map_err(|e| err(&e))?;
         let style = TextStyle::from((FONT, 13).into_font()).pos(Pos::new(HPos::Center, VPos::Top));
         for (i, parameter) in parameters.iter().enumerate() {
@@ -213,7 +213,7 @@ pub(super) fn tornado(
                     Rectangle::new([(x, y - 5), (x + 14, y + 5)], colour.filled())
                 });
         }
-        crate::present::figures::legend(&mut chart, SeriesLabelPosition::LowerRight, 12)
+        crate::base::plot::legend(&mut chart, SeriesLabelPosition::LowerRight, 12)
             .map_err(|e| err(&e))?;
         let style =
             TextStyle::from((FONT, 12).into_font()).pos(Pos::new(HPos::Right, VPos::Center));

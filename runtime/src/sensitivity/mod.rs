@@ -13,9 +13,9 @@ mod chart;
 pub mod local;
 pub mod sobol;
 
+use crate::base::Staged;
+use crate::equations::roles::{ChannelRef, Role, Roles};
 use crate::error::SensitivityError;
-use crate::present::files::Staged;
-use crate::present::roles::{ChannelRef, Role, Roles};
 use crate::scenario::Quantity;
 use crate::solve::SolverOptions;
 use crate::study::{self, Axis, Grid, Sweep};
@@ -360,7 +360,7 @@ pub fn sobol_csv(results: &[OutputIndices]) -> Vec<u8> {
                             x.total_ci.0,
                             x.total_ci.1,
                         ]
-                        .map(study::number),
+                        .map(crate::base::number),
                     );
                     row.push(String::new());
                 }

@@ -31,13 +31,13 @@ mod linalg;
 mod options;
 mod system;
 
-pub use linalg::{Workspace, accelerations, factor_and_solve, sample, tangent_accelerations};
+pub use linalg::{Workspace, accelerations, sample, tangent_accelerations};
 pub use options::{
-    Method, RootEvent, Sensitivity, SolveError, SolverOptions, SolverStats, Trajectory,
-    UnknownMethod,
+    Method, RootEvent, Sensitivity, SolverOptions, SolverStats, Trajectory, UnknownMethod,
 };
 
 use crate::equations::Dynamics;
+pub use crate::error::SolveError;
 
 /// Integrates `dynamics` from `y0 = (q (rad), q̇ (rad/s))` at `t_eval[0]` to the last time of
 /// `t_eval` (s, non-decreasing), returning the state at every time of `t_eval`.

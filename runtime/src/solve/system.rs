@@ -5,8 +5,9 @@
 
 use std::cell::{Cell, RefCell};
 
-use super::linalg::{Workspace, cholesky_solve};
+use super::linalg::Workspace;
 use super::{Sensitivity, SolveError};
+use crate::equations::cholesky::cholesky_solve;
 use crate::equations::dynamics::{Direction, Dynamics};
 
 /// What went wrong inside a right-hand side or Jacobian evaluation.

@@ -1,6 +1,7 @@
-use super::linalg::{Workspace, cholesky_in_place, cholesky_solve, lu_in_place, lu_solve};
+use super::linalg::{Workspace, lu_in_place, lu_solve};
 use super::system::System;
 use super::*;
+use crate::equations::cholesky::{cholesky_in_place, cholesky_solve};
 use crate::equations::dynamics::Layout;
 use crate::equations::dynamics::{Direction, Dynamics};
 

@@ -1,7 +1,7 @@
 //! Merging the shards of one sweep into one table, in run order.
 
 use super::{CSV_FILE, Format, JSON_FILE, Shard, SweepError, SweepFile, io_error, sweep_json};
-use crate::present::files::Staged;
+use crate::base::Staged;
 use std::path::{Path, PathBuf};
 
 /// What a merge wrote.

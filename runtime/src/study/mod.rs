@@ -13,10 +13,11 @@
 //! starts, so memory stays flat however large the grid; the table goes to a temporary file
 //! renamed into place only when complete.
 
+use crate::base::Staged;
 use crate::criteria::Summary;
 use crate::equations::Prepared;
 use crate::error::RunError;
-use crate::present::files::Staged;
+pub use crate::error::SweepError;
 use crate::scenario::{self, Change};
 use crate::simulate::{self, ChannelFilter};
 use crate::solve::SolverOptions;
@@ -35,7 +36,7 @@ pub use grid::{Axis, Design, Grid, MAX_AXIS_VALUES, MAX_RUNS, RANGE_TOLERANCE, p
 pub use merge::{MergeReport, merge, read_sweep_file};
 pub use shard::Shard;
 use table::TableWriter;
-pub use table::{CRITERIA_COLUMNS, CRITERIA_UNITS, Columns, Format, PEAK_SUFFIXES, Row, number};
+pub use table::{CRITERIA_COLUMNS, CRITERIA_UNITS, Columns, Format, PEAK_SUFFIXES, Row};
 
 /// Runs held at once by a sweep: they run in parallel, then are written in run order.
 pub const CHUNK: usize = 1024;
@@ -46,52 +47,6 @@ pub const CSV_FILE: &str = "sweep.csv";
 pub const PARQUET_FILE: &str = "sweep.parquet";
 /// The grid definition of a sweep.
 pub const JSON_FILE: &str = "sweep.json";
-
-/// Why a sweep could not be set up, written or merged.
-#[derive(Debug, thiserror::Error)]
-pub enum SweepError {
-    /// A `--vary` specification is malformed.
-    #[error("--vary {spec}: {reason}")]
-    Vary {
-        /// The specification as given.
-        spec: String,
-        /// What is wrong.
-        reason: String,
-    },
-    /// A `--shard` specification is malformed.
-    #[error("--shard {spec}: {reason}")]
-    Shard {
-        /// The specification as given.
-        spec: String,
-        /// What is wrong.
-        reason: String,
-    },
-    /// The grid as a whole is unusable.
-    #[error("{0}")]
-    Grid(String),
-    /// The base model cannot be run at all.
-    #[error(transparent)]
-    Model(#[from] RunError),
-    /// Reading or writing a file failed.
-    #[error("{}: {source}", path.display())]
-    Io {
-        /// The file.
-        path: PathBuf,
-        /// The cause.
-        source: std::io::Error,
-    },
-    /// Writing the Parquet table failed.
-    #[error("writing {}: {source}", path.display())]
-    Parquet {
-        /// The file.
-        path: PathBuf,
-        /// The cause.
-        source: ::parquet::errors::ParquetError,
-    },
-    /// Shards do not form one complete grid, or a shard directory is unusable.
-    #[error("{0}")]
-    Merge(String),
-}
 
 fn io_error(path: &Path) -> impl FnOnce(std::io::Error) -> SweepError + '_ {
     move |source| SweepError::Io {

@@ -2,11 +2,11 @@
 
 use super::parquet::ParquetTable;
 use super::{CSV_FILE, Grid, PARQUET_FILE, SweepError, io_error};
+use crate::base::{number, with_unit};
 use crate::criteria::Peak;
 use crate::criteria::summary::Summary;
 use crate::equations::Prepared;
 use crate::error::RunError;
-use crate::present::files::with_unit;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
@@ -210,12 +210,6 @@ impl Row {
         fields.extend([self.steps, self.rhs_evals].map(|v| optional(v.map(|v| v.to_string()))));
         fields
     }
-}
-
-/// A number as the table writes it: the shortest text that reads back to the same f64.
-pub fn number(v: f64) -> String {
-    // Debug is shortest round-trip and switches to exponents for very small or large values
-    format!("{v:?}")
 }
 
 /// An error message on one line (newlines become `; `), so every row of the table is one

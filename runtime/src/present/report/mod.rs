@@ -5,12 +5,12 @@
 //! Everything is inline (SVG drawn here, one script, no fonts or other files), so the page
 //! works offline. The script draws the posture from the link angles embedded as JSON.
 
-use super::files::Staged;
 use super::overlay::overlay_svg;
+use crate::base::Staged;
 use crate::compare::Comparison;
 use crate::criteria::Summary;
+use crate::equations::roles::{ChannelRef, Role, Roles};
 use crate::present::figures::{self, FigureError, LegendCorner, LinePlot, RenderedPlot, Series};
-use crate::present::roles::{ChannelRef, Role, Roles};
 use crate::sensitivity::local::{self, Local};
 use crate::simulate::Simulation;
 use serde::Serialize;

@@ -21,8 +21,8 @@ mod envelope;
 use super::CHANNELS;
 use crate::equations::dynamics::Direction;
 use crate::equations::prepare::Prepared;
+use crate::equations::roles::Roles;
 use crate::error::{RunError, SensitivityError};
-use crate::present::roles::Roles;
 use crate::simulate::{self, ChannelFilter, Simulation};
 use crate::solve::{self, Sensitivity, SolverOptions};
 use rayon::prelude::*;
@@ -509,7 +509,7 @@ pub fn write(
         move |source| SensitivityError::Io { path, source }
     };
     std::fs::create_dir_all(dir).map_err(io(dir))?;
-    let mut staged = crate::present::files::Staged::new();
+    let mut staged = crate::base::Staged::new();
     let csv = dir.join(SENSITIVITY_FILE);
     staged
         .write(&csv, &sensitivity_csv(local))

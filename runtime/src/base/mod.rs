@@ -1,0 +1,11 @@
+//! What every stage shares and none owns: result files written all or none, numbers and
+//! units as tables write them, and plotting primitives.
+//!
+//! It sits below every other module of the crate and imports none of them.
+
+pub mod files;
+pub mod format;
+pub mod plot;
+
+pub use files::Staged;
+pub use format::{number, with_unit};
