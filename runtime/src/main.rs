@@ -466,8 +466,11 @@ struct ReportArgs {
 
 fn figures_command(model: &str, out: &Path) -> Result<ExitCode> {
     let (model, _) = resolve(model)?;
-    let figures = whiplash::present::figures::seed_figures(&model, &SolverOptions::default())
+    let plan =
+        whiplash::present::figures::SeedFigures::plan(&model).context("making the figures")?;
+    let runs = whiplash::study::simulate_each(plan.models(), &SolverOptions::default())
         .context("making the figures")?;
+    let figures = plan.draw(&runs).context("making the figures")?;
     let written = whiplash::present::figures::write_figures(out, &figures)
         .with_context(|| format!("writing the figures to {}", out.display()))?;
     for path in written {
@@ -634,12 +637,12 @@ fn sweep_command(command: SweepCommand) -> Result<ExitCode> {
 
 fn validate_command(args: ValidateArgs) -> Result<ExitCode> {
     let (model, _) = resolve(&args.model)?;
-    let validation = whiplash::present::findings::validate(&model, &SolverOptions::default())
+    let validation = whiplash::study::findings::validate(&model, &SolverOptions::default())
         .context("computing the findings")?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&validation)?);
     } else {
-        print!("{}", whiplash::present::findings::table(&validation));
+        print!("{}", whiplash::study::findings::table(&validation));
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -4,8 +4,9 @@
 
 use std::path::Path;
 use whiplash::equations::Prepared;
-use whiplash::present::{figures, findings, report};
+use whiplash::present::{figures, report};
 use whiplash::solve::SolverOptions;
+use whiplash::study::findings;
 use whiplash_spec::Model;
 use whiplash_spec::examples::chain_yaml;
 
@@ -14,6 +15,16 @@ fn compiled(name: &str) -> Model {
         .join("../model-spec/models")
         .join(format!("{name}.yaml"));
     whiplash_spec::load(&path).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// The seed paper's figures of `model`: their plan, one run of each variant, the drawing.
+fn seed_figures(
+    model: &Model,
+    options: &SolverOptions,
+) -> Result<Vec<figures::Figure>, figures::FigureError> {
+    let plan = figures::SeedFigures::plan(model)?;
+    let runs = whiplash::study::simulate_each(plan.models(), options)?;
+    plan.draw(&runs)
 }
 
 /// The chain of `n` links of `whiplash_spec::examples`: links `l0…`, pivots `p0…`, the head
@@ -99,7 +110,7 @@ fn a_three_link_model_reports_but_lacks_the_mid_neck_for_figures_and_findings() 
         "{html}"
     );
 
-    let error = figures::seed_figures(&model, &SolverOptions::default()).unwrap_err();
+    let error = seed_figures(&model, &SolverOptions::default()).unwrap_err();
     assert_eq!(
         error.to_string(),
         "model `chain3` cannot give every figure: Figure 6 (fig06_c5_c6_shear.svg) needs the \
@@ -118,7 +129,7 @@ fn a_three_link_model_reports_but_lacks_the_mid_neck_for_figures_and_findings() 
 
 #[test]
 fn a_two_link_model_lacks_the_lower_neck_for_figures() {
-    let error = figures::seed_figures(&chain(2), &SolverOptions::default()).unwrap_err();
+    let error = seed_figures(&chain(2), &SolverOptions::default()).unwrap_err();
     let text = error.to_string();
     for figure in ["Figure 6", "Figure 7", "Figure 8", "Figure 10"] {
         assert!(text.contains(&format!("{figure} (fig")), "{figure}: {text}");
@@ -142,7 +153,7 @@ fn a_two_link_model_lacks_the_lower_neck_for_figures() {
 fn a_four_link_model_of_other_names_gives_every_figure_and_finding() {
     let model = chain(4);
     let options = SolverOptions::default();
-    let figures = figures::seed_figures(&model, &options).unwrap_or_else(|e| panic!("{e}"));
+    let figures = seed_figures(&model, &options).unwrap_or_else(|e| panic!("{e}"));
     let titles: Vec<&str> = figures.iter().map(|f| f.title.as_str()).collect();
     let scenario = "(20 km/h, backset 8 cm)";
     assert_eq!(
@@ -189,7 +200,7 @@ fn a_model_without_a_head_is_refused_by_every_figure_but_the_posture() {
     let mut model = chain(4);
     model.head_restraint = None;
     model.bodies[0].name = "skull".into();
-    let text = figures::seed_figures(&model, &SolverOptions::default())
+    let text = seed_figures(&model, &SolverOptions::default())
         .unwrap_err()
         .to_string();
     assert!(

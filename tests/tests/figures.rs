@@ -36,7 +36,16 @@ fn temp_dir(name: &str) -> PathBuf {
 }
 
 fn seed_figures() -> Vec<Figure> {
-    figures::seed_figures(&model(), &SolverOptions::default()).unwrap_or_else(|e| panic!("{e}"))
+    figures_of(&model(), &SolverOptions::default()).unwrap_or_else(|e| panic!("{e}"))
+}
+/// The seed paper's figures of `model`: their plan, one run of each variant, the drawing.
+fn figures_of(
+    model: &Model,
+    options: &SolverOptions,
+) -> Result<Vec<figures::Figure>, figures::FigureError> {
+    let plan = figures::SeedFigures::plan(model)?;
+    let runs = whiplash::study::simulate_each(plan.models(), options)?;
+    plan.draw(&runs)
 }
 
 /// Every element opened is closed in order; returns the names of the elements seen.
@@ -251,7 +260,7 @@ fn a_failed_set_leaves_no_files() {
     // No head restraint: figures 9–11 cannot be made, so no figure is made.
     let mut model = model();
     model.head_restraint = None;
-    let error = figures::seed_figures(&model, &SolverOptions::default()).unwrap_err();
+    let error = figures_of(&model, &SolverOptions::default()).unwrap_err();
     assert!(
         error.to_string().contains("no head restraint"),
         "unclear error: {error}"

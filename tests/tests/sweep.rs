@@ -7,9 +7,9 @@ use std::path::{Path, PathBuf};
 use whiplash::criteria::Summary;
 use whiplash::equations::Prepared;
 use whiplash::equations::registry;
-use whiplash::present::findings::{self, Shows, Verdict};
 use whiplash::simulate;
 use whiplash::solve::SolverOptions;
+use whiplash::study::findings::{self, Shows, Verdict};
 use whiplash::study::{
     self, Axis, CRITERIA_COLUMNS, CRITERIA_UNITS, Format, Grid, RunSettings, Shard, Sweep,
     parse_values,

@@ -7,12 +7,10 @@
 
 use crate::base::Staged;
 use crate::base::plot::{FONT, legend};
-use crate::equations::Prepared;
 use crate::equations::roles::{ChannelRef, Missing, Role, Roles};
 use crate::error::RunError;
 use crate::scenario::{self, Change, Quantity};
-use crate::simulate::{self, Simulation};
-use crate::solve::SolverOptions;
+use crate::simulate::Simulation;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
@@ -476,27 +474,6 @@ fn times_ms(sim: &Simulation) -> Vec<f64> {
     sim.t.iter().map(|t| t * 1e3).collect()
 }
 
-/// Simulations of variants of one model, run once each (equal models share a run).
-struct Runs<'a> {
-    options: &'a SolverOptions,
-    done: Vec<(Model, Simulation)>,
-}
-
-impl Runs<'_> {
-    fn get(&mut self, model: Model) -> Result<&Simulation, FigureError> {
-        let index = match self.done.iter().position(|(m, _)| *m == model) {
-            Some(i) => i,
-            None => {
-                let prepared = Prepared::new(model.clone(), true)?;
-                let sim = simulate::simulate(&prepared, self.options)?;
-                self.done.push((model, sim));
-                self.done.len() - 1
-            }
-        };
-        Ok(&self.done[index].1)
-    }
-}
-
 const SIZE: (u32, u32) = (860, 520);
 
 /// One curve of a comparison: the model with some scenario changes.
@@ -721,7 +698,7 @@ fn lacking(model: &Model, roles: &Roles, figures: &[LineFigure]) -> Vec<String> 
 
 /// A line figure, its runs taken from `runs`.
 fn line_figure(
-    runs: &mut Runs,
+    runs: &Runs,
     model: &Model,
     roles: &Roles,
     spec: &LineFigure,
@@ -740,7 +717,7 @@ fn line_figure(
     let mut series = Vec::new();
     for variant in &spec.variants {
         let changed = scenario::changed(model, &variant.changes).map_err(RunError::from)?;
-        let sim = runs.get(changed)?;
+        let sim = runs.get(&changed)?;
         series.push(Series {
             label: variant.label.clone(),
             x: times_ms(sim),
@@ -785,8 +762,8 @@ fn scenario_words(model: &Model) -> String {
 }
 
 /// Figure 2: the spine and head posture every 25 ms over the first 150 ms.
-fn posture_figure(runs: &mut Runs, model: &Model, words: &str) -> Result<Figure, FigureError> {
-    let sim = runs.get(model.clone())?;
+fn posture_figure(runs: &Runs, model: &Model, words: &str) -> Result<Figure, FigureError> {
+    let sim = runs.get(model)?;
     let postures = postures_at(model, sim, &POSTURE_TIMES)?;
     let head_radius = model
         .head_restraint
@@ -807,8 +784,26 @@ fn posture_figure(runs: &mut Runs, model: &Model, words: &str) -> Result<Figure,
     })
 }
 
-/// Figures 2–11 of the seed paper for `model` (its scenario is the baseline that each
-/// figure varies), integrated with `options`.
+/// The runs of a figure set: each scenario variant of the model once, with its simulation.
+struct Runs<'a> {
+    models: &'a [Model],
+    simulations: &'a [Simulation],
+}
+
+impl Runs<'_> {
+    fn get(&self, model: &Model) -> Result<&Simulation, FigureError> {
+        self.models
+            .iter()
+            .position(|m| m == model)
+            .and_then(|i| self.simulations.get(i))
+            .ok_or_else(|| FigureError::Model(format!("no run of a variant of `{}`", model.name)))
+    }
+}
+
+/// Figures 2–11 of the seed paper for a model, whose scenario is the baseline that each
+/// figure varies: [`SeedFigures::plan`] says which variants of the model they need,
+/// the caller simulates each (figures draw runs, they do not make them), and
+/// [`SeedFigures::draw`] draws them.
 ///
 /// The pivots are those of the roles [`Model::anatomy`] gives; the file names and the
 /// channels below are those of the default model.
@@ -827,27 +822,67 @@ fn posture_figure(runs: &mut Runs, model: &Model, words: &str) -> Result<Figure,
 /// | `fig11_backset.svg` | `moment_oc` for backset 2, 4, 8, 12, 16 cm |
 ///
 /// A model that lacks what some figure needs (a head, a pivot in a role, a head restraint,
-/// a half-sine pulse) gives [`FigureError::Lacking`] before anything is simulated.
-pub fn seed_figures(model: &Model, options: &SolverOptions) -> Result<Vec<Figure>, FigureError> {
-    let roles = Roles::of(model);
-    let specs = line_figures();
-    let problems = lacking(model, &roles, &specs);
-    if !problems.is_empty() {
-        return Err(FigureError::Lacking {
-            model: model.name.clone(),
-            problems,
-        });
+/// a half-sine pulse) gives [`FigureError::Lacking`] from [`SeedFigures::plan`], before
+/// anything is simulated.
+#[derive(Clone, Debug)]
+pub struct SeedFigures {
+    model: Model,
+    /// The distinct variants of the model the figures plot, the model itself first.
+    models: Vec<Model>,
+}
+
+impl SeedFigures {
+    /// The figures of `model`, or what it lacks for them.
+    pub fn plan(model: &Model) -> Result<SeedFigures, FigureError> {
+        let roles = Roles::of(model);
+        let specs = line_figures();
+        let problems = lacking(model, &roles, &specs);
+        if !problems.is_empty() {
+            return Err(FigureError::Lacking {
+                model: model.name.clone(),
+                problems,
+            });
+        }
+        let mut models = vec![model.clone()];
+        for variant in specs.iter().flat_map(|s| &s.variants) {
+            let changed = scenario::changed(model, &variant.changes).map_err(RunError::from)?;
+            if !models.contains(&changed) {
+                models.push(changed);
+            }
+        }
+        Ok(SeedFigures {
+            model: model.clone(),
+            models,
+        })
     }
-    let mut runs = Runs {
-        options,
-        done: Vec::new(),
-    };
-    let words = scenario_words(model);
-    let mut figures = vec![posture_figure(&mut runs, model, &words)?];
-    for spec in &specs {
-        figures.push(line_figure(&mut runs, model, &roles, spec, &words)?);
+
+    /// The models to simulate, in the order [`SeedFigures::draw`] takes their runs.
+    pub fn models(&self) -> &[Model] {
+        &self.models
     }
-    Ok(figures)
+
+    /// The figures, from one simulation of each of [`SeedFigures::models`], in order.
+    pub fn draw(&self, simulations: &[Simulation]) -> Result<Vec<Figure>, FigureError> {
+        if simulations.len() != self.models.len() {
+            return Err(FigureError::Model(format!(
+                "{} runs given for {} variants",
+                simulations.len(),
+                self.models.len()
+            )));
+        }
+        let runs = Runs {
+            models: &self.models,
+            simulations,
+        };
+        let model = &self.model;
+        let roles = Roles::of(model);
+        let words = scenario_words(model);
+        let mut figures = vec![posture_figure(&runs, model, &words)?];
+        for spec in &line_figures() {
+            figures.push(line_figure(&runs, model, &roles, spec, &words)?);
+        }
+        Ok(figures)
+    }
 }
 
 /// Write `figures` into `dir` (created if missing), all renamed into place only when every

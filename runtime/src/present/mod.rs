@@ -1,7 +1,7 @@
-//! What a person reads: result files, the paper's figures and findings, and the report.
+//! What a person reads, drawn from what it is given: result files, the paper's figures and the
+//! report.
 
 pub mod figures;
 pub mod files;
-pub mod findings;
 pub mod overlay;
 pub mod report;

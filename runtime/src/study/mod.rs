@@ -26,6 +26,7 @@ use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use whiplash_spec::Model;
 
+pub mod findings;
 mod grid;
 mod merge;
 mod parquet;
@@ -87,6 +88,20 @@ pub fn run_filtered_point(
     let prepared = Prepared::new(model_at(base, axes, point)?, true)?;
     let simulation = simulate::simulate_filtered(&prepared, options, filters)?;
     crate::criteria::summarize(&prepared.model, &simulation)
+}
+
+/// One simulation of each of `models`, in order, run in parallel (each run is independent,
+/// so the results are those of running them one by one); the first failure in order is the
+/// error.
+pub fn simulate_each(
+    models: &[Model],
+    options: &SolverOptions,
+) -> Result<Vec<simulate::Simulation>, RunError> {
+    let runs: Vec<Result<simulate::Simulation, RunError>> = models
+        .par_iter()
+        .map(|model| simulate::simulate(&Prepared::new(model.clone(), true)?, options))
+        .collect();
+    runs.into_iter().collect()
 }
 
 /// The model a sweep ran, as `sweep.json` records it.
