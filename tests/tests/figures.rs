@@ -213,7 +213,7 @@ fn posture_figure_starts_at_the_initial_posture() {
     }
     let head = postures[0].head_cg.unwrap();
     assert!((head.0 - expected[4].0).abs() < 1e-12 && (head.1 - expected[4].1).abs() < 1e-12);
-    let x_hr = figures::head_restraint_plane(&model).unwrap();
+    let x_hr = figures::head_restraint_plane(&model, &sim).unwrap();
     assert!(
         (x_hr - expected_hr).abs() < 1e-12,
         "{x_hr} vs {expected_hr}"

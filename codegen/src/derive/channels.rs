@@ -183,7 +183,8 @@ impl Builder<'_> {
         }
     }
 
-    /// Auxiliary channels for the criteria: T1 and head CG horizontal kinematics.
+    /// Auxiliary channels: T1 and head CG horizontal kinematics for the criteria, and the top
+    /// of every link for the figures and the report.
     fn auxiliary_channels(
         &mut self,
         chain: &Chain,
@@ -210,6 +211,12 @@ impl Builder<'_> {
         }
         if let Some(contact) = contact {
             out.auxiliary("hr_penetration", "m", contact.penetration);
+        }
+        // The chain's posture, for the figures and the report: they draw these positions
+        // rather than repeat the kinematics.
+        for (link, tip) in model.links.iter().zip(&chain.tips) {
+            out.auxiliary(format!("top_{}_x", link.name), "m", tip.x);
+            out.auxiliary(format!("top_{}_y", link.name), "m", tip.y);
         }
     }
 }

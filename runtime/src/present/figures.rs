@@ -249,71 +249,69 @@ pub fn line_plot(plot: &LinePlot) -> Result<RenderedPlot, FigureError> {
 pub struct Posture {
     /// Time (s).
     pub t: f64,
-    /// Pivot positions `P_0 … P_n` (m): `P_0` is the origin (the seat pivot) and
-    /// `P_i = P_{i−1} + L_i·(sin θ_i, cos θ_i)`, so `P_n` is the top of the last link.
+    /// Pivot positions `P_0 … P_n` (m): `P_0` is the origin (the seat pivot) and `P_i` the top
+    /// of link i (channels `top_<link>_x`, `top_<link>_y`), so `P_n` is the top of the last link.
     pub pivots: Vec<(f64, f64)>,
     /// The head CG (m), if the model has a head.
     pub head_cg: Option<(f64, f64)>,
 }
 
-/// The posture of `model` at link angles `theta` (rad, one per link from the seat up).
-pub fn posture(model: &Model, t: f64, theta: &[f64]) -> Posture {
-    let mut pivots = vec![(0.0, 0.0)];
-    for (link, &angle) in model.links.iter().zip(theta) {
-        let (x, y) = *pivots.last().unwrap_or(&(0.0, 0.0));
-        pivots.push((x + link.length * angle.sin(), y + link.length * angle.cos()));
+/// The columns of a run's posture: the top of every link from the seat up (`top_<link>_x`,
+/// `top_<link>_y`, m) and the head CG (`head_cg_x`, `head_cg_y`, m) if the model has a head.
+pub struct PostureColumns<'a> {
+    /// x and y of the top of each link, from the seat up.
+    pub tops: Vec<(&'a [f64], &'a [f64])>,
+    /// x and y of the head CG.
+    pub head_cg: Option<(&'a [f64], &'a [f64])>,
+}
+
+impl<'a> PostureColumns<'a> {
+    /// The posture columns of `sim`, a run of `model`.
+    pub fn of(model: &Model, sim: &'a Simulation) -> Result<PostureColumns<'a>, FigureError> {
+        let tops = model
+            .links
+            .iter()
+            .map(|link| {
+                let x = column(sim, &format!("top_{}_x", link.name))?;
+                let y = column(sim, &format!("top_{}_y", link.name))?;
+                Ok((x, y))
+            })
+            .collect::<Result<_, FigureError>>()?;
+        let head_cg = match model.head() {
+            Some(_) => Some((column(sim, "head_cg_x")?, column(sim, "head_cg_y")?)),
+            None => None,
+        };
+        Ok(PostureColumns { tops, head_cg })
     }
-    let head_cg = model.head().and_then(|b| {
-        let body = &model.bodies[b];
-        let (x, y) = *pivots.get(body.link + 1)?;
-        let angle = *theta.get(body.link)?;
-        // Offsets along e = (sin θ, cos θ) and n = (cos θ, −sin θ) from the link's end.
-        Some((
-            x + body.offset_along * angle.sin() + body.offset_normal * angle.cos(),
-            y + body.offset_along * angle.cos() - body.offset_normal * angle.sin(),
-        ))
-    });
-    Posture { t, pivots, head_cg }
+
+    /// The posture at sample `k`, whose time is `t` (s).
+    pub fn at(&self, k: usize, t: f64) -> Posture {
+        let mut pivots = vec![(0.0, 0.0)];
+        pivots.extend(self.tops.iter().map(|(x, y)| (x[k], y[k])));
+        Posture {
+            t,
+            pivots,
+            head_cg: self.head_cg.map(|(x, y)| (x[k], y[k])),
+        }
+    }
 }
 
-/// The model's initial posture (t = 0, link angles as in the model).
-pub fn initial_posture(model: &Model) -> Posture {
-    let theta: Vec<f64> = model.links.iter().map(|l| l.angle).collect();
-    posture(model, 0.0, &theta)
-}
-
-/// The head restraint's front plane `x = x_HR` (m): `x_HR = x_head_cg(0) − r_head −
-/// backset`, or `None` when the model has no head restraint.
-pub fn head_restraint_plane(model: &Model) -> Option<f64> {
+/// The head restraint's front plane `x = x_HR` (m) of a run: `x_HR = x_head_cg(0) − r_head −
+/// backset`, or `None` when the model has no head restraint (or no head).
+pub fn head_restraint_plane(model: &Model, sim: &Simulation) -> Option<f64> {
     let hr = model.head_restraint.as_ref()?;
-    let (x, _) = initial_posture(model).head_cg?;
+    model.head()?;
+    let x = *sim.column("head_cg_x")?.first()?;
     Some(x - hr.head_radius - hr.backset)
 }
 
-/// The link angle columns `theta_<link>` (deg) of a simulation, one per link.
-pub fn theta_columns<'a>(
-    model: &Model,
-    sim: &'a Simulation,
-) -> Result<Vec<&'a [f64]>, FigureError> {
-    model
-        .links
-        .iter()
-        .map(|link| {
-            let name = format!("theta_{}", link.name);
-            sim.column(&name).ok_or_else(|| {
-                FigureError::Model(format!("the simulation has no channel `{name}`"))
-            })
-        })
-        .collect()
-}
-
-/// The postures at the samples nearest to `times` (s), from the `theta_<link>` channels.
+/// The postures at the samples nearest to `times` (s), from the position channels.
 pub fn postures_at(
     model: &Model,
     sim: &Simulation,
     times: &[f64],
 ) -> Result<Vec<Posture>, FigureError> {
-    let columns = theta_columns(model, sim)?;
+    let columns = PostureColumns::of(model, sim)?;
     if sim.t.is_empty() {
         return Err(FigureError::Model("the simulation has no samples".into()));
     }
@@ -321,8 +319,7 @@ pub fn postures_at(
         .iter()
         .map(|&t| {
             let k = nearest_sample(&sim.t, t);
-            let theta: Vec<f64> = columns.iter().map(|c| c[k].to_radians()).collect();
-            posture(model, sim.t[k], &theta)
+            columns.at(k, sim.t[k])
         })
         .collect())
 }
@@ -773,7 +770,7 @@ fn posture_figure(runs: &Runs, model: &Model, words: &str) -> Result<Figure, Fig
         .head_restraint
         .as_ref()
         .filter(|h| h.enabled)
-        .and_then(|_| head_restraint_plane(model));
+        .and_then(|_| head_restraint_plane(model, sim));
     let title = format!("Figure 2: spine and head posture, 0-150 ms ({words})");
     Ok(Figure {
         file_name: "fig02_s_shape.svg",

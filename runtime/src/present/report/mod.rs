@@ -77,37 +77,26 @@ pub const PLOTTED: [(ChannelRef, &str, &str, f64); 6] = [
 /// Rate of the animation frames embedded in the page (Hz).
 pub const ANIMATION_RATE: f64 = 1000.0;
 
-/// What the page's script animates.
+/// What the page's script animates: positions read from the run's channels.
 #[derive(Serialize)]
 struct Animation {
     /// Frame times (ms).
     t_ms: Vec<f64>,
-    /// Link angles per frame, one per link from the seat up (deg).
-    theta_deg: Vec<Vec<f64>>,
-    /// Link lengths from the seat up (m).
-    lengths: Vec<f64>,
+    /// Per frame, the seat pivot (the origin) and the top of every link from the seat up,
+    /// vehicle frame (m).
+    pivots_m: Vec<Vec<[f64; 2]>>,
+    /// Per frame, the head CG, vehicle frame (m), if the model has a head.
+    head_cg_m: Option<Vec<[f64; 2]>>,
+    /// Radius of the head outline (m).
+    head_radius: f64,
     /// Link names from the seat up.
     links: Vec<String>,
     /// Pivot names from the seat up.
     pivots: Vec<String>,
-    /// The head, if the model has one.
-    head: Option<Head>,
     /// Head restraint plane x (m), if it acts.
     x_hr: Option<f64>,
     /// End of the run (ms).
     end_ms: f64,
-}
-
-#[derive(Serialize)]
-struct Head {
-    /// Index of the link that carries it.
-    link: usize,
-    /// CG offset from the link's end along the link (m).
-    along: f64,
-    /// CG offset from the link's end along its anterior normal (m).
-    normal: f64,
-    /// Radius of the head outline (m).
-    radius: f64,
 }
 
 /// Escape text for HTML content and attribute values.
@@ -133,37 +122,35 @@ fn round(v: f64, digits: i32) -> f64 {
 }
 
 fn animation(model: &Model, sim: &Simulation) -> Result<Animation, ReportError> {
-    let columns = figures::theta_columns(model, sim)?;
+    let columns = figures::PostureColumns::of(model, sim)?;
     let rate = model.scenario.sample_rate;
     let step = ((rate / ANIMATION_RATE).round() as usize).max(1);
     let frames: Vec<usize> = (0..sim.t.len()).step_by(step).collect();
-    let head = model.head().map(|b| {
-        let body = &model.bodies[b];
-        Head {
-            link: body.link,
-            along: body.offset_along,
-            normal: body.offset_normal,
-            radius: model
-                .head_restraint
-                .as_ref()
-                .map_or(0.10, |h| h.head_radius),
-        }
-    });
+    let point = |(x, y): (f64, f64)| [round(x, 5), round(y, 5)];
+    let postures: Vec<figures::Posture> = frames.iter().map(|&k| columns.at(k, sim.t[k])).collect();
     let x_hr = model
         .head_restraint
         .as_ref()
         .filter(|h| h.enabled)
-        .and_then(|_| figures::head_restraint_plane(model));
+        .and_then(|_| figures::head_restraint_plane(model, sim));
     Ok(Animation {
         t_ms: frames.iter().map(|&k| round(sim.t[k] * 1e3, 4)).collect(),
-        theta_deg: frames
+        pivots_m: postures
             .iter()
-            .map(|&k| columns.iter().map(|c| round(c[k], 4)).collect())
+            .map(|p| p.pivots.iter().copied().map(point).collect())
             .collect(),
-        lengths: model.links.iter().map(|l| l.length).collect(),
+        head_cg_m: columns.head_cg.map(|_| {
+            postures
+                .iter()
+                .filter_map(|p| p.head_cg.map(point))
+                .collect()
+        }),
+        head_radius: model
+            .head_restraint
+            .as_ref()
+            .map_or(0.10, |h| h.head_radius),
         links: model.links.iter().map(|l| l.name.clone()).collect(),
         pivots: model.pivots.iter().map(|p| p.name.clone()).collect(),
-        head,
         x_hr,
         end_ms: sim.t.last().map_or(0.0, |t| t * 1e3),
     })

@@ -11,28 +11,17 @@
   var n = data.t_ms.length;
   var SIZE = 480, PAD = 24;
 
-  function pose(theta) {
-    var pts = [[0, 0]];
-    for (var i = 0; i < data.lengths.length; i++) {
-      var a = theta[i] * Math.PI / 180, p = pts[pts.length - 1];
-      pts.push([p[0] + data.lengths[i] * Math.sin(a), p[1] + data.lengths[i] * Math.cos(a)]);
-    }
-    var head = null;
-    if (data.head) {
-      var h = data.head, a = theta[h.link] * Math.PI / 180, end = pts[h.link + 1];
-      head = [end[0] + h.along * Math.sin(a) + h.normal * Math.cos(a),
-              end[1] + h.along * Math.cos(a) - h.normal * Math.sin(a)];
-    }
-    return { pivots: pts, head: head };
-  }
-
-  var poses = data.theta_deg.map(pose);
+  // The positions come from the run's channels (the top of every link and the head CG);
+  // the page repeats no kinematics.
+  var poses = data.pivots_m.map(function (pts, k) {
+    return { pivots: pts, head: data.head_cg_m ? data.head_cg_m[k] : null };
+  });
   // One scale for x and y over every frame, so the picture is not distorted.
   var xmin = Infinity, xmax = -Infinity, ymin = Infinity, ymax = -Infinity;
   function extend(x, y) { xmin = Math.min(xmin, x); xmax = Math.max(xmax, x); ymin = Math.min(ymin, y); ymax = Math.max(ymax, y); }
   poses.forEach(function (p) {
     p.pivots.forEach(function (q) { extend(q[0], q[1]); });
-    if (p.head) { var r = data.head.radius; extend(p.head[0] - r, p.head[1] - r); extend(p.head[0] + r, p.head[1] + r); }
+    if (p.head) { var r = data.head_radius; extend(p.head[0] - r, p.head[1] - r); extend(p.head[0] + r, p.head[1] + r); }
   });
   if (data.x_hr !== null) { extend(data.x_hr, ymin); }
   var scale = (SIZE - 2 * PAD) / Math.max(xmax - xmin, ymax - ymin);
@@ -56,11 +45,11 @@
   }
   var first = poses[0];
   el("polyline", { points: points(first.pivots), fill: "none", stroke: "#bbb", "stroke-width": 3 });
-  if (first.head) { var c0 = px(first.head); el("circle", { cx: c0[0], cy: c0[1], r: data.head.radius * scale, fill: "none", stroke: "#ccc", "stroke-width": 1.5 }); }
+  if (first.head) { var c0 = px(first.head); el("circle", { cx: c0[0], cy: c0[1], r: data.head_radius * scale, fill: "none", stroke: "#ccc", "stroke-width": 1.5 }); }
   if (first.head) {
     el("polyline", { id: "head-path", points: points(poses.map(function (p) { return p.head; })), fill: "none", stroke: "#1f77b4", "stroke-width": 1, "stroke-dasharray": "2 3" });
   }
-  var headCircle = first.head ? el("circle", { id: "head", r: data.head.radius * scale, fill: "rgba(31,119,180,0.12)", stroke: "#1f77b4", "stroke-width": 2 }) : null;
+  var headCircle = first.head ? el("circle", { id: "head", r: data.head_radius * scale, fill: "rgba(31,119,180,0.12)", stroke: "#1f77b4", "stroke-width": 2 }) : null;
   var spine = el("polyline", { id: "spine", fill: "none", stroke: "#d62728", "stroke-width": 4, "stroke-linejoin": "round" });
   var dots = first.pivots.map(function () { return el("circle", { r: 4, fill: "#222" }); });
   var headDot = first.head ? el("circle", { r: 3, fill: "#1f77b4" }) : null;
