@@ -1,17 +1,22 @@
 #!/usr/bin/env bash
 # Every test, Rust and Python, on a fresh machine with a Rust toolchain and Python 3.9+:
-# `cargo test --workspace`, then the Python package built into a virtual environment (maturin,
+# `cargo test --workspace --release`, then the Python package built into a virtual environment (maturin,
 # numpy, pandas and pytest from PyPI) and its pytest suite against the release binary.
 #
 # Usage: ./test.sh [--rust-only | --python-only]. .ci/run calls it, wrapping the cargo part
-# in its insta environment (the environment reaches `cargo test --workspace` unchanged).
+# in its insta environment (the environment reaches `cargo test` unchanged).
+#
+# The tests build on the release profile, the one `cargo run --release` (the README's first
+# command) and the Python package build too, with one feature set (runtime/Cargo.toml's
+# feature pins): each build reuses the dependencies the one before compiled, and the
+# optimised simulations make the tests themselves fast.
 set -euo pipefail
 cd "$(dirname "$0")"
 part="${1:-all}"
 target="${CARGO_TARGET_DIR:-$PWD/target}"
 
 if [ "$part" != "--python-only" ]; then
-  cargo test --workspace
+  cargo test --workspace --release
 fi
 [ "$part" = "--rust-only" ] && exit 0
 
