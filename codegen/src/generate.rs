@@ -20,6 +20,8 @@ pub struct GeneratedModel {
     pub name: String,
     /// The Rust module name (`four_segment`).
     pub module: String,
+    /// Number of coordinates (link angles): the module's `N`, a size the solver specialises.
+    pub n: usize,
     /// The formatted Rust source, starting with its `@generated` line.
     pub source: String,
     /// The equations in readable mathematical form.
@@ -78,6 +80,7 @@ pub fn generate(model: &Model, source_path: &str) -> Result<GeneratedModel, Code
     Ok(GeneratedModel {
         name: eq.name.clone(),
         module: module_name(&eq.name),
+        n: eq.n,
         source,
         equations,
         op_counts: bodies.op_counts,
