@@ -1,6 +1,9 @@
 //! Generate the equations of every model in `model-spec/models/` into `OUT_DIR`; with the
 //! `bench-chains` feature, also of the generated chains of 4, 8, 12 and 16 links, for the
-//! benchmarks of how a compiled simulation grows with the chain.
+//! benchmarks of how a compiled simulation grows with the chain. The chains are compiled
+//! models like the others, so the default BDF gets their sizes at compile time too (codegen's
+//! `sizes.rs`): the benchmarks measure what a compiled model of that length runs, at the
+//! cost of six more instantiations of the BDF in a build that is slow already.
 
 use anyhow::{Context, Result};
 use std::path::PathBuf;

@@ -10,9 +10,11 @@
 //! - With forward sensitivities the Newton matrix is block diagonal (see
 //!   [`System::jacobian`]), so the one factor serves every block.
 //! - Every buffer is allocated once per solve; a step allocates nothing, and no call goes
-//!   through a generic vector type. The compiled models' sizes are const-generic
-//!   instantiations ([`Fixed`]), so the loops over the states unroll; any other size runs the
-//!   same code with its sizes known at run time ([`Dynamic`]).
+//!   through a generic vector type. Every compiled model's sizes, alone and with one
+//!   sensitivity, are const-generic instantiations ([`Fixed`]), so the loops over the states
+//!   unroll: whiplash-codegen lists the compiled models' numbers of coordinates in the build's
+//!   `sizes.rs`, and [`at_sizes`] is defined from that list, none written by hand. Any other
+//!   size runs the same code with its sizes known at run time ([`Dynamic`]).
 //!
 //! The rest is the textbook method, as SciPy's `BDF` implements it: the backward differences
 //! of the solution scaled by the step (`D`), rescaled when the step changes; a modified Newton
@@ -107,22 +109,78 @@ pub(super) fn integrate(problem: &Problem<'_>) -> Result<Trajectory, SolveError>
     let last_t = Cell::new(t0);
     let (n, m) = (system.n, system.nstates());
     let (stats, restarts) = caught(&last_t, || {
-        let (system, out, last_t) = (&system, &mut out, &last_t);
-        // the compiled models' sizes (four and five links), alone and with one sensitivity,
-        // known to the compiler: the loops over the states unroll
-        match (n, m) {
-            (4, 8) => solve(Fixed::<4, 8>, system, options, &stops, out, last_t),
-            (5, 10) => solve(Fixed::<5, 10>, system, options, &stops, out, last_t),
-            (4, 16) => solve(Fixed::<4, 16>, system, options, &stops, out, last_t),
-            (5, 20) => solve(Fixed::<5, 20>, system, options, &stops, out, last_t),
-            _ => solve(Dynamic { n, m }, system, options, &stops, out, last_t),
-        }
+        let work = Solve {
+            system: &system,
+            options,
+            stops: &stops,
+            out: &mut out,
+            last_t: &last_t,
+        };
+        at_sizes(n, m, work)
     })?;
     Ok(out.finish(&system, stats, restarts))
 }
 
+/// A computation generic in the sizes of a solve, run at the sizes [`at_sizes`] chooses.
+trait AtSizes {
+    type Output;
+    fn at<D: Dims>(self, dims: D) -> Self::Output;
+}
+
+// `compiled_coordinates!`, the numbers of coordinates of every compiled model, written by
+// whiplash-codegen's `compile_with` (extra models such as the benchmarks' chains included)
+include!(concat!(env!("OUT_DIR"), "/sizes.rs"));
+
+/// Defines [`at_sizes`] for the numbers of coordinates listed.
+macro_rules! define_at_sizes {
+    ($($n:literal),*) => {
+        /// Runs `work` at the sizes (n, m): known to the compiler ([`Fixed`], the loops over
+        /// the states unroll) when n is a compiled model's number of coordinates and m is
+        /// 2n (the state alone) or 4n (with one sensitivity), known at run time only
+        /// ([`Dynamic`]) else.
+        fn at_sizes<W: AtSizes>(n: usize, m: usize, work: W) -> W::Output {
+            match (n, m) {
+                $(
+                    ($n, m) if m == 2 * $n => work.at(Fixed::<$n, { 2 * $n }>),
+                    ($n, m) if m == 4 * $n => work.at(Fixed::<$n, { 4 * $n }>),
+                )*
+                _ => work.at(Dynamic { n, m }),
+            }
+        }
+    };
+}
+
+compiled_coordinates!(define_at_sizes);
+
+/// The whole solve, as [`solve`] at the sizes it is given.
+struct Solve<'s, 'a, 'o> {
+    system: &'s System<'a>,
+    options: &'s SolverOptions,
+    stops: &'s Stops,
+    out: &'s mut Output<'o>,
+    last_t: &'s Cell<f64>,
+}
+
+impl AtSizes for Solve<'_, '_, '_> {
+    type Output = Result<(SolverStats, usize), SolveError>;
+    fn at<D: Dims>(self, dims: D) -> Self::Output {
+        solve(
+            dims,
+            self.system,
+            self.options,
+            self.stops,
+            self.out,
+            self.last_t,
+        )
+    }
+}
+
 /// The sizes of a solve: n coordinates and m = 2n·(1 + sensitivities) states.
 trait Dims: Copy {
+    /// Whether the sizes are known at compile time (for the test that every compiled model's
+    /// are).
+    #[cfg(test)]
+    const FIXED: bool;
     fn n(self) -> usize;
     fn m(self) -> usize;
 }
@@ -132,6 +190,8 @@ trait Dims: Copy {
 struct Fixed<const N: usize, const M: usize>;
 
 impl<const N: usize, const M: usize> Dims for Fixed<N, M> {
+    #[cfg(test)]
+    const FIXED: bool = true;
     #[inline(always)]
     fn n(self) -> usize {
         N
@@ -150,6 +210,8 @@ struct Dynamic {
 }
 
 impl Dims for Dynamic {
+    #[cfg(test)]
+    const FIXED: bool = false;
     fn n(self) -> usize {
         self.n
     }
@@ -937,6 +999,40 @@ mod tests {
         );
         assert_eq!(fixed.events, dynamic.events);
         assert!(fixed.stats.restarts > 0, "the run crosses roots");
+    }
+
+    #[test]
+    fn every_compiled_model_has_sizes_known_at_compile_time() {
+        // what `integrate` chooses, for every model of the registry, with the size it has
+        // when prepared to run
+        struct KnownAtCompileTime;
+        impl AtSizes for KnownAtCompileTime {
+            type Output = bool;
+            fn at<D: Dims>(self, _: D) -> bool {
+                D::FIXED
+            }
+        }
+        let fixed = |n: usize, m: usize| at_sizes(n, m, KnownAtCompileTime);
+        let mut largest = 0;
+        for compiled in crate::equations::registry::MODELS {
+            let model = crate::equations::compiled_model(compiled).unwrap();
+            let prepared = crate::equations::Prepared::new(model, true).unwrap();
+            assert!(!prepared.interpreted, "{} runs compiled", compiled.name);
+            let n = prepared.dynamics.layout().n();
+            assert!(fixed(n, 2 * n), "{}, alone", compiled.name);
+            assert!(fixed(n, 4 * n), "{}, with one sensitivity", compiled.name);
+            assert!(
+                !fixed(n, 6 * n),
+                "{}, with two sensitivities",
+                compiled.name
+            );
+            largest = largest.max(n);
+        }
+        assert!(largest > 0, "a compiled model");
+        assert!(
+            !fixed(largest + 1, 2 * (largest + 1)),
+            "a size no model has"
+        );
     }
 
     #[test]
