@@ -1,0 +1,271 @@
+//! `whiplash fit`: twin experiments, an unidentifiable parameter, and bad input.
+
+mod common;
+
+use common::{files, temp_dir, whiplash};
+use std::path::{Path, PathBuf};
+
+/// The twin of a fit: `simulate` with `flags` into a fresh directory named `name`, whose
+/// `channels.csv` is then the measured reference.
+fn twin_reference(name: &str, flags: &[&str]) -> PathBuf {
+    let dir = temp_dir(name);
+    let mut args = vec!["simulate"];
+    args.extend_from_slice(flags);
+    args.extend_from_slice(&["--out", dir.to_str().unwrap()]);
+    let (ok, _, stderr) = whiplash(&args);
+    assert!(ok, "{stderr}");
+    dir
+}
+
+/// The run's fit.json.
+fn fit_json(dir: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(dir.join("fit.json")).unwrap()).unwrap()
+}
+
+/// A twin experiment: the default model with two stiffnesses moved (OC flexion ×1.3, C7-T1
+/// extension ×0.75) is the reference, and the fit from the default values recovers both.
+#[test]
+fn fit_recovers_the_parameters_of_a_twin_experiment() {
+    let reference = twin_reference(
+        "fit-twin-reference",
+        &[
+            "--set",
+            "pivots.oc.spring.flexion=52 N*m/rad",
+            "--set",
+            "pivots.c7_t1.spring.extension=37.5 N*m/rad",
+            "--set",
+            "scenario.duration=150ms",
+        ],
+    );
+    let out = temp_dir("fit-twin");
+    let (ok, stdout, stderr) = whiplash(&[
+        "fit",
+        "--reference",
+        reference.join("channels.csv").to_str().unwrap(),
+        "--channel",
+        "phi_oc",
+        "--channel",
+        "phi_c7_t1",
+        "--free",
+        "pivots.oc.spring.flexion",
+        "--free",
+        "pivots.c7_t1.spring.extension=10:100 N*m/rad",
+        "--set",
+        "scenario.duration=150ms",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(ok, "{stderr}");
+    assert!(stdout.contains("pivots.oc.spring.flexion"), "{stdout}");
+    assert!(stdout.contains("N*m/rad"), "{stdout}");
+    assert_eq!(
+        files(&out),
+        [
+            "fit.json",
+            "fit_phi_c7_t1_end.svg",
+            "fit_phi_c7_t1_start.svg",
+            "fit_phi_oc_end.svg",
+            "fit_phi_oc_start.svg",
+            "fitted.yaml"
+        ]
+    );
+    let json = fit_json(&out);
+    for (path, start, truth) in [
+        ("pivots.oc.spring.flexion", 40.0, 52.0),
+        ("pivots.c7_t1.spring.extension", 50.0, 37.5),
+    ] {
+        assert_eq!(json["start"][path].as_f64(), Some(start), "{json}");
+        let fitted = json["parameters"][path].as_f64().unwrap();
+        assert!(
+            ((fitted - truth) / truth).abs() < 1e-3,
+            "{path}: {fitted} for {truth}"
+        );
+    }
+    assert_eq!(json["converged"], true, "{json}");
+    assert_eq!(json["unidentifiable"], serde_json::json!([]));
+    let iterations = json["iterations"].as_u64().unwrap();
+    assert!((1..50).contains(&iterations), "{iterations}");
+    let (start, end) = (
+        json["objective"]["start"].as_f64().unwrap(),
+        json["objective"]["end"].as_f64().unwrap(),
+    );
+    assert!(start > 1e-4 && end < 1e-8 * start, "{start} -> {end}");
+    for channel in ["phi_oc", "phi_c7_t1"] {
+        let before = json["iso18571"]["start"][channel].as_f64().unwrap();
+        let after = json["iso18571"]["end"][channel].as_f64().unwrap();
+        assert!(
+            before < 0.99 && after > 0.999,
+            "{channel}: {before} -> {after}"
+        );
+    }
+    // fitted.yaml is the whole model with the fitted values, and it checks.
+    let fitted = out.join("fitted.yaml");
+    let (ok, stdout, stderr) = whiplash(&["check", fitted.to_str().unwrap()]);
+    assert!(ok && stdout.starts_with("ok: "), "{stdout}{stderr}");
+    let (ok, params, _) = whiplash(&["params", fitted.to_str().unwrap()]);
+    assert!(ok);
+    let value = |path: &str| -> f64 {
+        let line = params.lines().find(|l| l.starts_with(path)).unwrap();
+        line.split_whitespace().nth(1).unwrap().parse().unwrap()
+    };
+    assert_eq!(
+        value("pivots.oc.spring.flexion"),
+        json["parameters"]["pivots.oc.spring.flexion"]
+            .as_f64()
+            .unwrap()
+    );
+    assert_eq!(value("scenario.duration"), 0.15);
+    let _ = std::fs::remove_dir_all(&reference);
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+/// The ISO/TS 18571 objective: one residual per channel, 1 − its rating; a twin experiment
+/// with one parameter moved comes back closer and rates near 1. The rating is flat where the
+/// curves lie inside the inner corridor (5 % of the peak), so it does not pin the parameter
+/// as least squares does (4 % off here, against 1e-6 by least squares).
+#[test]
+fn fit_by_the_iso18571_rating_recovers_a_twin_parameter() {
+    let reference = twin_reference(
+        "fit-iso-reference",
+        &[
+            "--set",
+            "pivots.oc.spring.flexion=52 N*m/rad",
+            "--set",
+            "scenario.duration=150ms",
+        ],
+    );
+    let out = temp_dir("fit-iso");
+    let (ok, _, stderr) = whiplash(&[
+        "fit",
+        "--reference",
+        reference.join("channels.csv").to_str().unwrap(),
+        "--channel",
+        "phi_oc",
+        "--free",
+        "pivots.oc.spring.flexion=20:80 N*m/rad",
+        "--objective",
+        "iso18571",
+        "--set",
+        "scenario.duration=150ms",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(ok, "{stderr}");
+    let json = fit_json(&out);
+    let fitted = json["parameters"]["pivots.oc.spring.flexion"]
+        .as_f64()
+        .unwrap();
+    assert!(
+        ((fitted - 52.0) / 52.0).abs() < 0.1
+            && (fitted - 52.0).abs() < (40.0f64 - 52.0).abs() / 4.0,
+        "{fitted} for 52 ({json})"
+    );
+    let start = json["iso18571"]["start"]["phi_oc"].as_f64().unwrap();
+    let end = json["iso18571"]["end"]["phi_oc"].as_f64().unwrap();
+    assert!(end > start && end > 0.99, "{start} -> {end}");
+    for dir in [reference, out] {
+        let _ = std::fs::remove_dir_all(dir);
+    }
+}
+
+/// Without the head restraint no channel sees its stiffness: it is reported and left at its
+/// start value while the other parameter is fitted.
+#[test]
+fn fit_leaves_an_unidentifiable_parameter_at_its_start() {
+    let reference = twin_reference(
+        "fit-blind-reference",
+        &[
+            "--no-head-restraint",
+            "--set",
+            "pivots.oc.spring.flexion=52 N*m/rad",
+            "--set",
+            "scenario.duration=150ms",
+        ],
+    );
+    let out = temp_dir("fit-blind");
+    let (ok, stdout, stderr) = whiplash(&[
+        "fit",
+        "--reference",
+        reference.join("channels.csv").to_str().unwrap(),
+        "--channel",
+        "phi_oc",
+        "--free",
+        "head_restraint.stiffness",
+        "--free",
+        "pivots.oc.spring.flexion",
+        "--no-head-restraint",
+        "--set",
+        "scenario.duration=150ms",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(ok, "{stderr}");
+    assert!(stdout.contains("unidentifiable"), "{stdout}");
+    let json = fit_json(&out);
+    assert_eq!(
+        json["unidentifiable"],
+        serde_json::json!(["head_restraint.stiffness"])
+    );
+    assert_eq!(
+        json["parameters"]["head_restraint.stiffness"].as_f64(),
+        Some(20000.0)
+    );
+    let flexion = json["parameters"]["pivots.oc.spring.flexion"]
+        .as_f64()
+        .unwrap();
+    assert!(((flexion - 52.0) / 52.0).abs() < 1e-3, "{flexion}");
+    let _ = std::fs::remove_dir_all(&reference);
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+/// A missing or unreadable reference and an unknown parameter path each give one error line
+/// naming the problem, and nothing is written.
+#[test]
+fn fit_says_what_is_wrong_and_writes_nothing() {
+    let dir = temp_dir("fit-bad");
+    std::fs::create_dir_all(&dir).unwrap();
+    let garbage = dir.join("garbage.csv");
+    std::fs::write(&garbage, "garbage\n1\n").unwrap();
+    let missing = dir.join("missing.csv");
+    let out = dir.join("out");
+    let cases = [
+        (
+            garbage.to_str().unwrap(),
+            "pivots.oc.spring.flexion",
+            "no time column",
+        ),
+        (
+            missing.to_str().unwrap(),
+            "pivots.oc.spring.flexion",
+            "cannot read",
+        ),
+        (
+            garbage.to_str().unwrap(),
+            "pivots.oc.spring.twist",
+            "no parameter `pivots.oc.spring.twist` in model `four-segment`",
+        ),
+    ];
+    for (reference, free, expected) in cases {
+        let (ok, _, stderr) = whiplash(&[
+            "fit",
+            "--reference",
+            reference,
+            "--channel",
+            "phi_oc",
+            "--free",
+            free,
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(!ok);
+        assert!(stderr.starts_with("error: "), "{stderr}");
+        assert!(stderr.contains(expected), "{stderr}");
+        assert_eq!(stderr.lines().count(), 1, "{stderr}");
+        assert!(
+            !out.exists(),
+            "{free} against {reference} wrote {:?}",
+            files(&out)
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
