@@ -1,13 +1,13 @@
 //! Parameter studies (`whiplash sweep`, `whiplash sweep merge`) and `whiplash validate`:
 //! grid parsing and order, shards, a real sweep against single runs, merge round trips and
-//! their errors, failed runs, Parquet output, and the findings' internal consistency.
+//! their errors, failed runs, Parquet output, and the findings against the runs they are made of.
 
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use whiplash::criteria::Summary;
 use whiplash::equations::Prepared;
 use whiplash::equations::registry;
-use whiplash::present::findings::{self, Shows, Verdict};
+use whiplash::present::findings::{self, Verdict};
 use whiplash::simulate;
 use whiplash::solve::SolverOptions;
 use whiplash::study::{
@@ -485,7 +485,7 @@ fn parquet_holds_the_same_table() {
 }
 
 #[test]
-fn validate_reports_every_finding_consistently() {
+fn validate_reports_every_finding_with_the_runs_behind_it() {
     let model = base();
     let options = SolverOptions::default();
     let validation = findings::validate(&model, &options).unwrap();
@@ -543,16 +543,10 @@ fn validate_reports_every_finding_consistently() {
         let trend = finding.trend.as_ref().unwrap();
         let got: Vec<&str> = trend.points.iter().map(|p| p.label.as_str()).collect();
         assert_eq!(&got, labels, "{id}");
-        assert_eq!(trend.measures.len(), 3);
-        for (m, measure) in trend.measures.iter().enumerate() {
-            let values: Vec<f64> = trend.points.iter().map(|p| p.loads.values()[m]).collect();
-            assert_eq!(
-                measure.shows,
-                findings::shows(&values, trend.expect_rising),
-                "{id}"
-            );
-        }
-        assert_eq!(finding.verdict, findings::trend_verdict(&trend.measures));
+        // how each measure is judged, and the verdict from those, are tested on hand-made
+        // loads in the findings' unit tests
+        let measures: Vec<&str> = trend.measures.iter().map(|m| m.measure).collect();
+        assert_eq!(measures, ["moment_c7_t1", "shear_c5_c6", "nic_max"], "{id}");
         // the default scenario is on every trend: its loads are those of the default run
         let at_default = if matches!(*id, "awareness" | "head_restraint") {
             0
@@ -593,36 +587,5 @@ fn validate_reports_every_finding_consistently() {
         serde_json::to_string(&validation)
             .unwrap()
             .contains("\"verdict\":")
-    );
-}
-
-#[test]
-fn trend_judgement() {
-    assert_eq!(findings::shows(&[1.0, 2.0, 3.0], true), Shows::Monotonic);
-    assert_eq!(findings::shows(&[1.0, 3.0, 2.0], true), Shows::NetOnly);
-    assert_eq!(findings::shows(&[3.0, 1.0, 2.0], true), Shows::Against);
-    assert_eq!(findings::shows(&[1.0, 1.0], true), Shows::Against);
-    assert_eq!(findings::shows(&[3.0, 2.0, 1.0], false), Shows::Monotonic);
-    let trend = |shows: [Shows; 3]| {
-        shows
-            .map(|shows| findings::MeasureTrend {
-                measure: "m",
-                shows,
-            })
-            .to_vec()
-    };
-    use Shows::*;
-    assert_eq!(
-        findings::trend_verdict(&trend([Monotonic; 3])),
-        Verdict::Yes
-    );
-    assert_eq!(findings::trend_verdict(&trend([Against; 3])), Verdict::No);
-    assert_eq!(
-        findings::trend_verdict(&trend([Monotonic, Against, Against])),
-        Verdict::Partly
-    );
-    assert_eq!(
-        findings::trend_verdict(&trend([NetOnly, Against, Against])),
-        Verdict::Partly
     );
 }

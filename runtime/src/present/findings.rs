@@ -651,3 +651,164 @@ pub fn table(validation: &Validation) -> String {
     }
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::Quantity;
+    use Shows::{Against, Monotonic, NetOnly};
+
+    #[test]
+    fn shows_is_judged_step_by_step_and_first_to_last() {
+        // (values, expect rising, answer): every step strictly the expected way is monotonic;
+        // else the last beyond the first is net only; else against
+        let cases: [(&[f64], bool, Shows); 14] = [
+            (&[1.0, 2.0, 3.0], true, Monotonic),
+            (&[1.0, 3.0, 2.0], true, NetOnly),
+            (&[2.0, 1.0, 3.0], true, NetOnly),
+            (&[3.0, 1.0, 2.0], true, Against),
+            (&[1.0, 3.0, 1.0], true, Against),
+            // a flat step does not go the expected way, nor does a flat trend
+            (&[1.0, 2.0, 2.0], true, NetOnly),
+            (&[2.0, 2.0, 2.0], true, Against),
+            (&[3.0, 2.0, 1.0], true, Against),
+            (&[3.0, 2.0, 1.0], false, Monotonic),
+            (&[3.0, 1.0, 2.0], false, NetOnly),
+            (&[1.0, 2.0, 3.0], false, Against),
+            // two points (head restraint on, off): the one step is the net change
+            (&[5.0, 7.0], true, Monotonic),
+            (&[7.0, 5.0], true, Against),
+            (&[7.0, 5.0], false, Monotonic),
+        ];
+        for (values, expect_rising, answer) in cases {
+            assert_eq!(
+                shows(values, expect_rising),
+                answer,
+                "{values:?}, rising {expect_rising}"
+            );
+        }
+    }
+
+    #[test]
+    fn trend_verdict_is_yes_only_when_all_are_monotonic_and_no_only_when_all_are_against() {
+        let cases: [(&[Shows], Verdict); 9] = [
+            (&[Monotonic, Monotonic, Monotonic], Verdict::Yes),
+            (&[Monotonic], Verdict::Yes),
+            (&[Against, Against, Against], Verdict::No),
+            (&[Against], Verdict::No),
+            (&[Monotonic, Monotonic, NetOnly], Verdict::Partly),
+            (&[Monotonic, Against, Against], Verdict::Partly),
+            (&[NetOnly, Against, Against], Verdict::Partly),
+            // every measure rising on net but none step by step is not a no
+            (&[NetOnly, NetOnly, NetOnly], Verdict::Partly),
+            (&[NetOnly], Verdict::Partly),
+        ];
+        for (shows, answer) in cases {
+            let measures: Vec<MeasureTrend> = shows
+                .iter()
+                .map(|&shows| MeasureTrend {
+                    measure: "m",
+                    shows,
+                })
+                .collect();
+            assert_eq!(trend_verdict(&measures), answer, "{shows:?}");
+        }
+    }
+
+    fn loads(moment_c7_t1: f64, shear_c5_c6: f64, nic_max: f64) -> Loads {
+        Loads {
+            moment_c7_t1,
+            shear_c5_c6,
+            nic_max,
+            moment_c7_t1_t_ms: 100.0,
+            shear_c5_c6_t_ms: 110.0,
+        }
+    }
+
+    /// A trend finding from hand-made loads: each measure judged on its own column of the
+    /// points, in the order of the measures, and the verdict and note from those.
+    #[test]
+    fn a_trend_finding_judges_each_measure_on_its_own_loads() {
+        let spec = TrendSpec {
+            id: "backset",
+            figure: "11",
+            claim: "loads grow with backset",
+            vary: "backset=2cm,4cm,8cm",
+            expect_rising: true,
+        };
+        let axis = Axis {
+            name: "backset".into(),
+            spec: "2cm, 4cm,8cm".into(),
+            target: Quantity::Backset,
+            unit: "m".into(),
+            values: vec![0.02, 0.04, 0.08],
+        };
+        let measures: Vec<LoadMeasure> = MEASURES
+            .iter()
+            .map(|&(name, unit, _)| LoadMeasure {
+                name,
+                unit,
+                how: String::new(),
+            })
+            .collect();
+        // moment 10, 20, 30: monotonic; shear 5, 4, 6: net only; NICmax 3, 2, 1: against
+        let points = [
+            loads(10.0, 5.0, 3.0),
+            loads(20.0, 4.0, 2.0),
+            loads(30.0, 6.0, 1.0),
+        ];
+        let finding = trend_finding(&spec, &axis, &measures, |k| Ok(points[k])).unwrap();
+        let trend = finding.trend.as_ref().unwrap();
+        let judged: Vec<(&str, Shows)> = trend
+            .measures
+            .iter()
+            .map(|m| (m.measure, m.shows))
+            .collect();
+        assert_eq!(
+            judged,
+            [
+                ("moment_c7_t1", Monotonic),
+                ("shear_c5_c6", NetOnly),
+                ("nic_max", Against)
+            ]
+        );
+        assert_eq!(finding.verdict, Verdict::Partly);
+        assert_eq!(
+            finding.note,
+            "moment_c7_t1 monotonic, shear_c5_c6 net only, nic_max against"
+        );
+        let labels: Vec<&str> = trend.points.iter().map(|p| p.label.as_str()).collect();
+        assert_eq!(labels, ["2cm", "4cm", "8cm"]);
+        assert_eq!(trend.points[2].value, 0.08);
+        assert_eq!(trend.points[1].loads, points[1]);
+
+        // the same loads, the paper expecting them to fall: NICmax is now the monotonic one
+        let falling = TrendSpec {
+            expect_rising: false,
+            ..spec
+        };
+        let finding = trend_finding(&falling, &axis, &measures, |k| Ok(points[k])).unwrap();
+        let judged: Vec<Shows> = finding
+            .trend
+            .unwrap()
+            .measures
+            .iter()
+            .map(|m| m.shows)
+            .collect();
+        assert_eq!(judged, [Against, Against, Monotonic]);
+        assert_eq!(finding.verdict, Verdict::Partly);
+
+        // every measure rising step by step: yes
+        let rising = [
+            loads(1.0, 1.0, 1.0),
+            loads(2.0, 1.5, 1.1),
+            loads(4.0, 2.0, 1.2),
+        ];
+        let finding = trend_finding(&spec, &axis, &measures, |k| Ok(rising[k])).unwrap();
+        assert_eq!(finding.verdict, Verdict::Yes);
+        assert_eq!(
+            finding.note,
+            "moment_c7_t1 monotonic, shear_c5_c6 monotonic, nic_max monotonic"
+        );
+    }
+}
