@@ -1,5 +1,6 @@
 //! The exact local sensitivities against central finite differences through the whole
-//! runtime: the same simulation and criteria run with each parameter moved up and down.
+//! runtime: the same simulation and criteria run with each parameter moved up and down; and
+//! the outputs labelled not differentiable, each checked to be so.
 
 use whiplash::criteria::summarize;
 use whiplash::equations::Prepared;
@@ -75,6 +76,46 @@ const PARAMETERS: [&str; 10] = [
     "pulse.half_sine.duration",
 ];
 
+/// The central difference of `name` over runs at `p·(1 ± h)`.
+fn central_difference(
+    plus: &serde_json::Value,
+    minus: &serde_json::Value,
+    name: &str,
+    h: f64,
+    parameter: &local::Parameter,
+) -> f64 {
+    (output_value(plus, name) - output_value(minus, name)) / (2.0 * h * parameter.value)
+}
+
+/// The outputs whose peak is at the head restraint's kink in the default run: differentiated
+/// in continuous time, which the sampled peak follows only to within a sample, so they are
+/// checked by `peaks_at_a_kink_match_central_differences_in_continuous_time` instead.
+const AT_THE_KINK: [&str; 2] = ["nic_max", "head_ang_acc.min"];
+
+/// The outputs that tie or nearly tie in the default run, the only ones that may be labelled
+/// not differentiable, so at most 4 of the 79 outputs for each parameter (5 %): the head
+/// restraint force's minimum and the pulse's are exactly zero over a plateau (before contact;
+/// at the start and after the pulse), the axial force at OC peaks at 61 ms within about a
+/// percent of its value at the end of the run, and the T1 rise has two maxima (63 and
+/// 95.5 ms) within nanometres of each other.
+const TIES: [&str; 4] = ["hr_force.min", "pulse.min", "axial_oc.max", "t1_rise.max"];
+
+/// The exact derivatives of the chosen outputs against central differences of whole runs at
+/// a relative step of 1e-5, and every output labelled not differentiable checked to be so.
+///
+/// A label says a change of the parameter of [`local::JUMP_FRACTION`] could make the peak
+/// jump to another local maximum. Checked independently, by central differences at a
+/// relative step of 1e-5 and at twice that fraction (which the jump then lies within): they
+/// disagree by more than 2 % of the larger. For a smooth output the two differ by the
+/// third-order term, (2·JUMP_FRACTION)²/6 ≈ 7e-5 of the derivative times p²·y‴/y′, and by
+/// the sampling of its peak, which can exceed 2 % for an output that hardly moves with the
+/// parameter (a normalised sensitivity of a few hundredths): the check is weak there, and
+/// [`TIES`] bounds which outputs may be labelled at all. The labelled outputs here disagree
+/// by 4 % to over 100 %. An output that does not move at all in any of the four runs sits on a
+/// plateau: its derivative is zero, and the label is conservative.
+///
+/// Cost: four runs per parameter at rtol 1e-10 besides the sensitivities (two of them, at
+/// the wide step, added for the labels: about 3 s of a debug build's test).
 fn check_against_differences(model: &Model, filters: &[ChannelFilter]) -> Local {
     let options = tight();
     let prepared = Prepared::new(model.clone(), true).unwrap();
@@ -85,9 +126,10 @@ fn check_against_differences(model: &Model, filters: &[ChannelFilter]) -> Local 
         .into_iter()
         .chain(["rebound_velocity", "t1_acc_max_g", "theta_oc_head.max"].map(String::from))
         .collect();
-    let (mut checked, mut skipped, mut worst) = (0, 0, 0.0f64);
+    let (mut checked, mut at_kink, mut worst) = (0, 0, 0.0f64);
+    let (mut labelled, mut flat, mut least_disagreement) = (0, 0, f64::INFINITY);
+    let (h, wide) = (1e-5, 2.0 * local::JUMP_FRACTION);
     for (j, parameter) in result.parameters.iter().enumerate() {
-        let h = 1e-5;
         let at = |factor: f64| {
             summary(
                 &moved(model, &parameter.path, parameter.value, factor),
@@ -99,14 +141,19 @@ fn check_against_differences(model: &Model, filters: &[ChannelFilter]) -> Local 
         for name in &outputs {
             let output = result.output(name).unwrap();
             let d = &output.derivatives[j];
-            // a peak at a kink is differentiated in continuous time, which the sampled peak
-            // follows only to within a sample (checked in `peaks_at_a_kink_...`)
-            if d.not_differentiable.is_some() || d.note.is_some() {
-                skipped += 1;
+            if d.not_differentiable.is_some() {
+                continue; // checked below with every labelled output
+            }
+            if d.note.is_some() {
+                assert!(
+                    filters.is_empty() && AT_THE_KINK.contains(&name.as_str()),
+                    "{name} / {}: a kink not checked in continuous time: {d:?}",
+                    parameter.path
+                );
+                at_kink += 1;
                 continue;
             }
-            let fd = (output_value(&plus, name) - output_value(&minus, name))
-                / (2.0 * h * parameter.value);
+            let fd = central_difference(&plus, &minus, name, h, parameter);
             // relative to the output's own scale of change, (y/p), as the normalised value
             let scale = (output.value / parameter.value).abs();
             let error = (d.derivative - fd).abs() / (d.derivative.abs() + 0.05 * scale);
@@ -119,13 +166,45 @@ fn check_against_differences(model: &Model, filters: &[ChannelFilter]) -> Local 
             );
             checked += 1;
         }
+        let mut wide_runs = None;
+        for output in &result.outputs {
+            let d = &output.derivatives[j];
+            let Some(reason) = &d.not_differentiable else {
+                continue;
+            };
+            let (name, what) = (
+                &output.name,
+                format!("{} / {}", output.name, parameter.path),
+            );
+            labelled += 1;
+            assert!(TIES.contains(&name.as_str()), "{what}: {reason}");
+            let (wide_plus, wide_minus) =
+                wide_runs.get_or_insert_with(|| (at(1.0 + wide), at(1.0 - wide)));
+            let runs = [&plus, &minus, &*wide_plus, &*wide_minus];
+            if runs
+                .iter()
+                .all(|run| output_value(run, name) == output.value)
+            {
+                assert_eq!(output.value, 0.0, "{what}: flat off a zero plateau");
+                flat += 1;
+                continue;
+            }
+            let near = central_difference(&plus, &minus, name, h, parameter);
+            let far = central_difference(wide_plus, wide_minus, name, wide, parameter);
+            let disagreement = (near - far).abs() / near.abs().max(far.abs());
+            least_disagreement = least_disagreement.min(disagreement);
+            assert!(
+                disagreement > 0.02,
+                "{what} is labelled not differentiable ({reason}), but its central differences \
+                 agree: {near:e} at a step of {h:e}, {far:e} at {wide:e}"
+            );
+        }
     }
     println!(
-        "{checked} derivatives checked, {skipped} skipped (not differentiable or at a kink), worst relative error {worst:e}"
-    );
-    assert!(
-        skipped * 3 < checked,
-        "{skipped} not differentiable or at a kink, {checked} checked"
+        "{checked} derivatives checked, worst relative error {worst:e}; {at_kink} at a kink; \
+         {labelled} of {} outputs labelled not differentiable: {flat} on a plateau, the others' \
+         central differences disagreeing by {least_disagreement:.3} or more",
+        result.outputs.len() * result.parameters.len()
     );
     result
 }
