@@ -152,10 +152,21 @@ fn draw_error(figure: &str) -> impl Fn(&dyn std::fmt::Display) -> FigureError + 
     }
 }
 
-/// Padded range of some values; never empty.
+/// The largest magnitude a plot draws: a value beyond it is drawn at it, so that an axis's
+/// span, its ticks and the pixel mapping stay finite (values near 1e308 overflow them, and
+/// plotters' tick search then never ends).
+pub const PLOT_LIMIT: f64 = 1e300;
+
+/// `value` clamped into ±[`PLOT_LIMIT`] (NaN stays NaN), as a plot draws it.
+pub(crate) fn plottable(value: f64) -> f64 {
+    value.clamp(-PLOT_LIMIT, PLOT_LIMIT)
+}
+
+/// Padded range of some values, each [`plottable`]; never empty, its span finite.
 fn padded_range(values: impl Iterator<Item = f64>, pad: f64) -> (f64, f64) {
     let (lo, hi) = values
         .filter(|v| v.is_finite())
+        .map(plottable)
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
             (lo.min(v), hi.max(v))
         });
@@ -177,6 +188,20 @@ fn tick_decimals(span: f64) -> usize {
         (-step.log10().floor()).max(0.0) as usize
     } else {
         0
+    }
+}
+
+/// Tick values from this magnitude on are written in scientific notation, not in as many
+/// digits.
+const SCIENTIFIC_TICKS: f64 = 1e12;
+
+/// A tick label of an axis over `range`, with `decimals` decimals, or in scientific notation
+/// when the axis reaches [`SCIENTIFIC_TICKS`].
+pub(crate) fn tick_label(value: f64, range: (f64, f64), decimals: usize) -> String {
+    if range.0.abs().max(range.1.abs()) >= SCIENTIFIC_TICKS {
+        format!("{value:.3e}")
+    } else {
+        format!("{value:.decimals$}")
     }
 }
 
@@ -216,8 +241,8 @@ pub fn line_plot(plot: &LinePlot) -> Result<RenderedPlot, FigureError> {
             .configure_mesh()
             .x_desc(&plot.x_label)
             .y_desc(&plot.y_label)
-            .x_label_formatter(&|v| format!("{v:.*}", x_decimals))
-            .y_label_formatter(&|v| format!("{v:.*}", y_decimals))
+            .x_label_formatter(&|&v| tick_label(v, x_range, x_decimals))
+            .y_label_formatter(&|&v| tick_label(v, y_range, y_decimals))
             .axis_desc_style((FONT, 15))
             .label_style((FONT, 13))
             .light_line_style(RGBColor(240, 240, 240))
@@ -237,7 +262,11 @@ pub fn line_plot(plot: &LinePlot) -> Result<RenderedPlot, FigureError> {
             let colour = COLOURS[i % COLOURS.len()];
             let drawn = chart
                 .draw_series(LineSeries::new(
-                    series.x.iter().copied().zip(series.y.iter().copied()),
+                    series
+                        .x
+                        .iter()
+                        .map(|&x| plottable(x))
+                        .zip(series.y.iter().map(|&y| plottable(y))),
                     colour.stroke_width(2),
                 ))
                 .map_err(|e| err(&e))?;

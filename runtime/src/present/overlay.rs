@@ -43,3 +43,39 @@ pub fn overlay_svg(channel: &str, compared: &ChannelComparison) -> Result<String
     };
     Ok(line_plot(&plot)?.svg)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::figures::{LegendCorner, LinePlot, PLOT_LIMIT, Series, line_plot};
+
+    #[test]
+    fn curves_near_the_largest_float_are_drawn_clamped() {
+        // a reference of 1e308 and corridors beyond: the axis span would overflow and
+        // plotters' tick search would never end
+        let series = |label: &str, y: Vec<f64>| Series {
+            label: label.into(),
+            x: vec![0.0, 1.0, 2.0],
+            y,
+        };
+        let plot = LinePlot {
+            title: "huge".into(),
+            x_label: "t (ms)".into(),
+            y_label: "y".into(),
+            series: vec![
+                series("measured", vec![0.0, 1e308, 0.0]),
+                series("outer corridor", vec![-5e307, 1.5e308, f64::INFINITY]),
+                series("model", vec![0.0, 1.0, -f64::MAX]),
+            ],
+            legend: LegendCorner::UpperRight,
+            size: (400, 300),
+        };
+        let rendered = line_plot(&plot).unwrap();
+        assert!(
+            rendered.svg.contains("1.000e300"),
+            "scientific ticks up to the limit"
+        );
+        assert!(!rendered.svg.contains("inf") && !rendered.svg.contains("NaN"));
+        assert_eq!(rendered.x_range, (0.0, 2.0));
+        assert!(PLOT_LIMIT < f64::MAX / 4.0);
+    }
+}

@@ -3,6 +3,7 @@
 
 use super::sobol::Index;
 use crate::error::SensitivityError;
+use crate::present::figures::{plottable, tick_label};
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
@@ -33,7 +34,8 @@ pub(super) fn bars(
                 x.total_ci.1,
             ]
         })
-        .filter(|v| v.is_finite());
+        .filter(|v| v.is_finite())
+        .map(plottable);
     let (lo, hi) = values.fold((0.0f64, 1.0f64), |(lo, hi), v| (lo.min(v), hi.max(v)));
     let y_range = (lo - 0.05 * (hi - lo), hi + 0.05 * (hi - lo));
     let d = parameters.len() as f64;
@@ -55,7 +57,7 @@ pub(super) fn bars(
             .disable_x_mesh()
             .x_labels(0)
             .y_desc("index [1]")
-            .y_label_formatter(&|v| format!("{v:.1}"))
+            .y_label_formatter(&|&v| tick_label(v, y_range, 1))
             .axis_desc_style((FONT, 15))
             .label_style((FONT, 13))
             .light_line_style(RGBColor(240, 240, 240))
@@ -76,7 +78,7 @@ pub(super) fn bars(
         ];
         for (label, colour, offset, value) in kinds {
             let bars = indices.iter().enumerate().map(|(i, x)| {
-                let (v, _) = value(x);
+                let v = plottable(value(x).0);
                 let left = i as f64 + offset;
                 Rectangle::new([(left, 0.0), (left + 0.36, v)], colour.filled())
             });
@@ -89,6 +91,7 @@ pub(super) fn bars(
                 });
             let whiskers = indices.iter().enumerate().map(|(i, x)| {
                 let (_, (low, high)) = value(x);
+                let (low, high) = (plottable(low), plottable(high));
                 let centre = i as f64 + offset + 0.18;
                 PathElement::new(
                     vec![
@@ -144,7 +147,7 @@ pub(super) fn tornado(
         .map(|(p, d)| {
             (
                 p.path.as_str(),
-                d.normalised,
+                plottable(d.normalised),
                 d.not_differentiable.is_none(),
             )
         })
@@ -176,7 +179,7 @@ pub(super) fn tornado(
             .disable_y_mesh()
             .y_labels(0)
             .x_desc("(p / y) · dy/dp [1]")
-            .x_label_formatter(&|v| format!("{v:.2}"))
+            .x_label_formatter(&|&v| tick_label(v, (-extent, extent), 2))
             .axis_desc_style((FONT, 14))
             .label_style((FONT, 12))
             .light_line_style(RGBColor(240, 240, 240))
@@ -225,4 +228,57 @@ pub(super) fn tornado(
         root.present().map_err(|e| err(&e))?;
     }
     Ok(svg)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::local::{Derivative, Output, Parameter};
+    use super::*;
+
+    /// Tick labels of an SVG, in order.
+    fn labels(svg: &str) -> Vec<&str> {
+        svg.split("<text")
+            .skip(1)
+            .filter_map(|t| t.split_once('>').and_then(|(_, r)| r.split_once('<')))
+            .map(|(text, _)| text.trim())
+            .collect()
+    }
+
+    #[test]
+    fn indices_and_sensitivities_near_the_largest_float_are_drawn() {
+        // ±1e308 would make an axis span overflow and plotters' tick search never end
+        let index = Index {
+            first_order: 1e308,
+            first_order_ci: (-1e308, 1e308),
+            total: -1e308,
+            total_ci: (-1e308, f64::MAX),
+        };
+        let svg = bars("nic_max", &["backset".to_string()], &[index]).unwrap();
+        assert!(labels(&svg).contains(&"1.000e300"), "{:?}", labels(&svg));
+        let derivative = |normalised: f64| Derivative {
+            derivative: normalised,
+            normalised,
+            not_differentiable: None,
+            note: None,
+        };
+        let parameter = |path: &str| Parameter {
+            path: path.to_string(),
+            value: 1.0,
+            unit: "m".to_string(),
+        };
+        let output = Output {
+            name: "nic_max".into(),
+            unit: "m^2/s^2".into(),
+            value: 1.0,
+            t: 0.0,
+            derivatives: vec![derivative(1e308), derivative(-1e308)],
+        };
+        let svg = tornado(&output, &[parameter("a"), parameter("b")]).unwrap();
+        assert!(svg.contains("</svg>"));
+        assert!(
+            labels(&svg).iter().any(|l| l.ends_with("e300")),
+            "{:?}",
+            labels(&svg)
+        );
+    }
 }

@@ -260,6 +260,17 @@ pub struct Rating {
 /// The fewest samples the slope's smoothing needs after the phase shift.
 const MIN_SHIFTED_SAMPLES: usize = 9;
 
+/// Curves with a value beyond this magnitude are rated scaled by [`DOWN`]: their squares in
+/// the time warping, their slopes and their corridors would overflow.
+const LARGE: f64 = 1e150;
+
+/// 2^−600, and [`UP`] 2^600: a scale by a power of two changes no rounding, so a rating of
+/// scaled curves is the rating of the curves, bit for bit, and the corridors scale back.
+const DOWN: f64 = f64::from_bits((1023 - 600) << 52);
+
+/// 2^600, the inverse of [`DOWN`].
+const UP: f64 = f64::from_bits((1023 + 600) << 52);
+
 /// The ISO/TS 18571 rating of `model` against `reference`, both sampled on one uniform
 /// grid of step `dt` (s) and in one unit; the formulas are the [module](self)'s.
 ///
@@ -278,6 +289,19 @@ pub fn rate(
     check_length("the model curve", model, reference.len())?;
     check_finite("the reference curve", reference)?;
     check_finite("the model curve", model)?;
+    if reference.iter().chain(model).any(|v| v.abs() > LARGE) {
+        let scaled = |curve: &[f64]| curve.iter().map(|v| v * DOWN).collect::<Vec<_>>();
+        // at most f64::MAX · 2^−600 ≈ 4e127 now: no second scaling
+        let mut rating = rate(&scaled(reference), &scaled(model), dt, params)?;
+        rating.delta_inner *= UP;
+        rating.delta_outer *= UP;
+        for band in [&mut rating.inner, &mut rating.outer] {
+            for v in band.lower.iter_mut().chain(band.upper.iter_mut()) {
+                *v *= UP;
+            }
+        }
+        return Ok(rating);
+    }
     let n = reference.len();
     let max_shift = (params.max_shift * n as f64).floor() as usize;
     if n < max_shift + MIN_SHIFTED_SAMPLES {
@@ -662,6 +686,32 @@ mod tests {
             assert!((r.overall - overall).abs() < 1e-12, "{e}: {}", r.overall);
             assert_eq!(r.grade, Grade::of(overall));
         }
+    }
+
+    #[test]
+    fn curves_near_the_largest_float_rate_as_the_same_curves_scaled_down() {
+        // Scaled by 2^1000 (about 1e301) the squares of the warping and the slopes overflow
+        // unless the rating scales them back down; the ratings are then the same bit for
+        // bit, the corridors 2^1000 times as wide.
+        let reference = curve(1001, half_sine);
+        let model: Vec<f64> = reference.iter().map(|t| 1.1 * t).collect();
+        let huge = f64::from_bits((1023 + 1000) << 52);
+        let big = |c: &[f64]| c.iter().map(|v| v * huge).collect::<Vec<_>>();
+        let params = Iso18571Params::default();
+        let small = rate(&reference, &model, DT, &params).unwrap();
+        let large = rate(&big(&reference), &big(&model), DT, &params).unwrap();
+        assert_eq!(
+            (large.corridor, large.phase, large.magnitude, large.slope),
+            (small.corridor, small.phase, small.magnitude, small.slope)
+        );
+        assert_eq!(large.overall, small.overall);
+        assert_eq!(large.delta_outer, small.delta_outer * huge);
+        assert_eq!(large.inner.upper, big(&small.inner.upper));
+        // one sample near the largest float in a curve of zeros: rated, not a panic
+        let mut spike = vec![0.0; 1001];
+        spike[500] = 1e308;
+        let r = rate(&spike, &curve(1001, half_sine), DT, &params).unwrap();
+        assert!((0.0..=1.0).contains(&r.overall), "{r:?}");
     }
 
     #[test]
