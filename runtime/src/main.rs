@@ -267,6 +267,10 @@ struct SimulateArgs {
 }
 
 fn main() -> ExitCode {
+    #[cfg(unix)]
+    if let Err(error) = remove_staged_files_on_signals() {
+        eprintln!("warning: {error:#}");
+    }
     match run() {
         Ok(code) => code,
         Err(error) => {
@@ -274,6 +278,35 @@ fn main() -> ExitCode {
             ExitCode::FAILURE
         }
     }
+}
+
+/// On SIGINT or SIGTERM, remove the result files staged and not yet renamed into place
+/// (the final names are never half-written), say so, and exit with 128 + the signal's
+/// number (130, 143), as a shell reports a program the signal ended.
+#[cfg(unix)]
+fn remove_staged_files_on_signals() -> Result<()> {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    let mut signals = signal_hook::iterator::Signals::new([SIGINT, SIGTERM])
+        .context("cannot install the SIGINT and SIGTERM handlers")?;
+    std::thread::Builder::new()
+        .name("signals".into())
+        .spawn(move || {
+            if let Some(signal) = signals.forever().next() {
+                let removed = files::abandon_staged();
+                let name = if signal == SIGINT {
+                    "SIGINT"
+                } else {
+                    "SIGTERM"
+                };
+                eprintln!(
+                    "interrupted by {name}: removed {removed} staged file{}",
+                    if removed == 1 { "" } else { "s" }
+                );
+                std::process::exit(128 + signal);
+            }
+        })
+        .context("cannot start the signal handler")?;
+    Ok(())
 }
 
 fn run() -> Result<ExitCode> {
