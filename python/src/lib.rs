@@ -380,6 +380,8 @@ fn sensitivity_global<'py>(
         resamples,
         ..Bootstrap::default()
     };
+    // refused before a design runs, not after
+    bootstrap.check().map_err(|e| sensitivity_error(&e))?;
     let shard = shard
         .map(|s| s.parse::<Shard>().map_err(|e| sweep_error(&e)))
         .transpose()?;

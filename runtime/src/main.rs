@@ -10,6 +10,7 @@ use whiplash::equations::registry::{self, DEFAULT_MODEL, MODELS};
 use whiplash::measured;
 use whiplash::present::files;
 use whiplash::request::{self, Settings, Value};
+use whiplash::sensitivity::sobol::{MAX_RESAMPLES, MAX_SAMPLES};
 use whiplash::simulate::{self, ChannelFilter};
 use whiplash::solve::{Method, SolverOptions};
 use whiplash::study::{Format, Shard};
@@ -697,9 +698,10 @@ struct SensitivityArgs {
     /// NAME as `sweep --vary` takes it. Repeat for each parameter.
     #[arg(long = "vary", value_name = "NAME=LO:HI")]
     vary: Vec<String>,
-    /// Global: N, the base samples: the study runs N·(d + 2) simulations for d parameters.
-    #[arg(long, value_parser = clap::value_parser!(u32).range(2..))]
-    samples: Option<u32>,
+    /// Global: N, the base samples, 2 to 2147483648: the study runs N·(d + 2) simulations
+    /// for d parameters.
+    #[arg(long, value_parser = clap::value_parser!(u64).range(2..=MAX_SAMPLES as u64))]
+    samples: Option<u64>,
     #[command(flatten)]
     scenario: ScenarioArgs,
     #[command(flatten)]
@@ -710,9 +712,9 @@ struct SensitivityArgs {
     /// merge the shards with `whiplash sweep merge`, then compute the indices with --from.
     #[arg(long, value_name = "K/N", value_parser = |s: &str| s.parse::<Shard>().map_err(|e| e.to_string()))]
     shard: Option<Shard>,
-    /// Global: bootstrap resamples of the confidence intervals.
-    #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u32).range(1..))]
-    resamples: u32,
+    /// Global: bootstrap resamples of the confidence intervals, 1 to 100000.
+    #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u64).range(1..=MAX_RESAMPLES as u64))]
+    resamples: u64,
     /// Local: write sensitivity.csv and tornado_<output>.svg into this directory. Global
     /// (required): write sweep.csv, sweep.json, sobol.csv and sobol_<output>.svg.
     #[arg(long)]

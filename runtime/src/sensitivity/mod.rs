@@ -2,8 +2,9 @@
 //!
 //! Each parameter is uniform on a range `LO:HI`. A Saltelli design ([`sobol::Design`]) of N
 //! base samples over d parameters is N·(d + 2) points, run as an explicit list of points
-//! through the sweep engine ([`Grid::from_points`], [`Sweep`]), so they run in parallel
-//! chunks, stream to `sweep.csv` and shard like any sweep; `sweep.json` records the design.
+//! through the sweep engine ([`Grid::from_source`], [`Sweep`]), each made when its run
+//! starts, so they run in parallel chunks, stream to `sweep.csv` and shard like any sweep
+//! and a shard never holds the whole design; `sweep.json` records the design.
 //! The indices are computed from the complete table ([`analyse`]): the first-order index by
 //! Saltelli et al. (2010) and the total-effect index by Jansen (1999), each with a bootstrap
 //! percentile interval ([`sobol::indices`]), written to `sobol.csv` and one bar chart per
@@ -185,8 +186,19 @@ fn design_grid(axes: Vec<Axis>, samples: usize) -> Result<(Design, Grid), Sensit
             ))),
         })
         .collect::<Result<_, _>>()?;
-    let grid = Grid::from_points(axes, SCHEME, samples, design.points(&ranges))?;
+    let points = std::sync::Arc::new(sobol::DesignPoints::new(design, ranges));
+    let grid = Grid::from_source(axes, SCHEME, samples, points)?;
     Ok((design, grid))
+}
+
+impl study::PointSource for sobol::DesignPoints {
+    fn len(&self) -> usize {
+        self.design().runs()
+    }
+
+    fn point(&self, index: usize) -> Vec<f64> {
+        sobol::DesignPoints::point(self, index)
+    }
 }
 
 /// The indices of one output.
@@ -202,12 +214,14 @@ pub struct OutputIndices {
 
 /// The indices of every output of `outputs(model)` from the complete table of a design in
 /// `dir` (`sweep.json` and `sweep.csv`, run or merged). A failed run, or a run without a
-/// value, makes an output's indices unavailable, with the reason.
+/// value, makes an output's indices unavailable, with the reason; a `bootstrap` out of its
+/// limits ([`Bootstrap::check`]) is an error.
 pub fn analyse(
     dir: &Path,
     model: Option<&Model>,
     bootstrap: &Bootstrap,
 ) -> Result<Vec<OutputIndices>, SensitivityError> {
+    bootstrap.check()?;
     let json = dir.join(study::JSON_FILE);
     let table_error = |path: &Path, reason: String| SensitivityError::Table {
         path: path.to_path_buf(),
@@ -277,7 +291,8 @@ fn read_table(
     let status = column("status").ok_or_else(|| error("no status column".into()))?;
     let message = column("error").ok_or_else(|| error("no error column".into()))?;
     let found: Vec<Option<usize>> = outputs.iter().map(|o| column(o)).collect();
-    let mut values: Vec<Vec<f64>> = vec![Vec::with_capacity(design.runs()); outputs.len()];
+    // grown as rows come, not sized by the runs `sweep.json` claims
+    let mut values: Vec<Vec<f64>> = vec![Vec::new(); outputs.len()];
     let mut missing: Vec<Option<usize>> = vec![None; outputs.len()];
     let mut failed: Vec<usize> = Vec::new();
     let mut first_error = String::new();
@@ -465,6 +480,23 @@ mod tests {
         assert_eq!(unit_of("100 N*m/rad"), "N*m/rad");
         assert_eq!(unit_of("-1.5e-3m"), "m");
         assert_eq!(unit_of("2em"), "em");
+    }
+
+    #[test]
+    fn the_design_made_on_demand_is_the_list_of_its_points() {
+        let model = default_model();
+        let axes = vec![
+            parse_range("head_restraint.backset=2cm:12cm", &model).unwrap(),
+            parse_range("scenario.awareness=1:1.2", &model).unwrap(),
+        ];
+        let (design, grid) = design_grid(axes.clone(), 8).unwrap();
+        let points = design.points(&[(0.02, 0.12), (1.0, 1.2)]);
+        let listed = Grid::from_points(axes, SCHEME, 8, points.clone()).unwrap();
+        assert_eq!(grid, listed, "the same design and fingerprint");
+        assert_eq!(grid.len(), 32);
+        for (run, point) in points.iter().enumerate() {
+            assert_eq!(&grid.point(run), point, "run {run}");
+        }
     }
 
     #[test]

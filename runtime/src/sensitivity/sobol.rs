@@ -26,6 +26,10 @@ pub const MAX_PARAMETERS: usize = MAX_DIMENSIONS / 2;
 /// Most base samples N: the sequence is indexed by 32-bit integers.
 pub const MAX_SAMPLES: usize = 1 << 31;
 
+/// Most bootstrap resamples: each holds two indices per parameter until the intervals are
+/// drawn.
+pub const MAX_RESAMPLES: usize = 100_000;
+
 /// The seed of the design's digital shift: one design for one d and N, on every machine.
 pub const DESIGN_SEED: u64 = 0x5a17_e111_2010_0001;
 
@@ -217,37 +221,72 @@ impl Design {
 
     /// The points of every run in run order, in the unit cube [0, 1)^d.
     pub fn unit_points(&self) -> Vec<Vec<f64>> {
-        let d = self.parameters;
-        let sequence = match SobolSequence::new(2 * d) {
-            Ok(sequence) => sequence.digitally_shifted(DESIGN_SEED),
-            Err(_) => unreachable!("Design::new admits at most MAX_PARAMETERS parameters"),
-        };
-        let mut points = Vec::with_capacity(self.runs());
-        for j in 0..self.samples {
-            // j < MAX_SAMPLES = 2^31 fits in u32
-            let x = sequence.point(j as u32);
-            let (a, b) = x.split_at(d);
-            points.push(a.to_vec());
-            points.push(b.to_vec());
-            for i in 0..d {
-                let mut ab = a.to_vec();
-                ab[i] = b[i];
-                points.push(ab);
-            }
-        }
-        points
+        let points = DesignPoints::new(*self, vec![(0.0, 1.0); self.parameters]);
+        (0..self.runs()).map(|run| points.unit_point(run)).collect()
     }
 
     /// The points of every run in run order, each coordinate mapped linearly from [0, 1) onto
     /// its range `[lo, hi]` (one per parameter, in the parameters' unit).
     pub fn points(&self, ranges: &[(f64, f64)]) -> Vec<Vec<f64>> {
-        let mut points = self.unit_points();
-        for point in &mut points {
-            for (x, &(lo, hi)) in point.iter_mut().zip(ranges) {
-                *x = lo + *x * (hi - lo);
+        let points = DesignPoints::new(*self, ranges.to_vec());
+        (0..self.runs()).map(|run| points.point(run)).collect()
+    }
+}
+
+/// The points of a design made one run at a time, in any order, without the others: point
+/// `j` of the Sobol sequence gives row j of A, B and every A_B^i.
+#[derive(Clone, Debug)]
+pub struct DesignPoints {
+    design: Design,
+    sequence: SobolSequence,
+    ranges: Vec<(f64, f64)>,
+}
+
+impl DesignPoints {
+    /// The points of `design`, each coordinate mapped from [0, 1) onto its range in `ranges`
+    /// (one `(lo, hi)` per parameter).
+    pub fn new(design: Design, ranges: Vec<(f64, f64)>) -> DesignPoints {
+        let sequence = match SobolSequence::new(2 * design.parameters) {
+            Ok(sequence) => sequence.digitally_shifted(DESIGN_SEED),
+            Err(_) => unreachable!("Design::new admits at most MAX_PARAMETERS parameters"),
+        };
+        DesignPoints {
+            design,
+            sequence,
+            ranges,
+        }
+    }
+
+    /// The design.
+    pub fn design(&self) -> &Design {
+        &self.design
+    }
+
+    /// The point of `run` (below [`Design::runs`]) in the unit cube [0, 1)^d.
+    pub fn unit_point(&self, run: usize) -> Vec<f64> {
+        let d = self.design.parameters;
+        let (sample, offset) = (run / (d + 2), run % (d + 2));
+        // sample < MAX_SAMPLES = 2^31 fits in u32
+        let x = self.sequence.point(sample as u32);
+        let (a, b) = x.split_at(d);
+        match offset {
+            0 => a.to_vec(),
+            1 => b.to_vec(),
+            column => {
+                let mut ab = a.to_vec();
+                ab[column - 2] = b[column - 2];
+                ab
             }
         }
-        points
+    }
+
+    /// The point of `run` (below [`Design::runs`]), each coordinate on its range.
+    pub fn point(&self, run: usize) -> Vec<f64> {
+        let mut point = self.unit_point(run);
+        for (x, &(lo, hi)) in point.iter_mut().zip(&self.ranges) {
+            *x = lo + *x * (hi - lo);
+        }
+        point
     }
 }
 
@@ -350,6 +389,26 @@ pub struct Bootstrap {
     pub confidence: f64,
     /// The seed of the resampling generator: one seed gives one set of intervals.
     pub seed: u64,
+}
+
+impl Bootstrap {
+    /// An error unless the resamples are 1 to [`MAX_RESAMPLES`] and the confidence level
+    /// lies in (0, 1).
+    pub fn check(&self) -> Result<(), SensitivityError> {
+        if !(1..=MAX_RESAMPLES).contains(&self.resamples) {
+            return Err(SensitivityError::Design(format!(
+                "the resamples must be 1 to {MAX_RESAMPLES}, not {}",
+                self.resamples
+            )));
+        }
+        if !(self.confidence > 0.0 && self.confidence < 1.0) {
+            return Err(SensitivityError::Design(format!(
+                "the confidence level must lie between 0 and 1, not {}",
+                self.confidence
+            )));
+        }
+        Ok(())
+    }
 }
 
 impl Default for Bootstrap {

@@ -120,7 +120,7 @@ impl Axis {
 }
 
 /// The Cartesian product of the axes, in the order given, the last varying fastest; or an
-/// explicit list of points ([`Grid::from_points`]).
+/// explicit list of points ([`Grid::from_points`], [`Grid::from_source`]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Grid {
     /// The axes.
@@ -129,12 +129,57 @@ pub struct Grid {
     explicit: Option<Explicit>,
 }
 
+/// The points of an explicit list, each made when its run needs it: a shard of a large
+/// design holds only the points it runs, never the whole list.
+pub trait PointSource: Send + Sync {
+    /// The number of points.
+    fn len(&self) -> usize;
+
+    /// Whether there is no point.
+    fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Point `index` (SI, one value per axis), for `index` below [`PointSource::len`].
+    fn point(&self, index: usize) -> Vec<f64>;
+}
+
+impl PointSource for Vec<Vec<f64>> {
+    fn len(&self) -> usize {
+        self.as_slice().len()
+    }
+
+    fn point(&self, index: usize) -> Vec<f64> {
+        self[index].clone()
+    }
+}
+
 /// Points given one by one in run order, in place of the Cartesian product of the axes.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone)]
 struct Explicit {
     design: Design,
-    points: Vec<Vec<f64>>,
+    points: std::sync::Arc<dyn PointSource>,
 }
+
+impl std::fmt::Debug for Explicit {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Explicit")
+            .field("design", &self.design)
+            .field("points", &self.points.len())
+            .finish()
+    }
+}
+
+impl PartialEq for Explicit {
+    /// The same design, by its scheme, samples and fingerprint.
+    fn eq(&self, other: &Explicit) -> bool {
+        self.design == other.design && self.points.len() == other.points.len()
+    }
+}
+
+/// Points whose values [`Design::fingerprint`] hashes: all of a list up to this many, else
+/// the first this many, so a large design is not made whole to be checked.
+pub const FINGERPRINT_POINTS: usize = 1 << 16;
 
 /// What made an explicit list of points, as `sweep.json` records it: the shards of one
 /// design must agree on it, and a command reading the table back learns from it which run
@@ -145,7 +190,8 @@ pub struct Design {
     pub scheme: String,
     /// The scheme's number of base samples N.
     pub samples: usize,
-    /// FNV-1a 64 hash of every point's values, bit for bit, in run order.
+    /// FNV-1a 64 hash of the values of the first [`FINGERPRINT_POINTS`] points (every point
+    /// of a shorter list), bit for bit, in run order.
     pub fingerprint: String,
 }
 
@@ -184,6 +230,24 @@ impl Grid {
         samples: usize,
         points: Vec<Vec<f64>>,
     ) -> Result<Grid, SweepError> {
+        if let Some(i) = points.iter().position(|p| p.len() != axes.len()) {
+            return Err(SweepError::Grid(format!(
+                "point {i} has {} values for {} axes",
+                points[i].len(),
+                axes.len()
+            )));
+        }
+        Grid::from_source(axes, scheme, samples, std::sync::Arc::new(points))
+    }
+
+    /// [`Grid::from_points`] with the points made on demand by `points`, each with one
+    /// value per axis.
+    pub fn from_source(
+        axes: Vec<Axis>,
+        scheme: &str,
+        samples: usize,
+        points: std::sync::Arc<dyn PointSource>,
+    ) -> Result<Grid, SweepError> {
         let mut grid = Grid::new(axes)?;
         if points.is_empty() || points.len() > MAX_RUNS {
             return Err(SweepError::Grid(format!(
@@ -191,16 +255,16 @@ impl Grid {
                 points.len()
             )));
         }
-        if let Some(i) = points.iter().position(|p| p.len() != grid.axes.len()) {
+        let first = points.point(0).len();
+        if first != grid.axes.len() {
             return Err(SweepError::Grid(format!(
-                "point {i} has {} values for {} axes",
-                points[i].len(),
+                "point 0 has {first} values for {} axes",
                 grid.axes.len()
             )));
         }
-        let bytes = points
-            .iter()
-            .flatten()
+        let hashed = points.len().min(FINGERPRINT_POINTS);
+        let bytes = (0..hashed)
+            .flat_map(|i| points.point(i))
             .flat_map(|v| v.to_bits().to_le_bytes());
         grid.runs = points.len();
         grid.explicit = Some(Explicit {
@@ -237,7 +301,7 @@ impl Grid {
     pub fn point(&self, index: usize) -> Vec<f64> {
         assert!(index < self.runs, "run {index} of a grid of {}", self.runs);
         if let Some(explicit) = &self.explicit {
-            return explicit.points[index].clone();
+            return explicit.points.point(index);
         }
         let mut rest = index;
         let mut point = vec![0.0; self.axes.len()];

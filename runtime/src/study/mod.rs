@@ -31,7 +31,10 @@ mod parquet;
 mod shard;
 mod table;
 
-pub use grid::{Axis, Design, Grid, MAX_AXIS_VALUES, MAX_RUNS, RANGE_TOLERANCE, parse_values};
+pub use grid::{
+    Axis, Design, FINGERPRINT_POINTS, Grid, MAX_AXIS_VALUES, MAX_RUNS, PointSource,
+    RANGE_TOLERANCE, parse_values,
+};
 pub use merge::{MergeReport, merge, read_sweep_file};
 pub use shard::Shard;
 use table::TableWriter;
@@ -73,7 +76,7 @@ pub enum SweepError {
     #[error(transparent)]
     Model(#[from] RunError),
     /// Reading or writing a file failed.
-    #[error("{}: {source}", path.display())]
+    #[error("{}", path.display())]
     Io {
         /// The file.
         path: PathBuf,
@@ -81,7 +84,7 @@ pub enum SweepError {
         source: std::io::Error,
     },
     /// Writing the Parquet table failed.
-    #[error("writing {}: {source}", path.display())]
+    #[error("writing {}", path.display())]
     Parquet {
         /// The file.
         path: PathBuf,
