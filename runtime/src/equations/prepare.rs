@@ -22,18 +22,16 @@ impl Prepared {
     /// Build the equations of `model`: the compiled ones if a compiled model has its
     /// name and structure, otherwise the interpreter.
     pub fn new(model: Model, prefer_compiled: bool) -> Result<Prepared, RunError> {
-        if prefer_compiled {
-            if let Some(compiled) = registry::find(&model.name) {
-                let reference = cached_compiled_model(compiled)?;
-                let parameters = model.parameters();
-                if same_structure(reference, &model, &parameters) {
-                    let values = parameter_values(&parameters, compiled.parameters)?;
-                    return Ok(Prepared {
-                        dynamics: (compiled.build)(&values),
-                        model,
-                        interpreted: false,
-                    });
-                }
+        if prefer_compiled && let Some(compiled) = registry::find(&model.name) {
+            let reference = cached_compiled_model(compiled)?;
+            let parameters = model.parameters();
+            if same_structure(reference, &model, &parameters) {
+                let values = parameter_values(&parameters, compiled.parameters)?;
+                return Ok(Prepared {
+                    dynamics: (compiled.build)(&values),
+                    model,
+                    interpreted: false,
+                });
             }
         }
         let dynamics = Interpreted::new(&model).map_err(|e| RunError::Model(e.to_string()))?;

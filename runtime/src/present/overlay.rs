@@ -46,7 +46,7 @@ pub fn overlay_svg(channel: &str, compared: &ChannelComparison) -> Result<String
 
 #[cfg(test)]
 mod tests {
-    use super::super::figures::{LegendCorner, LinePlot, PLOT_LIMIT, Series, line_plot};
+    use super::super::figures::{LegendCorner, LinePlot, Series, line_plot};
 
     #[test]
     fn curves_near_the_largest_float_are_drawn_clamped() {
@@ -76,6 +76,5 @@ mod tests {
         );
         assert!(!rendered.svg.contains("inf") && !rendered.svg.contains("NaN"));
         assert_eq!(rendered.x_range, (0.0, 2.0));
-        assert!(PLOT_LIMIT < f64::MAX / 4.0);
     }
 }
