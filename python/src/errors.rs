@@ -155,7 +155,9 @@ pub(crate) fn in_context(context: &str, message: String) -> String {
 pub(crate) fn compare_error(context: &str, error: &CompareError) -> PyErr {
     let message = in_context(context, chain(error));
     match error {
-        CompareError::NoChannel { .. } => PyValueError::new_err(message),
+        CompareError::NoChannel { .. } | CompareError::RecordedRun { .. } => {
+            PyValueError::new_err(message)
+        }
         _ => SimulationError::new_err(message),
     }
 }

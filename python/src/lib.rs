@@ -253,8 +253,12 @@ fn compare_run<'py>(
         head_restraint,
         set,
     )?;
-    let model = scenario_model(py, model, pulse, &settings)?;
     let filters = filters(cfc)?;
+    if let Some(dir) = &run {
+        compare::check_recorded_run(dir, &settings, pulse, &filters)
+            .map_err(|e| compare_error("", &e))?;
+    }
+    let model = scenario_model(py, model, pulse, &settings)?;
     let pairs = channel_pairs(&channels)?;
     let iso = whiplash::measured::iso_channels(&model);
     let comparison = py.detach(|| {

@@ -274,7 +274,9 @@ def compare(
     Args:
         reference: the measured curves, a CSV file (units in brackets) or an ISO-MME test.
         channels: ``NAME`` or ``NAME=COLUMN`` (a reference column or ISO code) each.
-        run: rate an earlier run (a directory with ``channels.csv``) instead of simulating.
+        run: rate an earlier run (a directory with ``channels.csv``) instead of simulating;
+            the scenario arguments, ``pulse`` and ``cfc`` are then a ``ValueError``, since
+            they could change only a new run.
         out: also write ``compare.json`` and one overlay SVG per channel there.
         The scenario arguments are those of ``simulate``.
     """

@@ -6,9 +6,10 @@ pub enum RunError {
     /// The model cannot be simulated as given.
     #[error("model: {0}")]
     Model(String),
-    /// The scenario asks for something the model cannot do.
+    /// The scenario asks for something the model cannot do (not a `source`: the message
+    /// holds it, and a sweep's table shows the message alone).
     #[error("scenario: {0}")]
-    Scenario(#[from] ScenarioError),
+    Scenario(ScenarioError),
     /// The integration failed.
     #[error(transparent)]
     Solve(#[from] crate::solve::SolveError),
@@ -23,6 +24,12 @@ pub enum RunError {
         /// The first sample time where it is not finite (s).
         t: f64,
     },
+}
+
+impl From<ScenarioError> for RunError {
+    fn from(error: ScenarioError) -> RunError {
+        RunError::Scenario(error)
+    }
 }
 
 /// Why a scenario change cannot be made.
@@ -393,6 +400,17 @@ pub enum MeasuredError {
 /// Why a run cannot be compared with a measured curve.
 #[derive(Debug, thiserror::Error)]
 pub enum CompareError {
+    /// Flags that change a new run were given with `--run`, which rates a recorded one.
+    #[error(
+        "--run {}: a recorded run is rated as it ran, and {flags} would change only a new run: leave them out, or leave out --run to simulate",
+        dir.display()
+    )]
+    RecordedRun {
+        /// The run's directory.
+        dir: std::path::PathBuf,
+        /// The flags given, listed (`--delta-v, --cfc`).
+        flags: String,
+    },
     /// The model has no channel of that name.
     #[error("the model has no channel `{channel}` (channels: {known})")]
     NoChannel {
@@ -423,7 +441,7 @@ pub enum CompareError {
         reason: String,
     },
     /// Writing a result file failed.
-    #[error("{}: {source}", path.display())]
+    #[error("{}", path.display())]
     Io {
         /// The file or directory.
         path: std::path::PathBuf,
@@ -466,7 +484,7 @@ pub enum SensitivityError {
         reason: String,
     },
     /// Writing a result file failed.
-    #[error("{}: {source}", path.display())]
+    #[error("{}", path.display())]
     Io {
         /// The file or directory.
         path: std::path::PathBuf,
@@ -490,6 +508,12 @@ pub enum SensitivityError {
         path: String,
         /// The model's name.
         model: String,
+    },
+    /// A `--param` is given more than once.
+    #[error("--param {path} is given twice: each parameter is one row of the tables")]
+    RepeatedParameter {
+        /// The path.
+        path: String,
     },
     /// A `--param` cannot be differentiated against.
     #[error("--param {path}: not differentiable: {reason}")]
@@ -542,7 +566,7 @@ pub enum FitError {
     #[error("the fitted model is not valid: {0}")]
     Fitted(String),
     /// Writing a result file failed.
-    #[error("{}: {source}", path.display())]
+    #[error("{}", path.display())]
     Io {
         /// The file or directory.
         path: std::path::PathBuf,
@@ -649,4 +673,59 @@ pub enum RequestError {
     /// The settings make the model unusable (a negative backset, an invalid combination).
     #[error("applying the scenario")]
     Apply(#[source] ScenarioError),
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::study::SweepError;
+    use std::error::Error;
+
+    /// The message and its causes joined by `: `, as the command line prints them.
+    fn chain(error: &dyn Error) -> String {
+        let mut text = error.to_string();
+        let mut source = error.source();
+        while let Some(cause) = source {
+            text = format!("{text}: {cause}");
+            source = cause.source();
+        }
+        text
+    }
+
+    #[test]
+    fn a_cause_is_said_once() {
+        let io = || std::io::Error::from(std::io::ErrorKind::AlreadyExists);
+        let cause = io().to_string();
+        let path = std::path::PathBuf::from("out/sweep.csv");
+        let errors: Vec<Box<dyn Error>> = vec![
+            Box::new(SweepError::Io {
+                path: path.clone(),
+                source: io(),
+            }),
+            Box::new(CompareError::Io {
+                path: path.clone(),
+                source: io(),
+            }),
+            Box::new(SensitivityError::Io {
+                path: path.clone(),
+                source: io(),
+            }),
+            Box::new(FitError::Io {
+                path: path.clone(),
+                source: io(),
+            }),
+        ];
+        for error in &errors {
+            let text = chain(error.as_ref());
+            assert_eq!(text, format!("out/sweep.csv: {cause}"));
+        }
+        let scenario = ScenarioError::Pulse("too short".into());
+        let run = RunError::from(scenario);
+        assert_eq!(chain(&run), "scenario: pulse: too short");
+        assert_eq!(
+            run.to_string(),
+            chain(&run),
+            "a sweep's table shows it whole"
+        );
+    }
 }

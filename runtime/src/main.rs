@@ -164,12 +164,8 @@ fn positive(text: &str) -> Result<f64, String> {
 }
 
 impl ScenarioArgs {
-    /// The scenario settings of the flags; the note for a head restraint removed from a
-    /// model without one.
-    fn settings(&self, model: &Model) -> Result<Settings> {
-        if self.no_head_restraint && model.head_restraint.is_none() {
-            eprintln!("note: model `{}` has no head restraint", model.name);
-        }
+    /// The scenario settings of the flags.
+    fn settings(&self) -> Result<Settings> {
         Ok(Settings {
             delta_v: self.delta_v.map(Value::Si),
             pulse_duration: self.pulse_duration.map(Value::Si),
@@ -389,12 +385,25 @@ fn resolve(name: &str) -> Result<(Model, Option<PathBuf>)> {
 
 /// The model of `args` with the scenario flags applied; the file's path when it is one.
 fn scenario_model(args: &ScenarioArgs) -> Result<(Model, Option<PathBuf>)> {
+    let settings = args.settings()?;
     let (mut model, file) = args.base.load()?;
-    args.settings(&model)?.apply(&mut model)?;
+    if args.no_head_restraint && model.head_restraint.is_none() {
+        eprintln!("note: model `{}` has no head restraint", model.name);
+    }
+    settings.apply(&mut model)?;
     Ok((model, file))
 }
 
 fn compare_command(args: CompareArgs) -> Result<ExitCode> {
+    if let Some(dir) = &args.run {
+        let scenario = &args.scenario;
+        compare::check_recorded_run(
+            dir,
+            &scenario.settings()?,
+            scenario.base.pulse.as_deref(),
+            &args.filters.cfc,
+        )?;
+    }
     let (model, _) = scenario_model(&args.scenario)?;
     let iso = measured::iso_channels(&model);
     let model_curves = match &args.run {

@@ -121,6 +121,24 @@ pub fn split_assignment(assignment: &str) -> Result<(String, Value), RequestErro
 }
 
 impl Settings {
+    /// The command line's flags of the settings given, in the order they are applied
+    /// (`--delta-v`, `--set`); empty when none is.
+    pub fn flags(&self) -> Vec<&'static str> {
+        let given = [
+            ("--delta-v", self.delta_v.is_some()),
+            ("--pulse-duration", self.pulse_duration.is_some()),
+            ("--backset", self.backset.is_some()),
+            ("--awareness", self.awareness.is_some()),
+            ("--no-head-restraint", self.head_restraint.is_some()),
+            ("--set", !self.set.is_empty()),
+        ];
+        given
+            .into_iter()
+            .filter(|(_, given)| *given)
+            .map(|(flag, _)| flag)
+            .collect()
+    }
+
     /// The changes these settings ask of `model`, in the order they are applied: Δv, pulse
     /// duration, backset, awareness, the head restraint, then each parameter in order. A
     /// head restraint switched off on a model without one changes nothing.

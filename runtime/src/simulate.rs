@@ -245,6 +245,10 @@ pub(crate) fn apply_filters(
     columns: &mut [Vec<f64>],
     named: &BTreeMap<String, CfcClass>,
 ) -> Result<(), RunError> {
+    if named.is_empty() {
+        // nothing asked: a run too short to filter is no fault of `--cfc`
+        return Ok(());
+    }
     let rate = match t {
         [t0, .., last] if last > t0 => (t.len() - 1) as f64 / (last - t0),
         _ => {

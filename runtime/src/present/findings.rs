@@ -22,7 +22,7 @@ pub enum ValidateError {
     #[error(transparent)]
     Setup(#[from] SweepError),
     /// A run failed.
-    #[error("{run}: {source}")]
+    #[error("{run}")]
     Run {
         /// Which run.
         run: String,

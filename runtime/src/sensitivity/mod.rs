@@ -83,7 +83,7 @@ pub fn outputs(model: Option<&Model>) -> Vec<String> {
 }
 
 /// Parse `NAME=LO:HI` against the model it will vary: NAME as `--vary` takes it (not the
-/// `head_restraint` switch), LO and HI with units (`2cm:12cm`), or one unit written once
+/// `head_restraint` switch nor a flag parameter such as `head_restraint.enabled`), LO and HI with units (`2cm:12cm`), or one unit written once
 /// after HI (`60:100 N*m/rad`), LO < HI. The axis's values are `[LO, HI]` in SI.
 pub fn parse_range(text: &str, model: &Model) -> Result<Axis, SensitivityError> {
     let error = |reason: String| SensitivityError::Range {
@@ -95,10 +95,15 @@ pub fn parse_range(text: &str, model: &Model) -> Result<Axis, SensitivityError> 
         .ok_or_else(|| error("expected NAME=LO:HI".into()))?;
     let (name, spec) = (name.trim(), spec.trim());
     let (target, dimension) = Quantity::parse(name, model).map_err(|e| error(e.to_string()))?;
-    if target == Quantity::HeadRestraint {
-        return Err(error(
-            "the head restraint is on or off: it has no range".into(),
-        ));
+    let flag = match &target {
+        Quantity::HeadRestraint => true,
+        Quantity::Parameter(path) => whiplash_spec::model::FLAGS.contains(&path.as_str()),
+        _ => false,
+    };
+    if flag {
+        return Err(error(format!(
+            "`{name}` is on or off (1 or 0): it has no range"
+        )));
     }
     let (lo, hi) = spec
         .split_once(':')
@@ -473,6 +478,7 @@ mod tests {
             "backset=2cm:4cm:1cm",
             "backset=2:4",
             "head_restraint=0:1",
+            "head_restraint.enabled=0:1",
             "nothing=1:2",
         ] {
             assert!(parse_range(bad, &model).is_err(), "{bad}");

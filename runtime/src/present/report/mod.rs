@@ -25,7 +25,7 @@ pub enum ReportError {
     #[error(transparent)]
     Figure(#[from] FigureError),
     /// The animation data could not be encoded.
-    #[error("encoding the animation data: {0}")]
+    #[error("encoding the animation data")]
     Json(#[from] serde_json::Error),
     /// A tornado chart could not be drawn.
     #[error(transparent)]

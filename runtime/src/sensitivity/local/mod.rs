@@ -123,8 +123,8 @@ fn not_differentiable(model: &Model, path: &str) -> Option<&'static str> {
     None
 }
 
-/// The parameters to differentiate against: `requested` (paths of `whiplash params`), or
-/// every parameter that can be when it is empty.
+/// The parameters to differentiate against: `requested` (paths of `whiplash params`, each
+/// once), or every parameter that can be when it is empty.
 pub fn parameters(model: &Model, requested: &[String]) -> Result<Vec<Parameter>, SensitivityError> {
     let all = model.parameters();
     let describe = |p: &whiplash_spec::model::Parameter| Parameter {
@@ -138,6 +138,14 @@ pub fn parameters(model: &Model, requested: &[String]) -> Result<Vec<Parameter>,
             .filter(|p| not_differentiable(model, &p.path).is_none())
             .map(describe)
             .collect());
+    }
+    if let Some(path) = requested
+        .iter()
+        .enumerate()
+        .find_map(|(i, path)| requested[..i].contains(path).then_some(path))
+    {
+        // each parameter is one row of every table: a repeat would only repeat its rows
+        return Err(SensitivityError::RepeatedParameter { path: path.clone() });
     }
     requested
         .iter()
