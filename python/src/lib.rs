@@ -253,8 +253,12 @@ fn compare_run<'py>(
         head_restraint,
         set,
     )?;
-    let model = scenario_model(py, model, pulse, &settings)?;
     let filters = filters(cfc)?;
+    if let Some(dir) = &run {
+        compare::check_recorded_run(dir, &settings, pulse, &filters)
+            .map_err(|e| compare_error("", &e))?;
+    }
+    let model = scenario_model(py, model, pulse, &settings)?;
     let pairs = channel_pairs(&channels)?;
     let iso = whiplash::measured::iso_channels(&model);
     let comparison = py.detach(|| {
@@ -382,6 +386,8 @@ fn sensitivity_global<'py>(
         resamples,
         ..Bootstrap::default()
     };
+    // refused before a design runs, not after
+    bootstrap.check().map_err(|e| sensitivity_error(&e))?;
     let shard = shard
         .map(|s| s.parse::<Shard>().map_err(|e| sweep_error(&e)))
         .transpose()?;

@@ -10,6 +10,7 @@ use whiplash::equations::registry::{self, DEFAULT_MODEL, MODELS};
 use whiplash::measured;
 use whiplash::present::files;
 use whiplash::request::{self, Settings, Value};
+use whiplash::sensitivity::sobol::{MAX_RESAMPLES, MAX_SAMPLES};
 use whiplash::simulate::{self, ChannelFilter};
 use whiplash::solve::{Method, SolverOptions};
 use whiplash::study::{Format, Shard};
@@ -163,12 +164,8 @@ fn positive(text: &str) -> Result<f64, String> {
 }
 
 impl ScenarioArgs {
-    /// The scenario settings of the flags; the note for a head restraint removed from a
-    /// model without one.
-    fn settings(&self, model: &Model) -> Result<Settings> {
-        if self.no_head_restraint && model.head_restraint.is_none() {
-            eprintln!("note: model `{}` has no head restraint", model.name);
-        }
+    /// The scenario settings of the flags.
+    fn settings(&self) -> Result<Settings> {
         Ok(Settings {
             delta_v: self.delta_v.map(Value::Si),
             pulse_duration: self.pulse_duration.map(Value::Si),
@@ -267,6 +264,10 @@ struct SimulateArgs {
 }
 
 fn main() -> ExitCode {
+    #[cfg(unix)]
+    if let Err(error) = remove_staged_files_on_signals() {
+        eprintln!("warning: {error:#}");
+    }
     match run() {
         Ok(code) => code,
         Err(error) => {
@@ -274,6 +275,35 @@ fn main() -> ExitCode {
             ExitCode::FAILURE
         }
     }
+}
+
+/// On SIGINT or SIGTERM, remove the result files staged and not yet renamed into place
+/// (the final names are never half-written), say so, and exit with 128 + the signal's
+/// number (130, 143), as a shell reports a program the signal ended.
+#[cfg(unix)]
+fn remove_staged_files_on_signals() -> Result<()> {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    let mut signals = signal_hook::iterator::Signals::new([SIGINT, SIGTERM])
+        .context("cannot install the SIGINT and SIGTERM handlers")?;
+    std::thread::Builder::new()
+        .name("signals".into())
+        .spawn(move || {
+            if let Some(signal) = signals.forever().next() {
+                let removed = whiplash::base::files::abandon_staged();
+                let name = if signal == SIGINT {
+                    "SIGINT"
+                } else {
+                    "SIGTERM"
+                };
+                eprintln!(
+                    "interrupted by {name}: removed {removed} staged file{}",
+                    if removed == 1 { "" } else { "s" }
+                );
+                std::process::exit(128 + signal);
+            }
+        })
+        .context("cannot start the signal handler")?;
+    Ok(())
 }
 
 fn run() -> Result<ExitCode> {
@@ -355,12 +385,25 @@ fn resolve(name: &str) -> Result<(Model, Option<PathBuf>)> {
 
 /// The model of `args` with the scenario flags applied; the file's path when it is one.
 fn scenario_model(args: &ScenarioArgs) -> Result<(Model, Option<PathBuf>)> {
+    let settings = args.settings()?;
     let (mut model, file) = args.base.load()?;
-    args.settings(&model)?.apply(&mut model)?;
+    if args.no_head_restraint && model.head_restraint.is_none() {
+        eprintln!("note: model `{}` has no head restraint", model.name);
+    }
+    settings.apply(&mut model)?;
     Ok((model, file))
 }
 
 fn compare_command(args: CompareArgs) -> Result<ExitCode> {
+    if let Some(dir) = &args.run {
+        let scenario = &args.scenario;
+        compare::check_recorded_run(
+            dir,
+            &scenario.settings()?,
+            scenario.base.pulse.as_deref(),
+            &args.filters.cfc,
+        )?;
+    }
     let (model, _) = scenario_model(&args.scenario)?;
     let iso = measured::iso_channels(&model);
     let model_curves = match &args.run {
@@ -667,9 +710,10 @@ struct SensitivityArgs {
     /// NAME as `sweep --vary` takes it. Repeat for each parameter.
     #[arg(long = "vary", value_name = "NAME=LO:HI")]
     vary: Vec<String>,
-    /// Global: N, the base samples: the study runs N·(d + 2) simulations for d parameters.
-    #[arg(long, value_parser = clap::value_parser!(u32).range(2..))]
-    samples: Option<u32>,
+    /// Global: N, the base samples, 2 to 2147483648: the study runs N·(d + 2) simulations
+    /// for d parameters.
+    #[arg(long, value_parser = clap::value_parser!(u64).range(2..=MAX_SAMPLES as u64))]
+    samples: Option<u64>,
     #[command(flatten)]
     scenario: ScenarioArgs,
     #[command(flatten)]
@@ -680,9 +724,9 @@ struct SensitivityArgs {
     /// merge the shards with `whiplash sweep merge`, then compute the indices with --from.
     #[arg(long, value_name = "K/N", value_parser = |s: &str| s.parse::<Shard>().map_err(|e| e.to_string()))]
     shard: Option<Shard>,
-    /// Global: bootstrap resamples of the confidence intervals.
-    #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u32).range(1..))]
-    resamples: u32,
+    /// Global: bootstrap resamples of the confidence intervals, 1 to 100000.
+    #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u64).range(1..=MAX_RESAMPLES as u64))]
+    resamples: u64,
     /// Local: write sensitivity.csv and tornado_<output>.svg into this directory. Global
     /// (required): write sweep.csv, sweep.json, sobol.csv and sobol_<output>.svg.
     #[arg(long)]

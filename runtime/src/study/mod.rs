@@ -33,7 +33,10 @@ mod parquet;
 mod shard;
 mod table;
 
-pub use grid::{Axis, Design, Grid, MAX_AXIS_VALUES, MAX_RUNS, RANGE_TOLERANCE, parse_values};
+pub use grid::{
+    Axis, Design, FINGERPRINT_POINTS, Grid, MAX_AXIS_VALUES, MAX_RUNS, PointSource,
+    RANGE_TOLERANCE, parse_values,
+};
 pub use merge::{MergeReport, merge, read_sweep_file};
 pub use shard::Shard;
 use table::TableWriter;
