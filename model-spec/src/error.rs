@@ -55,6 +55,19 @@ pub enum SpecError {
         /// The cause.
         source: std::io::Error,
     },
+    /// The file holds more than a model file may ([`crate::limits::MAX_MODEL_BYTES`]); it was
+    /// read no further.
+    #[error(
+        "{} holds more than {}, the most a model file may hold",
+        path.display(),
+        crate::limits::byte_size(*limit)
+    )]
+    TooLarge {
+        /// The file.
+        path: PathBuf,
+        /// The limit (bytes).
+        limit: u64,
+    },
     /// The file was read but is not a valid model.
     #[error("{0}")]
     Invalid(Diagnostics),
@@ -65,7 +78,7 @@ impl SpecError {
     pub fn diagnostics(&self) -> &[Diagnostic] {
         match self {
             SpecError::Invalid(d) => &d.0,
-            SpecError::Read { .. } => &[],
+            SpecError::Read { .. } | SpecError::TooLarge { .. } => &[],
         }
     }
 }

@@ -26,6 +26,7 @@
 mod check;
 pub mod error;
 pub mod examples;
+pub mod limits;
 pub mod model;
 pub mod raw;
 pub mod source_map;
@@ -41,12 +42,20 @@ pub use units::{Dimension, UnitError, parse_quantity, parse_quantity_with_unit};
 
 use std::path::Path;
 
-/// Read and check the model file at `path`; the model is named by the file's stem.
+/// Read and check the model file at `path`; the model is named by the file's stem. A file
+/// larger than [`limits::MAX_MODEL_BYTES`] is refused, read no further than that.
 pub fn load(path: &Path) -> Result<Model, SpecError> {
-    let text = std::fs::read_to_string(path).map_err(|source| SpecError::Read {
+    let read_error = |source| SpecError::Read {
         path: path.to_path_buf(),
         source,
-    })?;
+    };
+    let bytes = limits::read_file_at_most(path, limits::MAX_MODEL_BYTES)
+        .map_err(read_error)?
+        .ok_or_else(|| SpecError::TooLarge {
+            path: path.to_path_buf(),
+            limit: limits::MAX_MODEL_BYTES,
+        })?;
+    let text = String::from_utf8(bytes).map_err(|_| read_error(limits::not_utf8()))?;
     let name = model_name(path);
     parse_model(&text, &path.display().to_string(), &name, path.parent())
 }

@@ -5,6 +5,8 @@
 
 use std::collections::BTreeMap;
 use std::collections::btree_map::Entry;
+
+use crate::limits::MAX_NESTING;
 use yaml_rust2::parser::{Event, MarkedEventReceiver, Parser};
 use yaml_rust2::scanner::Marker;
 
@@ -23,21 +25,49 @@ pub struct SourceMap {
     positions: BTreeMap<String, Location>,
     keys: BTreeMap<String, Location>,
     duplicates: BTreeMap<String, Location>,
+    too_deep: Option<(String, Location)>,
 }
 
 impl SourceMap {
-    /// Index a YAML text; a text that does not parse gives an empty map (serde reports why).
+    /// Index a YAML text's first document; a text that does not parse gives an empty map
+    /// (serde reports why). The events are read one by one, and no further than a collection
+    /// nested deeper than [`MAX_NESTING`]: its field and place are then [`SourceMap::too_deep`].
     pub fn new(text: &str) -> SourceMap {
         let mut builder = Builder::default();
         let mut parser = Parser::new_from_str(text);
-        if parser.load(&mut builder, false).is_err() {
-            return SourceMap::default();
+        loop {
+            match parser.next_token() {
+                Ok((Event::DocumentEnd | Event::StreamEnd, _)) => break,
+                Ok((event, mark)) => builder.on_event(event, mark),
+                // The scanner reads a line ahead (up to 1024 characters) to tell a flow
+                // collection used as a key: `[[[[…` on one line fails there, at its own limit
+                // of 255 flow levels, before the events show the depth.
+                Err(error) if error.info() == "recursion limit exceeded" => {
+                    builder.too_deep = Some((builder.top_field(), location(error.marker())));
+                }
+                Err(_) => return SourceMap::default(),
+            }
+            if let Some(too_deep) = builder.too_deep.take() {
+                return SourceMap {
+                    too_deep: Some(too_deep),
+                    ..SourceMap::default()
+                };
+            }
         }
         SourceMap {
             positions: builder.positions,
             keys: builder.keys,
             duplicates: builder.duplicates,
+            too_deep: None,
         }
+    }
+
+    /// The top-level field and the place of the first collection nested deeper than
+    /// [`MAX_NESTING`], when the text has one (the rest of the text is then not indexed).
+    pub fn too_deep(&self) -> Option<(&str, Location)> {
+        self.too_deep
+            .as_ref()
+            .map(|(path, location)| (path.as_str(), *location))
     }
 
     /// Position of the key of the second entry at `path`, when a mapping gives it twice.
@@ -101,6 +131,8 @@ struct Builder {
     positions: BTreeMap<String, Location>,
     keys: BTreeMap<String, Location>,
     duplicates: BTreeMap<String, Location>,
+    /// The top-level field and place of a collection nested deeper than [`MAX_NESTING`].
+    too_deep: Option<(String, Location)>,
 }
 
 impl Builder {
@@ -118,6 +150,15 @@ impl Builder {
         }
     }
 
+    /// The top-level field the node that starts now is in (`description`), or `""`.
+    fn top_field(&self) -> String {
+        match self.stack.as_slice() {
+            [_, (_, path), ..] => path.clone(),
+            [(Frame::Mapping { key: Some(key) }, _)] => key.clone(),
+            _ => String::new(),
+        }
+    }
+
     /// True when the scalar that starts now is a mapping key rather than a value.
     fn expecting_key(&self) -> bool {
         matches!(self.stack.last(), Some((Frame::Mapping { key: None }, _)))
@@ -132,12 +173,17 @@ fn join(path: &str, key: &str) -> String {
     }
 }
 
+/// The place of a marker, 1-based.
+fn location(mark: &Marker) -> Location {
+    Location {
+        line: mark.line(),
+        column: mark.col() + 1,
+    }
+}
+
 impl MarkedEventReceiver for Builder {
     fn on_event(&mut self, event: Event, mark: Marker) {
-        let location = Location {
-            line: mark.line(),
-            column: mark.col() + 1,
-        };
+        let location = location(&mark);
         match event {
             Event::Scalar(value, ..) => {
                 if self.expecting_key() {
@@ -187,6 +233,10 @@ impl MarkedEventReceiver for Builder {
                     Frame::Sequence { index: 0 }
                 };
                 self.stack.push((frame, path));
+                if self.stack.len() > MAX_NESTING {
+                    // Named by the top-level field it is in: the full path is as deep as it.
+                    self.too_deep = Some((self.top_field(), location));
+                }
             }
             Event::MappingEnd | Event::SequenceEnd => {
                 self.stack.pop();

@@ -71,9 +71,9 @@ pub(crate) fn chain(error: &(dyn std::error::Error + 'static)) -> String {
 }
 
 /// The exception of a model that cannot be loaded: `ModelError` with its diagnostics, or
-/// `OSError` for a file that cannot be read.
+/// `OSError` for a file that cannot be read or is too large to.
 pub(crate) fn spec_error(py: Python<'_>, message: String, spec: &SpecError) -> PyErr {
-    if let SpecError::Read { .. } = spec {
+    if let SpecError::Read { .. } | SpecError::TooLarge { .. } = spec {
         return PyOSError::new_err(message);
     }
     model_error(py, message, spec.diagnostics())

@@ -409,3 +409,60 @@ fn pulse_csv_files_are_read_and_bad_rows_named() {
         "{error}"
     );
 }
+
+/// YAML nested past the limit gets one diagnostic naming the file and the limit, whatever the
+/// depth: one level past it, or 100 000 levels (which took minutes to parse), on one line or
+/// on many. At the limit the file parses on.
+#[test]
+fn nesting_past_the_limit_is_one_diagnostic() {
+    use whiplash_spec::limits::MAX_NESTING;
+    let message =
+        format!("nested deeper than {MAX_NESTING} levels, the most a model file may nest");
+    // the document's mapping is the first level
+    let nested = |levels: usize| {
+        format!(
+            "description: {}{}\n",
+            "[".repeat(levels - 1),
+            "]".repeat(levels - 1)
+        )
+    };
+    let error = whiplash_spec::parse(&nested(MAX_NESTING + 1), "deep.yaml").unwrap_err();
+    assert_eq!(
+        error.to_string(),
+        format!(
+            "deep.yaml:1:{}: description: {message}",
+            14 + MAX_NESTING - 1
+        )
+    );
+    let at_limit = whiplash_spec::parse(&nested(MAX_NESTING), "deep.yaml").unwrap_err();
+    assert_eq!(
+        at_limit.to_string(),
+        "deep.yaml:1:14: description: invalid type: sequence, expected a string"
+    );
+    let deep_lines = format!(
+        "description:\n{}{}",
+        "  [\n".repeat(100_000),
+        "  ]\n".repeat(100_000)
+    );
+    let deep_mappings = format!("pulse: {}1{}", "{a: ".repeat(100_000), "}".repeat(100_000));
+    for text in [nested(100_000), deep_lines, deep_mappings] {
+        let error = whiplash_spec::parse(&text, "deep.yaml").unwrap_err();
+        let diagnostics = error.diagnostics();
+        assert_eq!(diagnostics.len(), 1, "{error}");
+        assert_eq!(diagnostics[0].message, message);
+        assert!(error.to_string().starts_with("deep.yaml:"), "{error}");
+    }
+}
+
+/// A model file is read no further than its limit: a file that never ends is refused, named
+/// with the limit, instead of being read until memory runs out.
+#[cfg(target_os = "linux")]
+#[test]
+fn a_model_file_past_the_limit_is_refused() {
+    let error = whiplash_spec::load(Path::new("/dev/zero")).unwrap_err();
+    assert_eq!(
+        error.to_string(),
+        "/dev/zero holds more than 64 MiB, the most a model file may hold"
+    );
+    assert!(error.diagnostics().is_empty());
+}

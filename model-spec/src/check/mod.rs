@@ -4,6 +4,7 @@
 //! model in chain order; each part of the document is checked in its own file.
 
 use crate::error::{Diagnostic, Diagnostics, SpecError};
+use crate::limits::MAX_NESTING;
 use crate::model::{self, Model};
 use crate::raw::{self, Quantity};
 use crate::source_map::SourceMap;
@@ -30,7 +31,8 @@ pub const DEFAULT_DURATION: f64 = 0.3;
 /// Default output sample rate (Hz): crash-test data are sampled at 10 kHz.
 pub const DEFAULT_SAMPLE_RATE: f64 = 10_000.0;
 
-/// Parse and check a model from its text.
+/// Parse and check a model from its text. A text nested deeper than
+/// [`MAX_NESTING`](crate::limits::MAX_NESTING) gets that one diagnostic, and is not parsed on.
 ///
 /// `file` names the source in diagnostics, `name` is the model's name and `base_dir` is
 /// where relative paths (a pulse CSV) are resolved.
@@ -41,6 +43,17 @@ pub fn parse_model(
     base_dir: Option<&Path>,
 ) -> Result<Model, SpecError> {
     let map = SourceMap::new(text);
+    if let Some((path, location)) = map.too_deep() {
+        return Err(SpecError::Invalid(Diagnostics(vec![Diagnostic {
+            file: file.to_string(),
+            line: location.line,
+            column: location.column,
+            path: path.to_string(),
+            message: format!(
+                "nested deeper than {MAX_NESTING} levels, the most a model file may nest"
+            ),
+        }])));
+    }
     let raw: raw::ModelFile = match serde_norway::from_str(text) {
         Ok(raw) => raw,
         Err(error) => {

@@ -1,6 +1,7 @@
 //! The crash pulse: a half-sine, a two-vehicle impact or a table, given inline or as a CSV file.
 
 use super::{Checker, Sign};
+use crate::limits;
 use crate::model;
 use crate::raw::{self, Quantity};
 use crate::units::Dimension;
@@ -88,8 +89,26 @@ impl Checker<'_> {
             Some(dir) => dir.join(csv),
             None => Path::new(csv).to_path_buf(),
         };
-        let text = match std::fs::read_to_string(&file) {
-            Ok(text) => text,
+        let read = limits::read_file_at_most(&file, limits::MAX_DATA_BYTES).and_then(|bytes| {
+            bytes
+                .map(String::from_utf8)
+                .transpose()
+                .map_err(|_| limits::not_utf8())
+        });
+        let text = match read {
+            Ok(Some(text)) => text,
+            Ok(None) => {
+                let limit = limits::byte_size(limits::MAX_DATA_BYTES);
+                self.error(
+                    path,
+                    format!(
+                        "cannot read the pulse file {}: it holds more than {limit}, the most a \
+                         data file may hold",
+                        file.display()
+                    ),
+                );
+                return None;
+            }
             Err(error) => {
                 let why = match error.kind() {
                     std::io::ErrorKind::NotFound => "no such file".to_string(),

@@ -1,6 +1,8 @@
-//! The scenario: how long to simulate, how often to sample and the occupant's awareness.
+//! The scenario: how long to simulate, how often to sample and the occupant's awareness; an
+//! output grid of more than [`limits::MAX_OUTPUT_INTERVALS`] intervals is refused.
 
 use super::{Checker, DEFAULT_DURATION, DEFAULT_SAMPLE_RATE, Sign};
+use crate::limits;
 use crate::model;
 use crate::raw::{self, Quantity};
 use crate::units::Dimension;
@@ -33,9 +35,20 @@ impl Checker<'_> {
             Sign::Positive,
             "awareness",
         );
+        let (duration, sample_rate) = (duration?, sample_rate?);
+        if let Err(message) = limits::check_output_grid(duration, sample_rate) {
+            // Named by the field further above its default: the one most likely mistyped.
+            let path = if sample_rate / DEFAULT_SAMPLE_RATE >= duration / DEFAULT_DURATION {
+                "scenario.sample_rate"
+            } else {
+                "scenario.duration"
+            };
+            self.error(path, message);
+            return None;
+        }
         Some(model::Scenario {
-            duration: duration?,
-            sample_rate: sample_rate?,
+            duration,
+            sample_rate,
             awareness: awareness?,
         })
     }
