@@ -187,6 +187,17 @@ pub enum MeasuredError {
         /// Why.
         error: std::io::Error,
     },
+    /// A file holds more than a measured-data file may; it was read no further.
+    #[error(
+        "{file}: the file holds more than {}, the most a measured-data file may hold",
+        whiplash_spec::limits::byte_size(*limit)
+    )]
+    TooLarge {
+        /// The file.
+        file: String,
+        /// The limit (bytes).
+        limit: u64,
+    },
     /// A file cannot be written.
     #[error("cannot write {file}: {error}")]
     Write {
@@ -248,6 +259,18 @@ pub enum MeasuredError {
         file: String,
         /// The columns there are, listed.
         columns: String,
+    },
+    /// The CSV header is one column holding another separator than `,`.
+    #[error(
+        "{file}: the header `{header}` is one column: columns are separated by `,`, and this file separates them by `{separator}`"
+    )]
+    Separator {
+        /// The file.
+        file: String,
+        /// The header line as read.
+        header: String,
+        /// The separator it seems to use (`;`, a tab shown as `\t`).
+        separator: String,
     },
     /// A sample time is not after the one before it.
     #[error(
@@ -322,6 +345,14 @@ pub enum MeasuredError {
         /// The folder or `.mme` file.
         path: String,
         /// What is missing.
+        reason: String,
+    },
+    /// An ISO-MME channel list names fewer or more channels than its `Number of channels`.
+    #[error("{file}: `Number of channels` {reason}")]
+    ChannelCount {
+        /// The test's channel file (`.chn`).
+        file: String,
+        /// What is wrong: the count and the channels listed, or a count that is no number.
         reason: String,
     },
     /// No channel of the ISO-MME test has the code asked for.

@@ -4,9 +4,10 @@
 use std::path::Path;
 
 use whiplash_spec::Dimension;
+use whiplash_spec::limits::MAX_DATA_BYTES;
 
 use super::units::{Unit, si_unit};
-use super::{Curve, Select, listed};
+use super::{Curve, Select, listed, read_bytes};
 use crate::error::MeasuredError;
 
 /// The unit of the product channel `name` (`docs/outputs.md`), for a column without one.
@@ -90,20 +91,13 @@ fn csv_error(file: &str, error: ::csv::Error) -> MeasuredError {
 /// The curves `select` names from the CSV file at `path`.
 pub(super) fn read(path: &Path, select: Select<'_>) -> Result<Vec<Curve>, MeasuredError> {
     let file = path.display().to_string();
-    let bytes = std::fs::read(path).map_err(|error| MeasuredError::Read {
-        file: file.clone(),
-        error,
-    })?;
+    let bytes = read_bytes(path, MAX_DATA_BYTES)?;
     let mut reader = ::csv::ReaderBuilder::new()
         .trim(::csv::Trim::All)
         .comment(Some(b'#'))
         .from_reader(bytes.as_slice());
-    let headers: Vec<(String, Option<String>)> = reader
-        .headers()
-        .map_err(|e| csv_error(&file, e))?
-        .iter()
-        .map(split_header)
-        .collect();
+    let header_record = reader.headers().map_err(|e| csv_error(&file, e))?.clone();
+    let headers: Vec<(String, Option<String>)> = header_record.iter().map(split_header).collect();
     if headers.is_empty() || headers == [(String::new(), None)] {
         return Err(MeasuredError::Empty { file });
     }
@@ -123,6 +117,17 @@ pub(super) fn read(path: &Path, select: Select<'_>) -> Result<Vec<Curve>, Measur
         .iter()
         .position(|n| n.eq_ignore_ascii_case("t") || n.eq_ignore_ascii_case("time"))
     else {
+        // A spreadsheet saved with `;` (or tab) separators reads as one column.
+        let separator = [(';', ";"), ('\t', "\\t"), ('|', "|")]
+            .into_iter()
+            .find(|(c, _)| header_record.len() == 1 && header_record[0].contains(*c));
+        if let Some((_, shown)) = separator {
+            return Err(MeasuredError::Separator {
+                file,
+                header: header_record[0].to_string(),
+                separator: shown.to_string(),
+            });
+        }
         return Err(MeasuredError::NoTimeColumn {
             file,
             columns: listed(&names),
@@ -334,6 +339,20 @@ mod tests {
                 None,
                 "no-time.csv: no time column `t` or `time` (as in `t [s]`, `time [ms]`); \
                  the columns are `x`, `y`",
+            ),
+            (
+                "semicolons.csv",
+                "time [ms];sled [g]\n0;0\n0,1;1\n",
+                None,
+                "semicolons.csv: the header `time [ms];sled [g]` is one column: columns are \
+                 separated by `,`, and this file separates them by `;`",
+            ),
+            (
+                "tabs.csv",
+                "t\tf [N]\n0\t1\n",
+                None,
+                "tabs.csv: the header `t\tf [N]` is one column: columns are separated by `,`, \
+                 and this file separates them by `\\t`",
             ),
             (
                 "backwards.csv",

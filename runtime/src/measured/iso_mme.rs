@@ -11,10 +11,11 @@
 use std::path::{Path, PathBuf};
 
 use whiplash_spec::Dimension;
+use whiplash_spec::limits::MAX_DATA_BYTES;
 
 use super::codes::IsoChannel;
 use super::units::{self, Unit, describe, si_unit};
-use super::{Curve, Select, listed};
+use super::{Curve, Select, listed, read_bytes};
 use crate::error::MeasuredError;
 use crate::present::files::Staged;
 use crate::study::number;
@@ -24,10 +25,7 @@ type Header = Vec<(String, String)>;
 
 /// A file's text: UTF-8, or else Latin-1 (as older ISO-MME files are).
 fn read_text(path: &Path) -> Result<String, MeasuredError> {
-    let bytes = std::fs::read(path).map_err(|error| MeasuredError::Read {
-        file: path.display().to_string(),
-        error,
-    })?;
+    let bytes = read_bytes(path, MAX_DATA_BYTES)?;
     Ok(String::from_utf8(bytes)
         .unwrap_or_else(|e| e.into_bytes().iter().map(|&b| char::from(b)).collect()))
 }
@@ -150,9 +148,9 @@ impl Test {
             .ok_or_else(|| not_iso(&mme, "no Channel folder beside it".to_string()))?;
         let chn = find_entry(&channel_dir, &format!("{name}.chn"))?
             .ok_or_else(|| not_iso(&mme, format!("no Channel/{name}.chn")))?;
-        let channels: Vec<(String, String)> = read_text(&chn)?
-            .lines()
-            .filter_map(header_line)
+        let chn_header: Header = read_text(&chn)?.lines().filter_map(header_line).collect();
+        let channels: Vec<(String, String)> = chn_header
+            .iter()
             .filter_map(|(key, value)| {
                 let number = key.strip_prefix("Name of channel")?.trim().to_string();
                 let code = value.split('/').next()?.split_whitespace().next()?;
@@ -162,6 +160,31 @@ impl Test {
         if channels.is_empty() {
             let reason = format!("{} lists no channel", chn.display());
             return Err(not_iso(&mme, reason));
+        }
+        // A file cut short (a copy interrupted) lists fewer channels than its header counts.
+        if let Some(count) = field(&chn_header, "Number of channels") {
+            let count_error = |reason| MeasuredError::ChannelCount {
+                file: chn.display().to_string(),
+                reason,
+            };
+            match count.parse::<usize>() {
+                Ok(n) if n == channels.len() => {}
+                Ok(n) => {
+                    let listed = channels.len();
+                    let truncated = if listed < n {
+                        ": it may be truncated"
+                    } else {
+                        ""
+                    };
+                    return Err(count_error(format!(
+                        "is {n}, but the file lists {listed} channel{}{truncated}",
+                        if listed == 1 { "" } else { "s" }
+                    )));
+                }
+                Err(_) => {
+                    return Err(count_error(format!("is `{count}`, not a whole number")));
+                }
+            }
         }
         Ok(Test {
             name,
@@ -911,6 +934,40 @@ mod tests {
                 empty.path().display()
             )
         );
+    }
+
+    /// A `.chn` cut short lists fewer channels than its `Number of channels`.
+    #[test]
+    fn a_truncated_channel_list_is_refused() {
+        let ok = "Unit :N\nSampling interval :0.001\nTime of first sample :0\n";
+        let dir = tempfile::tempdir().unwrap();
+        one_channel(dir.path(), "S1NECKUP00VHFOX0", ok, "1\n");
+        let chn = dir.path().join("Channel/T.chn");
+        let error = |text: &str| {
+            std::fs::write(&chn, text).unwrap();
+            read_curves(dir.path())
+                .map(|_| ())
+                .map_err(|e| e.to_string())
+        };
+        let listed = "Name of channel 001 :S1NECKUP00VHFOX0 / x\n";
+        assert_eq!(
+            error(&format!("Number of channels :3\n{listed}")),
+            Err(format!(
+                "{}: `Number of channels` is 3, but the file lists 1 channel: it may be \
+                 truncated",
+                chn.display()
+            ))
+        );
+        assert_eq!(
+            error(&format!("Number of channels :one\n{listed}")),
+            Err(format!(
+                "{}: `Number of channels` is `one`, not a whole number",
+                chn.display()
+            ))
+        );
+        assert_eq!(error(&format!("Number of channels :1\n{listed}")), Ok(()));
+        // without the count, the channels listed are all there is
+        assert_eq!(error(listed), Ok(()));
     }
 
     #[test]

@@ -92,8 +92,48 @@ fn read(path: &Path, select: Select<'_>) -> Result<Vec<Curve>, MeasuredError> {
     }
 }
 
+/// The bytes of the file at `path`, refused past `limit` bytes (read no further than that):
+/// [`whiplash_spec::limits::MAX_DATA_BYTES`] for every measured-data file.
+fn read_bytes(path: &Path, limit: u64) -> Result<Vec<u8>, MeasuredError> {
+    let file = || path.display().to_string();
+    whiplash_spec::limits::read_file_at_most(path, limit)
+        .map_err(|error| MeasuredError::Read {
+            file: file(),
+            error,
+        })?
+        .ok_or_else(|| MeasuredError::TooLarge {
+            file: file(),
+            limit,
+        })
+}
+
 /// Names as a message lists them: `` `a`, `b`, `c` ``.
 fn listed<S: AsRef<str>>(names: &[S]) -> String {
     let quoted: Vec<String> = names.iter().map(|n| format!("`{}`", n.as_ref())).collect();
     quoted.join(", ")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A file that never ends is read to the limit, and the error names it and the limit.
+    #[cfg(target_os = "linux")]
+    #[test]
+    fn a_file_past_the_limit_is_read_no_further() {
+        let zero = Path::new("/dev/zero");
+        let error = read_bytes(zero, 1 << 20).unwrap_err();
+        assert_eq!(
+            error.to_string(),
+            "/dev/zero: the file holds more than 1 MiB, the most a measured-data file may hold"
+        );
+        let dir = tempfile::tempdir().unwrap();
+        let small = dir.path().join("small.csv");
+        std::fs::write(&small, "t,f [N]\n0,1\n").unwrap();
+        assert_eq!(read_bytes(&small, 12).unwrap(), b"t,f [N]\n0,1\n");
+        assert!(matches!(
+            read_bytes(&small, 11),
+            Err(MeasuredError::TooLarge { limit: 11, .. })
+        ));
+    }
 }
