@@ -2,7 +2,7 @@
 //! CFC filters, `--vary` ranges), and results back as bytes numpy views.
 
 use crate::errors::{SimulationError, chain, request_error};
-use pyo3::exceptions::PyValueError;
+use pyo3::exceptions::{PyUserWarning, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyByteArray, PyDict, PyString};
 use std::str::FromStr;
@@ -90,7 +90,8 @@ pub(crate) fn load(py: Python<'_>, model: &str, pulse: Option<&str>) -> PyResult
         .map_err(|e| request_error(py, &e))
 }
 
-/// The model with the scenario settings applied, as `simulate`, `compare` and `fit` run it.
+/// The model with the scenario settings applied, as `simulate`, `compare` and `fit` run it;
+/// the warnings about its pulse raised as Python warnings ([`warn`]).
 pub(crate) fn scenario_model(
     py: Python<'_>,
     model: &str,
@@ -101,7 +102,23 @@ pub(crate) fn scenario_model(
     settings
         .apply(&mut model)
         .map_err(|e| request_error(py, &e))?;
+    warn(py, &model, pulse)?;
     Ok(model)
+}
+
+/// The command line's warnings about the run of `model` (`request::warnings`), each a
+/// `UserWarning` at the caller of the package's function; an error only where the warning
+/// filter turns warnings into errors.
+pub(crate) fn warn(py: Python<'_>, model: &Model, pulse: Option<&str>) -> PyResult<()> {
+    let category = py.get_type::<PyUserWarning>();
+    for warning in request::warnings(model, pulse) {
+        // A message holds no NUL: it is made of numbers and the user's pulse argument.
+        let message = std::ffi::CString::new(warning.replace('\0', ""))
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        // stacklevel 2: the user's line that called `whiplash.simulate`, not the package's
+        PyErr::warn(py, &category, &message, 2)?;
+    }
+    Ok(())
 }
 
 /// The solver options of `solver`, `rtol` and `atol`, the command line's defaults for those

@@ -29,7 +29,7 @@ mod errors;
 
 use arguments::{
     assignments, filters, float_bytes, in_pool, load, pool, scenario_model, settings,
-    solver_options, vary_specs,
+    solver_options, vary_specs, warn,
 };
 use errors::{
     Diagnostic, ModelError, SimulationError, chain, compare_error, fit_error, in_context,
@@ -397,6 +397,7 @@ fn sensitivity_global<'py>(
                 .ok_or_else(|| PyValueError::new_err("samples: at least 2 are required"))?;
             let source = model.to_string();
             let model = load(py, model, pulse)?;
+            warn(py, &model, pulse)?;
             let options = solver_options(solver, rtol, atol)?;
             let filters = filters(cfc)?;
             let study = py.detach(|| {

@@ -104,3 +104,25 @@ def test_a_bad_local_sensitivity_parameter_is_a_value_error():
         whiplash.sensitivity(params=["head_restraint.enabled"])
     with pytest.raises(ValueError, match="samples: only the global method"):
         whiplash.sensitivity(params=["gravity"], samples=4)
+
+
+def test_a_pulse_warning_is_a_user_warning_with_the_command_lines_words(tmp_path, cli):
+    # the default half-sine every 0.1 ms, its times in ms under a header without a unit
+    import math
+
+    delta_v, duration = 20 / 3.6, 0.1
+    lines = ["t,sled [m/s^2]"]
+    for k in range(1501):
+        t = k * 1e-4
+        a = math.pi * delta_v / (2 * duration) * math.sin(math.pi * t / duration) if t <= duration else 0.0
+        lines.append(f"{t * 1e3!r},{a!r}")
+    pulse = tmp_path / "ms.csv"
+    pulse.write_text("\n".join(lines) + "\n")
+    with pytest.warns(UserWarning) as record:
+        whiplash.simulate(pulse=str(pulse))
+    messages = [str(w.message) for w in record if issubclass(w.category, UserWarning)]
+    assert "in ms" in messages[0], messages
+    stderr = cli("simulate", "--pulse", str(pulse)).stderr.splitlines()
+    assert messages == [line[len("warning: "):] for line in stderr if line.startswith("warning: ")]
+    # raised at the caller's line, not inside the package
+    assert all(w.filename == __file__ for w in record), [w.filename for w in record]

@@ -12,6 +12,23 @@ pub enum RunError {
     /// The integration failed.
     #[error(transparent)]
     Solve(#[from] crate::solve::SolveError),
+    /// The integration of a run driven by a tabulated pulse failed; the pulse is named.
+    #[error(
+        "the run driven by the tabulated pulse of {samples} samples from {start} s to {end} s (every {spacing:.3e} s on average)"
+    )]
+    TablePulse {
+        /// The table's samples.
+        samples: usize,
+        /// Its first time (s).
+        start: f64,
+        /// Its last time (s).
+        end: f64,
+        /// The mean interval between its samples (s).
+        spacing: f64,
+        /// Why the integration failed.
+        #[source]
+        source: crate::solve::SolveError,
+    },
     /// A channel cannot be filtered as asked.
     #[error("--cfc: {0}")]
     Filter(String),

@@ -353,11 +353,20 @@ fn resolve(name: &str) -> Result<(Model, Option<PathBuf>)> {
     Ok(request::resolve(name)?)
 }
 
-/// The model of `args` with the scenario flags applied; the file's path when it is one.
+/// The model of `args` with the scenario flags applied; the file's path when it is one. The
+/// warnings about its pulse go to stderr.
 fn scenario_model(args: &ScenarioArgs) -> Result<(Model, Option<PathBuf>)> {
     let (mut model, file) = args.base.load()?;
     args.settings(&model)?.apply(&mut model)?;
+    warn(&model, args.base.pulse.as_deref());
     Ok((model, file))
+}
+
+/// The warnings about the run of `model` (its pulse given by `--pulse`, if it was), on stderr.
+fn warn(model: &Model, pulse: Option<&str>) {
+    for warning in request::warnings(model, pulse) {
+        eprintln!("warning: {warning}");
+    }
 }
 
 fn compare_command(args: CompareArgs) -> Result<ExitCode> {
@@ -597,6 +606,7 @@ fn sweep_command(command: SweepCommand) -> Result<ExitCode> {
     let args = command.run;
     let out = args.out.context("--out DIR is required")?;
     let (model, file) = args.base.load()?;
+    warn(&model, args.base.pulse.as_deref());
     let options = args.solver.options();
     let (format, shard) = (args.format, args.shard);
     let sweep =

@@ -64,6 +64,22 @@ pub fn use_measured_pulse(model: &mut Model, spec: &str) -> Result<(), RequestEr
     })
 }
 
+/// What a user should know about the run of `model`, its scenario settings applied, that
+/// does not stop it: the [`scenario::pulse_warnings`], each named by where the pulse came
+/// from (`--pulse FILE[:CHANNEL]` when `pulse` is given, else the model's `pulse`). The
+/// command line prints them after `warning: `; the Python package raises them as
+/// `UserWarning`s.
+pub fn warnings(model: &Model, pulse: Option<&str>) -> Vec<String> {
+    let origin = match pulse {
+        Some(spec) => format!("--pulse {spec}"),
+        None => "pulse".to_string(),
+    };
+    scenario::pulse_warnings(model)
+        .iter()
+        .map(|warning| format!("{origin}: {warning}"))
+        .collect()
+}
+
 /// A value as a user gives it: text with a unit (`20 km/h`), or a number in the SI unit of
 /// the quantity.
 #[derive(Clone, Debug, PartialEq)]
