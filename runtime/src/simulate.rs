@@ -61,14 +61,55 @@ pub(crate) fn initial_state(model: &whiplash_spec::Model) -> Vec<f64> {
     y0
 }
 
-/// The pulse's kinks inside the run (s), the integrator's stop times.
+/// The pulse's kinks inside the run (s), the integrator's stop times, no two closer than one
+/// output interval h = 1 / `scenario.sample_rate` (nor closer than h to the run's start or end).
+///
+/// A table is linear between its samples, so each sample is a kink: a jump of the jerk, with
+/// q̈ continuous across it. A kink is a stop time where the table is coarse, with a segment at
+/// least h long on one side of it. Kinks between two shorter segments lie in a densely
+/// sampled stretch (a measured pulse at 500 kHz): the error-controlled steps integrate across
+/// them, the pulse still evaluated exactly between its samples, instead of stopping at each
+/// (which bounded the step by a twentieth of the sample spacing and ran out of steps). Of
+/// kinks closer together than h, the first is kept.
 pub(crate) fn breakpoints(model: &whiplash_spec::Model) -> Vec<f64> {
-    model
-        .pulse
-        .breakpoints()
-        .into_iter()
-        .filter(|&b| b > 0.0 && b < model.scenario.duration)
-        .collect()
+    let h = 1.0 / model.scenario.sample_rate;
+    // the samples of a grid at h are h apart but for rounding
+    let at_least_h = |gap: f64| gap >= h * (1.0 - 1e-6);
+    let kinks = model.pulse.breakpoints();
+    let gap = |i: usize, j: usize| match (kinks.get(i), kinks.get(j)) {
+        (Some(a), Some(b)) => b - a,
+        _ => f64::INFINITY,
+    };
+    let mut stops: Vec<f64> = Vec::new();
+    for (i, &kink) in kinks.iter().enumerate() {
+        let coarse = at_least_h(i.checked_sub(1).map_or(f64::INFINITY, |j| gap(j, i)))
+            || at_least_h(gap(i, i + 1));
+        let previous = stops.last().copied().unwrap_or(0.0);
+        if coarse && at_least_h(kink - previous) && at_least_h(model.scenario.duration - kink) {
+            stops.push(kink);
+        }
+    }
+    stops
+}
+
+/// A failed solve of a run driven by a table pulse, the pulse named: its samples are the
+/// likeliest cause (too dense, too noisy, too large).
+pub(crate) fn named_pulse(model: &whiplash_spec::Model, error: solve::SolveError) -> RunError {
+    match &model.pulse {
+        whiplash_spec::model::Pulse::Table { points, .. }
+            if !matches!(error, solve::SolveError::InvalidInput(_)) && points.len() >= 2 =>
+        {
+            let (start, end) = (points[0].0, points[points.len() - 1].0);
+            RunError::TablePulse {
+                samples: points.len(),
+                start,
+                end,
+                spacing: (end - start) / (points.len() - 1) as f64,
+                source: error,
+            }
+        }
+        _ => RunError::Solve(error),
+    }
 }
 
 /// [`simulate`], then the channels CFC-filtered as `filters` say ([`filter`]), as every
@@ -90,11 +131,15 @@ pub fn simulate(prepared: &Prepared, options: &SolverOptions) -> Result<Simulati
     let dynamics = &*prepared.dynamics;
     let layout = dynamics.layout().clone();
     let n = layout.n();
+    // a checked model is within the limit; one built in code is refused here, not allocated
+    whiplash_spec::limits::check_output_grid(model.scenario.duration, model.scenario.sample_rate)
+        .map_err(|message| RunError::Model(format!("scenario.sample_rate: {message}")))?;
     let t = sample_grid(model.scenario.duration, model.scenario.sample_rate);
     let y0 = initial_state(model);
     let pulse = |t: f64| model.pulse.acceleration(t);
     let breakpoints = breakpoints(model);
-    let trajectory = solve::integrate(dynamics, &pulse, &breakpoints, &y0, &t, options)?;
+    let trajectory = solve::integrate(dynamics, &pulse, &breakpoints, &y0, &t, options)
+        .map_err(|error| named_pulse(model, error))?;
 
     let nc = layout.channels.len();
     // Every channel at every sample, computed into a row-major block of samples that is
@@ -301,4 +346,131 @@ pub fn filter_classes(
         }
     }
     Ok(classes)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use whiplash_spec::model::Pulse;
+
+    fn default_model() -> whiplash_spec::Model {
+        let compiled = crate::equations::registry::find("four-segment").unwrap();
+        crate::equations::compiled_model(compiled).unwrap()
+    }
+
+    /// The default model driven by its own half-sine sampled at `rate` (Hz) from 0 to 150 ms,
+    /// through `--pulse`'s one way in.
+    fn sampled(rate: f64) -> whiplash_spec::Model {
+        let mut model = default_model();
+        let count = (0.15 * rate).round() as usize;
+        let (t, a): (Vec<f64>, Vec<f64>) = (0..=count)
+            .map(|k| {
+                let t = k as f64 / rate;
+                (t, model.pulse.acceleration(t))
+            })
+            .unzip();
+        crate::scenario::measured_pulse(&mut model, &t, &a).unwrap();
+        model
+    }
+
+    fn table(points: &[(f64, f64)]) -> whiplash_spec::Model {
+        let mut model = default_model();
+        model.pulse = Pulse::Table {
+            points: points.to_vec(),
+            csv: None,
+        };
+        model
+    }
+
+    #[test]
+    fn stop_times_are_a_tables_coarse_kinks_no_two_within_an_output_interval() {
+        // a hand-written table: every kink a stop (h = 0.1 ms)
+        let coarse = table(&[(0.0, 0.0), (0.05, 80.0), (0.1, 0.0)]);
+        assert_eq!(breakpoints(&coarse), [0.05, 0.1]);
+        // a near-jump: two kinks 1 µs apart, the first kept
+        let jump = table(&[(0.0, 0.0), (0.05, 80.0), (0.050001, 0.0), (0.2, 0.0)]);
+        assert_eq!(breakpoints(&jump), [0.05, 0.2]);
+        // 500 kHz from 0 to 150 ms: only the end, where the table stops
+        let dense = sampled(500e3);
+        assert_eq!(breakpoints(&dense), [0.15]);
+        // at the output rate itself, every sample is still a stop, as before
+        assert_eq!(breakpoints(&sampled(10e3)).len(), 1500);
+        // the half-sine's one kink
+        assert_eq!(breakpoints(&default_model()), [0.1]);
+    }
+
+    /// The default half-sine sampled at 500 kHz runs (stopping at each sample, it ran out of
+    /// steps) and gives the run of the same half-sine sampled at 10 kHz.
+    #[test]
+    fn a_pulse_sampled_at_500_khz_runs_as_at_10_khz() {
+        let options = SolverOptions::default();
+        let run = |model: whiplash_spec::Model| {
+            let prepared = Prepared::new(model, true).unwrap();
+            assert!(!prepared.interpreted);
+            simulate(&prepared, &options).unwrap()
+        };
+        let (dense, moderate) = (run(sampled(500e3)), run(sampled(10e3)));
+        assert_eq!(dense.t, moderate.t);
+        for (channel, (a, b)) in dense
+            .channels
+            .iter()
+            .zip(dense.columns.iter().zip(&moderate.columns))
+        {
+            let peak = b.iter().fold(0.0, |m: f64, v| m.max(v.abs()));
+            let worst = a
+                .iter()
+                .zip(b)
+                .fold(0.0, |m: f64, (x, y)| m.max((x - y).abs()));
+            // both tables are within 2e-5 of the half-sine's peak; the solves within rtol 1e-6
+            assert!(
+                worst <= 1e-3 * peak + 1e-9,
+                "{}: {worst} of a peak of {peak}",
+                channel.name
+            );
+        }
+        let nic = |s: &Simulation| {
+            let summary = criteria::summarize(&sampled(10e3), s).unwrap();
+            summary.criteria.nic_max
+        };
+        let (a, b) = (nic(&dense), nic(&moderate));
+        assert!((a - b).abs() <= 1e-4 * b, "NICmax {a} and {b}");
+    }
+
+    #[test]
+    fn a_solve_that_fails_under_a_table_pulse_names_the_pulse() {
+        let prepared = Prepared::new(sampled(500e3), true).unwrap();
+        let options = SolverOptions {
+            max_steps: 10,
+            ..SolverOptions::default()
+        };
+        let error = simulate(&prepared, &options).unwrap_err();
+        // as the command line prints it: the message and its causes
+        let mut message = error.to_string();
+        let mut source = std::error::Error::source(&error);
+        while let Some(cause) = source {
+            message.push_str(&format!(": {cause}"));
+            source = cause.source();
+        }
+        assert!(
+            message.starts_with(
+                "the run driven by the tabulated pulse of 75001 samples from 0 s to 0.15 s \
+                 (every 2.000e-6 s on average): too many steps (10) at t = "
+            ),
+            "{message}"
+        );
+    }
+
+    #[test]
+    fn an_output_grid_past_the_limit_is_refused_before_it_is_allocated() {
+        // set in code, past the checker: 3e8 samples would be some 19 GB of trajectory
+        let mut model = default_model();
+        model.scenario.sample_rate = 1e9;
+        let prepared = Prepared::new(model, true).unwrap();
+        let error = simulate(&prepared, &SolverOptions::default()).unwrap_err();
+        assert_eq!(
+            error.to_string(),
+            "model: scenario.sample_rate: 1000000000 Hz over 0.3 s is 300000001 output \
+             samples, more than the 1000001 allowed (duration × sample rate at most 1000000)"
+        );
+    }
 }

@@ -263,7 +263,8 @@ fn sensitivity_run(
         &grid,
         options,
         std::slice::from_ref(&sensitivity),
-    )?;
+    )
+    .map_err(|error| simulate::named_pulse(model, error))?;
     let mut columns: Vec<Vec<f64>> = (0..nc).map(|_| vec![0.0; t.len()]).collect();
     let mut sides: Vec<Option<KinkSide>> = vec![None; KINK_POINTS.len() * kinks.len()];
     let mut work = solve::Workspace::new(n);
