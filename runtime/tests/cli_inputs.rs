@@ -1,0 +1,246 @@
+//! The command line against hostile or mistaken input: files past their limits, YAML nested
+//! past its limit, an output grid past its limit, and measured pulses that do not fit the run
+//! (refused, or run with a warning on stderr).
+
+use std::path::Path;
+use std::process::Command;
+
+/// `whiplash ARGS` from the crate's folder: (success, stdout, stderr).
+fn whiplash(args: &[&str]) -> (bool, String, String) {
+    let output = Command::new(env!("CARGO_BIN_EXE_whiplash"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    (
+        output.status.success(),
+        String::from_utf8(output.stdout).unwrap(),
+        String::from_utf8(output.stderr).unwrap(),
+    )
+}
+
+/// A file that never ends is read to the model file's limit and refused, named with it.
+#[cfg(target_os = "linux")]
+#[test]
+fn check_of_a_file_that_never_ends_stops_at_the_limit() {
+    let (ok, _, stderr) = whiplash(&["check", "/dev/zero"]);
+    assert!(!ok);
+    assert_eq!(
+        stderr,
+        "error: checking the model: /dev/zero holds more than 64 MiB, the most a model file \
+         may hold\n"
+    );
+}
+
+#[test]
+fn check_of_yaml_nested_past_the_limit_names_the_file_and_the_limit() {
+    let dir = tempfile::tempdir().unwrap();
+    let deep = dir.path().join("deep.yaml");
+    let levels = 100_000;
+    let text = format!(
+        "description: {}{}\n",
+        "[".repeat(levels),
+        "]".repeat(levels)
+    );
+    std::fs::write(&deep, text).unwrap();
+    let (ok, _, stderr) = whiplash(&["check", deep.to_str().unwrap()]);
+    assert!(!ok);
+    let first = stderr.lines().next().unwrap();
+    assert!(
+        first.starts_with(&format!("{}:1:", deep.display())),
+        "{stderr}"
+    );
+    assert!(
+        first.ends_with(
+            ": description: nested deeper than 64 levels, the most a model file may nest"
+        ),
+        "{stderr}"
+    );
+}
+
+/// `--set scenario.sample_rate=1e9Hz` asked for 19 GB; it is refused at the field, and no
+/// result is written.
+#[test]
+fn an_output_grid_past_the_limit_is_refused_naming_the_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let (ok, stdout, stderr) = whiplash(&[
+        "simulate",
+        "--set",
+        "scenario.sample_rate=1e9Hz",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!ok);
+    assert_eq!(stdout, "");
+    assert_eq!(
+        stderr,
+        "error: applying the scenario: the values make the model invalid: \
+         scenario.sample_rate: 1000000000 Hz over 0.3 s is 300000001 output samples, more \
+         than the 1000001 allowed (duration × sample rate at most 1000000)\n"
+    );
+    assert!(!out.exists());
+}
+
+/// The default half-sine (20 km/h over 100 ms) sampled every 0.1 ms from `t0` for `count`
+/// samples, as a CSV file with the header `header`, its times multiplied by `time_scale`.
+fn pulse_file(
+    dir: &Path,
+    name: &str,
+    header: &str,
+    (t0, count, time_scale): (f64, usize, f64),
+) -> String {
+    let (delta_v, duration) = (20.0 / 3.6, 0.1);
+    let mut csv = format!("{header}\n");
+    for k in 0..count {
+        let t = t0 + k as f64 * 1e-4;
+        let a = if (0.0..=duration).contains(&t) {
+            std::f64::consts::PI * delta_v / (2.0 * duration)
+                * (std::f64::consts::PI * t / duration).sin()
+        } else {
+            0.0
+        };
+        csv.push_str(&format!("{},{a}\n", t * time_scale));
+    }
+    let path = dir.join(name);
+    std::fs::write(&path, csv).unwrap();
+    path.display().to_string()
+}
+
+/// `nic_max` of summary.json in `out`.
+fn nic_max(out: &Path) -> f64 {
+    let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
+    let json: serde_json::Value = serde_json::from_str(&summary).unwrap();
+    json["criteria"]["nic_max"].as_f64().unwrap()
+}
+
+/// A pulse recorded 1 s after its trigger, times not shifted, lies after the run: it drove
+/// the run with nothing (NICmax 0, exit 0). It is refused, and nothing is written.
+#[test]
+fn a_pulse_that_does_not_cover_the_runs_start_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let late = pulse_file(
+        dir.path(),
+        "late.csv",
+        "t [s],sled [m/s^2]",
+        (1.0, 1501, 1.0),
+    );
+    let out = dir.path().join("run");
+    let (ok, _, stderr) = whiplash(&["simulate", "--pulse", &late, "--out", out.to_str().unwrap()]);
+    assert!(!ok);
+    assert!(
+        stderr.starts_with(&format!(
+            "error: --pulse {late}: {late} column `sled`: pulse: the samples begin at 1 s, \
+             after the run's start at t = 0"
+        )),
+        "{stderr}"
+    );
+    assert!(!out.exists());
+}
+
+/// Times in ms under a header without a unit read as s: the run goes on, and stderr says
+/// the times look like ms and the run leaves the pulse out.
+#[test]
+fn a_pulse_in_ms_without_its_unit_is_warned_about_naming_ms() {
+    let dir = tempfile::tempdir().unwrap();
+    let ms = pulse_file(dir.path(), "ms.csv", "t,sled [m/s^2]", (0.0, 1501, 1e3));
+    let out = dir.path().join("run");
+    let (ok, _, stderr) = whiplash(&["simulate", "--pulse", &ms, "--out", out.to_str().unwrap()]);
+    assert!(ok, "{stderr}");
+    let warnings: Vec<&str> = stderr
+        .lines()
+        .filter(|l| l.starts_with("warning: "))
+        .collect();
+    assert_eq!(warnings.len(), 2, "{stderr}");
+    assert!(
+        warnings[0].starts_with(&format!(
+            "warning: --pulse {ms}: the pulse's times run to 150"
+        )),
+        "{stderr}"
+    );
+    assert!(
+        warnings[0].ends_with("give their unit (`t [ms]`)"),
+        "{stderr}"
+    );
+    assert!(
+        warnings[1].contains("the run ends at 0.3 s, before the pulse's end at 150"),
+        "{stderr}"
+    );
+    // the same file with its unit runs as the default half-sine, with no warning
+    let right = pulse_file(
+        dir.path(),
+        "right.csv",
+        "t [ms],sled [m/s^2]",
+        (0.0, 1501, 1e3),
+    );
+    let fixed = dir.path().join("fixed");
+    let (ok, _, stderr) = whiplash(&[
+        "simulate",
+        "--pulse",
+        &right,
+        "--out",
+        fixed.to_str().unwrap(),
+    ]);
+    assert!(ok, "{stderr}");
+    assert!(!stderr.contains("warning"), "{stderr}");
+    let default = dir.path().join("default");
+    let (ok, _, stderr) = whiplash(&["simulate", "--out", default.to_str().unwrap()]);
+    assert!(ok, "{stderr}");
+    let (measured, expected) = (nic_max(&fixed), nic_max(&default));
+    assert!(
+        (measured - expected).abs() < 1e-3 * expected,
+        "{measured} {expected}"
+    );
+    // read as s, the run saw the pulse's first 0.3 ms: nothing like the half-sine's NICmax
+    assert!(nic_max(&out) < 0.01 * expected, "{}", nic_max(&out));
+}
+
+/// A pulse cut off at its peak, and a run shorter than the pulse: each warned about.
+#[test]
+fn a_pulse_cut_short_or_a_run_cut_short_is_warned_about() {
+    let dir = tempfile::tempdir().unwrap();
+    let cut = pulse_file(
+        dir.path(),
+        "cut.csv",
+        "time [s],sled [m/s^2]",
+        (0.0, 501, 1.0),
+    );
+    let (ok, _, stderr) = whiplash(&["simulate", "--pulse", &cut]);
+    assert!(ok, "{stderr}");
+    assert_eq!(
+        stderr
+            .lines()
+            .filter(|l| l.starts_with("warning: "))
+            .collect::<Vec<_>>(),
+        [format!(
+            "warning: --pulse {cut}: the pulse's samples stop at 0.05 s at 100 % of its peak, \
+             before the run's end at 0.3 s: the acceleration is taken as zero from there"
+        )]
+    );
+    let (ok, _, stderr) = whiplash(&["simulate", "--set", "scenario.duration=50ms"]);
+    assert!(ok, "{stderr}");
+    assert_eq!(
+        stderr,
+        "warning: pulse: the run ends at 0.05 s, before the pulse's end at 0.1 s, and leaves \
+         out an acceleration of up to 100 % of its peak (lengthen `scenario.duration` to \
+         simulate all of it)\n"
+    );
+}
+
+#[test]
+fn a_csv_pulse_with_semicolons_is_named_as_such() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("semicolons.csv");
+    std::fs::write(&path, "t [ms];sled [g]\n0;0\n1;2\n").unwrap();
+    let spec = format!("{}:sled", path.display());
+    let (ok, _, stderr) = whiplash(&["simulate", "--pulse", &spec]);
+    assert!(!ok);
+    assert_eq!(
+        stderr,
+        format!(
+            "error: --pulse {spec}: {}: the header `t [ms];sled [g]` is one column: columns \
+             are separated by `,`, and this file separates them by `;`\n",
+            path.display()
+        )
+    );
+}
