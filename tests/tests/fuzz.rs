@@ -297,6 +297,12 @@ fn mutations_find_numbers_and_units() {
 fn nasty_inputs_do_not_panic() {
     let deep = format!("links: {}{}", "[".repeat(5000), "]".repeat(5000));
     let deep_map = format!("links: {}{}", "{a: ".repeat(2000), "}".repeat(2000));
+    // past the nesting limit by far: minutes to parse before it was checked first
+    let deeper = format!("links: {}{}", "[".repeat(100_000), "]".repeat(100_000));
+    let deeper_lines = format!("links:\n{}", "  [\n".repeat(100_000));
+    let deeper_block = (1..200).fold(String::from("links:\n"), |s, i| {
+        format!("{s}{}- \n", " ".repeat(i))
+    });
     let laughs = (0..12).fold(
         String::from("a0: &a0 [x, x, x, x, x, x, x, x, x]\n"),
         |s, i| {
@@ -319,6 +325,9 @@ fn nasty_inputs_do_not_panic() {
         "links:\n  - &l {name: a}\n  - <<: *l\n    mass: 1".to_string(),
         deep,
         deep_map,
+        deeper,
+        deeper_lines,
+        deeper_block,
         laughs,
         long_unit,
         FOUR_SEGMENT.replace("angle: 20 deg", "angle: 1e999999999999 deg"),
