@@ -399,6 +399,7 @@ fn zero_crossing(t0: f64, d0: f64, t1: f64, d1: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::criteria;
     use whiplash_spec::model::Pulse;
 
     fn assert_opt_close(got: Option<f64>, want: Option<f64>) {
