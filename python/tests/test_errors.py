@@ -97,6 +97,16 @@ def test_a_bad_sensitivity_method_or_range_is_a_value_error():
         whiplash.sensitivity({"backset": "2cm"}, samples=4)
 
 
+def test_a_free_parameter_that_is_no_property_of_the_model_is_a_value_error(tmp_path):
+    # refused before the reference is read
+    for path in ("scenario.sample_rate", "scenario.duration"):
+        with pytest.raises(ValueError) as caught:
+            whiplash.fit(tmp_path / "none.csv", ["phi_oc"], [path])
+        assert str(caught.value) == (
+            f"--free {path}: it sets the sample grid, not the model, so it cannot be fitted"
+        )
+
+
 def test_a_bad_local_sensitivity_parameter_is_a_value_error():
     with pytest.raises(ValueError, match="no such parameter"):
         whiplash.sensitivity(params=["links.neck.mass"])

@@ -111,8 +111,10 @@ pub fn parse_free(text: &str, model: &Model) -> Result<Free, FitError> {
             model: model.name.clone(),
         });
     };
-    if whiplash_spec::model::FLAGS.contains(&path) {
-        return Err(error("a flag is on or off: it cannot be fitted".into()));
+    // what the least-squares Jacobian cannot differentiate is no property of the model to
+    // fit: a flag, the sample grid, a measured pulse's points
+    if let Some(reason) = local::not_differentiable(model, path) {
+        return Err(error(format!("{reason}, so it cannot be fitted")));
     }
     let start = parameter.value;
     let unit = parameter.dimension.si_unit();
@@ -814,6 +816,39 @@ mod tests {
             "no parameter `pivots.oc.spring.twist` in model `four-segment` (see `whiplash params four-segment`)"
         );
         assert!(parse_free("head_restraint.enabled", &model).is_err());
+    }
+
+    #[test]
+    fn what_is_not_a_property_of_the_model_is_refused() {
+        let mut model = model();
+        for (spec, message) in [
+            (
+                "scenario.sample_rate",
+                "--free scenario.sample_rate: it sets the sample grid, not the model, so it \
+                 cannot be fitted",
+            ),
+            (
+                "scenario.duration=100ms:200ms",
+                "--free scenario.duration=100ms:200ms: it sets the sample grid, not the model, \
+                 so it cannot be fitted",
+            ),
+            (
+                "head_restraint.enabled",
+                "--free head_restraint.enabled: it is a flag (0 or 1), so it cannot be fitted",
+            ),
+        ] {
+            assert_eq!(parse_free(spec, &model).unwrap_err().to_string(), message);
+        }
+        // the awareness scales the pivots' springs: a property of the occupant
+        assert!(parse_free("scenario.awareness", &model).is_ok());
+        crate::scenario::measured_pulse(&mut model, &[0.0, 0.05, 0.1], &[0.0, 50.0, 0.0]).unwrap();
+        assert_eq!(
+            parse_free("pulse.table.points.1.acceleration", &model)
+                .unwrap_err()
+                .to_string(),
+            "--free pulse.table.points.1.acceleration: a tabulated pulse's points are data, \
+             not parameters, so it cannot be fitted"
+        );
     }
 
     #[test]

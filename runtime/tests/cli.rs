@@ -781,8 +781,9 @@ fn fit_leaves_an_unidentifiable_parameter_at_its_start() {
     let _ = std::fs::remove_dir_all(&out);
 }
 
-/// A missing or unreadable reference and an unknown parameter path each give one error line
-/// naming the problem, and nothing is written.
+/// A missing or unreadable reference, an unknown parameter path and a parameter that is no
+/// property of the model (the sample grid's) each give one error line naming the problem,
+/// and nothing is written.
 #[test]
 fn fit_says_what_is_wrong_and_writes_nothing() {
     let dir = temp_dir("fit-bad");
@@ -806,6 +807,18 @@ fn fit_says_what_is_wrong_and_writes_nothing() {
             garbage.to_str().unwrap(),
             "pivots.oc.spring.twist",
             "no parameter `pivots.oc.spring.twist` in model `four-segment`",
+        ),
+        (
+            garbage.to_str().unwrap(),
+            "scenario.sample_rate",
+            "--free scenario.sample_rate: it sets the sample grid, not the model, so it cannot \
+             be fitted",
+        ),
+        (
+            garbage.to_str().unwrap(),
+            "scenario.duration",
+            "--free scenario.duration: it sets the sample grid, not the model, so it cannot be \
+             fitted",
         ),
     ];
     for (reference, free, expected) in cases {

@@ -110,7 +110,7 @@ impl Local {
 }
 
 /// Why a parameter cannot be differentiated against, `None` if it can.
-fn not_differentiable(model: &Model, path: &str) -> Option<&'static str> {
+pub(crate) fn not_differentiable(model: &Model, path: &str) -> Option<&'static str> {
     if FLAGS.contains(&path) {
         return Some("it is a flag (0 or 1)");
     }
