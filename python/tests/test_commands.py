@@ -73,6 +73,8 @@ def test_fit_equals_the_command_lines_json(cli, tmp_path):
     theirs = json.loads((tmp_path / "theirs" / "fit.json").read_text())
     assert ours == theirs
     assert abs(ours["parameters"]["pivots.oc.spring.flexion"] - 52) < 1e-3
+    assert ours["converged"] is True
+    assert ours["stop_reason"] in ("gradient_tolerance", "step_tolerance", "objective_tolerance")
 
 
 def test_the_sweep_of_a_sensitivity_study_is_a_sweep(tmp_path):

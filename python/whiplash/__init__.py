@@ -318,11 +318,14 @@ def fit(
     out: Optional[PathLike] = None,
 ) -> Dict[str, Any]:
     """Fit free parameters so the channels match measured curves, as ``whiplash fit`` does
-    (bounded Levenberg-Marquardt); the result as ``fit.json`` holds it.
+    (bounded Levenberg-Marquardt); the result as ``fit.json`` holds it, with why it stopped
+    (``stop_reason``, such as ``"objective_tolerance"`` or ``"no_improving_step"``) and
+    ``converged``, true only for the three convergence tests (see docs/outputs.md).
 
     Args:
         reference, channels: as for ``compare``.
-        free: ``PATH`` or ``PATH=LO:HI`` (bounds with units) each.
+        free: ``PATH`` or ``PATH=LO:HI`` (bounds with units) each, a property of the model
+            (not ``scenario.duration`` or ``scenario.sample_rate``).
         objective: ``"least-squares"`` or ``"iso18571"``.
         max_iterations: the most accepted Levenberg-Marquardt steps.
         out: also write ``fit.json``, ``fitted.yaml`` and the overlays there.

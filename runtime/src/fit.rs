@@ -7,6 +7,7 @@
 //! ([`local::channel_derivatives`]); for the ISO/TS 18571 rating, whose dynamic time warping
 //! and corridors make it piecewise, by central differences through the whole runtime.
 //! The runs of either are in parallel (rayon).
+//! The method stops with a [`StopReason`]: a convergence test met, or why none was.
 
 use crate::compare::{self, ChannelComparison, ChannelPair, Comparison, Reference};
 use crate::equations::Prepared;
@@ -37,9 +38,88 @@ pub const COLUMN_TOLERANCE: f64 = 1e-8;
 /// of its smallest eigenvalue is unidentifiable.
 pub const CONDITION_LIMIT: f64 = 1e12;
 
-/// The fit has converged when a proposed step changes no scaled parameter by more than this
-/// (1, relative to the start value), relative to 1 + the largest scaled parameter.
+/// The step test (MINPACK's `lmder` `xtol`): the fit has converged when the step proposed at
+/// the damping carried over, before any rejection, changes no scaled parameter by more than
+/// this (1, relative to the start value) times 1 + the largest scaled parameter; looser than
+/// MINPACK's √ε ≈ 1.5e-8 because every residual comes from a run at rtol 1e-6.
 pub const STEP_TOLERANCE: f64 = 1e-7;
+
+/// The gradient test (MINPACK's `lmder` `gtol`, SciPy's `least_squares` default value): the
+/// fit has converged when the cosine of the angle between the residuals and every Jacobian
+/// column that a bound does not block is at most this (1); met when r = 0 and at a minimum
+/// on the bounds.
+pub const GRADIENT_TOLERANCE: f64 = 1e-8;
+
+/// The objective test's relative part (MINPACK's `lmder` `ftol`, the relative error desired
+/// in the sum of squares): the fit has converged when the Gauss–Newton step, the largest
+/// decrease the linear model allows, is predicted to reduce ½‖r‖² by at most this fraction
+/// of it (1). Not MINPACK's √ε ≈ 1.5e-8: the runs, at rtol 1e-6, do not give ½‖r‖² better,
+/// and near a minimum the model cannot reach exactly the exact sensitivities' gradient and
+/// the computed objective disagree by a cosine of about 1e-3 (`docs/outputs.md`), a
+/// predicted reduction of about 1e-6.
+pub const OBJECTIVE_TOLERANCE: f64 = 1e-6;
+
+/// The objective test's absolute part (levmar's `eps3` on ‖r‖²): the fit has converged when
+/// ½‖r‖² is at most this (1); for least squares a channel whose relative misfit is about
+/// 1.4e-6 root-mean-square, the runs' own accuracy; for the ISO/TS 18571 objective ratings
+/// within about 1.4e-6 of 1.
+pub const OBJECTIVE_FLOOR: f64 = 1e-12;
+
+/// The damping λ beyond which an iteration stops looking for a decrease (1): the step is
+/// then about 1/λ of the Gauss–Newton step's, long below [`STEP_TOLERANCE`], unless the
+/// Jacobian is broken (not finite).
+pub const DAMPING_LIMIT: f64 = 1e16;
+
+/// Why a fit stopped, as `fit.json`'s `stop_reason` names it; the first three are the
+/// convergence tests.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StopReason {
+    /// The gradient test ([`GRADIENT_TOLERANCE`]) was met: the residuals are orthogonal to
+    /// every column of the Jacobian a bound does not block, or zero.
+    GradientTolerance,
+    /// The step test ([`STEP_TOLERANCE`]) was met: the step proposed before any rejection
+    /// was negligible.
+    StepTolerance,
+    /// The objective test was met: the Gauss–Newton step is predicted to reduce ½‖r‖² by at
+    /// most [`OBJECTIVE_TOLERANCE`] of it, or ½‖r‖² is at most [`OBJECTIVE_FLOOR`].
+    ObjectiveTolerance,
+    /// `max_iterations` steps were accepted without a test being met.
+    IterationLimit,
+    /// No step decreased ½‖r‖²: the damping grew until the step was negligible (or beyond
+    /// [`DAMPING_LIMIT`]) with no convergence test met, and not every trial run failed.
+    NoImprovingStep,
+    /// No step decreased ½‖r‖² because every trial run of the last iteration failed (values
+    /// the model rejects, a solve that fails).
+    EveryTrialRunFailed,
+    /// Every free parameter is unidentifiable: nothing was fitted.
+    NothingIdentifiable,
+}
+
+impl StopReason {
+    /// True for the convergence tests (gradient, step, objective).
+    pub fn converged(self) -> bool {
+        matches!(
+            self,
+            StopReason::GradientTolerance
+                | StopReason::StepTolerance
+                | StopReason::ObjectiveTolerance
+        )
+    }
+
+    /// What it means, for the printed table.
+    pub fn description(self) -> &'static str {
+        match self {
+            StopReason::GradientTolerance => "gradient tolerance met",
+            StopReason::StepTolerance => "step tolerance met",
+            StopReason::ObjectiveTolerance => "objective tolerance met",
+            StopReason::IterationLimit => "iteration limit reached",
+            StopReason::NoImprovingStep => "no step improves the objective",
+            StopReason::EveryTrialRunFailed => "every trial run failed",
+            StopReason::NothingIdentifiable => "no free parameter is identifiable",
+        }
+    }
+}
 
 /// The objective minimised.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
@@ -202,7 +282,9 @@ pub struct FitResult {
     pub iso18571: Ratings,
     /// The accepted Levenberg–Marquardt steps.
     pub iterations: usize,
-    /// True when the stopping rule ([`STEP_TOLERANCE`]) was met within the iterations.
+    /// Why Levenberg–Marquardt stopped.
+    pub stop_reason: StopReason,
+    /// True when it stopped at a convergence test ([`StopReason::converged`]).
     pub converged: bool,
     /// The parameters the channels cannot see, left at their start values.
     pub unidentifiable: Vec<String>,
@@ -403,6 +485,28 @@ impl Problem<'_> {
     }
 }
 
+impl Scaled for Problem<'_> {
+    fn residuals_at(&self, x: &[f64]) -> Result<Vec<f64>, FitError> {
+        Problem::residuals_at(self, x)
+    }
+
+    fn jacobian(&self, x: &[f64], active: &[usize], rows: usize) -> Result<DMatrix<f64>, FitError> {
+        Problem::jacobian(self, x, active, rows)
+    }
+
+    /// An open bound 0 is approached by at most a factor 10 per step.
+    fn project_one(&self, j: usize, value: f64, current: f64) -> f64 {
+        Problem::project_one(self, j, value, current)
+    }
+
+    fn bounds(&self, j: usize) -> (f64, f64) {
+        (
+            self.free[j].lower / self.scale[j],
+            self.free[j].upper / self.scale[j],
+        )
+    }
+}
+
 fn signal_error(reference: &Reference, e: signal::SignalError) -> FitError {
     FitError::Compare(compare::signal_error(&reference.curve.source, e))
 }
@@ -465,31 +569,131 @@ struct Minimum {
     objective: f64,
     /// The accepted steps.
     iterations: usize,
-    /// True when the stopping rule was met.
-    converged: bool,
+    /// Why it stopped.
+    stop: StopReason,
+}
+
+/// What [`levenberg_marquardt`] needs of a problem in scaled parameters x: residuals, their
+/// Jacobian and the bounds.
+trait Scaled {
+    /// The residuals at `x`; an error is a run that failed (a value the model rejects).
+    fn residuals_at(&self, x: &[f64]) -> Result<Vec<f64>, FitError>;
+    /// The Jacobian at `x` in the columns `active`, `rows` rows.
+    fn jacobian(&self, x: &[f64], active: &[usize], rows: usize) -> Result<DMatrix<f64>, FitError>;
+    /// Scaled parameter `j` moved to `value` from `current`, projected onto its bounds.
+    fn project_one(&self, j: usize, value: f64, current: f64) -> f64;
+    /// The bounds of scaled parameter `j`, (LO, HI).
+    fn bounds(&self, j: usize) -> (f64, f64);
+}
+
+/// The first-order view of ½‖r‖² at an iterate, for the gradient and objective tests.
+struct Slope {
+    /// The largest cosine between the residuals and a Jacobian column whose descent direction
+    /// is not blocked, as MINPACK's `lmder` measures the gradient for its `gtol` test; 0 when
+    /// r = 0 or every direction is blocked, NaN when the Jacobian is not finite.
+    cosine: f64,
+    /// The reduction of ½‖r‖² that the Gauss–Newton step in those columns predicts,
+    /// ½·gᵀ(JᵀJ)⁻¹g, a fraction of ½‖r‖² (1); infinite when JᵀJ cannot be factored.
+    predicted: f64,
+}
+
+/// The [`Slope`] at `x` (residuals `r`, their `jacobian` in the columns `active`): a column
+/// is blocked when its parameter sits on a bound that the descent direction −Jᵀr points past.
+fn slope(
+    problem: &impl Scaled,
+    x: &[f64],
+    r: &[f64],
+    jacobian: &DMatrix<f64>,
+    active: &[usize],
+) -> Slope {
+    let residual = DVector::from_column_slice(r);
+    let norm = residual.norm();
+    if norm == 0.0 {
+        return Slope {
+            cosine: 0.0,
+            predicted: 0.0,
+        };
+    }
+    let gradient = jacobian.transpose() * &residual;
+    let free: Vec<usize> = (0..active.len())
+        .filter(|&k| {
+            let (lo, hi) = problem.bounds(active[k]);
+            let x = x[active[k]];
+            !((x <= lo && gradient[k] > 0.0) || (x >= hi && gradient[k] < 0.0))
+        })
+        .collect();
+    let mut cosine = 0.0f64;
+    for &k in &free {
+        let column_norm = jacobian.column(k).norm();
+        if column_norm > 0.0 || column_norm.is_nan() {
+            // NaN (a broken Jacobian) propagates, so no test is met on it
+            let c = gradient[k].abs() / (column_norm * norm);
+            cosine = if c.is_nan() { f64::NAN } else { cosine.max(c) };
+        }
+    }
+    let columns = DMatrix::from_fn(r.len(), free.len(), |i, k| jacobian[(i, free[k])]);
+    let g = DVector::from_fn(free.len(), |k, _| gradient[free[k]]);
+    let mut normal = columns.transpose() * &columns;
+    let floor = normal.diagonal().max() * 1e-12;
+    for k in 0..free.len() {
+        normal[(k, k)] = normal[(k, k)].max(floor);
+    }
+    let predicted = match normal.cholesky() {
+        Some(cholesky) => 0.5 * g.dot(&cholesky.solve(&g)) / (0.5 * norm * norm),
+        None if free.is_empty() => 0.0,
+        None => f64::INFINITY,
+    };
+    Slope { cosine, predicted }
 }
 
 /// Projected Levenberg–Marquardt in the columns `active` from `x` (residuals `r`, their
-/// `jacobian` in those columns, ½‖r‖² = `f`), as [`fit`] describes it.
+/// `jacobian` in those columns), at most `max_iterations` accepted steps, as [`fit`]
+/// describes it; it stops at the first of the tests [`StopReason`] lists that is met.
 fn levenberg_marquardt(
-    problem: &Problem<'_>,
+    problem: &impl Scaled,
     mut x: Vec<f64>,
     mut r: Vec<f64>,
     mut jacobian: DMatrix<f64>,
     active: &[usize],
-    f: f64,
+    max_iterations: usize,
 ) -> Result<Minimum, FitError> {
-    let settings = problem.settings;
-    let mut f = f;
+    let mut f = half_square(&r);
     let mut lambda = 1e-3;
-    let (mut iterations, mut converged) = (0, active.is_empty());
-    while !converged && iterations < settings.max_iterations {
+    let mut iterations = 0;
+    let stop = loop {
+        if active.is_empty() {
+            break StopReason::NothingIdentifiable;
+        }
+        let Slope { cosine, predicted } = slope(problem, &x, &r, &jacobian, active);
+        if cosine <= GRADIENT_TOLERANCE {
+            break StopReason::GradientTolerance;
+        }
+        if f <= OBJECTIVE_FLOOR || predicted <= OBJECTIVE_TOLERANCE {
+            break StopReason::ObjectiveTolerance;
+        }
+        if iterations >= max_iterations {
+            break StopReason::IterationLimit;
+        }
         let residual = DVector::from_column_slice(&r);
         let gradient = jacobian.transpose() * &residual;
         let normal = jacobian.transpose() * &jacobian;
         let diagonal_floor = normal.diagonal().max() * 1e-12;
-        let mut accepted = false;
-        while !accepted {
+        // the trials of this iteration that did not decrease ½‖r‖², and those whose run failed
+        let (mut rejected, mut failed) = (0, 0);
+        // the last rejected trial and whether its run failed: an open bound's limit can make
+        // the next the same point, which need not run again
+        let mut previous: Option<(Vec<f64>, bool)> = None;
+        let stalled = |rejected, failed| {
+            if rejected > 0 && failed == rejected {
+                StopReason::EveryTrialRunFailed
+            } else {
+                StopReason::NoImprovingStep
+            }
+        };
+        let accepted = loop {
+            if lambda > DAMPING_LIMIT {
+                break Err(stalled(rejected, failed));
+            }
             let mut damped = normal.clone();
             for k in 0..active.len() {
                 damped[(k, k)] += lambda * normal[(k, k)].max(diagonal_floor);
@@ -499,42 +703,75 @@ fn levenberg_marquardt(
                 continue;
             };
             let step = cholesky.solve(&(-&gradient));
+            if step.iter().any(|v| !v.is_finite()) {
+                lambda *= 10.0;
+                continue;
+            }
             let mut trial = x.clone();
             for (k, &j) in active.iter().enumerate() {
                 trial[j] = problem.project_one(j, x[j] + step[k], x[j]);
             }
+            // the step's size, but for what a bound it sits on blocks: the limit of an open
+            // bound does not shrink it, so a parameter creeping towards 0 has not converged
             let size = active
                 .iter()
-                .map(|&j| (trial[j] - x[j]).abs())
+                .enumerate()
+                .map(|(k, &j)| {
+                    let (lo, hi) = problem.bounds(j);
+                    let blocked = (x[j] <= lo && step[k] < 0.0) || (x[j] >= hi && step[k] > 0.0);
+                    if blocked { 0.0 } else { step[k].abs() }
+                })
                 .fold(0.0, f64::max);
             let largest = x.iter().fold(0.0, |m: f64, v| m.max(v.abs()));
             if size <= STEP_TOLERANCE * (1.0 + largest) {
-                converged = true;
-                break;
+                // the step at the damping carried over, before any rejection, is negligible:
+                // x is where the method leads; after rejections, the damping made it so
+                break Err(if rejected == 0 {
+                    StopReason::StepTolerance
+                } else {
+                    stalled(rejected, failed)
+                });
             }
-            // A run that fails (a value the model rejects) counts as no decrease.
-            match problem.residuals_at(&trial) {
-                Ok(trial_r) if half_square(&trial_r) < f => {
-                    f = half_square(&trial_r);
-                    (x, r) = (trial, trial_r);
-                    lambda = (lambda / 10.0).max(1e-12);
-                    accepted = true;
+            if let Some((point, run_failed)) = &previous {
+                if *point == trial {
+                    failed += usize::from(*run_failed);
+                    rejected += 1;
+                    lambda *= 10.0;
+                    continue;
                 }
-                _ => lambda *= 10.0,
             }
-        }
-        if accepted {
-            iterations += 1;
-            if iterations < settings.max_iterations {
-                jacobian = problem.jacobian(&x, active, r.len())?;
-            }
-        }
-    }
+            // A run that fails (a value the model rejects), or whose Jacobian's runs fail,
+            // counts as no decrease.
+            let result = problem.residuals_at(&trial);
+            let run_failed = match result {
+                Ok(trial_r) if half_square(&trial_r) < f => {
+                    // at the iteration limit too, so that a last step that converged says so
+                    match problem.jacobian(&trial, active, trial_r.len()) {
+                        Ok(trial_jacobian) => break Ok((trial, trial_r, trial_jacobian)),
+                        Err(_) => true,
+                    }
+                }
+                Ok(_) => false,
+                Err(_) => true,
+            };
+            failed += usize::from(run_failed);
+            previous = Some((trial, run_failed));
+            rejected += 1;
+            lambda *= 10.0;
+        };
+        (x, r, jacobian) = match accepted {
+            Ok(accepted) => accepted,
+            Err(stop) => break stop,
+        };
+        f = half_square(&r);
+        lambda = (lambda / 10.0).max(1e-12);
+        iterations += 1;
+    };
     Ok(Minimum {
         x,
         objective: f,
         iterations,
-        converged,
+        stop,
     })
 }
 
@@ -545,8 +782,9 @@ fn levenberg_marquardt(
 /// The parameters are scaled by their start values (by HI − LO, or 1, for a start of 0).
 /// Levenberg–Marquardt: each iteration solves (JᵀJ + λ·diag(JᵀJ)) δ = −Jᵀr by Cholesky
 /// (nalgebra), projects x + δ onto the bounds and accepts it when ½‖r‖² decreases (λ/10),
-/// else retries with λ·10; it stops, converged, when a proposed step is below
-/// [`STEP_TOLERANCE`]. The Jacobian is exact for least squares, by central differences
+/// else retries with λ·10 (a trial whose run or Jacobian fails counts as no decrease); it
+/// stops at the first test [`StopReason`] lists that is met, converged only at the gradient,
+/// objective and step tests. The Jacobian is exact for least squares, by central differences
 /// ([`FD_STEP`]) for the ISO/TS 18571 objective. Parameters the start Jacobian cannot identify
 /// ([`identifiable`]) are left at their start values and listed.
 pub fn fit(
@@ -630,8 +868,8 @@ pub fn fit(
         x,
         objective: f,
         iterations,
-        converged,
-    } = levenberg_marquardt(&problem, x, r, jacobian, &active, start_objective)?;
+        stop,
+    } = levenberg_marquardt(&problem, x, r, jacobian, &active, settings.max_iterations)?;
     let fitted = problem.model(&x)?;
     let end_curves = run_curves(fitted.clone(), settings)?;
     let comparison = |curves: &[Curve]| -> Result<Comparison, FitError> {
@@ -674,7 +912,8 @@ pub fn fit(
             end: overall(&end_comparison),
         },
         iterations,
-        converged,
+        stop_reason: stop,
+        converged: stop.converged(),
         unidentifiable,
         free: free.to_vec(),
         model: fitted,
@@ -755,7 +994,7 @@ pub fn table(result: &FitResult) -> String {
     }
     let _ = writeln!(
         out,
-        "objective {:.6e} -> {:.6e} in {} iterations ({})",
+        "objective {:.6e} -> {:.6e} in {} iterations ({}: {})",
         result.objective.start,
         result.objective.end,
         result.iterations,
@@ -763,7 +1002,8 @@ pub fn table(result: &FitResult) -> String {
             "converged"
         } else {
             "not converged"
-        }
+        },
+        result.stop_reason.description()
     );
     for (channel, start) in &result.iso18571.start {
         let end = result
@@ -849,6 +1089,264 @@ mod tests {
             "--free pulse.table.points.1.acceleration: a tabulated pulse's points are data, \
              not parameters, so it cannot be fitted"
         );
+    }
+
+    /// A problem given by its residuals and Jacobian in closed form, with bounds; `None` from
+    /// `residuals` is a run that fails.
+    struct Analytic {
+        residuals: fn(&[f64]) -> Option<Vec<f64>>,
+        jacobian: fn(&[f64]) -> DMatrix<f64>,
+        lower: Vec<f64>,
+        upper: Vec<f64>,
+    }
+
+    impl Scaled for Analytic {
+        fn residuals_at(&self, x: &[f64]) -> Result<Vec<f64>, FitError> {
+            (self.residuals)(x).ok_or_else(|| FitError::Fitted("the run failed".into()))
+        }
+
+        fn jacobian(
+            &self,
+            x: &[f64],
+            active: &[usize],
+            rows: usize,
+        ) -> Result<DMatrix<f64>, FitError> {
+            let all = (self.jacobian)(x);
+            Ok(DMatrix::from_fn(rows, active.len(), |i, k| {
+                all[(i, active[k])]
+            }))
+        }
+
+        fn project_one(&self, j: usize, value: f64, _current: f64) -> f64 {
+            value.clamp(self.lower[j], self.upper[j])
+        }
+
+        fn bounds(&self, j: usize) -> (f64, f64) {
+            (self.lower[j], self.upper[j])
+        }
+    }
+
+    impl Analytic {
+        fn unbounded(
+            n: usize,
+            residuals: fn(&[f64]) -> Option<Vec<f64>>,
+            jacobian: fn(&[f64]) -> DMatrix<f64>,
+        ) -> Analytic {
+            Analytic {
+                residuals,
+                jacobian,
+                lower: vec![f64::NEG_INFINITY; n],
+                upper: vec![f64::INFINITY; n],
+            }
+        }
+
+        /// Levenberg–Marquardt from `x` in every column.
+        fn solve(&self, x: &[f64], max_iterations: usize) -> Minimum {
+            let active: Vec<usize> = (0..x.len()).collect();
+            let r = (self.residuals)(x).unwrap();
+            let jacobian = self.jacobian(x, &active, r.len()).unwrap();
+            levenberg_marquardt(self, x.to_vec(), r, jacobian, &active, max_iterations).unwrap()
+        }
+    }
+
+    /// Rosenbrock's function as least squares, r = (10·(x₁ − x₀²), 1 − x₀), whose one
+    /// minimum is r = 0 at (1, 1).
+    fn rosenbrock() -> Analytic {
+        Analytic::unbounded(
+            2,
+            |x| Some(vec![10.0 * (x[1] - x[0] * x[0]), 1.0 - x[0]]),
+            |x| DMatrix::from_row_slice(2, 2, &[-20.0 * x[0], 10.0, -1.0, 0.0]),
+        )
+    }
+
+    #[test]
+    fn a_zero_residual_problem_converges_to_its_solution() {
+        let minimum = rosenbrock().solve(&[-1.2, 1.0], 100);
+        assert!(minimum.stop.converged(), "{:?}", minimum.stop);
+        assert!(
+            (minimum.x[0] - 1.0).abs() < 1e-5 && (minimum.x[1] - 1.0).abs() < 1e-5,
+            "{:?}",
+            minimum.x
+        );
+    }
+
+    /// r = (x − 1, x − 3), whose least-squares solution is x = 2, with ½‖r‖² = 1 + d² at
+    /// x = 2 + d, of which the Gauss–Newton step takes d².
+    fn straddled() -> Analytic {
+        Analytic::unbounded(
+            1,
+            |x| Some(vec![x[0] - 1.0, x[0] - 3.0]),
+            |_| DMatrix::from_element(2, 1, 1.0),
+        )
+    }
+
+    #[test]
+    fn a_residual_orthogonal_to_the_jacobian_is_the_gradient_tolerance() {
+        // at x = 2, r = (1, −1) ⟂ (1, 1)
+        let minimum = straddled().solve(&[2.0], 50);
+        assert_eq!(minimum.stop, StopReason::GradientTolerance);
+        assert_eq!((minimum.x[0], minimum.objective), (2.0, 1.0));
+    }
+
+    #[test]
+    fn a_flat_objective_is_the_objective_tolerance() {
+        // at x = 2 + 5e-4 the best step would take (5e-4)² = 2.5e-7 of ½‖r‖²: below 1e-6
+        let minimum = straddled().solve(&[2.0005], 50);
+        assert_eq!(minimum.stop, StopReason::ObjectiveTolerance);
+        assert_eq!((minimum.x[0], minimum.iterations), (2.0005, 0));
+        // from afar it stops where d² ≤ 1e-6 (1 + d²)
+        let minimum = straddled().solve(&[10.0], 50);
+        assert!(minimum.stop.converged(), "{:?}", minimum.stop);
+        assert!((minimum.x[0] - 2.0).abs() <= 1e-3, "{:?}", minimum.x);
+        assert!(minimum.iterations >= 1);
+    }
+
+    #[test]
+    fn a_minimum_on_a_bound_is_the_gradient_tolerance() {
+        // r = x − 3 on [0, 1]: the descent direction points past HI = 1
+        let problem = Analytic {
+            lower: vec![0.0],
+            upper: vec![1.0],
+            ..Analytic::unbounded(
+                1,
+                |x| Some(vec![x[0] - 3.0]),
+                |_| DMatrix::from_element(1, 1, 1.0),
+            )
+        };
+        let minimum = problem.solve(&[0.5], 50);
+        assert_eq!(minimum.stop, StopReason::GradientTolerance);
+        assert_eq!(minimum.x, [1.0]);
+    }
+
+    #[test]
+    fn a_negligible_first_step_is_the_step_tolerance() {
+        // r = 10⁶·(x − 1) from 1 + 10⁻⁸: ½‖r‖² = 5e-5 is above the floor, the Gauss–Newton
+        // model still promises all of it, but the step is 10⁻⁸
+        let problem = Analytic::unbounded(
+            1,
+            |x| Some(vec![1e6 * (x[0] - 1.0)]),
+            |_| DMatrix::from_element(1, 1, 1e6),
+        );
+        let minimum = problem.solve(&[1.0 + 1e-8], 50);
+        assert_eq!(minimum.stop, StopReason::StepTolerance);
+        assert_eq!(minimum.iterations, 0);
+    }
+
+    #[test]
+    fn the_iteration_limit_is_not_convergence() {
+        let minimum = rosenbrock().solve(&[-1.2, 1.0], 1);
+        assert_eq!(minimum.stop, StopReason::IterationLimit);
+        assert!(!minimum.stop.converged());
+        assert_eq!(minimum.iterations, 1);
+    }
+
+    #[test]
+    fn a_jacobian_that_points_uphill_finds_no_improving_step() {
+        // r = x − 3 with the sign of its derivative wrong: every step raises ½‖r‖², until the
+        // damping has made the step negligible
+        let problem = Analytic::unbounded(
+            1,
+            |x| Some(vec![x[0] - 3.0]),
+            |_| DMatrix::from_element(1, 1, -1.0),
+        );
+        let minimum = problem.solve(&[0.0], 50);
+        assert_eq!(minimum.stop, StopReason::NoImprovingStep);
+        assert!(!minimum.stop.converged());
+        assert_eq!((minimum.x[0], minimum.iterations), (0.0, 0));
+    }
+
+    #[test]
+    fn a_broken_jacobian_finds_no_improving_step() {
+        let problem = Analytic::unbounded(
+            1,
+            |x| Some(vec![x[0] - 3.0]),
+            |_| DMatrix::from_element(1, 1, f64::NAN),
+        );
+        let minimum = problem.solve(&[0.0], 50);
+        assert_eq!(minimum.stop, StopReason::NoImprovingStep);
+        assert_eq!(minimum.x, [0.0]);
+    }
+
+    #[test]
+    fn runs_that_fail_everywhere_but_the_start_stop_the_fit() {
+        let problem = Analytic::unbounded(
+            1,
+            |x| (x[0] == 0.0).then(|| vec![x[0] - 3.0]),
+            |_| DMatrix::from_element(1, 1, 1.0),
+        );
+        let minimum = problem.solve(&[0.0], 50);
+        assert_eq!(minimum.stop, StopReason::EveryTrialRunFailed);
+        assert!(!minimum.stop.converged());
+        assert_eq!(minimum.x, [0.0]);
+        // the uphill steps fail to run below x = −1 and raise ½‖r‖² above it: no improving step
+        let mixed = Analytic::unbounded(
+            1,
+            |x| (x[0] >= -1.0).then(|| vec![x[0] - 3.0]),
+            |_| DMatrix::from_element(1, 1, -1.0),
+        );
+        let minimum = mixed.solve(&[0.0], 50);
+        assert_eq!(minimum.stop, StopReason::NoImprovingStep);
+        assert_eq!(minimum.x, [0.0]);
+    }
+
+    #[test]
+    fn nothing_to_fit_is_nothing_identifiable() {
+        let problem = rosenbrock();
+        let x = [-1.2, 1.0];
+        let r = (problem.residuals)(&x).unwrap();
+        let minimum =
+            levenberg_marquardt(&problem, x.to_vec(), r, DMatrix::zeros(2, 0), &[], 50).unwrap();
+        assert_eq!(minimum.stop, StopReason::NothingIdentifiable);
+        assert!(!minimum.stop.converged());
+        assert_eq!((minimum.x, minimum.iterations), (x.to_vec(), 0));
+    }
+
+    /// The stop reasons as docs/outputs.md's fit.json section lists them: name and whether it
+    /// is convergence.
+    fn documented_stop_reasons() -> Vec<(String, bool)> {
+        let docs = include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/outputs.md"));
+        let section = docs.split("\n## `fit.json`\n").nth(1).unwrap();
+        let section = section.split("\n## ").next().unwrap();
+        let mut reasons: Vec<(String, bool)> = section
+            .lines()
+            .filter_map(|line| {
+                let cells: Vec<&str> = line.split('|').map(str::trim).collect();
+                match cells.as_slice() {
+                    ["", name, converged @ ("yes" | "no"), _, ""] => {
+                        Some((name.trim_matches('`').to_string(), *converged == "yes"))
+                    }
+                    _ => None,
+                }
+            })
+            .collect();
+        reasons.sort();
+        reasons
+    }
+
+    #[test]
+    fn every_stop_reason_is_documented_with_whether_it_converged() {
+        let mut ours: Vec<(String, bool)> = [
+            StopReason::GradientTolerance,
+            StopReason::StepTolerance,
+            StopReason::ObjectiveTolerance,
+            StopReason::IterationLimit,
+            StopReason::NoImprovingStep,
+            StopReason::EveryTrialRunFailed,
+            StopReason::NothingIdentifiable,
+        ]
+        .iter()
+        .map(|s| {
+            let name = serde_json::to_value(s)
+                .unwrap()
+                .as_str()
+                .unwrap()
+                .to_string();
+            (name, s.converged())
+        })
+        .collect();
+        ours.sort();
+        assert_eq!(ours.len(), 7);
+        assert_eq!(documented_stop_reasons(), ours);
     }
 
     #[test]

@@ -585,6 +585,18 @@ fn fit_json(dir: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(dir.join("fit.json")).unwrap()).unwrap()
 }
 
+/// The stop reasons of fit.json that are convergence tests (docs/outputs.md).
+const CONVERGED: [&str; 3] = [
+    "gradient_tolerance",
+    "step_tolerance",
+    "objective_tolerance",
+];
+
+/// fit.json's stop reason.
+fn stop_reason(json: &serde_json::Value) -> &str {
+    json["stop_reason"].as_str().unwrap()
+}
+
 /// A twin experiment: the default model with two stiffnesses moved (OC flexion ×1.3, C7-T1
 /// extension ×0.75) is the reference, and the fit from the default values recovers both.
 #[test]
@@ -645,6 +657,8 @@ fn fit_recovers_the_parameters_of_a_twin_experiment() {
         );
     }
     assert_eq!(json["converged"], true, "{json}");
+    assert!(CONVERGED.contains(&stop_reason(&json)), "{json}");
+    assert!(stdout.contains("(converged: "), "{stdout}");
     assert_eq!(json["unidentifiable"], serde_json::json!([]));
     let iterations = json["iterations"].as_u64().unwrap();
     assert!((1..50).contains(&iterations), "{iterations}");
@@ -732,7 +746,8 @@ fn fit_by_the_iso18571_rating_recovers_a_twin_parameter() {
 }
 
 /// Without the head restraint no channel sees its stiffness: it is reported and left at its
-/// start value while the other parameter is fitted.
+/// start value while the other parameter is fitted; free alone, nothing is fitted and the fit
+/// has not converged.
 #[test]
 fn fit_leaves_an_unidentifiable_parameter_at_its_start() {
     let reference = twin_reference(
@@ -777,8 +792,92 @@ fn fit_leaves_an_unidentifiable_parameter_at_its_start() {
         .as_f64()
         .unwrap();
     assert!(((flexion - 52.0) / 52.0).abs() < 1e-3, "{flexion}");
-    let _ = std::fs::remove_dir_all(&reference);
-    let _ = std::fs::remove_dir_all(&out);
+    assert!(CONVERGED.contains(&stop_reason(&json)), "{json}");
+    let alone = temp_dir("fit-blind-alone");
+    let (ok, stdout, stderr) = whiplash(&[
+        "fit",
+        "--reference",
+        reference.join("channels.csv").to_str().unwrap(),
+        "--channel",
+        "phi_oc",
+        "--free",
+        "head_restraint.stiffness",
+        "--no-head-restraint",
+        "--set",
+        "scenario.duration=150ms",
+        "--out",
+        alone.to_str().unwrap(),
+    ]);
+    assert!(ok, "{stderr}");
+    let json = fit_json(&alone);
+    assert_eq!(json["converged"], false, "{json}");
+    assert_eq!(stop_reason(&json), "nothing_identifiable", "{json}");
+    assert!(
+        stdout.contains("(not converged: no free parameter is identifiable)"),
+        "{stdout}"
+    );
+    assert_eq!(json["iterations"], 0, "{json}");
+    assert_eq!(json["objective"]["start"], json["objective"]["end"]);
+    for dir in [reference, out, alone] {
+        let _ = std::fs::remove_dir_all(dir);
+    }
+}
+
+/// A reference the model cannot follow: its own phi_oc with the sign flipped. The closer the
+/// head's inertia gets to 0 the less it moves, so the fit drives it towards the open bound 0,
+/// ten times smaller each step, until nothing improves; that is no convergence, and fit.json
+/// says why it stopped.
+#[test]
+fn fit_of_a_reference_the_model_cannot_follow_does_not_converge() {
+    let run = twin_reference("fit-unfollowable-run", &["--set", "scenario.duration=80ms"]);
+    let csv = std::fs::read_to_string(run.join("channels.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let column = header.iter().position(|h| *h == "phi_oc [deg]").unwrap();
+    let mut flipped = String::from("t [s],phi_oc [deg]\n");
+    for line in lines {
+        let values: Vec<&str> = line.split(',').collect();
+        let phi: f64 = values[column].parse().unwrap();
+        flipped.push_str(&format!("{},{}\n", values[0], -phi));
+    }
+    let reference = run.join("flipped.csv");
+    std::fs::write(&reference, flipped).unwrap();
+    let out = temp_dir("fit-unfollowable");
+    let (ok, stdout, stderr) = whiplash(&[
+        "fit",
+        "--reference",
+        reference.to_str().unwrap(),
+        "--channel",
+        "phi_oc",
+        "--free",
+        "bodies.head.inertia",
+        "--set",
+        "scenario.duration=80ms",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(ok, "{stderr}");
+    let json = fit_json(&out);
+    assert_eq!(json["converged"], false, "{json}");
+    assert!(stdout.contains("(not converged: "), "{stdout}");
+    assert!(
+        [
+            "iteration_limit",
+            "no_improving_step",
+            "every_trial_run_failed"
+        ]
+        .contains(&stop_reason(&json)),
+        "{json}"
+    );
+    let inertia = json["parameters"]["bodies.head.inertia"].as_f64().unwrap();
+    assert!(inertia > 0.0 && inertia < 0.035e-6, "{json}");
+    assert!(
+        json["iso18571"]["end"]["phi_oc"].as_f64().unwrap() < 0.5,
+        "{json}"
+    );
+    for dir in [run, out] {
+        let _ = std::fs::remove_dir_all(dir);
+    }
 }
 
 /// A missing or unreadable reference, an unknown parameter path and a parameter that is no
