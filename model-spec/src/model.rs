@@ -323,6 +323,9 @@ pub struct Parameter {
     pub value: f64,
     /// Its dimension.
     pub dimension: Dimension,
+    /// Whether it is a flag, 1 on and 0 off (`head_restraint.enabled`): it takes no other
+    /// value, so it is neither differentiated nor fitted.
+    pub flag: bool,
 }
 
 /// Why a parameter could not be set.
@@ -354,8 +357,21 @@ pub enum ParameterError {
     },
 }
 
-/// The parameters that are flags in the model: 1 on, 0 off.
-pub const FLAGS: [&str; 1] = ["head_restraint.enabled"];
+/// What the parameter visitor calls for each parameter: its path, value and dimension, and
+/// whether it is a flag (1 on, 0 off).
+struct Visitor<'v>(&'v mut dyn FnMut(String, &mut f64, Dimension, bool));
+
+impl Visitor<'_> {
+    /// A quantity.
+    fn value(&mut self, path: String, value: &mut f64, dimension: Dimension) {
+        (self.0)(path, value, dimension, false);
+    }
+
+    /// A flag, 1 on and 0 off.
+    fn flag(&mut self, path: String, value: &mut f64) {
+        (self.0)(path, value, Dimension::NONE, true);
+    }
+}
 
 impl Model {
     /// Every numeric value of the model, in a fixed order: gravity, links, pivots, bodies,
@@ -363,11 +379,12 @@ impl Model {
     pub fn parameters(&self) -> Vec<Parameter> {
         let mut out = Vec::new();
         self.clone()
-            .visit_parameters(&mut |path, value, dimension| {
+            .visit_parameters(&mut |path, value, dimension, flag| {
                 out.push(Parameter {
                     path,
                     value: *value,
                     dimension,
+                    flag,
                 })
             });
         out
@@ -381,26 +398,25 @@ impl Model {
                 value,
             });
         }
-        if FLAGS.contains(&path) && value != 0.0 && value != 1.0 {
-            return Err(ParameterError::NotAFlag {
-                path: path.to_string(),
-                value,
-            });
-        }
-        let mut found = false;
-        self.visit_parameters(&mut |p, v, _| {
+        let mut found = None;
+        self.visit_parameters(&mut |p, v, _, flag| {
             if p == path {
-                *v = value;
-                found = true;
+                if !flag || value == 0.0 || value == 1.0 {
+                    *v = value;
+                }
+                found = Some(flag);
             }
         });
-        if found {
-            Ok(())
-        } else {
-            Err(ParameterError::Unknown {
+        match found {
+            Some(true) if value != 0.0 && value != 1.0 => Err(ParameterError::NotAFlag {
+                path: path.to_string(),
+                value,
+            }),
+            Some(_) => Ok(()),
+            None => Err(ParameterError::Unknown {
                 path: path.to_string(),
                 model: self.name.clone(),
-            })
+            }),
         }
     }
 
@@ -412,69 +428,70 @@ impl Model {
             .map(|p| p.dimension)
     }
 
-    fn visit_parameters(&mut self, visit: &mut dyn FnMut(String, &mut f64, Dimension)) {
+    fn visit_parameters(&mut self, visit: &mut dyn FnMut(String, &mut f64, Dimension, bool)) {
         use Dimension as D;
-        visit("gravity".into(), &mut self.gravity, D::ACCELERATION);
+        let mut visit = Visitor(visit);
+        visit.value("gravity".into(), &mut self.gravity, D::ACCELERATION);
         for link in &mut self.links {
             let at = |field: &str| format!("links.{}.{field}", link.name);
-            visit(at("mass"), &mut link.mass, D::MASS);
-            visit(at("length"), &mut link.length, D::LENGTH);
-            visit(at("cg"), &mut link.cg, D::LENGTH);
-            visit(at("inertia"), &mut link.inertia, D::INERTIA);
-            visit(at("angle"), &mut link.angle, D::ANGLE);
+            visit.value(at("mass"), &mut link.mass, D::MASS);
+            visit.value(at("length"), &mut link.length, D::LENGTH);
+            visit.value(at("cg"), &mut link.cg, D::LENGTH);
+            visit.value(at("inertia"), &mut link.inertia, D::INERTIA);
+            visit.value(at("angle"), &mut link.angle, D::ANGLE);
         }
         for pivot in &mut self.pivots {
             let at = |field: &str| format!("pivots.{}.{field}", pivot.name);
             match &mut pivot.spring {
                 Spring::Bilinear { flexion, extension } => {
-                    visit(at("spring.flexion"), flexion, D::ROTATIONAL_STIFFNESS);
-                    visit(at("spring.extension"), extension, D::ROTATIONAL_STIFFNESS);
+                    visit.value(at("spring.flexion"), flexion, D::ROTATIONAL_STIFFNESS);
+                    visit.value(at("spring.extension"), extension, D::ROTATIONAL_STIFFNESS);
                 }
                 Spring::Table { points } => {
                     for (i, (angle, moment)) in points.iter_mut().enumerate() {
-                        visit(at(&format!("spring.table.{i}.rotation")), angle, D::ANGLE);
-                        visit(at(&format!("spring.table.{i}.moment")), moment, D::MOMENT);
+                        visit.value(at(&format!("spring.table.{i}.rotation")), angle, D::ANGLE);
+                        visit.value(at(&format!("spring.table.{i}.moment")), moment, D::MOMENT);
                     }
                 }
             }
-            visit(at("damping"), &mut pivot.damping, D::ROTATIONAL_DAMPING);
+            visit.value(at("damping"), &mut pivot.damping, D::ROTATIONAL_DAMPING);
             if let Some(neutral) = &mut pivot.neutral {
-                visit(at("neutral"), neutral, D::ANGLE);
+                visit.value(at("neutral"), neutral, D::ANGLE);
             }
         }
         for body in &mut self.bodies {
             let at = |field: &str| format!("bodies.{}.{field}", body.name);
-            visit(at("mass"), &mut body.mass, D::MASS);
-            visit(at("inertia"), &mut body.inertia, D::INERTIA);
-            visit(at("offset_along"), &mut body.offset_along, D::LENGTH);
-            visit(at("offset_normal"), &mut body.offset_normal, D::LENGTH);
+            visit.value(at("mass"), &mut body.mass, D::MASS);
+            visit.value(at("inertia"), &mut body.inertia, D::INERTIA);
+            visit.value(at("offset_along"), &mut body.offset_along, D::LENGTH);
+            visit.value(at("offset_normal"), &mut body.offset_normal, D::LENGTH);
         }
         if let Some(hr) = &mut self.head_restraint {
-            visit(
+            visit.value(
                 "head_restraint.head_radius".into(),
                 &mut hr.head_radius,
                 D::LENGTH,
             );
-            visit("head_restraint.backset".into(), &mut hr.backset, D::LENGTH);
-            visit(
+            visit.value("head_restraint.backset".into(), &mut hr.backset, D::LENGTH);
+            visit.value(
                 "head_restraint.stiffness".into(),
                 &mut hr.stiffness,
                 D::STIFFNESS,
             );
-            visit(
+            visit.value(
                 "head_restraint.damping".into(),
                 &mut hr.damping,
                 D::HUNT_CROSSLEY_DAMPING,
             );
             // A flag in the model, a 1/0 factor on the restraint force in the equations.
             let mut enabled = f64::from(u8::from(hr.enabled));
-            visit("head_restraint.enabled".into(), &mut enabled, D::NONE);
+            visit.flag("head_restraint.enabled".into(), &mut enabled);
             hr.enabled = enabled != 0.0;
         }
         match &mut self.pulse {
             Pulse::HalfSine { delta_v, duration } => {
-                visit("pulse.half_sine.delta_v".into(), delta_v, D::SPEED);
-                visit("pulse.half_sine.duration".into(), duration, D::TIME);
+                visit.value("pulse.half_sine.delta_v".into(), delta_v, D::SPEED);
+                visit.value("pulse.half_sine.duration".into(), duration, D::TIME);
             }
             Pulse::TwoVehicle {
                 bullet_mass,
@@ -482,14 +499,14 @@ impl Model {
                 bullet_speed,
                 bumper_stiffness,
             } => {
-                visit("pulse.two_vehicle.bullet_mass".into(), bullet_mass, D::MASS);
-                visit("pulse.two_vehicle.target_mass".into(), target_mass, D::MASS);
-                visit(
+                visit.value("pulse.two_vehicle.bullet_mass".into(), bullet_mass, D::MASS);
+                visit.value("pulse.two_vehicle.target_mass".into(), target_mass, D::MASS);
+                visit.value(
                     "pulse.two_vehicle.bullet_speed".into(),
                     bullet_speed,
                     D::SPEED,
                 );
-                visit(
+                visit.value(
                     "pulse.two_vehicle.bumper_stiffness".into(),
                     bumper_stiffness,
                     D::STIFFNESS,
@@ -497,8 +514,8 @@ impl Model {
             }
             Pulse::Table { points, .. } => {
                 for (i, (t, a)) in points.iter_mut().enumerate() {
-                    visit(format!("pulse.table.points.{i}.time"), t, D::TIME);
-                    visit(
+                    visit.value(format!("pulse.table.points.{i}.time"), t, D::TIME);
+                    visit.value(
                         format!("pulse.table.points.{i}.acceleration"),
                         a,
                         D::ACCELERATION,
@@ -507,13 +524,13 @@ impl Model {
             }
         }
         let s = &mut self.scenario;
-        visit("scenario.duration".into(), &mut s.duration, D::TIME);
-        visit(
+        visit.value("scenario.duration".into(), &mut s.duration, D::TIME);
+        visit.value(
             "scenario.sample_rate".into(),
             &mut s.sample_rate,
             D::FREQUENCY,
         );
-        visit("scenario.awareness".into(), &mut s.awareness, D::NONE);
+        visit.value("scenario.awareness".into(), &mut s.awareness, D::NONE);
     }
 
     /// The index of the head body: the head restraint's body, or else the body named `head`.

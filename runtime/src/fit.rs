@@ -111,7 +111,7 @@ pub fn parse_free(text: &str, model: &Model) -> Result<Free, FitError> {
             model: model.name.clone(),
         });
     };
-    if whiplash_spec::model::FLAGS.contains(&path) {
+    if parameter.flag {
         return Err(error("a flag is on or off: it cannot be fitted".into()));
     }
     let start = parameter.value;

@@ -287,7 +287,12 @@ fn tangents_match_finite_differences() {
         let interpreted = Interpreted::new(&model).unwrap();
         let (n, nc) = (model.links.len(), d.layout().channels.len());
         let p0 = d.parameters();
-        let flags = whiplash_spec::model::FLAGS;
+        let flags: Vec<String> = model
+            .parameters()
+            .into_iter()
+            .filter(|p| p.flag)
+            .map(|p| p.path)
+            .collect();
         let mut checked = 0;
         while checked < 20 {
             let (a_v, q, qd) = random_state(&mut rng, &model);
@@ -309,7 +314,7 @@ fn tangents_match_finite_differences() {
                 .iter()
                 .zip(&p0)
                 .map(|(path, &v)| {
-                    let scale = if flags.contains(&path.as_str()) {
+                    let scale = if flags.contains(path) {
                         0.0
                     } else {
                         v.abs().max(1e-3)

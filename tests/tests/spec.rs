@@ -225,7 +225,7 @@ fn parameters_can_be_set() {
                 Some(parameter.dimension)
             );
             let mut changed = model.clone();
-            let value = if whiplash_spec::model::FLAGS.contains(&parameter.path.as_str()) {
+            let value = if parameter.flag {
                 1.0 - parameter.value
             } else {
                 parameter.value * 1.5 + 0.25
@@ -285,6 +285,14 @@ fn parameters_can_be_set() {
             "no parameter {expected}"
         );
     }
+    // The on/off switch is the one flag.
+    let flags: Vec<String> = model
+        .parameters()
+        .into_iter()
+        .filter(|p| p.flag)
+        .map(|p| p.path)
+        .collect();
+    assert_eq!(flags, ["head_restraint.enabled"]);
     // gravity, 4 links × 5, 4 pivots × 3, the head × 4, the restraint × 5 (with its on/off
     // flag), the pulse × 2, the scenario × 3.
     assert_eq!(paths.len(), 1 + 20 + 12 + 4 + 5 + 2 + 3);

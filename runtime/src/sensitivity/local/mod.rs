@@ -27,7 +27,6 @@ use crate::simulate::{self, ChannelFilter, Simulation};
 use crate::solve::{self, Sensitivity, SolverOptions};
 use rayon::prelude::*;
 use whiplash_spec::Model;
-use whiplash_spec::model::FLAGS;
 
 /// The relative change of a parameter within which a competing local maximum overtaking the
 /// peak makes the peak count as not differentiable (it would jump).
@@ -110,8 +109,12 @@ impl Local {
 }
 
 /// Why a parameter cannot be differentiated against, `None` if it can.
-fn not_differentiable(model: &Model, path: &str) -> Option<&'static str> {
-    if FLAGS.contains(&path) {
+fn not_differentiable(
+    model: &Model,
+    parameter: &whiplash_spec::model::Parameter,
+) -> Option<&'static str> {
+    let path = parameter.path.as_str();
+    if parameter.flag {
         return Some("it is a flag (0 or 1)");
     }
     if matches!(path, "scenario.duration" | "scenario.sample_rate") {
@@ -135,7 +138,7 @@ pub fn parameters(model: &Model, requested: &[String]) -> Result<Vec<Parameter>,
     if requested.is_empty() {
         return Ok(all
             .iter()
-            .filter(|p| not_differentiable(model, &p.path).is_none())
+            .filter(|p| not_differentiable(model, p).is_none())
             .map(describe)
             .collect());
     }
@@ -148,7 +151,7 @@ pub fn parameters(model: &Model, requested: &[String]) -> Result<Vec<Parameter>,
                     model: model.name.clone(),
                 }
             })?;
-            match not_differentiable(model, path) {
+            match not_differentiable(model, parameter) {
                 Some(reason) => Err(SensitivityError::NotDifferentiable {
                     path: path.clone(),
                     reason: reason.to_string(),
