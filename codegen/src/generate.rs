@@ -355,6 +355,14 @@ fn constants(eq: &Equations) -> TokenStream {
     let channel_names: Vec<&str> = eq.channels.iter().map(|c| c.name.as_str()).collect();
     let channel_units: Vec<&str> = eq.channels.iter().map(|c| c.unit).collect();
     let channel_aux: Vec<bool> = eq.channels.iter().map(|c| c.auxiliary).collect();
+    let channel_kinds: Vec<TokenStream> = eq
+        .channels
+        .iter()
+        .map(|c| {
+            let variant = ident(c.kind.variant());
+            quote! { crate::equations::dynamics::ChannelKind::#variant }
+        })
+        .collect();
     let root_names: Vec<&str> = eq.roots.iter().map(|r| r.0.as_str()).collect();
     quote! {
         /// Model name: the YAML file's stem.
@@ -379,6 +387,8 @@ fn constants(eq: &Equations) -> TokenStream {
         pub const CHANNEL_UNITS: [&str; NC] = [#(#channel_units),*];
         /// Whether each channel is auxiliary (for the criteria, not published).
         pub const CHANNEL_AUXILIARY: [bool; NC] = [#(#channel_aux),*];
+        /// What each channel measures.
+        pub const CHANNEL_KINDS: [crate::equations::dynamics::ChannelKind; NC] = [#(#channel_kinds),*];
         /// Names of the root functions (kinks of the right-hand side).
         pub const ROOT_NAMES: [&str; NR] = [#(#root_names),*];
     }
@@ -605,6 +615,18 @@ fn functions(bodies: &Bodies) -> TokenStream {
 /// The model behind the runtime's `Dynamics` interface: the same for every model.
 fn dynamics_glue() -> TokenStream {
     quote! {
+        /// Every channel's name, unit, kind and whether it is auxiliary, in column order.
+        pub fn channel_infos() -> Vec<crate::equations::dynamics::ChannelInfo> {
+            (0..NC)
+                .map(|i| crate::equations::dynamics::ChannelInfo {
+                    name: CHANNEL_NAMES[i].to_string(),
+                    unit: CHANNEL_UNITS[i].to_string(),
+                    kind: CHANNEL_KINDS[i],
+                    auxiliary: CHANNEL_AUXILIARY[i],
+                })
+                .collect()
+        }
+
         /// This model behind the runtime's `Dynamics` interface.
         pub struct Compiled {
             params: Params,
@@ -616,18 +638,11 @@ fn dynamics_glue() -> TokenStream {
             /// The model at the given parameters.
             pub fn new(params: Params) -> Self {
                 let strings = |names: &[&str]| names.iter().map(|s| s.to_string()).collect();
-                let channels = (0..NC)
-                    .map(|i| crate::equations::dynamics::ChannelInfo {
-                        name: CHANNEL_NAMES[i].to_string(),
-                        unit: CHANNEL_UNITS[i].to_string(),
-                        auxiliary: CHANNEL_AUXILIARY[i],
-                    })
-                    .collect();
                 let layout = crate::equations::dynamics::Layout {
                     name: NAME.to_string(),
                     links: strings(&LINKS),
                     pivots: strings(&PIVOTS),
-                    channels,
+                    channels: channel_infos(),
                     roots: strings(&ROOT_NAMES),
                     parameters: strings(&PARAMETER_PATHS),
                 };

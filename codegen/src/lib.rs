@@ -9,7 +9,7 @@ pub mod hoist;
 mod readable;
 pub mod tape;
 
-pub use derive::{Equations, derive};
+pub use derive::{ChannelKind, Equations, derive};
 pub use generate::{GeneratedModel, generate, module_name};
 
 use std::path::{Path, PathBuf};
@@ -66,7 +66,7 @@ pub fn compile_with(
             name = generated.name,
         ));
         entries.push_str(&format!(
-            "    crate::equations::registry::CompiledModel {{\n        name: {module}::NAME,\n        yaml: include_str!({yaml:?}),\n        source: include_str!(concat!(env!(\"OUT_DIR\"), \"/{module}.rs\")),\n        equations: include_str!(concat!(env!(\"OUT_DIR\"), \"/{module}.eom.txt\")),\n        parameters: &{module}::PARAMETER_PATHS,
+            "    crate::equations::registry::CompiledModel {{\n        name: {module}::NAME,\n        yaml: include_str!({yaml:?}),\n        source: include_str!(concat!(env!(\"OUT_DIR\"), \"/{module}.rs\")),\n        equations: include_str!(concat!(env!(\"OUT_DIR\"), \"/{module}.eom.txt\")),\n        parameters: &{module}::PARAMETER_PATHS,\n        channels: {module}::channel_infos,
         build: |values| {module}::Compiled::boxed(values.try_into().expect(\"one value per parameter\")),\n    }},\n",
             yaml = file.display().to_string(),
         ));

@@ -168,7 +168,7 @@ pub fn simulate(prepared: &Prepared, options: &SolverOptions) -> Result<Simulati
 /// Which channels a CFC filter applies to: one by name, or every channel.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum FilterTarget {
-    /// Every channel, published and auxiliary, but the contact flag `hr_contact`.
+    /// Every channel, published and auxiliary, but the 0/1 flags (`hr_contact`).
     All,
     /// The channel of this name.
     Channel(String),
@@ -212,9 +212,6 @@ impl std::fmt::Display for ChannelFilter {
         }
     }
 }
-
-/// Flags are 0 or 1 and stay so: a filter would give values in between.
-pub(crate) const FLAG_CHANNELS: [&str; 1] = ["hr_contact"];
 
 /// Filter the channels of `simulation` as `filters` say, in order (a later filter of a
 /// channel replaces an earlier one: each channel is filtered once, from its raw samples),
@@ -264,7 +261,7 @@ pub(crate) fn apply_filters(
 }
 
 /// The class each channel of `channels` (by index) is filtered with; an error for a filter
-/// that names no channel, or the contact flag.
+/// that names no channel, or a flag.
 pub fn filter_classes(
     channels: &[ChannelInfo],
     filters: &[ChannelFilter],
@@ -274,7 +271,8 @@ pub fn filter_classes(
         match &filter.target {
             FilterTarget::All => {
                 for (i, channel) in channels.iter().enumerate() {
-                    if !FLAG_CHANNELS.contains(&channel.name.as_str()) {
+                    // flags are 0 or 1 and stay so: a filter would give values in between
+                    if !channel.is_flag() {
                         classes.insert(i, filter.class);
                     }
                 }
@@ -290,7 +288,7 @@ pub fn filter_classes(
                             names.join(", ")
                         ))
                     })?;
-                if FLAG_CHANNELS.contains(&name.as_str()) {
+                if channels[i].is_flag() {
                     return Err(RunError::Filter(format!(
                         "`{name}` is a 0/1 flag and is not filtered"
                     )));

@@ -1,7 +1,7 @@
 //! The output channels (docs/outputs.md lists them) and the auxiliary channels of the criteria.
 
 use super::head_restraint::Contact;
-use super::{Builder, Chain, Channel, V2};
+use super::{Builder, Chain, Channel, ChannelKind, V2};
 use crate::expr::Id;
 
 /// The output channels, in order.
@@ -10,19 +10,20 @@ struct Channels(Vec<Channel>);
 
 impl Channels {
     /// A published channel.
-    fn push(&mut self, name: impl Into<String>, unit: &'static str, expr: Id) {
-        self.add(name.into(), unit, expr, false);
+    fn push(&mut self, name: impl Into<String>, kind: ChannelKind, expr: Id) {
+        self.add(name.into(), kind, expr, false);
     }
 
     /// A channel for the criteria only.
-    fn auxiliary(&mut self, name: impl Into<String>, unit: &'static str, expr: Id) {
-        self.add(name.into(), unit, expr, true);
+    fn auxiliary(&mut self, name: impl Into<String>, kind: ChannelKind, expr: Id) {
+        self.add(name.into(), kind, expr, true);
     }
 
-    fn add(&mut self, name: String, unit: &'static str, expr: Id, auxiliary: bool) {
+    fn add(&mut self, name: String, kind: ChannelKind, expr: Id, auxiliary: bool) {
         self.0.push(Channel {
             name,
-            unit,
+            kind,
+            unit: kind.unit(),
             expr,
             auxiliary,
         });
@@ -43,23 +44,27 @@ impl Builder<'_> {
         let mut out = Channels::default();
         for (i, link) in model.links.iter().enumerate() {
             let deg = self.deg(chain.q[i]);
-            out.push(format!("theta_{}", link.name), "deg", deg);
+            out.push(format!("theta_{}", link.name), ChannelKind::Angle, deg);
         }
         for (j, pivot) in model.pivots.iter().enumerate() {
             let deg = self.deg(phi[j]);
-            out.push(format!("phi_{}", pivot.name), "deg", deg);
+            out.push(format!("phi_{}", pivot.name), ChannelKind::Angle, deg);
         }
         if let Some(h) = model.head() {
-            out.push("head_ang_acc", "rad/s^2", chain.qdd[model.bodies[h].link]);
+            out.push(
+                "head_ang_acc",
+                ChannelKind::AngularAcceleration,
+                chain.qdd[model.bodies[h].link],
+            );
         }
         let accelerations = self.point_accelerations(chain, velocity_product);
         self.pivot_load_channels(chain, &accelerations, tau, contact, &mut out);
         self.head_and_t1_channels(chain, &mut out);
         if let Some(contact) = contact {
-            out.push("hr_force", "N", contact.force);
-            out.push("hr_contact", "1", contact.flag);
+            out.push("hr_force", ChannelKind::Force, contact.force);
+            out.push("hr_contact", ChannelKind::Flag, contact.flag);
         }
-        out.push("pulse", "m/s^2", chain.pulse);
+        out.push("pulse", ChannelKind::Acceleration, chain.pulse);
         self.auxiliary_channels(chain, &accelerations, contact, &mut out);
         out.0
     }
@@ -101,19 +106,31 @@ impl Builder<'_> {
         let model = self.model;
         for (j, pivot) in model.pivots.iter().enumerate() {
             let moment = self.g.neg(tau[j]);
-            out.push(format!("moment_{}", pivot.name), "N*m", moment);
+            out.push(
+                format!("moment_{}", pivot.name),
+                ChannelKind::Moment,
+                moment,
+            );
         }
         let pivot_forces = self.pivot_forces(chain, accelerations, contact);
         for (j, pivot) in model.pivots.iter().enumerate() {
-            out.push(format!("force_{}_x", pivot.name), "N", pivot_forces[j].x);
-            out.push(format!("force_{}_y", pivot.name), "N", pivot_forces[j].y);
+            out.push(
+                format!("force_{}_x", pivot.name),
+                ChannelKind::Force,
+                pivot_forces[j].x,
+            );
+            out.push(
+                format!("force_{}_y", pivot.name),
+                ChannelKind::Force,
+                pivot_forces[j].y,
+            );
         }
         for (j, pivot) in model.pivots.iter().enumerate() {
             let shear = self.dot2(pivot_forces[j], chain.normal[j]);
-            out.push(format!("shear_{}", pivot.name), "N", shear);
+            out.push(format!("shear_{}", pivot.name), ChannelKind::Force, shear);
             let along = self.dot2(pivot_forces[j], chain.e[j]);
             let axial = self.g.neg(along);
-            out.push(format!("axial_{}", pivot.name), "N", axial);
+            out.push(format!("axial_{}", pivot.name), ChannelKind::Force, axial);
         }
     }
 
@@ -158,8 +175,8 @@ impl Builder<'_> {
         let t1 = chain.tips[0];
         if let Some(h) = model.head() {
             let p = chain.points[model.links.len() + h].position;
-            out.push("head_cg_x", "m", p.x);
-            out.push("head_cg_y", "m", p.y);
+            out.push("head_cg_x", ChannelKind::Length, p.x);
+            out.push("head_cg_y", ChannelKind::Length, p.y);
             // Relative to the top of the first link (T1), in that link's frame.
             let rel = V2 {
                 x: self.g.sub(p.x, t1.x),
@@ -167,19 +184,19 @@ impl Builder<'_> {
             };
             let x = self.dot2(rel, chain.normal[0]);
             let y = self.dot2(rel, chain.e[0]);
-            out.push("head_cg_in_t1_x", "m", x);
-            out.push("head_cg_in_t1_y", "m", y);
+            out.push("head_cg_in_t1_x", ChannelKind::Length, x);
+            out.push("head_cg_in_t1_y", ChannelKind::Length, y);
         }
         let t1_y0 = self.g.substitute(t1.y, &chain.at_initial);
         let rise = self.g.sub(t1.y, t1_y0);
-        out.push("t1_rise", "m", rise);
+        out.push("t1_rise", ChannelKind::Length, rise);
         if let Some(h) = model.head() {
             let link = model.bodies[h].link;
             let now = self.g.sub(chain.q[link], chain.q[0]);
             let then = self.g.sub(chain.initial[link], chain.initial[0]);
             let rotation = self.g.sub(now, then);
             let deg = self.deg(rotation);
-            out.push("head_to_t1_rotation", "deg", deg);
+            out.push("head_to_t1_rotation", ChannelKind::Angle, deg);
         }
     }
 
@@ -200,16 +217,20 @@ impl Builder<'_> {
             let step = self.g.mul(qdd, jac.x);
             t1_ax = self.g.add(t1_ax, step);
         }
-        out.auxiliary("t1_vx", "m/s", t1_velocity.x);
-        out.auxiliary("t1_ax", "m/s^2", t1_ax);
+        out.auxiliary("t1_vx", ChannelKind::Velocity, t1_velocity.x);
+        out.auxiliary("t1_ax", ChannelKind::Acceleration, t1_ax);
         if let Some(h) = model.head() {
             let point = model.links.len() + h;
             let v = self.rate2(chain.points[point].position, chain);
-            out.auxiliary("head_cg_vx", "m/s", v.x);
-            out.auxiliary("head_cg_ax", "m/s^2", accelerations[point].x);
+            out.auxiliary("head_cg_vx", ChannelKind::Velocity, v.x);
+            out.auxiliary(
+                "head_cg_ax",
+                ChannelKind::Acceleration,
+                accelerations[point].x,
+            );
         }
         if let Some(contact) = contact {
-            out.auxiliary("hr_penetration", "m", contact.penetration);
+            out.auxiliary("hr_penetration", ChannelKind::Length, contact.penetration);
         }
     }
 }

@@ -20,15 +20,46 @@ pub struct Layout {
     pub parameters: Vec<String>,
 }
 
+/// What a channel measures, as codegen derives it (`whiplash_codegen::ChannelKind`, whose
+/// unit it has): the runtime tells a channel's kind by this, never by its name.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum ChannelKind {
+    /// An angle or a rotation (deg).
+    Angle,
+    /// An angular acceleration (rad/s²).
+    AngularAcceleration,
+    /// A moment (N·m).
+    Moment,
+    /// A force (N).
+    Force,
+    /// A position or a displacement (m).
+    Length,
+    /// A linear velocity (m/s).
+    Velocity,
+    /// A linear acceleration (m/s²).
+    Acceleration,
+    /// A 0/1 flag (1): never filtered, never differentiated.
+    Flag,
+}
+
 /// One output channel.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ChannelInfo {
     /// Snake-case name (`moment_oc`).
     pub name: String,
-    /// Unit (`N*m`).
+    /// Unit (`N*m`), the kind's.
     pub unit: String,
+    /// What it measures.
+    pub kind: ChannelKind,
     /// Auxiliary channels feed the criteria and are not written to `channels.csv`.
     pub auxiliary: bool,
+}
+
+impl ChannelInfo {
+    /// Whether the channel is a 0/1 flag (`hr_contact`): never filtered, never differentiated.
+    pub fn is_flag(&self) -> bool {
+        self.kind == ChannelKind::Flag
+    }
 }
 
 impl Layout {

@@ -1,6 +1,6 @@
 //! The models compiled in at build time, by name.
 
-use crate::equations::dynamics::Dynamics;
+use crate::equations::dynamics::{ChannelInfo, Dynamics};
 
 /// A model whose equations were generated at build time.
 pub struct CompiledModel {
@@ -14,6 +14,8 @@ pub struct CompiledModel {
     pub equations: &'static str,
     /// Parameter paths of the generated parameter vector.
     pub parameters: &'static [&'static str],
+    /// Its channels, in column order (as its `Dynamics::layout` has them).
+    pub channels: fn() -> Vec<ChannelInfo>,
     /// The model at parameter values in the order of `parameters`.
     pub build: fn(&[f64]) -> Box<dyn Dynamics>,
 }
@@ -39,3 +41,11 @@ pub fn find(name: &str) -> Option<&'static CompiledModel> {
 
 /// The default model.
 pub const DEFAULT_MODEL: &str = "four-segment";
+
+/// The channel called `name` in the first compiled model that has one, for a file that names a
+/// product channel without its unit.
+pub fn channel(name: &str) -> Option<ChannelInfo> {
+    MODELS
+        .iter()
+        .find_map(|m| (m.channels)().into_iter().find(|c| c.name == name))
+}

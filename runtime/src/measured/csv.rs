@@ -9,39 +9,10 @@ use super::units::{Unit, si_unit};
 use super::{Curve, Select, listed};
 use crate::error::MeasuredError;
 
-/// The unit of the product channel `name` (`docs/outputs.md`), for a column without one.
-fn product_unit(name: &str) -> Option<&'static str> {
-    const EXACT: &[(&str, &str)] = &[
-        ("head_ang_acc", "rad/s^2"),
-        ("head_cg_x", "m"),
-        ("head_cg_y", "m"),
-        ("head_cg_in_t1_x", "m"),
-        ("head_cg_in_t1_y", "m"),
-        ("t1_rise", "m"),
-        ("head_to_t1_rotation", "deg"),
-        ("hr_force", "N"),
-        ("hr_contact", "1"),
-        ("pulse", "m/s^2"),
-        ("t1_vx", "m/s"),
-        ("t1_ax", "m/s^2"),
-        ("head_cg_vx", "m/s"),
-        ("head_cg_ax", "m/s^2"),
-        ("hr_penetration", "m"),
-    ];
-    // Named for a link or a pivot: `theta_<link>`, `moment_<pivot>`, `force_<pivot>_x`.
-    const PREFIX: &[(&str, &str)] = &[
-        ("theta_", "deg"),
-        ("phi_", "deg"),
-        ("moment_", "N*m"),
-        ("force_", "N"),
-        ("shear_", "N"),
-        ("axial_", "N"),
-    ];
-    EXACT
-        .iter()
-        .find(|(n, _)| *n == name)
-        .or_else(|| PREFIX.iter().find(|(p, _)| name.starts_with(p)))
-        .map(|(_, unit)| *unit)
+/// The unit of the product channel `name` (`docs/outputs.md`), for a column without one: the
+/// unit that a compiled model's channel of that name carries.
+fn product_unit(name: &str) -> Option<String> {
+    crate::equations::registry::channel(name).map(|c| c.unit)
 }
 
 /// A header `name [unit]` split into its name and its unit.
@@ -168,7 +139,7 @@ pub(super) fn read(path: &Path, select: Select<'_>) -> Result<Vec<Curve>, Measur
         };
         match (written, product_unit(name), expected) {
             (Some(written), _, _) => Unit::read(written, expected).map_err(unit_error),
-            (None, Some(unit), _) => Unit::read(unit, expected).map_err(unit_error),
+            (None, Some(unit), _) => Unit::read(&unit, expected).map_err(unit_error),
             (None, None, Some(expected)) => Ok(Unit::si(expected)),
             (None, None, None) => Err(MeasuredError::NoUnit {
                 file: file.clone(),
@@ -308,9 +279,14 @@ mod tests {
         for compiled in crate::equations::registry::MODELS {
             let model = crate::equations::compiled_model(compiled).unwrap();
             let prepared = crate::equations::Prepared::new(model, true).unwrap();
-            for channel in &prepared.dynamics.layout().channels {
+            let channels = &prepared.dynamics.layout().channels;
+            assert_eq!(&(compiled.channels)(), channels, "{}", compiled.name);
+            for channel in channels {
+                // one unit per kind
+                let same = channels.iter().find(|c| c.kind == channel.kind).unwrap();
+                assert_eq!(channel.unit, same.unit, "{}", channel.name);
                 assert_eq!(
-                    product_unit(&channel.name),
+                    product_unit(&channel.name).as_deref(),
                     Some(channel.unit.as_str()),
                     "{}: {}",
                     compiled.name,
@@ -318,6 +294,7 @@ mod tests {
                 );
             }
         }
+        assert_eq!(product_unit("no_such_channel"), None);
     }
 
     /// Each bad input, with its one message naming the file and the column.

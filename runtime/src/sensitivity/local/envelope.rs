@@ -5,7 +5,7 @@
 use super::{Derivative, JUMP_FRACTION, KinkSide, Output, Parameter, SensitivityRun};
 use crate::criteria::{self, G, NKM_FX_INT_N, NKM_MY_EXTENSION_INT_NM, NKM_MY_FLEXION_INT_NM};
 use crate::error::RunError;
-use crate::simulate::{FLAG_CHANNELS, Simulation};
+use crate::simulate::Simulation;
 use std::ops::Range;
 use whiplash_spec::Model;
 
@@ -228,7 +228,7 @@ fn kinds(model: &Model, simulation: &Simulation) -> Vec<(String, String, Kind)> 
         );
     }
     for channel in &simulation.channels {
-        if channel.auxiliary || FLAG_CHANNELS.contains(&channel.name.as_str()) {
+        if channel.auxiliary || channel.is_flag() {
             continue;
         }
         for (suffix, sign) in [("max", 1.0), ("min", -1.0)] {
