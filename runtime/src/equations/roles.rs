@@ -61,6 +61,60 @@ pub enum ChannelRef {
     Named(&'static str),
 }
 
+/// One load of a neck load cell at a pivot as SAE J211 names it, taken from the product's pivot
+/// channel `<quantity>_<pivot>` in the frame of the link above the pivot (x its anterior normal,
+/// z down along it): the ISO/TS 13499 physical dimension and direction, and the sign that turns
+/// the product's value into the SAE J211 one (`measured::codes` derives each from the frames).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NeckLoad {
+    /// The ISO/TS 13499 physical dimension: `FO` force, `MO` moment.
+    pub dimension: &'static str,
+    /// The direction: `X`, `Y` or `Z`.
+    pub direction: char,
+    /// The load in words (`shear force X`).
+    pub what: &'static str,
+    /// The product channel's quantity: `shear`, `axial` or `moment`.
+    pub quantity: &'static str,
+    /// The ISO-MME unit of its values (`N`, `Nm`).
+    pub unit: &'static str,
+    /// +1 or −1: the SAE J211 value is `sign` times the product's.
+    pub sign: f64,
+}
+
+/// The neck's shear force `F_x`: `shear_<pivot>`, positive when the part below pushes the part
+/// above forward, in both.
+pub const NECK_SHEAR: NeckLoad = NeckLoad {
+    dimension: "FO",
+    direction: 'X',
+    what: "shear force X",
+    quantity: "shear",
+    unit: "N",
+    sign: 1.0,
+};
+
+/// The neck's axial force `F_z`: `axial_<pivot>`, positive in tension, in both.
+pub const NECK_AXIAL: NeckLoad = NeckLoad {
+    dimension: "FO",
+    direction: 'Z',
+    what: "axial force Z",
+    quantity: "axial",
+    unit: "N",
+    sign: 1.0,
+};
+
+/// The neck's moment `M_y`: `moment_<pivot>`, positive a flexion load, in both.
+pub const NECK_MOMENT: NeckLoad = NeckLoad {
+    dimension: "MO",
+    direction: 'Y',
+    what: "moment Y",
+    quantity: "moment",
+    unit: "Nm",
+    sign: 1.0,
+};
+
+/// The three loads of a neck load cell, in the order of the ISO-MME export.
+pub const NECK_LOADS: [NeckLoad; 3] = [NECK_SHEAR, NECK_AXIAL, NECK_MOMENT];
+
 /// What a model lacks for a figure, a finding or a plot of the report.
 ///
 /// It reads after "X needs": "the mid-neck pivot (C5-C6: …), but the head pivot `p2` is

@@ -22,6 +22,7 @@ use whiplash_spec::Model;
 
 use super::Curve;
 use super::units::{Unit, si_unit};
+use crate::equations::roles::NECK_LOADS;
 use crate::error::MeasuredError;
 use crate::simulate::Simulation;
 
@@ -159,21 +160,24 @@ fn si(code: String, name: &str, product: &str, unit: &str, sign: f64, frame: Fra
     }
 }
 
-/// The three loads of a neck load cell at `pivot`, in the frame of `link` (the link above).
+/// The three loads of a neck load cell at `pivot`, in the frame of `link` (the link above),
+/// with the signs of [`NECK_LOADS`].
 fn neck(out: &mut Vec<IsoChannel>, fine: &str, level: &str, pivot: &str, link: &str) {
     let frame = || Frame::Link(link.to_string());
-    let loads = [
-        ("FO", 'X', "shear force X", "shear", "N"),
-        ("FO", 'Z', "axial force Z", "axial", "N"),
-        ("MO", 'Y', "moment Y", "moment", "Nm"),
-    ];
-    for (dimension, direction, what, channel, unit) in loads {
+    for load in NECK_LOADS {
         out.push(si(
-            code(OCCUPANT, "NECK", fine, HUMAN, dimension, direction),
-            &format!("{level} {what}"),
-            &format!("{channel}_{pivot}"),
-            unit,
-            1.0,
+            code(
+                OCCUPANT,
+                "NECK",
+                fine,
+                HUMAN,
+                load.dimension,
+                load.direction,
+            ),
+            &format!("{level} {}", load.what),
+            &format!("{}_{pivot}", load.quantity),
+            load.unit,
+            load.sign,
             frame(),
         ));
     }
@@ -181,14 +185,15 @@ fn neck(out: &mut Vec<IsoChannel>, fine: &str, level: &str, pivot: &str, link: &
 
 /// The model's channels that ISO-MME codes name, in SI units with SAE J211 signs
 /// (`docs/outputs.md`, "ISO-MME export"): the head's angular acceleration about Y and its
-/// CG's acceleration along X, the upper neck (OC: the pivot below the head's link) and the
-/// lower neck (C7-T1: pivot 1, the top of the lowest link) loads, T1's acceleration along X,
-/// the head restraint force and the sled's (the pulse's) acceleration; each where the model
-/// has it.
+/// CG's acceleration along X, the upper neck (OC: the head pivot of [`Model::anatomy`]) and
+/// the lower neck (C7-T1: its lower-neck pivot, the top of the lowest link) loads, T1's
+/// acceleration along X, the head restraint force and the sled's (the pulse's) acceleration;
+/// each where the model has it.
 pub fn iso_channels(model: &Model) -> Vec<IsoChannel> {
     let mut out = Vec::new();
-    let upper = model.head().map(|h| model.bodies[h].link);
-    if let Some(link) = upper {
+    let anatomy = model.anatomy();
+    if let Some(anatomy) = &anatomy {
+        let link = anatomy.head_pivot;
         let head_link = &model.links[link].name;
         out.push(si(
             code(OCCUPANT, "HEAD", "0000", HUMAN, "AA", 'Y'),
@@ -218,8 +223,8 @@ pub fn iso_channels(model: &Model) -> Vec<IsoChannel> {
         );
     }
     // The lower neck lies below the upper one: not when the head sits on link 0 or 1.
-    if model.pivots.len() > 1 && upper.is_none_or(|link| link > 1) {
-        let (pivot, link) = (&model.pivots[1].name, &model.links[1].name);
+    if let Some(lower) = anatomy.as_ref().and_then(|a| a.lower_neck_pivot) {
+        let (pivot, link) = (&model.pivots[lower].name, &model.links[lower].name);
         neck(&mut out, "LO00", "Lower neck", pivot, link);
     }
     out.push(IsoChannel {
@@ -461,15 +466,16 @@ mod tests {
         model.head_restraint = None;
         model.bodies[0].name = "skull".into();
         let codes: Vec<String> = iso_channels(&model).into_iter().map(|c| c.code).collect();
-        assert_eq!(
-            codes,
-            [
-                "S1NECKLO00VHFOX0",
-                "S1NECKLO00VHFOZ0",
-                "S1NECKLO00VHMOY0",
-                "S1THSP0100VHACX0",
-                "S0SLED000000ACX0"
-            ]
+        // without a head the model has no neck (`Model::anatomy`): neither neck is exported
+        assert_eq!(codes, ["S1THSP0100VHACX0", "S0SLED000000ACX0"]);
+        // the head on the second link: no lower neck below the upper one
+        let mut model = default_model();
+        model.bodies[0].link = 1;
+        let codes: Vec<String> = iso_channels(&model).into_iter().map(|c| c.code).collect();
+        assert!(codes.iter().any(|c| c == "S1NECKUP00VHFOX0"), "{codes:?}");
+        assert!(
+            !codes.iter().any(|c| c.starts_with("S1NECKLO")),
+            "{codes:?}"
         );
     }
 }
