@@ -253,8 +253,8 @@ fn sweep_1000_one_thread(bencher: Bencher) {
             let sim = simulate::simulate(&prepared, &options).unwrap();
             nic += whiplash::criteria::summarize(&prepared.model, &sim)
                 .unwrap()
-                .criteria
-                .nic_max;
+                .value("nic_max")
+                .unwrap();
         }
         nic
     });

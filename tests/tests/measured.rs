@@ -79,7 +79,7 @@ fn the_default_run_as_iso_mme_reads_back_with_j211_signs() {
     let summary = whiplash::criteria::summarize(&model, &simulation).unwrap();
     let peak = |values: &[f64]| values.iter().copied().fold(f64::MIN, f64::max);
     let t1 = peak(&find(&iso, "t1_ax").1.values);
-    assert!((t1 / whiplash_spec::units::G - summary.criteria.t1_acc_max_g).abs() < 1e-9);
+    assert!((t1 / whiplash_spec::units::G - summary.value("t1_acc_max_g").unwrap()).abs() < 1e-9);
     assert!((peak(&find(&iso, "pulse").1.values) - 87.27).abs() < 0.01);
     // The head restraint pushes the head forward: +X.
     assert!((peak(&find(&iso, "hr_force").1.values) - 1467.0).abs() < 1.0);

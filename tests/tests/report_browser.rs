@@ -101,9 +101,13 @@ fn report_is_self_contained_and_shows_the_thresholds() {
     assert!(!summary.thresholds.is_empty());
     for t in &summary.thresholds {
         let class = if t.exceeded { "exceeded" } else { "below" };
+        let threshold = match t.higher_performance_limit {
+            Some(full) => format!("{full} → {}", t.value),
+            None => t.value.to_string(),
+        };
         let row = format!(
-            "<tr class=\"{class}\"><td>{}</td><td>{:.3}</td><td>{}</td>",
-            t.name, t.measured, t.value
+            "<tr class=\"{class}\"><td>{}</td><td>{:.3}</td><td>{threshold}</td>",
+            t.name, t.measured
         );
         assert!(html.contains(&row), "no row {row}");
     }

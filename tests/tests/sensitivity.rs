@@ -141,6 +141,9 @@ fn sensitivities_match_central_differences() {
         "nkm.max",
         "moment_oc.min",
         "head_to_t1_rotation_min_deg",
+        "t1_acc_max_g",
+        "upper_neck_shear_max",
+        "upper_neck_tension_max",
     ] {
         let value = result.output(name).unwrap().value;
         assert_eq!(
@@ -172,10 +175,11 @@ fn at_contact(t: &[f64], series: &[f64], contact: f64) -> f64 {
     y0 * l0 + y1 * l1 + y2 * l2
 }
 
-/// NICmax and the most negative head angular acceleration are where the head reaches the
-/// head restraint in the default run: a corner, whose derivative includes the contact's move
-/// in time. Checked against central differences of that corner's value in continuous time
-/// (the series extrapolated to the exact contact time of each run).
+/// NICmax, the most negative head angular acceleration and the upper neck shear and tension
+/// peaks are where the head reaches the head restraint in the default run: a corner, whose
+/// derivative includes the contact's move in time. Checked against central differences of
+/// that corner's value in continuous time (the series extrapolated to the exact contact time
+/// of each run).
 #[test]
 fn peaks_at_a_kink_match_central_differences_in_continuous_time() {
     let model = default_model();
@@ -184,8 +188,14 @@ fn peaks_at_a_kink_match_central_differences_in_continuous_time() {
     let requested: Vec<String> = PARAMETERS.iter().map(|p| p.to_string()).collect();
     let parameters = local::parameters(&model, &requested).unwrap();
     let result = local::local(&prepared, &options, &[], parameters).unwrap();
-    // the two series, from a run's channels, and the contact's start
-    let corner = |model: &Model| -> (f64, f64) {
+    // the series, from a run's channels, at the contact's start
+    let names = [
+        "nic_max",
+        "head_ang_acc.min",
+        "upper_neck_shear_max",
+        "upper_neck_tension_max",
+    ];
+    let corner = |model: &Model| -> [f64; 4] {
         let prepared = Prepared::new(model.clone(), true).unwrap();
         let sim = simulate_filtered(&prepared, &options, &[]).unwrap();
         let column = |name: &str| sim.column(name).unwrap();
@@ -197,17 +207,20 @@ fn peaks_at_a_kink_match_central_differences_in_continuous_time() {
             })
             .collect();
         let contact = sim.contact.0.unwrap();
-        (
+        // the upper neck loads have the sign +1 in SAE J211 (the ISO-MME export's)
+        [
             at_contact(&sim.t, &nic, contact),
             at_contact(&sim.t, column("head_ang_acc"), contact),
-        )
+            at_contact(&sim.t, column("shear_oc"), contact),
+            at_contact(&sim.t, column("axial_oc"), contact),
+        ]
     };
     let (mut checked, mut worst) = (0, 0.0f64);
     for (j, parameter) in result.parameters.iter().enumerate() {
         let h = 1e-4;
         let at = |factor: f64| corner(&moved(&model, &parameter.path, parameter.value, factor));
         let (plus, minus) = (at(1.0 + h), at(1.0 - h));
-        for (name, k) in [("nic_max", 0), ("head_ang_acc.min", 1)] {
+        for (k, name) in names.iter().enumerate() {
             let output = result.output(name).unwrap();
             let d = &output.derivatives[j];
             let note = d
@@ -215,11 +228,7 @@ fn peaks_at_a_kink_match_central_differences_in_continuous_time() {
                 .as_deref()
                 .unwrap_or_else(|| panic!("{name} / {}: no kink note ({d:?})", parameter.path));
             assert!(note.contains("`head_restraint`"), "{note}");
-            let (p, m) = if k == 0 {
-                (plus.0, minus.0)
-            } else {
-                (plus.1, minus.1)
-            };
+            let (p, m) = (plus[k], minus[k]);
             let fd = (p - m) / (2.0 * h * parameter.value);
             let scale = (output.value / parameter.value).abs();
             let error = (d.derivative - fd).abs() / (d.derivative.abs() + 0.05 * scale);
@@ -234,7 +243,7 @@ fn peaks_at_a_kink_match_central_differences_in_continuous_time() {
         }
     }
     println!("{checked} derivatives at a kink checked, worst relative error {worst:e}");
-    assert_eq!(checked, 2 * PARAMETERS.len());
+    assert_eq!(checked, names.len() * PARAMETERS.len());
     let csv = String::from_utf8(local::sensitivity_csv(&result)).unwrap();
     assert!(csv.starts_with(
         "output,parameter,value,parameter_value,derivative,normalised,differentiable,unit,parameter_unit,note\n"

@@ -3,6 +3,7 @@
 
 use serde_json::Value;
 use whiplash::criteria::Summary;
+use whiplash::criteria::catalogue::Envelope;
 use whiplash::equations::Prepared;
 use whiplash::equations::registry;
 use whiplash::scenario::{self, Change, Quantity};
@@ -171,37 +172,26 @@ fn assert_the_papers_scenarios_agree(options: &SolverOptions, reference: &Solver
             options.rtol, reference.rtol
         );
         assert_peaks_agree(&sim_a, &sim_b, 1e-3, &name);
-        let (ca, cb) = (&a.criteria, &b.criteria);
-        let pairs = [
-            ("nic_max", ca.nic_max, cb.nic_max),
-            ("nkm_max", ca.nkm.max, cb.nkm.max),
-            ("rebound_velocity", ca.rebound_velocity, cb.rebound_velocity),
-            ("t1_acc_max_g", ca.t1_acc_max_g, cb.t1_acc_max_g),
-            (
-                "head_to_t1_rotation_min_deg",
-                ca.head_to_t1_rotation_min_deg,
-                cb.head_to_t1_rotation_min_deg,
-            ),
-            (
-                "hrc_start_ms",
-                ca.hrc_start_ms.unwrap_or(0.0),
-                cb.hrc_start_ms.unwrap_or(0.0),
-            ),
-            (
-                "hrc_end_ms",
-                ca.hrc_end_ms.unwrap_or(0.0),
-                cb.hrc_end_ms.unwrap_or(0.0),
-            ),
-        ];
-        for (criterion, x, y) in pairs {
+        // every extreme of the catalogue, and the contact times
+        let pairs: Vec<(String, f64, f64)> = whiplash::criteria::CATALOGUE
+            .iter()
+            .filter(|e| e.envelope != Envelope::NotDifferentiated || e.key.starts_with("hrc_"))
+            .map(|e| {
+                let name = e.output();
+                let (x, y) = (a.value(&name), b.value(&name));
+                (name, x.unwrap_or(0.0), y.unwrap_or(0.0))
+            })
+            .collect();
+        for (criterion, x, y) in &pairs {
+            let (x, y) = (*x, *y);
             assert!(
                 (x - y).abs() <= 1e-3 * y.abs().max(1e-6),
                 "{name}: {criterion}: {x} against {y}"
             );
         }
         assert_eq!(
-            ca.hrc_start_ms.is_some(),
-            cb.hrc_start_ms.is_some(),
+            a.value("hrc_start_ms").is_some(),
+            b.value("hrc_start_ms").is_some(),
             "{name}"
         );
     }
@@ -280,7 +270,7 @@ fn without_a_pulse_the_model_stays_at_rest() {
             let drift = theta.iter().fold(0.0f64, |a, v| a.max((v - theta0).abs()));
             assert!(drift < 1e-9, "{name}: theta_{link} drifts {drift} deg");
         }
-        assert_eq!(summary.criteria.hrc_start_ms, None);
+        assert_eq!(summary.value("hrc_start_ms"), None);
         if name == "four-segment" {
             // Newton at rest: the pivot below carries the weight of everything above it, and
             // the bending moment at OC balances the head's weight about OC.
@@ -402,8 +392,8 @@ fn split_link_converges_to_the_four_segment_model() {
                 .max((a.max - b.max).abs() / s)
                 .max((a.min - b.min).abs() / s);
         }
-        let nic = (summary.criteria.nic_max - reference.criteria.nic_max).abs()
-            / reference.criteria.nic_max;
+        let nic_max = |s: &Summary| s.value("nic_max").unwrap();
+        let nic = (nic_max(&summary) - nic_max(&reference)).abs() / nic_max(&reference);
         worst = worst.max(nic);
         eprintln!(
             "c3_c4 stiffness {stiffness} N*m/rad: largest relative peak difference {worst:.2e}"
@@ -453,7 +443,7 @@ fn cfc_filters_channels_before_the_criteria() {
     assert!(
         summary.channels["head_ang_acc"].max.abs() < unfiltered.channels["head_ang_acc"].max.abs()
     );
-    assert_ne!(summary.criteria.nic_max, unfiltered.criteria.nic_max);
+    assert_ne!(summary.value("nic_max"), unfiltered.value("nic_max"));
 
     let error = simulate::filter(&mut raw.clone(), &["nope=60".parse().unwrap()]).unwrap_err();
     assert!(

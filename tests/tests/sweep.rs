@@ -11,8 +11,7 @@ use whiplash::present::findings::{self, Shows, Verdict};
 use whiplash::simulate;
 use whiplash::solve::SolverOptions;
 use whiplash::study::{
-    self, Axis, CRITERIA_COLUMNS, CRITERIA_UNITS, Format, Grid, RunSettings, Shard, Sweep,
-    parse_values,
+    self, Axis, Format, Grid, RunSettings, Shard, Sweep, criteria_columns, parse_values,
 };
 use whiplash_spec::{Dimension, Model};
 
@@ -223,7 +222,7 @@ fn shards_partition_the_grid() {
 fn criteria_columns_cover_summary_json() {
     let summary = single_run("20km/h", "8cm");
     assert!(
-        summary.s_shape.is_some(),
+        summary.measures.numbers("s_shape").is_some(),
         "the default scenario has an S-shape"
     );
     let json = serde_json::to_value(&summary).unwrap();
@@ -241,10 +240,10 @@ fn criteria_columns_cover_summary_json() {
             names.insert(format!("{part}_{key}"));
         }
     }
-    let columns: BTreeSet<String> = CRITERIA_COLUMNS.iter().map(|c| c.to_string()).collect();
+    let columns: BTreeSet<String> = criteria_columns().into_iter().map(|(c, _)| c).collect();
     assert_eq!(columns, names);
     // A name that ends in a unit has that unit in its header.
-    for (name, unit) in CRITERIA_COLUMNS.iter().zip(CRITERIA_UNITS) {
+    for (name, unit) in criteria_columns() {
         for suffix in ["ms", "deg", "g", "m"] {
             if name.ends_with(&format!("_{suffix}")) {
                 assert_eq!(unit, suffix, "{name}");
@@ -279,7 +278,7 @@ fn sweep_rows_match_single_runs_and_shards_merge_back() {
         let single = single_run(dv, b);
         assert_eq!(
             nic[i].parse::<f64>().unwrap(),
-            single.criteria.nic_max,
+            single.value("nic_max").unwrap(),
             "run {i}"
         );
         assert_eq!(
@@ -508,26 +507,16 @@ fn validate_reports_every_finding_consistently() {
     };
     let default_loads = findings::Loads::of(&model, &default).unwrap();
     let s_shape = &validation.findings[0];
-    let shape = default.s_shape;
+    let shape = default.measures.numbers("s_shape");
     assert_eq!(
         s_shape.facts.iter().map(|f| f.value).collect::<Vec<_>>(),
-        [
-            shape.map(|s| s.start_ms),
-            shape.map(|s| s.end_ms),
-            shape.map(|s| s.max_oc_flexion_deg),
-            shape.map(|s| s.min_lower_extension_deg)
-        ]
+        (0..4).map(|i| shape.map(|s| s[i])).collect::<Vec<_>>()
     );
     assert_eq!(s_shape.verdict == Verdict::Yes, shape.is_some());
     let ramping = &validation.findings[1];
-    assert_eq!(
-        ramping.facts[0].value,
-        Some(default.ramping.max_rise_m * 1e3)
-    );
-    assert_eq!(
-        ramping.verdict == Verdict::Yes,
-        default.ramping.max_rise_m > 0.0
-    );
+    let rise = default.value("ramping.max_rise_m").unwrap();
+    assert_eq!(ramping.facts[0].value, Some(rise * 1e3));
+    assert_eq!(ramping.verdict == Verdict::Yes, rise > 0.0);
 
     let expected_points = [
         (
@@ -580,7 +569,7 @@ fn validate_reports_every_finding_consistently() {
             point.loads.shear_c5_c6,
             shear.max.abs().max(shear.min.abs())
         );
-        assert_eq!(point.loads.nic_max, summary.criteria.nic_max);
+        assert_eq!(Some(point.loads.nic_max), summary.value("nic_max"));
     }
     let off = &validation.findings[4].trend.as_ref().unwrap().points[1];
     assert_eq!(off.value, 0.0);

@@ -1,4 +1,5 @@
-//! Whiplash injury criteria evaluated on sampled simulation channels.
+//! Whiplash injury criteria evaluated on sampled simulation channels: the functions the
+//! entries of the [`catalogue`] are made of.
 //!
 //! Conventions (docs/outputs.md states them for users):
 //!
@@ -14,13 +15,15 @@
 //!   `t_k <= 0.150 + TIME_TOL` with [`TIME_TOL`] = 1e-9 s, so that grid times
 //!   computed as `k as f64 * dt` that land a rounding error above the window
 //!   end are still included. The same tolerance is applied to the lower end
-//!   `t_k >= 0 - TIME_TOL` and to the contact-end window of [`nic_max`].
+//!   `t_k >= 0 - TIME_TOL` and to the contact-end window of NICmax ([`samples_through`]).
 //! * Empty inputs yield `NaN` (or `None` where the result is an `Option`),
 //!   except [`nkm`], whose class maxima are 0 when no sample occurs.
 
+pub mod catalogue;
 pub mod summary;
 
-pub use summary::{Criteria, ScenarioSummary, SolverSummary, Summary, scenario_summary, summarize};
+pub use catalogue::{CATALOGUE, Entry, PEAKS, Run, Values};
+pub use summary::{ScenarioSummary, SolverSummary, Summary, scenario_summary, summarize};
 
 /// One g (m/s²), to report accelerations in g: [`whiplash_spec::units::G`].
 pub use whiplash_spec::units::G;
@@ -46,15 +49,6 @@ pub const NKM_MY_FLEXION_INT_NM: f64 = 88.1;
 
 /// Nkm intercept for the OC moment `My` in extension (`My < 0`), N·m.
 pub const NKM_MY_EXTENSION_INT_NM: f64 = 47.5;
-
-/// NIC threshold, m²/s².
-pub const NIC_THRESHOLD_M2_S2: f64 = 15.0;
-
-/// Nkm threshold, dimensionless.
-pub const NKM_THRESHOLD: f64 = 1.0;
-
-/// OC extension moment threshold (magnitude of the most negative `moment_OC`), N·m.
-pub const OC_EXTENSION_MOMENT_THRESHOLD_NM: f64 = 47.5;
 
 /// Maximum and minimum of a sampled channel with the times at which they are
 /// first attained.
@@ -110,46 +104,20 @@ pub fn peak(t: &[f64], x: &[f64]) -> Peak {
     }
 }
 
-/// NIC time history (Boström), m²/s²: `NIC_k = 0.2·a_rel_k + v_rel_k²`.
+/// NIC (Boström) at one instant, m²/s²: `0.2·a_rel + v_rel²`.
 ///
 /// `a_rel = ẍ_P1 − ẍ_P4` (m/s²) and `v_rel = ẋ_P1 − ẋ_P4` (m/s) are the
 /// horizontal (vehicle-frame x) relative acceleration and velocity of the
 /// C7-T1/T1 point P1 with respect to the head CG P4.
-///
-/// # Panics
-///
-/// Panics if `a_rel` and `v_rel` differ in length.
-pub fn nic_series(a_rel: &[f64], v_rel: &[f64]) -> Vec<f64> {
-    assert_same_len("nic_series", a_rel.len(), v_rel.len());
-    a_rel
-        .iter()
-        .zip(v_rel)
-        .map(|(&a, &v)| 0.2 * a + v * v)
-        .collect()
+pub fn nic(a_rel: f64, v_rel: f64) -> f64 {
+    0.2 * a_rel + v_rel * v_rel
 }
 
-/// NICmax, m²/s²: maximum of the NIC series `nic` (m²/s²) sampled at `t` (s)
-/// over the samples with `0 ≤ t_k ≤ t_end`.
-///
-/// `t_end` is `contact_end` (s, end of the FIRST head restraint contact) when
-/// given, otherwise [`NIC_WINDOW_NO_CONTACT_S`] = 0.150 s (head never touches
-/// the restraint). Both window ends use [`TIME_TOL`]. If the head touches the
-/// restraint and stays in contact until the end of the run, pass the last
-/// sample time as `contact_end` to use the whole run. Returns `NaN` when no
-/// sample lies in the window.
-///
-/// # Panics
-///
-/// Panics if `t` and `nic` differ in length.
-pub fn nic_max(t: &[f64], nic: &[f64], contact_end: Option<f64>) -> f64 {
-    assert_same_len("nic_max", t.len(), nic.len());
-    let t_end = contact_end.unwrap_or(NIC_WINDOW_NO_CONTACT_S);
-    t.iter()
-        .zip(nic)
-        .filter(|&(&tk, _)| in_window(tk, t_end))
-        .map(|(_, &n)| n)
-        .reduce(f64::max)
-        .unwrap_or(f64::NAN)
+/// The number of samples of `t` (s, increasing from 0) with `0 ≤ t_k ≤ t_end`, both ends
+/// with [`TIME_TOL`]: the window `0..samples_through(t, t_end)` of a criterion that ends at
+/// `t_end`.
+pub fn samples_through(t: &[f64], t_end: f64) -> usize {
+    t.iter().filter(|&&tk| in_window(tk, t_end)).count()
 }
 
 /// Nkm (Schmitt) at the occipital condyles: maximum per load class and
@@ -193,12 +161,7 @@ pub fn nkm(shear_oc: &[f64], moment_oc: &[f64]) -> Nkm {
     for (&fx, &my) in shear_oc.iter().zip(moment_oc) {
         let flexion = my >= 0.0;
         let anterior = fx >= 0.0;
-        let m_int = if flexion {
-            NKM_MY_FLEXION_INT_NM
-        } else {
-            NKM_MY_EXTENSION_INT_NM
-        };
-        let n = fx.abs() / NKM_FX_INT_N + my.abs() / m_int;
+        let n = nkm_at(fx, my);
         let slot = match (flexion, anterior) {
             (true, true) => &mut out.nfa,
             (false, true) => &mut out.nea,
@@ -211,54 +174,20 @@ pub fn nkm(shear_oc: &[f64], moment_oc: &[f64]) -> Nkm {
     out
 }
 
-/// Rebound velocity, m/s: the maximum forward head CG velocity `head_cg_vx`
-/// (ẋ of the head CG in the vehicle frame, m/s) over the samples from the one
-/// of minimum `head_cg_x` (head CG x in the vehicle frame, m; the most
-/// rearward position, first such sample) to the end of the run, inclusive.
-///
-/// Returns `NaN` for empty input.
-///
-/// # Panics
-///
-/// Panics if `head_cg_x` and `head_cg_vx` differ in length.
-pub fn rebound_velocity(head_cg_x: &[f64], head_cg_vx: &[f64]) -> f64 {
-    assert_same_len("rebound_velocity", head_cg_x.len(), head_cg_vx.len());
-    match argmin(head_cg_x) {
-        Some(i) => head_cg_vx[i..]
-            .iter()
-            .copied()
-            .reduce(f64::max)
-            .unwrap_or(f64::NAN),
-        None => f64::NAN,
+/// The moment intercept of Nkm for an OC moment `my` (N·m): 88.1 N·m in flexion (`my ≥ 0`),
+/// 47.5 N·m in extension.
+pub fn nkm_moment_intercept(my: f64) -> f64 {
+    if my >= 0.0 {
+        NKM_MY_FLEXION_INT_NM
+    } else {
+        NKM_MY_EXTENSION_INT_NM
     }
 }
 
-/// Maximum T1 x acceleration, g: the maximum over the samples of the signed
-/// absolute x acceleration `(a_v + ẍ_P1)/G`, where `pulse` is the vehicle
-/// pulse acceleration `a_v` (m/s²) and `t1_ax_rel` is `ẍ_P1`, the T1 (P1)
-/// acceleration relative to the vehicle, in the vehicle frame (m/s²).
-///
-/// Returns `NaN` for empty input.
-///
-/// # Panics
-///
-/// Panics if `pulse` and `t1_ax_rel` differ in length.
-pub fn t1_acc_max_g(pulse: &[f64], t1_ax_rel: &[f64]) -> f64 {
-    assert_same_len("t1_acc_max_g", pulse.len(), t1_ax_rel.len());
-    pulse
-        .iter()
-        .zip(t1_ax_rel)
-        .map(|(&av, &ax)| (av + ax) / G)
-        .reduce(f64::max)
-        .unwrap_or(f64::NAN)
-}
-
-/// Minimum sample value of `x`, in the unit of `x` (e.g. the most rearward
-/// head-to-T1 rotation in deg, or the most negative `moment_OC` in N·m).
-///
-/// Returns `NaN` for empty input.
-pub fn min_value(x: &[f64]) -> f64 {
-    x.iter().copied().reduce(f64::min).unwrap_or(f64::NAN)
+/// Nkm at one instant, from the OC shear `fx` (N) and moment `my` (N·m), dimensionless:
+/// `|Fx|/845 N + |My|/M_int(My)`.
+pub fn nkm_at(fx: f64, my: f64) -> f64 {
+    fx.abs() / NKM_FX_INT_N + my.abs() / nkm_moment_intercept(my)
 }
 
 /// S-shape of the cervical spine (seed paper Fig. 2): upper neck (OC) in
@@ -398,54 +327,24 @@ pub fn ramping(t: &[f64], head_cg_in_t1_y: &[f64]) -> Ramping {
     }
 }
 
-/// One injury-criterion threshold check.
+/// One injury-criterion threshold check (the catalogue's limits, [`catalogue::Limit`]).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Threshold {
-    /// Criterion name (`"NIC"`, `"Nkm"`, `"OC extension moment"`).
+    /// Its name (`"NIC"`, `"Nkm"`, `"OC extension moment"`, `"NIC, Euro NCAP medium pulse"`).
     pub name: &'static str,
-    /// Threshold value, in `unit`.
+    /// Threshold value, in `unit`: for a sliding scale, its lower performance limit, where the
+    /// points run out.
     pub value: f64,
+    /// For a sliding scale, the higher performance limit, below which the criterion scores
+    /// full points; absent for a plain threshold.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub higher_performance_limit: Option<f64>,
     /// Unit of `value` and `measured` (`"m^2/s^2"`, `"1"` for dimensionless, `"N*m"`).
     pub unit: &'static str,
     /// Measured value of the criterion, in `unit`.
     pub measured: f64,
     /// `measured > value` (strictly; `false` when `measured` is `NaN`).
     pub exceeded: bool,
-}
-
-/// Threshold checks, in this order:
-///
-/// 1. `"NIC"`: `nic_max` (m²/s²) against 15 m²/s²;
-/// 2. `"Nkm"`: `nkm_max` (dimensionless) against 1.0;
-/// 3. `"OC extension moment"`: the magnitude of the most negative OC moment,
-///    `max(−min_moment_oc, 0)` (N·m; 0 when `min_moment_oc ≥ 0`, i.e. the OC
-///    never goes into extension), against 47.5 N·m.
-///
-/// A threshold is exceeded when the measured value is strictly greater.
-pub fn thresholds(nic_max: f64, nkm_max: f64, min_moment_oc: f64) -> Vec<Threshold> {
-    let make = |name, value, unit, measured: f64| Threshold {
-        name,
-        value,
-        unit,
-        measured,
-        exceeded: measured > value,
-    };
-    // `f64::max` would turn NaN into 0; keep NaN visible instead.
-    let oc_ext = if min_moment_oc.is_nan() {
-        f64::NAN
-    } else {
-        (-min_moment_oc).max(0.0)
-    };
-    vec![
-        make("NIC", NIC_THRESHOLD_M2_S2, "m^2/s^2", nic_max),
-        make("Nkm", NKM_THRESHOLD, "1", nkm_max),
-        make(
-            "OC extension moment",
-            OC_EXTENSION_MOMENT_THRESHOLD_NM,
-            "N*m",
-            oc_ext,
-        ),
-    ]
 }
 
 // ---------------------------------------------------------------------------
@@ -500,8 +399,6 @@ mod tests {
     fn assert_close(got: f64, want: f64) {
         assert!(close(got, want), "got {got}, want {want}");
     }
-
-    #[track_caller]
 
     /// Grid computed as `k * dt`, as a simulator would (so `3 * 0.05` is
     /// 0.15000000000000002 and needs [`TIME_TOL`]).
@@ -563,52 +460,49 @@ mod tests {
     }
 
     #[test]
-    fn nic_series_by_hand() {
+    fn nic_by_hand() {
         // 0.2*a + v^2:  0.2*0 + 0 = 0;  0.2*10 + 1 = 3;  0.2*(-5) + 4 = 3;
         //               0.2*(-50) + 9 = -1;  0.2*2.5 + 0.25 = 0.75
         let a = [0.0, 10.0, -5.0, -50.0, 2.5];
         let v = [0.0, 1.0, -2.0, 3.0, 0.5];
         let want = [0.0, 3.0, 3.0, -1.0, 0.75];
-        let got = nic_series(&a, &v);
-        assert_eq!(got.len(), want.len());
-        for (g, w) in got.iter().zip(want) {
-            assert_close(*g, w);
+        for ((a, v), w) in a.iter().zip(v).zip(want) {
+            assert_close(nic(*a, v), w);
         }
-        assert!(nic_series(&[], &[]).is_empty());
     }
 
     #[test]
-    fn nic_max_windows() {
+    fn windows_end_with_the_tolerance() {
         // t = k*0.05 s: 0, 0.05, 0.1, 0.15000000000000002, 0.2, 0.25
         let t = grid(6, 0.05);
         let nic = [1.0, 2.0, 3.0, 4.0, 9.0, 12.0];
-        // (contact_end, expected)
-        let cases: &[(Option<f64>, f64)] = &[
-            // No contact: 0..150 ms, the sample at 0.15000000000000002 is
-            // included by the tolerance -> 4 (9 at 0.2 s excluded).
-            (None, 4.0),
-            // Contact ends at 0.12 s: samples 0, 0.05, 0.1 -> 3.
-            (Some(0.12), 3.0),
-            // Contact ends exactly on a sample (0.2 s): included -> 9.
-            (Some(0.2), 9.0),
-            // Contact ends between samples 0.2 and 0.25 -> 9.
-            (Some(0.24), 9.0),
-            // Contact lasting to the end of the run: pass the last time -> 12.
-            (Some(t[5]), 12.0),
-            // Contact ends before the second sample: only t=0 -> 1.
-            (Some(0.01), 1.0),
+        let window_max = |end: f64| {
+            nic[..samples_through(&t, end)]
+                .iter()
+                .copied()
+                .reduce(f64::max)
+        };
+        // (end, expected maximum)
+        let cases: &[(f64, f64)] = &[
+            // 0..150 ms: the sample at 0.15000000000000002 is included by the tolerance -> 4
+            // (9 at 0.2 s excluded).
+            (NIC_WINDOW_NO_CONTACT_S, 4.0),
+            // Ends at 0.12 s: samples 0, 0.05, 0.1 -> 3.
+            (0.12, 3.0),
+            // Ends exactly on a sample (0.2 s): included -> 9.
+            (0.2, 9.0),
+            // Ends between samples 0.2 and 0.25 -> 9.
+            (0.24, 9.0),
+            // The last sample time: the whole run -> 12.
+            (t[5], 12.0),
+            // Ends before the second sample: only t=0 -> 1.
+            (0.01, 1.0),
         ];
         for &(end, want) in cases {
-            assert_close(nic_max(&t, &nic, end), want);
+            assert_close(window_max(end).unwrap(), want);
         }
-        // Window maximum not at its last sample: max inside [0, 0.15] is 5 at 0.05.
-        let nic2 = [1.0, 5.0, 3.0, 4.0, 9.0, 12.0];
-        assert_close(nic_max(&t, &nic2, None), 5.0);
-        // Negative NIC values are maximised as signed values.
-        let nic3 = [-3.0, -1.0, -2.0, -4.0, 0.0, 0.0];
-        assert_close(nic_max(&t, &nic3, None), -1.0);
-        // Empty window -> NaN.
-        assert!(nic_max(&[0.2, 0.3], &[1.0, 2.0], None).is_nan());
+        // No sample in the window.
+        assert_eq!(samples_through(&[0.2, 0.3], 0.15), 0);
     }
 
     #[test]
@@ -658,49 +552,6 @@ mod tests {
                 max: 0.0
             }
         );
-    }
-
-    #[test]
-    fn rebound_from_most_rearward_sample() {
-        // (x, vx, expected)
-        type Case = (&'static [f64], &'static [f64], f64);
-        let cases: &[Case] = &[
-            // Min x = -0.05 first at index 2 (tie at 3); max vx over [2..]
-            // = max(-0.3, 0.1, 0.8, 0.6) = 0.8; the 5.0 at index 0 is before
-            // the most rearward sample and is ignored.
-            (
-                &[0.0, -0.02, -0.05, -0.05, -0.03, 0.0],
-                &[5.0, -0.5, -0.3, 0.1, 0.8, 0.6],
-                0.8,
-            ),
-            // Most rearward at the last sample: only its velocity counts.
-            (&[0.0, -0.1, -0.2], &[3.0, 2.0, -1.0], -1.0),
-            // Most rearward at the first sample: whole run.
-            (&[-1.0, 0.0, 0.5], &[0.0, 2.0, 1.5], 2.0),
-        ];
-        for &(x, vx, want) in cases {
-            assert_close(rebound_velocity(x, vx), want);
-        }
-        assert!(rebound_velocity(&[], &[]).is_nan());
-    }
-
-    #[test]
-    fn t1_acceleration() {
-        // a_v + ẍ: [0, 98.1 - 49.05, 49.05 + 49.05, 0 - 10] = [0, 49.05, 98.1, -10]
-        // max 98.1 m/s² / 9.81 = 10 g.
-        let pulse = [0.0, 98.1, 49.05, 0.0];
-        let rel = [0.0, -49.05, 49.05, -10.0];
-        assert_close(t1_acc_max_g(&pulse, &rel), 10.0);
-        // Signed, not magnitude: [-98.1, -9.81] -> max -1 g.
-        assert_close(t1_acc_max_g(&[-98.1, 0.0], &[0.0, -9.81]), -1.0);
-        assert!(t1_acc_max_g(&[], &[]).is_nan());
-    }
-
-    #[test]
-    fn min_values() {
-        assert_eq!(min_value(&[3.0, -12.5, 4.0, -12.5, 0.0]), -12.5);
-        assert_eq!(min_value(&[2.0]), 2.0);
-        assert!(min_value(&[]).is_nan());
     }
 
     #[test]
@@ -821,43 +672,6 @@ mod tests {
 
         let r = ramping(&[], &[]);
         assert!(r.max_rise_m.is_nan() && r.t_ms.is_nan());
-    }
-
-    #[test]
-    fn threshold_list() {
-        // (nic, nkm, min_moment_oc) -> measured/exceeded for NIC, Nkm, OC ext
-        type Case = ((f64, f64, f64), [(f64, bool); 3]);
-        let cases: &[Case] = &[
-            (
-                (20.0, 0.5, -50.0),
-                [(20.0, true), (0.5, false), (50.0, true)],
-            ),
-            // Exactly at the thresholds: not exceeded (strict).
-            (
-                (15.0, 1.0, -47.5),
-                [(15.0, false), (1.0, false), (47.5, false)],
-            ),
-            // OC never in extension: measured 0.
-            ((1.0, 1.2, 10.0), [(1.0, false), (1.2, true), (0.0, false)]),
-        ];
-        for &((nic, n, m), want) in cases {
-            let th = thresholds(nic, n, m);
-            let names: Vec<_> = th.iter().map(|x| (x.name, x.value, x.unit)).collect();
-            assert_eq!(
-                names,
-                [
-                    ("NIC", 15.0, "m^2/s^2"),
-                    ("Nkm", 1.0, "1"),
-                    ("OC extension moment", 47.5, "N*m")
-                ]
-            );
-            for (got, (measured, exceeded)) in th.iter().zip(want) {
-                assert_close(got.measured, measured);
-                assert_eq!(got.exceeded, exceeded, "{}", got.name);
-            }
-        }
-        let th = thresholds(f64::NAN, f64::NAN, f64::NAN);
-        assert!(th.iter().all(|x| x.measured.is_nan() && !x.exceeded));
     }
 
     #[test]

@@ -1,7 +1,8 @@
 //! The summary of a run: scenario, channel peaks, criteria, thresholds, S-shape, ramping and
 //! solver facts, as `summary.json` holds them.
 
-use super::{Nkm, Peak, Ramping, SShape, Threshold};
+use super::catalogue::{self, PEAKS, Run, Values};
+use super::{Peak, Threshold};
 use crate::criteria;
 use crate::error::RunError;
 use crate::simulate::Simulation;
@@ -32,25 +33,6 @@ pub struct ScenarioSummary {
     pub duration: f64,
     /// Output sample rate (Hz).
     pub sample_rate: f64,
-}
-
-/// The criteria of a run (defined in docs/outputs.md, "Injury criteria and kinematic measures").
-#[derive(Clone, Debug, Serialize)]
-pub struct Criteria {
-    /// NICmax (m²/s²).
-    pub nic_max: f64,
-    /// Nkm at OC, per class and overall.
-    pub nkm: Nkm,
-    /// First head restraint contact (ms), null if none.
-    pub hrc_start_ms: Option<f64>,
-    /// End of the first head restraint contact (ms), null if none or unreleased.
-    pub hrc_end_ms: Option<f64>,
-    /// Largest forward head CG velocity after its most rearward position (m/s).
-    pub rebound_velocity: f64,
-    /// Peak T1 x acceleration (g).
-    pub t1_acc_max_g: f64,
-    /// Most rearward head-to-T1 rotation (deg).
-    pub head_to_t1_rotation_min_deg: f64,
 }
 
 /// Solver facts of a run.
@@ -86,16 +68,36 @@ pub struct Summary {
     /// The CFC class each filtered channel had (published or auxiliary), by name; empty when
     /// nothing was filtered, as by default.
     pub filters: BTreeMap<String, u32>,
-    /// Injury criteria.
-    pub criteria: Criteria,
+    /// The catalogue's criteria ([`Place::Criteria`](super::catalogue::Place)), by key.
+    pub criteria: Values,
     /// The criteria beside their published thresholds.
     pub thresholds: Vec<Threshold>,
-    /// The S-shape of the cervical spine, null when it does not occur.
-    pub s_shape: Option<SShape>,
-    /// Upward ramping of the head in the T1 frame.
-    pub ramping: Ramping,
+    /// The catalogue's other measures, beside `criteria` in `summary.json`: the S-shape of
+    /// the cervical spine (null when it does not occur) and the ramping of the head.
+    #[serde(flatten)]
+    pub measures: Values,
     /// Solver facts.
     pub solver: SolverSummary,
+}
+
+impl Summary {
+    /// The number named `name`, as `sensitivity.csv` names its outputs: a criterion or measure
+    /// (`nic_max`, `nkm.max`, `s_shape.start_ms`) or a channel's peak statistic
+    /// (`moment_oc.min`, `moment_oc.t_min`); `None` when it is `null` or there is none.
+    pub fn value(&self, name: &str) -> Option<f64> {
+        let values = self
+            .criteria
+            .value(name)
+            .or_else(|| self.measures.value(name));
+        values.or_else(|| {
+            let (channel, statistic) = name.rsplit_once('.')?;
+            let peak = self.channels.get(channel)?;
+            PEAKS
+                .iter()
+                .find(|p| p.key == statistic)
+                .map(|p| (p.value)(peak))
+        })
+    }
 }
 
 /// The scenario of a model.
@@ -115,26 +117,8 @@ pub fn scenario_summary(model: &Model) -> ScenarioSummary {
     }
 }
 
-/// The end of the NIC window of [`criteria::nic_max`] (s): the end of the first head restraint
-/// contact, the end of the run if the head stays in contact, `None` without contact.
-pub(crate) fn nic_window_end(sim: &Simulation) -> Option<f64> {
-    match sim.contact {
-        (Some(_), Some(end)) => Some(end),
-        (Some(_), None) => sim.t.last().copied(),
-        _ => None,
-    }
-}
-
 /// Peaks, criteria and kinematic measures of a simulation.
 pub fn summarize(model: &Model, sim: &Simulation) -> Result<Summary, RunError> {
-    let column = |name: &str| {
-        sim.column(name).ok_or_else(|| {
-            RunError::Model(format!(
-                "model `{}` has no channel `{name}`, which the criteria need",
-                model.name
-            ))
-        })
-    };
     let t = &sim.t;
     let mut channels = BTreeMap::new();
     let mut units = BTreeMap::new();
@@ -149,47 +133,9 @@ pub fn summarize(model: &Model, sim: &Simulation) -> Result<Summary, RunError> {
         .iter()
         .map(|(name, class)| (name.clone(), class.number()))
         .collect();
-    let anatomy = model
-        .anatomy()
-        .ok_or_else(|| RunError::Model(format!("model `{}` has no head body", model.name)))?;
-    let head_pivot = &model.pivots[anatomy.head_pivot].name;
-    let a_rel: Vec<f64> = column("t1_ax")?
-        .iter()
-        .zip(column("head_cg_ax")?)
-        .map(|(a, b)| a - b)
-        .collect();
-    let v_rel: Vec<f64> = column("t1_vx")?
-        .iter()
-        .zip(column("head_cg_vx")?)
-        .map(|(a, b)| a - b)
-        .collect();
-    let nic = criteria::nic_series(&a_rel, &v_rel);
-    let (start, end) = sim.contact;
-    let window_end = nic_window_end(sim);
-    let shear = column(&format!("shear_{head_pivot}"))?;
-    let moment = column(&format!("moment_{head_pivot}"))?;
-    let nkm = criteria::nkm(shear, moment);
-    let nic_max = criteria::nic_max(t, &nic, window_end);
-    let mut lower_neck = vec![0.0; t.len()];
-    for pivot in &model.pivots[anatomy.lower_neck_pivots] {
-        for (sum, v) in lower_neck
-            .iter_mut()
-            .zip(column(&format!("phi_{}", pivot.name))?)
-        {
-            *sum += v;
-        }
-    }
-    let phi_head = column(&format!("phi_{head_pivot}"))?;
-    let criteria = Criteria {
-        nic_max,
-        nkm,
-        hrc_start_ms: start.map(|s| s * 1e3),
-        hrc_end_ms: end.map(|e| e * 1e3),
-        rebound_velocity: criteria::rebound_velocity(column("head_cg_x")?, column("head_cg_vx")?),
-        t1_acc_max_g: criteria::t1_acc_max_g(column("pulse")?, column("t1_ax")?),
-        head_to_t1_rotation_min_deg: criteria::min_value(column("head_to_t1_rotation")?),
-    };
-    let thresholds = criteria::thresholds(nic_max, nkm.max, criteria::min_value(moment));
+    let run = Run::new(model, sim)?;
+    let (criteria, measures) = catalogue::measure(&run)?;
+    let thresholds = catalogue::thresholds(&run, &[&criteria, &measures])?;
     Ok(Summary {
         model: model.name.clone(),
         scenario: scenario_summary(model),
@@ -198,8 +144,7 @@ pub fn summarize(model: &Model, sim: &Simulation) -> Result<Summary, RunError> {
         filters,
         criteria,
         thresholds,
-        s_shape: criteria::s_shape_of_sum(t, &lower_neck, phi_head),
-        ramping: criteria::ramping(t, column("head_cg_in_t1_y")?),
+        measures,
         solver: SolverSummary {
             method: sim.options.method.to_string(),
             rtol: sim.options.rtol,

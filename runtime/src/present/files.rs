@@ -5,7 +5,7 @@
 use super::overlay::overlay_svg;
 use crate::base::{Staged, with_unit};
 use crate::compare::Comparison;
-use crate::criteria::Summary;
+use crate::criteria::{CATALOGUE, PEAKS, Summary, Threshold};
 use crate::equations::ChannelInfo;
 use crate::error::{CompareError, FitError};
 use crate::fit::FitResult;
@@ -33,79 +33,74 @@ pub fn summary_table(summary: &Summary, channels: &[ChannelInfo]) -> String {
     }
     scenario.push(format!("awareness {}", s.awareness));
     let _ = writeln!(out, "scenario: {}", scenario.join(", "));
-    let _ = writeln!(
-        out,
-        "\n{:<24} {:>12} {:>9} {:>12} {:>9}  unit",
-        "channel", "max", "t ms", "min", "t ms"
-    );
+    // the peak statistics, a time in ms and a value in the channel's unit
+    let _ = write!(out, "\n{:<24}", "channel");
+    for p in &PEAKS {
+        if p.time {
+            let _ = write!(out, " {:>9}", format!("{} ms", p.key));
+        } else {
+            let _ = write!(out, " {:>12}", p.key);
+        }
+    }
+    let _ = writeln!(out, "  unit");
     for (name, peak) in &summary.channels {
         let unit = channels
             .iter()
             .find(|c| c.name == *name)
             .map_or("", |c| c.unit.as_str());
+        let _ = write!(out, "{name:<24}");
+        for p in &PEAKS {
+            let v = (p.value)(peak);
+            if p.time {
+                let _ = write!(out, " {:>9.1}", v * 1e3);
+            } else {
+                let _ = write!(out, " {v:>12.5}");
+            }
+        }
+        let _ = writeln!(out, "  {unit}");
+    }
+    let _ = writeln!(out, "\ncriteria");
+    // the summary does not name the model's pivots: labels say "head pivot"
+    let pivot = "head pivot";
+    for entry in CATALOGUE {
+        let numbers = summary
+            .criteria
+            .numbers(entry.key)
+            .or_else(|| summary.measures.numbers(entry.key));
         let _ = writeln!(
             out,
-            "{name:<24} {:>12.5} {:>9.1} {:>12.5} {:>9.1}  {unit}",
-            peak.max,
-            peak.t_max * 1e3,
-            peak.min,
-            peak.t_min * 1e3
+            "  {:<28} {}",
+            entry.title,
+            entry.text(
+                numbers,
+                &|u| if u == "1" {
+                    String::new()
+                } else {
+                    u.to_string()
+                },
+                pivot
+            )
         );
     }
-    let c = &summary.criteria;
-    let opt = |v: Option<f64>| v.map_or("none".to_string(), |v| format!("{v:.2} ms"));
-    let _ = writeln!(out, "\ncriteria");
-    let _ = writeln!(out, "  NICmax                  {:>10.3} m^2/s^2", c.nic_max);
-    let _ = writeln!(
-        out,
-        "  Nkm                     {:>10.3}  (NFA {:.3}, NEA {:.3}, NFP {:.3}, NEP {:.3})",
-        c.nkm.max, c.nkm.nfa, c.nkm.nea, c.nkm.nfp, c.nkm.nep
-    );
-    let _ = writeln!(
-        out,
-        "  head restraint contact  {} to {}",
-        opt(c.hrc_start_ms),
-        opt(c.hrc_end_ms)
-    );
-    let _ = writeln!(
-        out,
-        "  rebound velocity        {:>10.3} m/s",
-        c.rebound_velocity
-    );
-    let _ = writeln!(out, "  T1 acceleration max     {:>10.3} g", c.t1_acc_max_g);
-    let _ = writeln!(
-        out,
-        "  head-to-T1 rotation min {:>10.3} deg",
-        c.head_to_t1_rotation_min_deg
-    );
-    match &summary.s_shape {
-        Some(s) => {
-            let _ = writeln!(
-                out,
-                "  S-shape                 {:.1} to {:.1} ms, OC flexion up to {:.3} deg, lower neck down to {:.3} deg",
-                s.start_ms, s.end_ms, s.max_oc_flexion_deg, s.min_lower_extension_deg
-            );
-        }
-        None => {
-            let _ = writeln!(out, "  S-shape                 none");
-        }
-    }
-    let _ = writeln!(
-        out,
-        "  ramping                 {:.3} mm at {:.1} ms",
-        summary.ramping.max_rise_m * 1e3,
-        summary.ramping.t_ms
-    );
     let _ = writeln!(out, "\nthresholds");
+    let width = summary
+        .thresholds
+        .iter()
+        .map(|t| t.name.len())
+        .max()
+        .unwrap_or(0);
     for t in &summary.thresholds {
-        let verdict = if t.exceeded { "EXCEEDED" } else { "below" };
+        let verdict = verdict(t);
         let unit = if t.unit == "1" { "" } else { t.unit };
+        let scale = match t.higher_performance_limit {
+            Some(full) => format!("{full} to {}", t.value),
+            None => t.value.to_string(),
+        };
         let _ = writeln!(
             out,
-            "  {:<22} {:>10.3} of {}{}{unit}: {verdict}",
+            "  {:<width$} {:>10.3} of {scale}{}{unit}: {verdict}",
             t.name,
             t.measured,
-            t.value,
             if unit.is_empty() { "" } else { " " }
         );
     }
@@ -116,6 +111,16 @@ pub fn summary_table(summary: &Summary, channels: &[ChannelInfo]) -> String {
         v.method, v.rtol, v.atol, v.steps, v.rhs_evals, v.jacobian_evals
     );
     out
+}
+
+/// A threshold check in a word: `EXCEEDED` above the threshold, else `below`; on a sliding
+/// scale, `between` above its higher performance limit.
+pub fn verdict(t: &Threshold) -> &'static str {
+    match t.higher_performance_limit {
+        _ if t.exceeded => "EXCEEDED",
+        Some(full) if t.measured > full => "between",
+        _ => "below",
+    }
 }
 
 /// `channels.csv`: `t [s]` then the published channels with their units, one row per

@@ -191,7 +191,7 @@ impl Loads {
         Ok(Loads {
             moment_c7_t1,
             shear_c5_c6,
-            nic_max: summary.criteria.nic_max,
+            nic_max: summary.value("nic_max").unwrap_or(f64::NAN),
             moment_c7_t1_t_ms,
             shear_c5_c6_t_ms,
         })
@@ -441,7 +441,8 @@ fn fact(name: &str, value: Option<f64>, unit: &'static str) -> Fact {
 
 /// Figure 2: the S-shape of the default run; `oc` is the word for the head pivot.
 fn s_shape_finding(base: &Summary, oc: &str) -> Finding {
-    let shape = base.s_shape;
+    let shape = base.measures.numbers("s_shape");
+    let of = |field: &str| base.value(&format!("s_shape.{field}"));
     Finding {
         id: "s_shape",
         figure: "2",
@@ -452,18 +453,14 @@ fn s_shape_finding(base: &Summary, oc: &str) -> Finding {
             Verdict::No
         },
         facts: vec![
-            fact("start", shape.map(|s| s.start_ms), "ms"),
-            fact("end", shape.map(|s| s.end_ms), "ms"),
+            fact("start", of("start_ms"), "ms"),
+            fact("end", of("end_ms"), "ms"),
             fact(
                 &format!("max {oc} flexion"),
-                shape.map(|s| s.max_oc_flexion_deg),
+                of("max_oc_flexion_deg"),
                 "deg",
             ),
-            fact(
-                "min lower-neck sum",
-                shape.map(|s| s.min_lower_extension_deg),
-                "deg",
-            ),
+            fact("min lower-neck sum", of("min_lower_extension_deg"), "deg"),
         ],
         trend: None,
         note: match shape {
@@ -477,23 +474,19 @@ fn s_shape_finding(base: &Summary, oc: &str) -> Finding {
 
 /// Figure 3: the ramping of the default run.
 fn ramping_finding(base: &Summary) -> Finding {
-    let ramping = base.ramping;
+    let rise = base.value("ramping.max_rise_m");
     Finding {
         id: "ramping",
         figure: "3",
         claim: "the head ramps up along T1 at the start",
-        verdict: if ramping.max_rise_m > 0.0 {
+        verdict: if rise.is_some_and(|r| r > 0.0) {
             Verdict::Yes
         } else {
             Verdict::No
         },
         facts: vec![
-            fact(
-                "max rise of head_cg_in_t1_y",
-                Some(ramping.max_rise_m * 1e3),
-                "mm",
-            ),
-            fact("at", Some(ramping.t_ms), "ms"),
+            fact("max rise of head_cg_in_t1_y", rise.map(|r| r * 1e3), "mm"),
+            fact("at", base.value("ramping.t_ms"), "ms"),
         ],
         trend: None,
         note: "largest rise above the initial value over t <= 100 ms".into(),

@@ -14,6 +14,7 @@ pub mod local;
 pub mod sobol;
 
 use crate::base::Staged;
+use crate::criteria::CATALOGUE;
 use crate::equations::roles::{ChannelRef, Role, Roles};
 use crate::error::SensitivityError;
 use crate::scenario::Quantity;
@@ -42,9 +43,6 @@ pub const SOBOL_COLUMNS: [&str; 9] = [
     "unavailable",
 ];
 
-/// The criteria studied, as their `sweep.csv` columns.
-const CRITERIA: [&str; 2] = ["nic_max", "nkm_max"];
-
 /// The channels studied, by anatomical role; each gives its `_max` and `_min` peaks.
 const CHANNELS: [ChannelRef; 4] = [
     ChannelRef::Pivot("moment", Role::HeadPivot),
@@ -53,30 +51,35 @@ const CHANNELS: [ChannelRef; 4] = [
     ChannelRef::Head("head_ang_acc"),
 ];
 
-/// The default model's names of [`CHANNELS`], used when the model is not at hand.
-const DEFAULT_CHANNELS: [&str; 4] = ["moment_oc", "moment_c7_t1", "shear_c5_c6", "head_ang_acc"];
-
-/// The outputs studied, as `sweep.csv` column names (without units): `nic_max`, `nkm_max`,
-/// then the `_max` and `_min` peaks of the OC and C7-T1 moments, the C5-C6 shear and the
-/// head angular acceleration, named through `model`'s roles (a role the model lacks is left
-/// out), or by the default model's names when `model` is `None`.
+/// The outputs studied, as `sweep.csv` column names (without units): the catalogue's studied
+/// criteria (`nic_max`, `nkm_max`), then the `_max` and `_min` peaks of the OC and C7-T1
+/// moments, the C5-C6 shear and the head angular acceleration, named through `model`'s roles
+/// (a role the model lacks is left out), or through the default model's when `model` is
+/// `None`.
 pub fn outputs(model: Option<&Model>) -> Vec<String> {
-    let channels: Vec<String> = match model {
-        Some(model) => {
-            let roles = Roles::of(model);
-            CHANNELS
-                .iter()
-                .filter_map(|&c| roles.channel(c).ok())
-                .collect()
+    let default;
+    let model = match model {
+        Some(model) => Some(model),
+        None => {
+            default = crate::equations::registry::find(crate::equations::registry::DEFAULT_MODEL)
+                .and_then(|m| crate::equations::compiled_model(m).ok());
+            default.as_ref()
         }
-        None => DEFAULT_CHANNELS.iter().map(|c| c.to_string()).collect(),
     };
+    let channels: Vec<String> = model.map_or_else(Vec::new, |model| {
+        let roles = Roles::of(model);
+        CHANNELS
+            .iter()
+            .filter_map(|&c| roles.channel(c).ok())
+            .collect()
+    });
     let peaks = channels
         .iter()
         .flat_map(|c| [format!("{c}_max"), format!("{c}_min")]);
-    CRITERIA
+    CATALOGUE
         .iter()
-        .map(|c| c.to_string())
+        .filter(|e| e.studied)
+        .map(|e| e.output().replace('.', "_"))
         .chain(peaks)
         .collect()
 }

@@ -36,7 +36,7 @@ pub use grid::{Axis, Design, Grid, MAX_AXIS_VALUES, MAX_RUNS, RANGE_TOLERANCE, p
 pub use merge::{MergeReport, merge, read_sweep_file};
 pub use shard::Shard;
 use table::TableWriter;
-pub use table::{CRITERIA_COLUMNS, CRITERIA_UNITS, Columns, Format, PEAK_SUFFIXES, Row};
+pub use table::{Columns, Format, Row, criteria_columns};
 
 /// Runs held at once by a sweep: they run in parallel, then are written in run order.
 pub const CHUNK: usize = 1024;

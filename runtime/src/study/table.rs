@@ -3,8 +3,8 @@
 use super::parquet::ParquetTable;
 use super::{CSV_FILE, Grid, PARQUET_FILE, SweepError, io_error};
 use crate::base::{number, with_unit};
-use crate::criteria::Peak;
 use crate::criteria::summary::Summary;
+use crate::criteria::{CATALOGUE, Entry, PEAKS};
 use crate::equations::Prepared;
 use crate::error::RunError;
 use serde::{Deserialize, Serialize};
@@ -12,60 +12,24 @@ use std::path::{Path, PathBuf};
 use std::str::FromStr;
 use whiplash_spec::Model;
 
-/// The criteria columns, in table order: each criterion, S-shape and ramping value of
-/// `summary.json`, flattened.
-pub const CRITERIA_COLUMNS: [&str; 17] = [
-    "nic_max",
-    "nkm_nfa",
-    "nkm_nea",
-    "nkm_nfp",
-    "nkm_nep",
-    "nkm_max",
-    "hrc_start_ms",
-    "hrc_end_ms",
-    "rebound_velocity",
-    "t1_acc_max_g",
-    "head_to_t1_rotation_min_deg",
-    "s_shape_start_ms",
-    "s_shape_end_ms",
-    "s_shape_max_oc_flexion_deg",
-    "s_shape_min_lower_extension_deg",
-    "ramping_max_rise_m",
-    "ramping_t_ms",
-];
-
-/// The unit of each of [`CRITERIA_COLUMNS`].
-pub const CRITERIA_UNITS: [&str; 17] = [
-    "m^2/s^2", "1", "1", "1", "1", "1", "ms", "ms", "m/s", "g", "deg", "ms", "ms", "deg", "deg",
-    "m", "ms",
-];
-
-fn criteria_values(s: &Summary) -> [Option<f64>; 17] {
-    let c = &s.criteria;
-    let shape = s.s_shape.as_ref();
-    [
-        Some(c.nic_max),
-        Some(c.nkm.nfa),
-        Some(c.nkm.nea),
-        Some(c.nkm.nfp),
-        Some(c.nkm.nep),
-        Some(c.nkm.max),
-        c.hrc_start_ms,
-        c.hrc_end_ms,
-        Some(c.rebound_velocity),
-        Some(c.t1_acc_max_g),
-        Some(c.head_to_t1_rotation_min_deg),
-        shape.map(|s| s.start_ms),
-        shape.map(|s| s.end_ms),
-        shape.map(|s| s.max_oc_flexion_deg),
-        shape.map(|s| s.min_lower_extension_deg),
-        Some(s.ramping.max_rise_m),
-        Some(s.ramping.t_ms),
-    ]
+/// The criteria columns and their units, in table order: each criterion and measure of the
+/// catalogue (`summary.json`'s `criteria`, S-shape and ramping), flattened to one column per
+/// number.
+pub fn criteria_columns() -> Vec<(String, &'static str)> {
+    CATALOGUE.iter().flat_map(Entry::columns).collect()
 }
 
-/// The suffixes of each channel's peak columns: value in the channel's unit, time in s.
-pub const PEAK_SUFFIXES: [&str; 4] = ["max", "t_max", "min", "t_min"];
+/// The numbers of [`criteria_columns`] in a summary, `None` for a null.
+fn criteria_values(s: &Summary) -> impl Iterator<Item = Option<f64>> + '_ {
+    CATALOGUE.iter().flat_map(move |entry| {
+        let numbers = s
+            .criteria
+            .numbers(entry.key)
+            .or_else(|| s.measures.numbers(entry.key));
+        let width = entry.fields.len().max(1);
+        (0..width).map(move |i| numbers.and_then(|n| n.get(i).copied()))
+    })
+}
 
 /// The columns of a sweep table.
 #[derive(Clone, Debug, PartialEq)]
@@ -114,16 +78,16 @@ impl Columns {
         names.push("status".into());
         names.push("error".into());
         names.extend(
-            CRITERIA_COLUMNS
+            criteria_columns()
                 .iter()
-                .zip(CRITERIA_UNITS)
                 .map(|(c, unit)| with_unit(c, unit)),
         );
         for (channel, unit) in self.channels.iter().zip(&self.channel_units) {
-            names.extend(PEAK_SUFFIXES.iter().map(|s| {
-                let unit = if s.starts_with("t_") { "s" } else { unit };
-                with_unit(&format!("{channel}_{s}"), unit)
-            }));
+            names.extend(
+                PEAKS
+                    .iter()
+                    .map(|p| with_unit(&format!("{channel}_{}", p.key), p.unit(unit))),
+            );
         }
         names.push("solver_steps".into());
         names.push("solver_rhs_evals".into());
@@ -140,8 +104,8 @@ pub struct Row {
     pub point: Vec<f64>,
     /// Why the run failed, if it did.
     pub error: Option<String>,
-    /// The criteria values (as [`CRITERIA_COLUMNS`]) then each channel's peaks (as
-    /// [`PEAK_SUFFIXES`]); `None` for a null or absent value.
+    /// The criteria values (as [`criteria_columns`]) then each channel's peaks (as
+    /// [`PEAKS`]); `None` for a null or absent value.
     pub numbers: Vec<Option<f64>>,
     /// Solver steps.
     pub steps: Option<u64>,
@@ -157,21 +121,14 @@ impl Row {
         point: Vec<f64>,
         outcome: Result<Summary, String>,
     ) -> Row {
-        let width = CRITERIA_COLUMNS.len() + PEAK_SUFFIXES.len() * columns.channels.len();
+        let width = criteria_columns().len() + PEAKS.len() * columns.channels.len();
         match outcome {
             Ok(summary) => {
                 let mut numbers = Vec::with_capacity(width);
                 numbers.extend(criteria_values(&summary));
                 for channel in &columns.channels {
-                    match summary.channels.get(channel) {
-                        Some(Peak {
-                            max,
-                            t_max,
-                            min,
-                            t_min,
-                        }) => numbers.extend([*max, *t_max, *min, *t_min].map(Some)),
-                        None => numbers.extend([None; 4]),
-                    }
+                    let peak = summary.channels.get(channel);
+                    numbers.extend(PEAKS.iter().map(|p| peak.map(|peak| (p.value)(peak))));
                 }
                 Row {
                     run,

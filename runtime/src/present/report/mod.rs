@@ -8,7 +8,7 @@
 use super::overlay::overlay_svg;
 use crate::base::Staged;
 use crate::compare::Comparison;
-use crate::criteria::Summary;
+use crate::criteria::{CATALOGUE, Summary, catalogue};
 use crate::equations::roles::{ChannelRef, Role, Roles};
 use crate::present::figures::{self, FigureError, LegendCorner, LinePlot, RenderedPlot, Series};
 use crate::sensitivity::local::{self, Local};
@@ -249,10 +249,6 @@ fn pretty_unit(unit: &str) -> String {
     unit.replace("^2", "²").replace('*', "·")
 }
 
-fn fmt_opt(v: Option<f64>, unit: &str, digits: usize) -> String {
-    v.map_or("none".into(), |v| format!("{v:.digits$} {unit}"))
-}
-
 fn scenario_rows(model: &Model, summary: &Summary) -> Vec<(String, String)> {
     let s = &summary.scenario;
     let mut rows = vec![("model".to_string(), summary.model.clone())];
@@ -311,58 +307,23 @@ fn scenario_rows(model: &Model, summary: &Summary) -> Vec<(String, String)> {
     rows
 }
 
-/// The rows of the criteria; `oc` is the word for the head pivot.
+/// The rows of the criteria and kinematic measures, from the catalogue; `oc` is the word for
+/// the head pivot.
 fn criteria_rows(summary: &Summary, oc: &str) -> Vec<(String, String)> {
-    let c = &summary.criteria;
-    let mut rows = vec![
-        ("NICmax".to_string(), format!("{:.3} m²/s²", c.nic_max)),
-        (
-            "Nkm".into(),
-            format!(
-                "{:.3} (NFA {:.3}, NEA {:.3}, NFP {:.3}, NEP {:.3})",
-                c.nkm.max, c.nkm.nfa, c.nkm.nea, c.nkm.nfp, c.nkm.nep
-            ),
-        ),
-        (
-            "head restraint contact".into(),
-            format!(
-                "{} to {}",
-                fmt_opt(c.hrc_start_ms, "ms", 2),
-                fmt_opt(c.hrc_end_ms, "ms", 2)
-            ),
-        ),
-        (
-            "rebound velocity".into(),
-            format!("{:.3} m/s", c.rebound_velocity),
-        ),
-        (
-            "T1 acceleration max".into(),
-            format!("{:.3} g", c.t1_acc_max_g),
-        ),
-        (
-            "head-to-T1 rotation min".into(),
-            format!("{:.3} deg", c.head_to_t1_rotation_min_deg),
-        ),
-    ];
-    rows.push((
-        "S-shape".into(),
-        match &summary.s_shape {
-            Some(s) => format!(
-                "{:.1} to {:.1} ms, {oc} flexion up to {:.3} deg, lower neck down to {:.3} deg",
-                s.start_ms, s.end_ms, s.max_oc_flexion_deg, s.min_lower_extension_deg
-            ),
-            None => "none".into(),
-        },
-    ));
-    rows.push((
-        "ramping".into(),
-        format!(
-            "{:.3} mm at {:.1} ms",
-            summary.ramping.max_rise_m * 1e3,
-            summary.ramping.t_ms
-        ),
-    ));
-    rows
+    CATALOGUE
+        .iter()
+        .map(|entry| {
+            let numbers = summary
+                .criteria
+                .numbers(entry.key)
+                .or_else(|| summary.measures.numbers(entry.key));
+            let unit = |u: &str| {
+                let pretty = pretty_unit(u);
+                if pretty == "-" { String::new() } else { pretty }
+            };
+            (entry.title.to_string(), entry.text(numbers, &unit, oc))
+        })
+        .collect()
 }
 
 fn table(out: &mut String, rows: &[(String, String)]) {
@@ -414,22 +375,30 @@ pub fn report_html_with(
     table(&mut out, &scenario_rows(model, summary));
     out.push_str("<h2>Criteria against thresholds</h2>\n<table class=\"thresholds\">\n");
     out.push_str(
-        "<tr><th>criterion</th><th>measured</th><th>threshold</th><th>unit</th><th>verdict</th></tr>\n",
+        "<tr><th>criterion</th><th>measured</th><th>threshold</th><th>unit</th><th>verdict</th><th>source</th></tr>\n",
     );
+    let limits = catalogue::limits();
     for t in &summary.thresholds {
-        let (class, verdict) = if t.exceeded {
-            ("exceeded", "exceeded")
-        } else {
-            ("below", "below")
-        };
+        let class = if t.exceeded { "exceeded" } else { "below" };
+        let verdict = crate::present::files::verdict(t).to_lowercase();
         let unit = pretty_unit(t.unit);
+        // a sliding scale: full points up to the higher limit, none above the lower one
+        let threshold = match t.higher_performance_limit {
+            Some(full) => format!("{full} → {}", t.value),
+            None => t.value.to_string(),
+        };
+        let source = limits
+            .iter()
+            .find(|(_, l)| l.name == t.name)
+            .map_or("", |(_, l)| l.source);
         let _ = writeln!(
             out,
-            "<tr class=\"{class}\"><td>{}</td><td>{:.3}</td><td>{}</td><td>{}</td><td class=\"verdict\">{verdict}</td></tr>",
+            "<tr class=\"{class}\"><td>{}</td><td>{:.3}</td><td>{}</td><td>{}</td><td class=\"verdict\">{verdict}</td><td>{}</td></tr>",
             escape(t.name),
             t.measured,
-            t.value,
-            escape(&unit)
+            escape(&threshold),
+            escape(&unit),
+            escape(source)
         );
     }
     out.push_str("</table>\n<h2>Criteria and kinematics</h2>\n");

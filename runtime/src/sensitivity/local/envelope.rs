@@ -3,7 +3,7 @@
 //! not differentiable (see the parent module).
 
 use super::{Derivative, JUMP_FRACTION, KinkSide, Output, Parameter, SensitivityRun};
-use crate::criteria::{self, G, NKM_FX_INT_N, NKM_MY_EXTENSION_INT_NM, NKM_MY_FLEXION_INT_NM};
+use crate::criteria::catalogue::{self, CATALOGUE, Envelope, PEAKS, Run, Samples};
 use crate::error::RunError;
 use crate::simulate::Simulation;
 use std::ops::Range;
@@ -31,8 +31,8 @@ impl<'a> Columns<'a> {
             .ok_or_else(|| RunError::Model(format!("no channel `{name}`, which the criteria need")))
     }
 
-    fn len(&self) -> usize {
-        self.columns.first().map_or(0, Vec::len)
+    fn all(&self, names: &[String]) -> Result<Vec<&[f64]>, RunError> {
+        names.iter().map(|n| self.get(n)).collect()
     }
 }
 
@@ -41,208 +41,113 @@ fn instant(values: &[f64]) -> Vec<Vec<f64>> {
     values.iter().map(|&v| vec![v]).collect()
 }
 
-/// The samples an output's maximum is taken over, and what moves its start and its end
-/// with the parameters (`None`: it stays).
-type Window = (Range<usize>, Option<&'static str>, Option<&'static str>);
-
-/// How an output is made from the channels.
-#[derive(Clone, Debug)]
-enum Kind {
-    /// The maximum (`sign` 1) or minimum (`sign` −1) of a channel, in its unit.
-    Peak { channel: String, sign: f64 },
-    /// NICmax: `0.2·a_rel + v_rel²` of the T1 and head CG x motions, over its window.
-    Nic,
-    /// Nkm: `|Fx|/845 N + |My|/M_int(My)` at the head pivot.
-    Nkm { shear: String, moment: String },
-    /// The largest forward head CG velocity after its most rearward position.
-    Rebound,
-    /// The largest T1 x acceleration relative to the ground, in g.
-    T1Acceleration,
-    /// The most rearward head-to-T1 rotation (deg).
-    HeadToT1Rotation,
+/// An output as the maximum of a series over a window: a catalogue entry, or a channel's
+/// maximum or minimum (the minimum being the maximum of the negation).
+struct Target {
+    /// Its name in `sensitivity.csv` (`nic_max`, `nkm.max`, `moment_oc.min`).
+    name: String,
+    /// Its unit.
+    unit: String,
+    /// The channels of the series, by name.
+    channels: Vec<String>,
+    /// The series from the channels at one instant.
+    value: fn(&[f64]) -> f64,
+    /// Its derivative from the channels and their derivatives.
+    tangent: fn(&[f64], &[f64]) -> f64,
+    /// The channels whose change of sign is a kink of the series.
+    absolute: Vec<String>,
+    /// 1 for a maximum, −1 for a minimum: the series maximised is `sign` times the series.
+    sign: f64,
+    /// The samples and what moves their ends.
+    samples: Samples,
 }
 
-impl Kind {
-    /// The series whose maximum the output is (a minimum is the maximum of the negation),
-    /// and its derivative along a run's channel derivatives `d`.
+impl Target {
+    /// `sign` times the series at every sample of `base`, or its derivative along the
+    /// channels' derivatives `d`.
     fn series(&self, base: &Columns, d: Option<&Columns>) -> Result<Vec<f64>, RunError> {
-        let linear = |terms: &[(&str, f64)]| -> Result<Vec<f64>, RunError> {
-            let source = d.unwrap_or(base);
-            let mut sum = vec![0.0; base.len()];
-            for &(name, weight) in terms {
-                for (s, v) in sum.iter_mut().zip(source.get(name)?) {
-                    *s += weight * v;
-                }
-            }
-            Ok(sum)
+        let columns = base.all(&self.channels)?;
+        let series = catalogue::Series {
+            channels: &[],
+            value: self.value,
+            tangent: self.tangent,
+            absolute: &[],
+            formula: "",
         };
-        Ok(match self {
-            Kind::Peak { channel, sign } => linear(&[(channel, *sign)])?,
-            Kind::T1Acceleration => linear(&[("pulse", 1.0 / G), ("t1_ax", 1.0 / G)])?,
-            Kind::HeadToT1Rotation => linear(&[("head_to_t1_rotation", -1.0)])?,
-            Kind::Rebound => linear(&[("head_cg_vx", 1.0)])?,
-            Kind::Nic => {
-                let a_rel = Kind::relative(base, "t1_ax", "head_cg_ax")?;
-                let v_rel = Kind::relative(base, "t1_vx", "head_cg_vx")?;
-                match d {
-                    None => criteria::nic_series(&a_rel, &v_rel),
-                    Some(d) => {
-                        let da = Kind::relative(d, "t1_ax", "head_cg_ax")?;
-                        let dv = Kind::relative(d, "t1_vx", "head_cg_vx")?;
-                        (0..a_rel.len())
-                            .map(|k| 0.2 * da[k] + 2.0 * v_rel[k] * dv[k])
-                            .collect()
-                    }
-                }
-            }
-            Kind::Nkm { shear, moment } => {
-                let (fx, my) = (base.get(shear)?, base.get(moment)?);
-                let m_int = |my: f64| {
-                    if my >= 0.0 {
-                        NKM_MY_FLEXION_INT_NM
-                    } else {
-                        NKM_MY_EXTENSION_INT_NM
-                    }
-                };
-                match d {
-                    None => (0..fx.len())
-                        .map(|k| fx[k].abs() / NKM_FX_INT_N + my[k].abs() / m_int(my[k]))
-                        .collect(),
-                    Some(d) => {
-                        let (dfx, dmy) = (d.get(shear)?, d.get(moment)?);
-                        (0..fx.len())
-                            .map(|k| {
-                                fx[k].signum() * dfx[k] / NKM_FX_INT_N
-                                    + my[k].signum() * dmy[k] / m_int(my[k])
-                            })
-                            .collect()
-                    }
-                }
-            }
-        })
-    }
-
-    fn relative(columns: &Columns, a: &str, b: &str) -> Result<Vec<f64>, RunError> {
-        Ok(columns
-            .get(a)?
-            .iter()
-            .zip(columns.get(b)?)
-            .map(|(a, b)| a - b)
-            .collect())
-    }
-
-    /// Whether the output is the negation of its series' maximum.
-    fn negated(&self) -> bool {
-        match self {
-            Kind::Peak { sign, .. } => *sign < 0.0,
-            Kind::HeadToT1Rotation => true,
-            _ => false,
-        }
-    }
-
-    /// The samples the maximum is taken over, and why each end moves with the parameters
-    /// (`None`: it stays).
-    fn window(&self, sim: &Simulation, base: &Columns) -> Result<Window, RunError> {
-        let len = sim.t.len();
-        Ok(match self {
-            Kind::Nic => {
-                let end = crate::criteria::summary::nic_window_end(sim);
-                let t_end = end.unwrap_or(criteria::NIC_WINDOW_NO_CONTACT_S);
-                let last = sim
-                    .t
-                    .iter()
-                    .filter(|&&t| criteria::in_window(t, t_end))
-                    .count();
-                let moves = matches!(sim.contact, (Some(_), Some(_)))
-                    .then_some("the end of the head restraint contact, which ends the NIC window");
-                (0..last, None, moves)
-            }
-            Kind::Rebound => {
-                let start = criteria::argmin(base.get("head_cg_x")?).unwrap_or(0);
-                (
-                    start..len,
-                    Some("the most rearward head position, which starts the rebound window"),
-                    None,
-                )
-            }
-            _ => (0..len, None, None),
-        })
-    }
-
-    /// The channels the series is made of.
-    fn channels(&self) -> Vec<&str> {
-        match self {
-            Kind::Peak { channel, .. } => vec![channel],
-            Kind::Nic => vec!["t1_ax", "head_cg_ax", "t1_vx", "head_cg_vx"],
-            Kind::Nkm { shear, moment } => vec![shear, moment],
-            Kind::Rebound => vec!["head_cg_vx"],
-            Kind::T1Acceleration => vec!["pulse", "t1_ax"],
-            Kind::HeadToT1Rotation => vec!["head_to_t1_rotation"],
-        }
-    }
-
-    /// The channels whose sign change is a kink of the series (Nkm takes absolute values).
-    fn absolute_values(&self) -> Vec<&str> {
-        match self {
-            Kind::Nkm { shear, moment } => vec![shear, moment],
-            _ => Vec::new(),
-        }
+        let values = match d {
+            None => series.values(&columns),
+            Some(d) => series.tangents(&columns, &d.all(&self.channels)?),
+        };
+        Ok(values.into_iter().map(|v| self.sign * v).collect())
     }
 }
 
-/// The outputs of a run: the criteria named as in `summary.json`, then the maximum and
-/// minimum of every published channel but the contact flag.
-fn kinds(model: &Model, simulation: &Simulation) -> Vec<(String, String, Kind)> {
-    let head = model
-        .anatomy()
-        .map(|a| model.pivots[a.head_pivot].name.clone());
-    let mut kinds = vec![
-        ("nic_max".to_string(), "m^2/s^2".to_string(), Kind::Nic),
-        (
-            "rebound_velocity".to_string(),
-            "m/s".to_string(),
-            Kind::Rebound,
-        ),
-        (
-            "t1_acc_max_g".to_string(),
-            "g".to_string(),
-            Kind::T1Acceleration,
-        ),
-        (
-            "head_to_t1_rotation_min_deg".to_string(),
-            "deg".to_string(),
-            Kind::HeadToT1Rotation,
-        ),
-    ];
-    if let Some(head) = head {
-        kinds.insert(
-            1,
-            (
-                "nkm.max".to_string(),
-                "1".to_string(),
-                Kind::Nkm {
-                    shear: format!("shear_{head}"),
-                    moment: format!("moment_{head}"),
-                },
-            ),
-        );
+/// How the envelope rule treats an extreme: the sign of the series it maximises, or `None`
+/// for an output that is not differentiated.
+fn sign(envelope: Envelope) -> Option<f64> {
+    match envelope {
+        Envelope::Maximum => Some(1.0),
+        Envelope::Minimum => Some(-1.0),
+        Envelope::NotDifferentiated => None,
     }
-    for channel in &simulation.channels {
+}
+
+/// The outputs of a run: the catalogue's differentiated criteria named as in `summary.json`,
+/// then the differentiated peak statistics of every published channel but the flags.
+fn targets(run: &Run<'_>) -> Result<Vec<Target>, RunError> {
+    let mut targets = Vec::new();
+    for entry in CATALOGUE {
+        let Some(sign) = sign(entry.envelope) else {
+            continue;
+        };
+        let series = entry.series.ok_or_else(|| {
+            RunError::Model(format!(
+                "criterion `{}` has no series to differentiate",
+                entry.key
+            ))
+        })?;
+        let channels = series
+            .channels
+            .iter()
+            .map(|&c| run.name(c))
+            .collect::<Result<Vec<_>, _>>()?;
+        targets.push(Target {
+            name: entry.output(),
+            unit: entry.output_unit().to_string(),
+            absolute: series
+                .absolute
+                .iter()
+                .map(|&i| channels[i].clone())
+                .collect(),
+            channels,
+            value: series.value,
+            tangent: series.tangent,
+            sign,
+            samples: entry.window.samples(run)?,
+        });
+    }
+    let whole = catalogue::Window::Run.samples(run)?;
+    for channel in &run.simulation.channels {
         if channel.auxiliary || channel.is_flag() {
             continue;
         }
-        for (suffix, sign) in [("max", 1.0), ("min", -1.0)] {
-            kinds.push((
-                format!("{}.{suffix}", channel.name),
-                channel.unit.clone(),
-                Kind::Peak {
-                    channel: channel.name.clone(),
-                    sign,
-                },
-            ));
+        for statistic in &PEAKS {
+            let Some(sign) = sign(statistic.envelope) else {
+                continue;
+            };
+            targets.push(Target {
+                name: format!("{}.{}", channel.name, statistic.key),
+                unit: channel.unit.clone(),
+                channels: vec![channel.name.clone()],
+                value: catalogue::CHANNEL,
+                tangent: catalogue::CHANNEL_TANGENT,
+                absolute: Vec::new(),
+                sign,
+                samples: whole.clone(),
+            });
         }
     }
-    kinds
+    Ok(targets)
 }
 
 /// Each output's value and its derivative with respect to each parameter, from each
@@ -255,27 +160,33 @@ pub(super) fn outputs(
     runs: &[SensitivityRun],
 ) -> Result<Vec<Output>, RunError> {
     let base = Columns::of(simulation, &simulation.columns);
+    let run = Run::new(model, simulation)?;
     let t = &simulation.t;
     let sample = (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64;
     let mut outputs = Vec::new();
-    for (name, unit, kind) in kinds(model, simulation) {
+    for kind in targets(&run)? {
         let series = kind.series(&base, None)?;
-        let (window, moving_start, moving_end) = kind.window(simulation, &base)?;
-        let Some(offset) = criteria::argmax(&series[window.clone()]) else {
+        let window = kind.samples.range.clone();
+        let Some(peak) = catalogue::extreme(Envelope::Maximum, &series, window.clone()) else {
             continue;
         };
-        let peak = window.start + offset;
-        let sign = if kind.negated() { -1.0 } else { 1.0 };
+        let sign = kind.sign;
         let value = sign * series[peak];
         let t_peak = t[peak];
         let (kink, mut shared) = kink_at(simulation, &kind, t_peak, sample);
         if peak == window.start && peak > 0 {
-            shared = shared.or(moving_start.map(|m| format!("the peak is at {m}")));
+            shared = shared.or(kind
+                .samples
+                .start_moves
+                .map(|m| format!("the peak is at {m}")));
         }
         if peak + 1 == window.end && window.end < series.len() {
-            shared = shared.or(moving_end.map(|m| format!("the peak is at {m}")));
+            shared = shared.or(kind
+                .samples
+                .end_moves
+                .map(|m| format!("the peak is at {m}")));
         }
-        for channel in kind.absolute_values() {
+        for channel in &kind.absolute {
             let values = base.get(channel)?;
             let around = &values[peak.saturating_sub(1)..(peak + 2).min(values.len())];
             if around.iter().any(|v| v.signum() != values[peak].signum()) {
@@ -336,8 +247,8 @@ pub(super) fn outputs(
             });
         }
         outputs.push(Output {
-            name,
-            unit,
+            name: kind.name,
+            unit: kind.unit,
             value,
             t: t_peak,
             derivatives: per_parameter,
@@ -353,7 +264,7 @@ pub(super) fn outputs(
 /// crossing counts; when only some are, the output is not differentiable there.
 fn kink_at(
     simulation: &Simulation,
-    kind: &Kind,
+    kind: &Target,
     t_peak: f64,
     sample: f64,
 ) -> (Option<usize>, Option<String>) {
@@ -361,13 +272,13 @@ fn kink_at(
         .filter(|&e| (simulation.events[e].t - t_peak).abs() <= 1.5 * sample)
         .collect();
     let filtered = kind
-        .channels()
+        .channels
         .iter()
-        .filter(|c| simulation.filters.contains_key(**c))
+        .filter(|c| simulation.filters.contains_key(c.as_str()))
         .count();
     match near.as_slice() {
         [] => (None, None),
-        _ if filtered == kind.channels().len() => (None, None),
+        _ if filtered == kind.channels.len() => (None, None),
         [_, _, ..] => {
             let names: Vec<String> = near
                 .iter()
@@ -407,7 +318,7 @@ enum Corner {
 /// ([`KINK_POINTS`](super::KINK_POINTS)); the two agree since y is continuous there (checked, to 1e-3 or
 /// `floor`).
 fn corner(
-    kind: &Kind,
+    kind: &Target,
     simulation: &Simulation,
     sides: &[KinkSide; 4],
     floor: f64,

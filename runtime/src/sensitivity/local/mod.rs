@@ -19,6 +19,7 @@
 mod envelope;
 
 use super::CHANNELS;
+use crate::criteria::CATALOGUE;
 use crate::equations::dynamics::Direction;
 use crate::equations::prepare::Prepared;
 use crate::equations::roles::Roles;
@@ -416,16 +417,19 @@ pub fn local(
     })
 }
 
-/// The headline outputs printed by the command line: NICmax, Nkm, then the peaks of the OC
-/// and C7-T1 moments, the C5-C6 shear and the head angular acceleration, through the roles.
+/// The headline outputs printed by the command line: the catalogue's studied criteria
+/// (NICmax, Nkm), then the peaks of the OC and C7-T1 moments, the C5-C6 shear and the head
+/// angular acceleration, through the roles.
 pub fn headline(model: &Model) -> Vec<String> {
     let roles = Roles::of(model);
     let channels: Vec<String> = CHANNELS
         .iter()
         .filter_map(|&c| roles.channel(c).ok())
         .collect();
-    ["nic_max".to_string(), "nkm.max".to_string()]
-        .into_iter()
+    CATALOGUE
+        .iter()
+        .filter(|e| e.studied)
+        .map(|e| e.output())
         .chain(
             channels
                 .iter()
