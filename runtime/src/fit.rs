@@ -193,7 +193,7 @@ pub fn parse_free(text: &str, model: &Model) -> Result<Free, FitError> {
     };
     // what the least-squares Jacobian cannot differentiate is no property of the model to
     // fit: a flag, the sample grid, a measured pulse's points
-    if let Some(reason) = local::not_differentiable(model, path) {
+    if let Some(reason) = local::not_differentiable(model, &parameter) {
         return Err(error(format!("{reason}, so it cannot be fitted")));
     }
     let start = parameter.value;

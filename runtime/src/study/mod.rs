@@ -40,7 +40,7 @@ pub use grid::{
 pub use merge::{MergeReport, merge, read_sweep_file};
 pub use shard::Shard;
 use table::TableWriter;
-pub use table::{CRITERIA_COLUMNS, CRITERIA_UNITS, Columns, Format, PEAK_SUFFIXES, Row};
+pub use table::{Columns, Format, Row, criteria_columns};
 
 /// Runs held at once by a sweep: they run in parallel, then are written in run order.
 pub const CHUNK: usize = 1024;

@@ -19,6 +19,7 @@
 mod envelope;
 
 use super::CHANNELS;
+use crate::criteria::CATALOGUE;
 use crate::equations::dynamics::Direction;
 use crate::equations::prepare::Prepared;
 use crate::equations::roles::Roles;
@@ -27,7 +28,6 @@ use crate::simulate::{self, ChannelFilter, Simulation};
 use crate::solve::{self, Sensitivity, SolverOptions};
 use rayon::prelude::*;
 use whiplash_spec::Model;
-use whiplash_spec::model::FLAGS;
 
 /// The relative change of a parameter within which a competing local maximum overtaking the
 /// peak makes the peak count as not differentiable (it would jump).
@@ -110,8 +110,12 @@ impl Local {
 }
 
 /// Why a parameter cannot be differentiated against, `None` if it can.
-pub(crate) fn not_differentiable(model: &Model, path: &str) -> Option<&'static str> {
-    if FLAGS.contains(&path) {
+pub(crate) fn not_differentiable(
+    model: &Model,
+    parameter: &whiplash_spec::model::Parameter,
+) -> Option<&'static str> {
+    let path = parameter.path.as_str();
+    if parameter.flag {
         return Some("it is a flag (0 or 1)");
     }
     if matches!(path, "scenario.duration" | "scenario.sample_rate") {
@@ -135,7 +139,7 @@ pub fn parameters(model: &Model, requested: &[String]) -> Result<Vec<Parameter>,
     if requested.is_empty() {
         return Ok(all
             .iter()
-            .filter(|p| not_differentiable(model, &p.path).is_none())
+            .filter(|p| not_differentiable(model, p).is_none())
             .map(describe)
             .collect());
     }
@@ -156,7 +160,7 @@ pub fn parameters(model: &Model, requested: &[String]) -> Result<Vec<Parameter>,
                     model: model.name.clone(),
                 }
             })?;
-            match not_differentiable(model, path) {
+            match not_differentiable(model, parameter) {
                 Some(reason) => Err(SensitivityError::NotDifferentiable {
                     path: path.clone(),
                     reason: reason.to_string(),
@@ -422,16 +426,19 @@ pub fn local(
     })
 }
 
-/// The headline outputs printed by the command line: NICmax, Nkm, then the peaks of the OC
-/// and C7-T1 moments, the C5-C6 shear and the head angular acceleration, through the roles.
+/// The headline outputs printed by the command line: the catalogue's studied criteria
+/// (NICmax, Nkm), then the peaks of the OC and C7-T1 moments, the C5-C6 shear and the head
+/// angular acceleration, through the roles.
 pub fn headline(model: &Model) -> Vec<String> {
     let roles = Roles::of(model);
     let channels: Vec<String> = CHANNELS
         .iter()
         .filter_map(|&c| roles.channel(c).ok())
         .collect();
-    ["nic_max".to_string(), "nkm.max".to_string()]
-        .into_iter()
+    CATALOGUE
+        .iter()
+        .filter(|e| e.studied)
+        .map(|e| e.output())
         .chain(
             channels
                 .iter()
