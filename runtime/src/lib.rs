@@ -10,6 +10,7 @@
 //! and the report).
 
 pub mod base;
+pub mod command;
 pub mod compare;
 pub mod criteria;
 pub mod equations;

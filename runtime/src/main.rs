@@ -1,16 +1,28 @@
-//! The `whiplash` command line.
+//! The `whiplash` command line: flags parsed and checked by clap into a command's request,
+//! the command run by its library function (`whiplash::command`), its outcome printed.
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
-use whiplash::compare::{self, ChannelPair};
-use whiplash::equations::Prepared;
+use whiplash::command::compare::{CompareOutcome, CompareRequest};
+use whiplash::command::figures::FiguresRequest;
+use whiplash::command::fit::FitRequest;
+use whiplash::command::merge::MergeRequest;
+use whiplash::command::report::ReportRequest;
+use whiplash::command::sensitivity::{
+    GlobalOutcome, LocalOutcome, SensitivityMethod, SensitivityOutcome, SensitivityRequest,
+};
+use whiplash::command::simulate::{SimulateOutcome, SimulateRequest};
+use whiplash::command::sweep::SweepRequest;
+use whiplash::command::{self, Assignments, Axes, Filters};
+use whiplash::command::fields::{Assignment, AxisValues};
+use whiplash::compare::ChannelPair;
 use whiplash::equations::registry::{self, DEFAULT_MODEL, MODELS};
-use whiplash::measured;
 use whiplash::present::files;
-use whiplash::request::{self, Settings, Value};
-use whiplash::simulate::{self, ChannelFilter};
+use whiplash::request::{self, Value};
+use whiplash::sensitivity::local;
+use whiplash::simulate::ChannelFilter;
 use whiplash::solve::{Method, SolverOptions};
 use whiplash::study::{Format, Shard};
 use whiplash_spec::{Dimension, Model, parse_quantity_with_unit};
@@ -89,8 +101,8 @@ enum Command {
     // --- end fit ---
 }
 
-/// The model and the scenario changes applied to it, shared by `simulate`, `report`,
-/// `compare` and `fit`.
+/// The model and the scenario changes applied to it, shared by `simulate`, `sweep`,
+/// `report`, `compare`, `sensitivity` and `fit`.
 #[derive(clap::Args)]
 struct ScenarioArgs {
     #[command(flatten)]
@@ -128,13 +140,6 @@ struct ModelArgs {
     pulse: Option<String>,
 }
 
-impl ModelArgs {
-    /// The model, with the measured pulse if one is given; the file's path when it is one.
-    fn load(&self) -> Result<(Model, Option<PathBuf>)> {
-        Ok(request::load(&self.model, self.pulse.as_deref())?)
-    }
-}
-
 fn quantity(text: &str, dimension: Dimension) -> Result<f64, String> {
     parse_quantity_with_unit(text, dimension).map_err(|e| e.to_string())
 }
@@ -162,25 +167,34 @@ fn positive(text: &str) -> Result<f64, String> {
     }
 }
 
+fn shard(text: &str) -> Result<Shard, String> {
+    text.parse::<Shard>().map_err(|e| e.to_string())
+}
+
+/// A request's scenario keys from the flags: the quantities clap parsed, in SI.
+struct Scenario {
+    model: Option<String>,
+    pulse: Option<String>,
+    delta_v: Option<Value>,
+    pulse_duration: Option<Value>,
+    backset: Option<Value>,
+    awareness: Option<Value>,
+    head_restraint: Option<bool>,
+    set: Assignments,
+}
+
 impl ScenarioArgs {
-    /// The scenario settings of the flags; the note for a head restraint removed from a
-    /// model without one.
-    fn settings(&self, model: &Model) -> Result<Settings> {
-        if self.no_head_restraint && model.head_restraint.is_none() {
-            eprintln!("note: model `{}` has no head restraint", model.name);
-        }
-        Ok(Settings {
+    fn keys(self) -> Scenario {
+        Scenario {
+            model: Some(self.base.model),
+            pulse: self.base.pulse,
             delta_v: self.delta_v.map(Value::Si),
             pulse_duration: self.pulse_duration.map(Value::Si),
             backset: self.backset.map(Value::Si),
             awareness: self.awareness.map(Value::Si),
             head_restraint: self.no_head_restraint.then_some(false),
-            set: self
-                .set
-                .iter()
-                .map(|a| request::split_assignment(a))
-                .collect::<Result<_, _>>()?,
-        })
+            set: Assignments(self.set.into_iter().map(Assignment::Text).collect()),
+        }
     }
 }
 
@@ -196,27 +210,15 @@ struct FilterArgs {
 /// The integration flags shared by `simulate`, `sweep`, `sensitivity` and `fit`.
 #[derive(clap::Args)]
 struct SolverArgs {
-    /// Integration method.
-    #[arg(long, value_enum, default_value_t = Method::Bdf)]
-    solver: Method,
+    /// Integration method (bdf by default).
+    #[arg(long, value_enum)]
+    solver: Option<Method>,
     /// Relative tolerance of the integration.
     #[arg(long, value_parser = positive)]
     rtol: Option<f64>,
     /// Absolute tolerance of the integration.
     #[arg(long, value_parser = positive)]
     atol: Option<f64>,
-}
-
-impl SolverArgs {
-    fn options(&self) -> SolverOptions {
-        let defaults = SolverOptions::default();
-        SolverOptions {
-            method: self.solver,
-            rtol: self.rtol.unwrap_or(defaults.rtol),
-            atol: self.atol.unwrap_or(defaults.atol),
-            ..defaults
-        }
-    }
 }
 
 /// The measured curves and the channels rated or matched against them, shared by `compare`
@@ -231,6 +233,45 @@ struct ReferenceArgs {
     /// channel's own name when none is given); repeatable.
     #[arg(long = "channel", value_name = "NAME[=COLUMN]", required = true)]
     channels: Vec<ChannelPair>,
+}
+
+#[derive(clap::Args)]
+struct SimulateArgs {
+    #[command(flatten)]
+    scenario: ScenarioArgs,
+    #[command(flatten)]
+    solver: SolverArgs,
+    #[command(flatten)]
+    filters: FilterArgs,
+    /// Write channels.csv and summary.json into this directory.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// With --out, also write the run as an ISO-MME test (ISO/TS 13499) into DIR: the .mme
+    /// test file and the Channel/ folder, ISO codes and units, J211 signs.
+    #[arg(long, requires = "out")]
+    iso_mme: bool,
+}
+
+impl SimulateArgs {
+    fn request(self) -> SimulateRequest {
+        let s = self.scenario.keys();
+        SimulateRequest {
+            model: s.model,
+            pulse: s.pulse,
+            delta_v: s.delta_v,
+            pulse_duration: s.pulse_duration,
+            backset: s.backset,
+            awareness: s.awareness,
+            head_restraint: s.head_restraint,
+            set: s.set,
+            solver: self.solver.solver,
+            rtol: self.solver.rtol,
+            atol: self.solver.atol,
+            cfc: Filters(self.filters.cfc),
+            out: self.out,
+            iso_mme: self.iso_mme,
+        }
+    }
 }
 
 #[derive(clap::Args)]
@@ -249,21 +290,25 @@ struct CompareArgs {
     out: Option<PathBuf>,
 }
 
-#[derive(clap::Args)]
-struct SimulateArgs {
-    #[command(flatten)]
-    scenario: ScenarioArgs,
-    #[command(flatten)]
-    solver: SolverArgs,
-    #[command(flatten)]
-    filters: FilterArgs,
-    /// Write channels.csv and summary.json into this directory.
-    #[arg(long)]
-    out: Option<PathBuf>,
-    /// With --out, also write the run as an ISO-MME test (ISO/TS 13499) into DIR: the .mme
-    /// test file and the Channel/ folder, ISO codes and units, J211 signs.
-    #[arg(long, requires = "out")]
-    iso_mme: bool,
+impl CompareArgs {
+    fn request(self) -> CompareRequest {
+        let s = self.scenario.keys();
+        CompareRequest {
+            reference: self.measured.reference,
+            channels: self.measured.channels,
+            model: s.model,
+            pulse: s.pulse,
+            delta_v: s.delta_v,
+            pulse_duration: s.pulse_duration,
+            backset: s.backset,
+            awareness: s.awareness,
+            head_restraint: s.head_restraint,
+            set: s.set,
+            cfc: Filters(self.filters.cfc),
+            run: self.run,
+            out: self.out,
+        }
+    }
 }
 
 fn main() -> ExitCode {
@@ -337,14 +382,17 @@ fn run() -> Result<ExitCode> {
             }
             Ok(ExitCode::SUCCESS)
         }
-        Command::Simulate(args) => simulate_command(*args),
+        Command::Simulate(args) => simulate_command(args.request()),
         Command::Sweep(command) => sweep_command(*command),
         Command::Validate(args) => validate_command(args),
-        Command::Figures { model, out } => figures_command(&model, &out),
-        Command::Report(args) => report_command(*args),
-        Command::Compare(args) => compare_command(*args),
-        Command::Sensitivity(args) => sensitivity_command(*args),
-        Command::Fit(args) => fit_command(*args),
+        Command::Figures { model, out } => figures_command(FiguresRequest {
+            out,
+            model: Some(model),
+        }),
+        Command::Report(args) => report_command(args.request()),
+        Command::Compare(args) => compare_command(args.request()),
+        Command::Sensitivity(args) => sensitivity_command(args.request()),
+        Command::Fit(args) => fit_command(args.request()),
     }
 }
 
@@ -353,34 +401,20 @@ fn resolve(name: &str) -> Result<(Model, Option<PathBuf>)> {
     Ok(request::resolve(name)?)
 }
 
-/// The model of `args` with the scenario flags applied; the file's path when it is one.
-fn scenario_model(args: &ScenarioArgs) -> Result<(Model, Option<PathBuf>)> {
-    let (mut model, file) = args.base.load()?;
-    args.settings(&model)?.apply(&mut model)?;
-    Ok((model, file))
+/// The notes of a command, on stderr.
+fn notes(notes: &[String]) {
+    for note in notes {
+        eprintln!("note: {note}");
+    }
 }
 
-fn compare_command(args: CompareArgs) -> Result<ExitCode> {
-    let (model, _) = scenario_model(&args.scenario)?;
-    let iso = measured::iso_channels(&model);
-    let model_curves = match &args.run {
-        Some(dir) => {
-            let csv = dir.join("channels.csv");
-            measured::read_curves(&csv).with_context(|| format!("--run {}", dir.display()))?
-        }
-        None => {
-            let prepared = Prepared::new(model, true)?;
-            let simulation = simulate::simulate_filtered(
-                &prepared,
-                &SolverOptions::default(),
-                &args.filters.cfc,
-            )?;
-            compare::model_curves(&simulation)
-        }
-    };
-    let measured = &args.measured;
-    let comparison = compare::compare(&model_curves, &measured.reference, &measured.channels, &iso)
-        .with_context(|| format!("comparing with {}", measured.reference.display()))?;
+fn compare_command(request: CompareRequest) -> Result<ExitCode> {
+    let CompareOutcome {
+        comparison,
+        written,
+        notes: said,
+    } = command::compare::compare(&request)?;
+    notes(&said);
     println!(
         "{:<24} {:>9} {:>9} {:>9} {:>9} {:>9}  grade",
         "channel", "corridor", "phase", "magnitude", "slope", "overall"
@@ -391,57 +425,28 @@ fn compare_command(args: CompareArgs) -> Result<ExitCode> {
             c.corridor, c.phase, c.magnitude, c.slope, c.overall, c.grade
         );
     }
-    if let Some(dir) = &args.out {
-        let written = whiplash::present::files::write_comparison(dir, &comparison)
-            .with_context(|| format!("writing the comparison to {}", dir.display()))?;
-        for path in written {
-            println!("wrote {}", path.display());
-        }
+    for path in written {
+        println!("wrote {}", path.display());
     }
     Ok(ExitCode::SUCCESS)
 }
 
-fn simulate_command(args: SimulateArgs) -> Result<ExitCode> {
-    let (model, file) = scenario_model(&args.scenario)?;
-    let options = args.solver.options();
-    let prepared = Prepared::new(model, true)?;
-    if prepared.interpreted {
-        eprintln!(
-            "note: model `{}` from {} is not compiled in: running it through the interpreter (slower; add it to model-spec/models and rebuild to compile it)",
-            prepared.model.name,
-            file.as_deref()
-                .map_or("?".into(), |f| f.display().to_string())
-        );
-    }
-    let simulation = simulate::simulate_filtered(&prepared, &options, &args.filters.cfc)?;
-    let summary = whiplash::criteria::summarize(&prepared.model, &simulation)?;
+fn simulate_command(request: SimulateRequest) -> Result<ExitCode> {
+    let SimulateOutcome {
+        simulation,
+        summary,
+        notes: said,
+        written,
+        iso_mme,
+        ..
+    } = command::simulate::simulate(&request)?;
+    notes(&said);
     print!("{}", files::summary_table(&summary, &simulation.channels));
-    if let Some(dir) = &args.out {
-        files::write_results(dir, &simulation, &summary)
-            .with_context(|| format!("writing results to {}", dir.display()))?;
-        println!(
-            "wrote {} and {}",
-            dir.join("channels.csv").display(),
-            dir.join("summary.json").display()
-        );
-        if args.iso_mme {
-            // Each channel's code carries the CFC class its product channel was filtered with.
-            let channels: Vec<_> = measured::iso_channels(&prepared.model)
-                .into_iter()
-                .map(|c| {
-                    let cfc = simulation
-                        .filters
-                        .get(&c.product)
-                        .map(|class| class.number());
-                    c.with_cfc(cfc)
-                })
-                .collect();
-            let curves = measured::simulation_curves(&simulation, &channels)?;
-            let title = format!("whiplash {} model", prepared.model.name);
-            let mme = measured::write_iso_mme(dir, "WHIPLASH", &curves, &title)
-                .with_context(|| format!("writing the ISO-MME test to {}", dir.display()))?;
-            println!("wrote {} ({} channels)", mme.display(), curves.len());
-        }
+    if let [channels, summary] = &written[..] {
+        println!("wrote {} and {}", channels.display(), summary.display());
+    }
+    if let Some(mme) = iso_mme {
+        println!("wrote {} ({} channels)", mme.path.display(), mme.channels);
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -464,58 +469,37 @@ struct ReportArgs {
     out: PathBuf,
 }
 
-fn figures_command(model: &str, out: &Path) -> Result<ExitCode> {
-    let (model, _) = resolve(model)?;
-    let figures = whiplash::present::figures::seed_figures(&model, &SolverOptions::default())
-        .context("making the figures")?;
-    let written = whiplash::present::figures::write_figures(out, &figures)
-        .with_context(|| format!("writing the figures to {}", out.display()))?;
-    for path in written {
+impl ReportArgs {
+    fn request(self) -> ReportRequest {
+        let s = self.scenario.keys();
+        ReportRequest {
+            out: self.out,
+            reference: self.reference,
+            channels: self.channels,
+            model: s.model,
+            pulse: s.pulse,
+            delta_v: s.delta_v,
+            pulse_duration: s.pulse_duration,
+            backset: s.backset,
+            awareness: s.awareness,
+            head_restraint: s.head_restraint,
+            set: s.set,
+            cfc: Filters(self.filters.cfc),
+        }
+    }
+}
+
+fn figures_command(request: FiguresRequest) -> Result<ExitCode> {
+    for path in command::figures::figures(&request)?.written {
         println!("wrote {}", path.display());
     }
     Ok(ExitCode::SUCCESS)
 }
 
-fn report_command(args: ReportArgs) -> Result<ExitCode> {
-    let (model, _) = scenario_model(&args.scenario)?;
-    let prepared = Prepared::new(model, true)?;
-    let simulation =
-        simulate::simulate_filtered(&prepared, &SolverOptions::default(), &args.filters.cfc)?;
-    let summary = whiplash::criteria::summarize(&prepared.model, &simulation)?;
-    let comparison = match &args.reference {
-        Some(reference) => Some(
-            compare::compare(
-                &compare::model_curves(&simulation),
-                reference,
-                &args.channels,
-                &measured::iso_channels(&prepared.model),
-            )
-            .with_context(|| format!("comparing with {}", reference.display()))?,
-        ),
-        None => None,
-    };
-    let sensitivity = {
-        use whiplash::sensitivity::local;
-        let parameters = local::parameters(&prepared.model, &[])?;
-        local::local(
-            &prepared,
-            &SolverOptions::default(),
-            &args.filters.cfc,
-            parameters,
-        )
-        .context("computing the sensitivities for the report")?
-    };
-    let html = whiplash::present::report::report_html_with(
-        &prepared.model,
-        &simulation,
-        &summary,
-        comparison.as_ref(),
-        Some(&sensitivity),
-    )
-    .context("making the report")?;
-    let path = whiplash::present::report::write_report(&args.out, &html)
-        .with_context(|| format!("writing the report to {}", args.out.display()))?;
-    println!("wrote {}", path.display());
+fn report_command(request: ReportRequest) -> Result<ExitCode> {
+    let outcome = command::report::report(&request)?;
+    notes(&outcome.notes);
+    println!("wrote {}", outcome.path.display());
     Ok(ExitCode::SUCCESS)
 }
 // ---- end of figures and report ----
@@ -552,7 +536,7 @@ struct SweepArgs {
     #[arg(long = "vary", value_name = "NAME=VALUES", required = true)]
     vary: Vec<String>,
     #[command(flatten)]
-    base: ModelArgs,
+    scenario: ScenarioArgs,
     #[command(flatten)]
     solver: SolverArgs,
     #[command(flatten)]
@@ -561,11 +545,41 @@ struct SweepArgs {
     #[arg(long, value_enum, default_value_t = Format::Csv)]
     format: Format,
     /// Run only part K of N of the grid (1-based): the runs whose index i has i % N == K-1.
-    #[arg(long, value_name = "K/N", value_parser = |s: &str| s.parse::<Shard>().map_err(|e| e.to_string()))]
+    #[arg(long, value_name = "K/N", value_parser = shard)]
     shard: Option<Shard>,
+    /// The threads to run on (every core by default).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+    threads: Option<u32>,
     /// Write sweep.csv (or sweep.parquet) and sweep.json into this directory.
     #[arg(long, required = true)]
     out: Option<PathBuf>,
+}
+
+impl SweepArgs {
+    fn request(self) -> SweepRequest {
+        use std::io::IsTerminal;
+        let s = self.scenario.keys();
+        SweepRequest {
+            vary: Axes(self.vary.into_iter().map(AxisValues::Text).collect()),
+            model: s.model,
+            pulse: s.pulse,
+            delta_v: s.delta_v,
+            pulse_duration: s.pulse_duration,
+            backset: s.backset,
+            awareness: s.awareness,
+            head_restraint: s.head_restraint,
+            set: s.set,
+            solver: self.solver.solver,
+            rtol: self.solver.rtol,
+            atol: self.solver.atol,
+            cfc: Filters(self.filters.cfc),
+            format: Some(self.format),
+            shard: self.shard,
+            out: self.out,
+            threads: self.threads.map(|n| n as usize),
+            progress: std::io::stderr().is_terminal(),
+        }
+    }
 }
 
 #[derive(clap::Args)]
@@ -579,13 +593,12 @@ struct ValidateArgs {
 }
 
 fn sweep_command(command: SweepCommand) -> Result<ExitCode> {
-    use std::io::IsTerminal;
-    use whiplash::study::{self, RunSettings, Sweep};
     if let Some(SweepAction::Merge { shards, out }) = command.action {
-        let report = study::merge(&shards, &out).context("merging the shards")?;
+        let outcome = command::merge::merge(&MergeRequest { shards, out })?;
+        let report = &outcome.report;
         println!(
             "merged {} shards: {} runs ({} ok, {} error); wrote {} and {}",
-            shards.len(),
+            outcome.shards,
             report.runs,
             report.ok,
             report.errors,
@@ -594,40 +607,20 @@ fn sweep_command(command: SweepCommand) -> Result<ExitCode> {
         );
         return Ok(ExitCode::SUCCESS);
     }
-    let args = command.run;
-    let out = args.out.context("--out DIR is required")?;
-    let (model, file) = args.base.load()?;
-    let options = args.solver.options();
-    let (format, shard) = (args.format, args.shard);
-    let sweep =
-        Sweep::new(model, &args.base.model, &args.vary, options)?.with_filters(args.filters.cfc)?;
-    if registry::find(&sweep.base.name).is_none() {
-        eprintln!(
-            "note: model `{}` from {} is not compiled in: running it through the interpreter",
-            sweep.base.name,
-            file.as_deref()
-                .map_or("?".into(), |f| f.display().to_string())
-        );
-    }
-    let started = std::time::Instant::now();
-    let settings = RunSettings {
-        format,
-        shard,
-        progress: std::io::stderr().is_terminal(),
-    };
-    let report = sweep
-        .run(&out, settings)
-        .with_context(|| format!("running the sweep into {}", out.display()))?;
+    let outcome = command::sweep::sweep(&command.run.request())?;
+    notes(&outcome.notes);
     println!(
         "{} runs{} of a grid of {} ({} ok, {} error) in {:.1} s; wrote {} and {}",
-        report.runs,
-        shard.map_or(String::new(), |s| format!(" (shard {s})")),
-        sweep.grid.len(),
-        report.ok,
-        report.errors,
-        started.elapsed().as_secs_f64(),
-        report.table.display(),
-        report.json.display()
+        outcome.runs,
+        outcome
+            .shard
+            .map_or(String::new(), |s| format!(" (shard {s})")),
+        outcome.grid_runs,
+        outcome.ok,
+        outcome.errors,
+        outcome.seconds,
+        outcome.table.display(),
+        outcome.json.display()
     );
     Ok(ExitCode::SUCCESS)
 }
@@ -675,13 +668,17 @@ struct SensitivityArgs {
     filters: FilterArgs,
     /// Global: run only part K of N of the runs (i % N == K-1) and write only their table;
     /// merge the shards with `whiplash sweep merge`, then compute the indices with --from.
-    #[arg(long, value_name = "K/N", value_parser = |s: &str| s.parse::<Shard>().map_err(|e| e.to_string()))]
+    #[arg(long, value_name = "K/N", value_parser = shard)]
     shard: Option<Shard>,
-    /// Global: bootstrap resamples of the confidence intervals.
-    #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u32).range(1..))]
-    resamples: u32,
-    /// Local: write sensitivity.csv and tornado_<output>.svg into this directory. Global
-    /// (required): write sweep.csv, sweep.json, sobol.csv and sobol_<output>.svg.
+    /// Global: bootstrap resamples of the confidence intervals (1000 by default).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+    resamples: Option<u32>,
+    /// The threads to run on (every core by default).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+    threads: Option<u32>,
+    /// Local: write sensitivity.csv and tornado_<output>.svg into this directory. Global:
+    /// write sweep.csv, sweep.json, sobol.csv and sobol_<output>.svg (without it the design
+    /// runs in a temporary directory and only the indices are printed).
     #[arg(long)]
     out: Option<PathBuf>,
     /// Global: compute the indices from the complete (merged) table of a study in DIR, and
@@ -690,123 +687,102 @@ struct SensitivityArgs {
     from: Option<PathBuf>,
 }
 
-/// `whiplash sensitivity` without `--global`: the exact local sensitivities.
-fn local_sensitivity_command(args: SensitivityArgs) -> Result<ExitCode> {
-    use whiplash::sensitivity::local;
-    let global_only = [
-        ("--vary", !args.vary.is_empty()),
-        ("--samples", args.samples.is_some()),
-        ("--shard", args.shard.is_some()),
-        ("--from", args.from.is_some()),
-    ];
-    if let Some((flag, _)) = global_only.iter().find(|(_, given)| *given) {
-        bail!("{flag} belongs to the global study: add --global");
+impl SensitivityArgs {
+    fn request(self) -> SensitivityRequest {
+        use std::io::IsTerminal;
+        let s = self.scenario.keys();
+        SensitivityRequest {
+            method: Some(if self.global {
+                SensitivityMethod::Global
+            } else {
+                SensitivityMethod::Local
+            }),
+            params: self.param,
+            vary: Axes(self.vary.into_iter().map(AxisValues::Text).collect()),
+            samples: self.samples.map(|n| n as usize),
+            resamples: self.resamples.map(|n| n as usize),
+            shard: self.shard,
+            from_dir: self.from,
+            // the design's table names the model; `--model` is for the runs
+            model: s.model,
+            pulse: s.pulse,
+            delta_v: s.delta_v,
+            pulse_duration: s.pulse_duration,
+            backset: s.backset,
+            awareness: s.awareness,
+            head_restraint: s.head_restraint,
+            set: s.set,
+            solver: self.solver.solver,
+            rtol: self.solver.rtol,
+            atol: self.solver.atol,
+            cfc: Filters(self.filters.cfc),
+            out: self.out,
+            threads: self.threads.map(|n| n as usize),
+            progress: std::io::stderr().is_terminal(),
+        }
     }
-    let (model, _) = scenario_model(&args.scenario)?;
-    let prepared = Prepared::new(model, true)?;
-    let parameters = local::parameters(&prepared.model, &args.param)?;
-    let count = parameters.len();
-    let result = local::local(
-        &prepared,
-        &args.solver.options(),
-        &args.filters.cfc,
-        parameters,
-    )
-    .context("computing the sensitivities")?;
-    print!(
-        "{}",
-        local::table(&result, &local::headline(&prepared.model), 5)
-    );
-    println!(
-        "{count} parameters: the sensitivities took {:.0} ms, the simulation {:.1} ms",
-        result.sensitivities_ms, result.simulation_ms
-    );
-    if let Some(dir) = &args.out {
-        let written = local::write(dir, &result)
-            .with_context(|| format!("writing the sensitivities to {}", dir.display()))?;
-        println!(
-            "wrote {} and {} tornado charts",
-            dir.join(local::SENSITIVITY_FILE).display(),
-            written.len() - 1
-        );
+}
+
+fn sensitivity_command(request: SensitivityRequest) -> Result<ExitCode> {
+    match command::sensitivity::sensitivity(&request)? {
+        SensitivityOutcome::Local(outcome) => print_local(&outcome),
+        SensitivityOutcome::Global(outcome) => print_global(&outcome),
     }
     Ok(ExitCode::SUCCESS)
 }
 
-fn sensitivity_command(args: SensitivityArgs) -> Result<ExitCode> {
-    if !args.global {
-        return local_sensitivity_command(args);
-    }
-    use std::io::IsTerminal;
-    use whiplash::sensitivity::{self, Study, sobol::Bootstrap};
-    use whiplash::study::{self, RunSettings};
-    let bootstrap = Bootstrap {
-        resamples: args.resamples as usize,
-        ..Bootstrap::default()
-    };
-    let (dir, model) = if let Some(dir) = args.from {
-        let file = study::read_sweep_file(&dir)?;
-        // the roles name the output channels; without the model, the default names serve
-        let model = resolve(&file.model_source).ok().map(|(model, _)| model);
-        (dir, model)
-    } else {
-        let out = args.out.context("--global needs --out DIR")?;
-        let samples = args.samples.context("--global needs --samples N")? as usize;
-        if args.vary.is_empty() {
-            bail!("--global needs a --vary NAME=LO:HI for each parameter");
-        }
-        let (model, _) = scenario_model(&args.scenario)?;
-        let mut study = Study::new(
-            model,
-            &args.scenario.base.model,
-            &args.vary,
-            samples,
-            args.solver.options(),
-        )?;
-        study.sweep = study.sweep.with_filters(args.filters.cfc)?;
-        let started = std::time::Instant::now();
-        let settings = RunSettings {
-            format: Format::Csv,
-            shard: args.shard,
-            progress: std::io::stderr().is_terminal(),
-        };
-        let report = study
-            .sweep
-            .run(&out, settings)
-            .with_context(|| format!("running the design into {}", out.display()))?;
-        println!(
-            "{} runs{} of a design of {} ({} ok, {} error) in {:.1} s; wrote {} and {}",
-            report.runs,
-            args.shard
-                .map_or(String::new(), |s| format!(" (shard {s})")),
-            study.design.runs(),
-            report.ok,
-            report.errors,
-            started.elapsed().as_secs_f64(),
-            report.table.display(),
-            report.json.display()
-        );
-        if args.shard.is_some() {
-            println!(
-                "merge the shards with `whiplash sweep merge`, then run `whiplash sensitivity --global --from DIR`"
-            );
-            return Ok(ExitCode::SUCCESS);
-        }
-        (out, Some(study.sweep.base))
-    };
-    let results = sensitivity::analyse(&dir, model.as_ref(), &bootstrap)
-        .with_context(|| format!("computing the indices from {}", dir.display()))?;
-    let written = sensitivity::write(&dir, &results)?;
-    print!("{}", sensitivity::table(&results));
+/// The local sensitivities: the largest of the headline outputs, the time taken, the files.
+fn print_local(outcome: &LocalOutcome) {
+    notes(&outcome.notes);
+    let result = &outcome.local;
+    print!("{}", local::table(result, &outcome.headline, 5));
     println!(
-        "wrote {}",
-        written
-            .iter()
-            .map(|p| p.display().to_string())
-            .collect::<Vec<_>>()
-            .join(", ")
+        "{} parameters: the sensitivities took {:.0} ms, the simulation {:.1} ms",
+        result.parameters.len(),
+        result.sensitivities_ms,
+        result.simulation_ms
     );
-    Ok(ExitCode::SUCCESS)
+    if let Some((csv, charts)) = outcome.written.split_first() {
+        println!("wrote {} and {} tornado charts", csv.display(), charts.len());
+    }
+}
+
+/// The global study: its design run, then the indices and the files.
+fn print_global(outcome: &GlobalOutcome) {
+    use whiplash::sensitivity;
+    notes(&outcome.notes);
+    if let Some(design) = &outcome.design {
+        let wrote = match (&outcome.dir, &outcome.written[..]) {
+            (Some(_), [table, json, ..]) => {
+                format!("; wrote {} and {}", table.display(), json.display())
+            }
+            _ => String::new(),
+        };
+        println!(
+            "{} runs{} of a design of {} ({} ok, {} error) in {:.1} s{wrote}",
+            design.runs,
+            design
+                .shard
+                .map_or(String::new(), |s| format!(" (shard {s})")),
+            design.design_runs,
+            design.ok,
+            design.errors,
+            design.seconds,
+        );
+    }
+    let Some(indices) = &outcome.indices else {
+        println!(
+            "merge the shards with `whiplash sweep merge`, then run `whiplash sensitivity --global --from DIR`"
+        );
+        return;
+    };
+    print!("{}", sensitivity::table(indices));
+    // the design's table and sweep.json were named above
+    let skip = if outcome.design.is_some() { 2 } else { 0 };
+    let written: Vec<String> = outcome.written.iter().skip(skip).map(|p| p.display().to_string()).collect();
+    if !written.is_empty() {
+        println!("wrote {}", written.join(", "));
+    }
 }
 
 // --- end sensitivity ---
@@ -832,40 +808,44 @@ struct FitArgs {
     #[arg(long, value_enum, default_value_t = whiplash::fit::Objective::LeastSquares)]
     objective: whiplash::fit::Objective,
     /// The most Levenberg-Marquardt iterations (accepted steps).
-    #[arg(long, default_value_t = 50)]
+    #[arg(long, default_value_t = command::fit::MAX_ITERATIONS)]
     max_iterations: usize,
     /// Write fit.json, fitted.yaml and the overlays before and after into this directory.
     #[arg(long)]
     out: PathBuf,
 }
 
-fn fit_command(args: FitArgs) -> Result<ExitCode> {
-    use whiplash::fit::{self, FitSettings};
-    let (model, _) = scenario_model(&args.scenario)?;
-    let free = args
-        .free
-        .iter()
-        .map(|spec| fit::parse_free(spec, &model))
-        .collect::<Result<Vec<_>, _>>()?;
-    let settings = FitSettings {
-        objective: args.objective,
-        max_iterations: args.max_iterations,
-        options: args.solver.options(),
-        filters: args.filters.cfc,
-    };
-    let measured = &args.measured;
-    let result = fit::fit(
-        &model,
-        &measured.reference,
-        &measured.channels,
-        &free,
-        &settings,
-    )
-    .with_context(|| format!("fitting to {}", measured.reference.display()))?;
-    print!("{}", fit::table(&result));
-    let written = whiplash::present::files::write_fit(&args.out, &result)
-        .with_context(|| format!("writing the fit to {}", args.out.display()))?;
-    for path in written {
+impl FitArgs {
+    fn request(self) -> FitRequest {
+        let s = self.scenario.keys();
+        FitRequest {
+            reference: self.measured.reference,
+            channels: self.measured.channels,
+            free: self.free,
+            model: s.model,
+            pulse: s.pulse,
+            delta_v: s.delta_v,
+            pulse_duration: s.pulse_duration,
+            backset: s.backset,
+            awareness: s.awareness,
+            head_restraint: s.head_restraint,
+            set: s.set,
+            solver: self.solver.solver,
+            rtol: self.solver.rtol,
+            atol: self.solver.atol,
+            cfc: Filters(self.filters.cfc),
+            objective: Some(self.objective),
+            max_iterations: Some(self.max_iterations),
+            out: Some(self.out),
+        }
+    }
+}
+
+fn fit_command(request: FitRequest) -> Result<ExitCode> {
+    let outcome = command::fit::fit(&request)?;
+    notes(&outcome.notes);
+    print!("{}", whiplash::fit::table(&outcome.fit));
+    for path in outcome.written {
         println!("wrote {}", path.display());
     }
     Ok(ExitCode::SUCCESS)

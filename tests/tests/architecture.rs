@@ -6,7 +6,7 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
 /// The top-level modules of `runtime/src`, from the bottom up: each may import those before it.
-const LAYERS: [&str; 15] = [
+const LAYERS: [&str; 16] = [
     "base",
     "error",
     "equations",
@@ -22,6 +22,7 @@ const LAYERS: [&str; 15] = [
     "fit",
     "present",
     "request",
+    "command",
 ];
 
 fn runtime_src() -> PathBuf {

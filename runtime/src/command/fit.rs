@@ -1,0 +1,122 @@
+//! `whiplash fit` and `whiplash.fit`: free parameters fitted so that the model's channels
+//! match measured curves.
+
+use super::error::{CommandError, Usage, Within};
+use super::fields::{Assignments, Filters, each_from_text, from_text};
+use super::{ScenarioKeys, solver_options};
+use crate::compare::ChannelPair;
+use crate::fit::{self, FitResult, FitSettings, Objective};
+use crate::present::files;
+use crate::request::Value;
+use crate::solve::Method;
+use serde::Deserialize;
+use std::path::PathBuf;
+
+/// The most Levenberg–Marquardt iterations when a request gives none.
+pub const MAX_ITERATIONS: usize = 50;
+
+/// A fit as asked for.
+#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FitRequest {
+    /// The measured curves: a CSV file (units in brackets) or an ISO-MME test.
+    pub reference: PathBuf,
+    /// Each model channel and the reference column or ISO code it matches, `NAME[=COLUMN]`.
+    #[serde(deserialize_with = "each_from_text")]
+    pub channels: Vec<ChannelPair>,
+    /// Each parameter to fit, `PATH[=LO:HI]` with units.
+    pub free: Vec<String>,
+    /// A compiled model's name or a YAML file; the default model when absent.
+    pub model: Option<String>,
+    /// A measured sled acceleration as the crash pulse, `FILE[:CHANNEL]`.
+    pub pulse: Option<String>,
+    /// The half-sine pulse's Δv (m/s).
+    pub delta_v: Option<Value>,
+    /// The half-sine pulse's duration (s).
+    pub pulse_duration: Option<Value>,
+    /// The head restraint's backset (m).
+    pub backset: Option<Value>,
+    /// The awareness factor.
+    pub awareness: Option<Value>,
+    /// The head restraint on or off.
+    pub head_restraint: Option<bool>,
+    /// Parameters set by path, in order, before the fit.
+    #[serde(default)]
+    pub set: Assignments,
+    /// The integration method of every run.
+    #[serde(default, deserialize_with = "from_text")]
+    pub solver: Option<Method>,
+    /// The relative tolerance of every run.
+    pub rtol: Option<f64>,
+    /// The absolute tolerance of every run.
+    pub atol: Option<f64>,
+    /// CFC filters of every run's channels.
+    #[serde(default)]
+    pub cfc: Filters,
+    /// The objective minimised; least squares when absent.
+    #[serde(default, deserialize_with = "from_text")]
+    pub objective: Option<Objective>,
+    /// The most Levenberg–Marquardt iterations; [`MAX_ITERATIONS`] when absent.
+    pub max_iterations: Option<usize>,
+    /// The directory to write `fit.json`, `fitted.yaml` and the overlays into.
+    pub out: Option<PathBuf>,
+}
+
+impl FitRequest {
+    pub(crate) fn scenario(&self) -> ScenarioKeys<'_> {
+        ScenarioKeys {
+            model: &self.model,
+            pulse: &self.pulse,
+            delta_v: &self.delta_v,
+            pulse_duration: &self.pulse_duration,
+            backset: &self.backset,
+            awareness: &self.awareness,
+            head_restraint: self.head_restraint,
+            set: &self.set,
+        }
+    }
+}
+
+/// A fit done.
+#[derive(Clone, Debug)]
+pub struct FitOutcome {
+    /// The result, as `fit.json` holds it, with the fitted model.
+    pub fit: FitResult,
+    /// `fit.json`, `fitted.yaml` and the overlays, when written.
+    pub written: Vec<PathBuf>,
+    /// What the command line prints as `note: …`.
+    pub notes: Vec<String>,
+}
+
+/// Fit the free parameters of `request` to its reference, and write the result into `out`.
+pub fn fit(request: &FitRequest) -> Result<FitOutcome, CommandError> {
+    if request.channels.is_empty() {
+        return Err(Usage::Missing { key: "channels" }.into());
+    }
+    let loaded = request.scenario().load()?;
+    let model = &loaded.model;
+    let free = request
+        .free
+        .iter()
+        .map(|spec| fit::parse_free(spec, model))
+        .collect::<Result<Vec<_>, _>>()?;
+    let settings = FitSettings {
+        objective: request.objective.unwrap_or_default(),
+        max_iterations: request.max_iterations.unwrap_or(MAX_ITERATIONS),
+        options: solver_options(request.solver, request.rtol, request.atol)?,
+        filters: request.cfc.0.clone(),
+    };
+    let reference = &request.reference;
+    let result = fit::fit(model, reference, &request.channels, &free, &settings)
+        .within(|| format!("fitting to {}", reference.display()))?;
+    let written = match &request.out {
+        Some(dir) => files::write_fit(dir, &result)
+            .within(|| format!("writing the fit to {}", dir.display()))?,
+        None => Vec::new(),
+    };
+    Ok(FitOutcome {
+        fit: result,
+        written,
+        notes: loaded.notes,
+    })
+}

@@ -1,0 +1,241 @@
+//! The commands, each one function from a typed request to a typed outcome: the command
+//! line (`main.rs`) parses its flags into the request and prints the outcome, the Python
+//! package builds the same request from its keywords (as JSON, [`from_json`]) and converts
+//! the same outcome, so both make the same runs, write the same files and fail with the same
+//! messages.
+//!
+//! A request's keys are the Python keywords (`delta_v`, `set`, `out`); quantities are text
+//! with a unit or numbers in SI ([`Value`]); an unknown key is an error. Every file is
+//! written through `base::Staged` by the stage that owns it.
+//!
+//! One file per command: [`simulate`] (with the [`iso_mme`] export), [`sweep`] and its
+//! [`merge`], [`compare`], [`fit`], [`sensitivity`] (local and global), [`report`] and
+//! [`figures`].
+
+pub mod compare;
+pub mod error;
+pub mod fields;
+pub mod figures;
+pub mod fit;
+pub mod iso_mme;
+pub mod keys;
+pub mod merge;
+pub mod report;
+pub mod sensitivity;
+pub mod simulate;
+pub mod sweep;
+
+pub use error::{Class, CommandError, Usage, chain};
+pub use fields::{Assignments, Axes, Filters};
+pub use keys::{Names, flag};
+
+use crate::equations::registry::DEFAULT_MODEL;
+use crate::request::{self, Settings, Value};
+use crate::solve::{Method, SolverOptions};
+use serde::de::DeserializeOwned;
+use std::path::PathBuf;
+use whiplash_spec::Model;
+
+/// A request from its JSON text, an object whose keys are the Python keywords; a value of
+/// the wrong type, an unknown key or a missing one is an error naming the key.
+pub fn from_json<R: DeserializeOwned>(text: &str) -> Result<R, CommandError> {
+    let json_error = |key: String, error: &serde_json::Error| {
+        // the place in the JSON text means nothing to whoever wrote the keywords
+        let message = error.to_string();
+        let place = format!(" at line {} column {}", error.line(), error.column());
+        let message = message.strip_suffix(&place).unwrap_or(&message).to_string();
+        let key = if key == "." { String::new() } else { key };
+        CommandError::Json { key, message }
+    };
+    let mut deserializer = serde_json::Deserializer::from_str(text);
+    let request = serde_path_to_error::deserialize(&mut deserializer)
+        .map_err(|e| json_error(e.path().to_string(), e.inner()))?;
+    deserializer
+        .end()
+        .map_err(|e| json_error(String::new(), &e))?;
+    Ok(request)
+}
+
+/// The model and scenario keys that `simulate`, `sweep`, `compare`, `fit`, `sensitivity` and
+/// `report` share, borrowed from their request.
+pub(crate) struct ScenarioKeys<'a> {
+    pub model: &'a Option<String>,
+    pub pulse: &'a Option<String>,
+    pub delta_v: &'a Option<Value>,
+    pub pulse_duration: &'a Option<Value>,
+    pub backset: &'a Option<Value>,
+    pub awareness: &'a Option<Value>,
+    pub head_restraint: Option<bool>,
+    pub set: &'a Assignments,
+}
+
+/// A request's model with its pulse and scenario applied.
+pub(crate) struct Loaded {
+    /// The model.
+    pub model: Model,
+    /// The model's file, when it is one.
+    pub file: Option<PathBuf>,
+    /// The model as named (a compiled name or a file), the default's name when not given.
+    pub source: String,
+    /// What the command line prints as `note: …`.
+    pub notes: Vec<String>,
+}
+
+impl ScenarioKeys<'_> {
+    /// The model as named: a compiled name or a file, the default model when not given.
+    pub fn source(&self) -> &str {
+        self.model.as_deref().unwrap_or(DEFAULT_MODEL)
+    }
+
+    /// The scenario keys given, in order, beyond the model.
+    pub fn given(&self) -> Vec<&'static str> {
+        [
+            ("pulse", self.pulse.is_some()),
+            ("delta_v", self.delta_v.is_some()),
+            ("pulse_duration", self.pulse_duration.is_some()),
+            ("backset", self.backset.is_some()),
+            ("awareness", self.awareness.is_some()),
+            ("head_restraint", self.head_restraint.is_some()),
+            ("set", !self.set.is_empty()),
+        ]
+        .into_iter()
+        .filter_map(|(key, given)| given.then_some(key))
+        .collect()
+    }
+
+    /// The model resolved and driven by the pulse, with the scenario settings applied.
+    pub fn load(&self) -> Result<Loaded, CommandError> {
+        let source = self.source().to_string();
+        let (mut model, file) = request::load(&source, self.pulse.as_deref())?;
+        let mut notes = Vec::new();
+        if self.head_restraint == Some(false) && model.head_restraint.is_none() {
+            notes.push(format!("model `{}` has no head restraint", model.name));
+        }
+        let settings = Settings {
+            delta_v: self.delta_v.clone(),
+            pulse_duration: self.pulse_duration.clone(),
+            backset: self.backset.clone(),
+            awareness: self.awareness.clone(),
+            head_restraint: self.head_restraint,
+            set: self.set.pairs()?,
+        };
+        settings.apply(&mut model)?;
+        Ok(Loaded {
+            model,
+            file,
+            source,
+            notes,
+        })
+    }
+}
+
+/// The solver options of `solver`, `rtol` and `atol`, the defaults for those not given.
+pub(crate) fn solver_options(
+    solver: Option<Method>,
+    rtol: Option<f64>,
+    atol: Option<f64>,
+) -> Result<SolverOptions, CommandError> {
+    let defaults = SolverOptions::default();
+    let positive = |key: &'static str, value: Option<f64>, default: f64| match value {
+        Some(v) if v > 0.0 && v.is_finite() => Ok(v),
+        Some(_) => Err(Usage::Invalid {
+            key,
+            reason: "must be a positive number".into(),
+        }),
+        None => Ok(default),
+    };
+    Ok(SolverOptions {
+        method: solver.unwrap_or(defaults.method),
+        rtol: positive("rtol", rtol, defaults.rtol)?,
+        atol: positive("atol", atol, defaults.atol)?,
+        ..defaults
+    })
+}
+
+/// A rayon pool of `threads` threads, or `None` for the global pool of every core.
+pub(crate) fn pool(threads: Option<usize>) -> Result<Option<rayon::ThreadPool>, CommandError> {
+    let invalid = |reason: String| Usage::Invalid {
+        key: "threads",
+        reason,
+    };
+    match threads {
+        None => Ok(None),
+        Some(0) => Err(invalid("must be at least 1".into()).into()),
+        Some(n) => rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .map(Some)
+            .map_err(|e| invalid(e.to_string()).into()),
+    }
+}
+
+/// `f` on `pool`, or on the global pool.
+pub(crate) fn in_pool<T: Send>(pool: &Option<rayon::ThreadPool>, f: impl FnOnce() -> T + Send) -> T {
+    match pool {
+        Some(pool) => pool.install(f),
+        None => f(),
+    }
+}
+
+/// The note of a model file that runs through the interpreter, `detail` after it.
+pub(crate) fn interpreter_note(model: &Model, file: Option<&std::path::Path>, detail: &str) -> String {
+    format!(
+        "model `{}` from {} is not compiled in: running it through the interpreter{detail}",
+        model.name,
+        file.map_or("?".into(), |f| f.display().to_string())
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::command::simulate::SimulateRequest;
+
+    #[test]
+    fn a_request_reads_from_the_python_keywords() {
+        let request: SimulateRequest = from_json(
+            r#"{"delta_v": "15 km/h", "backset": 0.04, "set": {"b.x": "2 kg", "a.y": 1},
+                "cfc": {"all": 60, "phi_oc": "180"}, "solver": "esdirk34"}"#,
+        )
+        .unwrap();
+        assert_eq!(request.delta_v, Some(Value::Text("15 km/h".into())));
+        assert_eq!(request.backset, Some(Value::Si(0.04)));
+        // in the order given, not sorted
+        let pairs = request.set.pairs().unwrap();
+        assert_eq!(pairs[0], ("b.x".into(), Value::Text("2 kg".into())));
+        assert_eq!(pairs[1], ("a.y".into(), Value::Si(1.0)));
+        let filters: Vec<String> = request.cfc.0.iter().map(ToString::to_string).collect();
+        assert_eq!(filters, ["all=60", "phi_oc=180"]);
+        assert_eq!(request.solver, Some(Method::Esdirk34));
+    }
+
+    #[test]
+    fn a_bad_request_names_its_key() {
+        let message = |text: &str| {
+            from_json::<SimulateRequest>(text)
+                .err()
+                .unwrap()
+                .message(Names::Keywords)
+        };
+        assert_eq!(
+            message(r#"{"awareness": [1]}"#),
+            "awareness: invalid type: sequence, expected a quantity as text with a unit (`20 km/h`) or a number in SI"
+        );
+        let unknown = message(r#"{"dleta_v": 1}"#);
+        assert!(unknown.starts_with("dleta_v: unknown field `dleta_v`, expected one of"), "{unknown}");
+        assert!(message(r#"{"cfc": {"all": 7}}"#).starts_with("cfc: all=7: unknown channel frequency class `7`"));
+        assert!(message(r#"{"solver": "rk4"}"#).starts_with("solver: unknown solver method `rk4`"));
+        assert_eq!(message(r#"{"set": 3}"#), "set: invalid type: integer `3`, expected a mapping of parameter path to value or a list of `PATH=VALUE`");
+        assert_eq!(message(r#"{} {}"#), "trailing characters");
+    }
+
+    #[test]
+    fn a_number_reads_back_to_the_very_float() {
+        // the Python package writes floats by repr, the shortest text that reads back
+        for x in [25.0 / 3.6, 0.1 + 0.2, 1e-300, 5e-324, 123456789.123456789] {
+            let text = format!(r#"{{"delta_v": {}}}"#, serde_json::to_string(&x).unwrap());
+            let request: SimulateRequest = from_json(&text).unwrap();
+            assert_eq!(request.delta_v, Some(Value::Si(x)), "{text}");
+        }
+    }
+}

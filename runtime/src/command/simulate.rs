@@ -1,0 +1,132 @@
+//! `whiplash simulate` and `whiplash.simulate`: one run, its summary, and with `out` its
+//! `channels.csv`, `summary.json` and, with `iso_mme`, the ISO-MME test.
+
+use super::error::{CommandError, Usage, Within};
+use super::fields::{Assignments, Filters, from_text};
+use super::iso_mme::{self, IsoMmeOutcome};
+use super::{ScenarioKeys, interpreter_note, solver_options};
+use crate::criteria::{self, Summary};
+use crate::equations::Prepared;
+use crate::present::files;
+use crate::request::Value;
+use crate::simulate::{self, Simulation};
+use crate::solve::Method;
+use serde::Deserialize;
+use std::path::PathBuf;
+use whiplash_spec::Model;
+
+/// One run as asked for.
+#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimulateRequest {
+    /// A compiled model's name or a YAML file (run by the interpreter if not compiled in);
+    /// the default model when absent.
+    pub model: Option<String>,
+    /// A measured sled acceleration as the crash pulse, `FILE[:CHANNEL]`.
+    pub pulse: Option<String>,
+    /// The half-sine pulse's velocity change (m/s).
+    pub delta_v: Option<Value>,
+    /// The half-sine pulse's duration (s).
+    pub pulse_duration: Option<Value>,
+    /// The head restraint's backset (m).
+    pub backset: Option<Value>,
+    /// The factor on every pivot stiffness and damping (1 unaware).
+    pub awareness: Option<Value>,
+    /// The head restraint on (`true`) or off (`false`).
+    pub head_restraint: Option<bool>,
+    /// Parameters set by path, in order.
+    #[serde(default)]
+    pub set: Assignments,
+    /// The integration method; BDF when absent.
+    #[serde(default, deserialize_with = "from_text")]
+    pub solver: Option<Method>,
+    /// The relative tolerance of the integration.
+    pub rtol: Option<f64>,
+    /// The absolute tolerance of the integration.
+    pub atol: Option<f64>,
+    /// CFC filters of the channels before the criteria.
+    #[serde(default)]
+    pub cfc: Filters,
+    /// The directory to write `channels.csv` and `summary.json` into.
+    pub out: Option<PathBuf>,
+    /// Also write the run as an ISO-MME test into `out`.
+    #[serde(default)]
+    pub iso_mme: bool,
+}
+
+impl SimulateRequest {
+    pub(crate) fn scenario(&self) -> ScenarioKeys<'_> {
+        ScenarioKeys {
+            model: &self.model,
+            pulse: &self.pulse,
+            delta_v: &self.delta_v,
+            pulse_duration: &self.pulse_duration,
+            backset: &self.backset,
+            awareness: &self.awareness,
+            head_restraint: self.head_restraint,
+            set: &self.set,
+        }
+    }
+}
+
+/// A run done.
+#[derive(Debug)]
+pub struct SimulateOutcome {
+    /// The model as run, with the scenario applied.
+    pub model: Model,
+    /// The sampled channels.
+    pub simulation: Simulation,
+    /// The summary, as `summary.json` holds it.
+    pub summary: Summary,
+    /// Whether the model ran through the interpreter rather than compiled equations.
+    pub interpreted: bool,
+    /// What the command line prints as `note: …`.
+    pub notes: Vec<String>,
+    /// `channels.csv` and `summary.json`, when written.
+    pub written: Vec<PathBuf>,
+    /// The ISO-MME test, when written.
+    pub iso_mme: Option<IsoMmeOutcome>,
+}
+
+/// Run the scenario of `request`, summarize it, and write what `out` and `iso_mme` ask.
+pub fn simulate(request: &SimulateRequest) -> Result<SimulateOutcome, CommandError> {
+    if request.iso_mme && request.out.is_none() {
+        return Err(Usage::Needs {
+            key: "iso_mme",
+            needed: "out",
+        }
+        .into());
+    }
+    let loaded = request.scenario().load()?;
+    let options = solver_options(request.solver, request.rtol, request.atol)?;
+    let prepared = Prepared::new(loaded.model, true)?;
+    let mut notes = loaded.notes;
+    if prepared.interpreted {
+        notes.push(interpreter_note(
+            &prepared.model,
+            loaded.file.as_deref(),
+            " (slower; add it to model-spec/models and rebuild to compile it)",
+        ));
+    }
+    let simulation = simulate::simulate_filtered(&prepared, &options, &request.cfc.0)?;
+    let summary = criteria::summarize(&prepared.model, &simulation)?;
+    let mut written = Vec::new();
+    let mut iso_mme = None;
+    if let Some(dir) = &request.out {
+        files::write_results(dir, &simulation, &summary)
+            .within(|| format!("writing results to {}", dir.display()))?;
+        written = vec![dir.join("channels.csv"), dir.join("summary.json")];
+        if request.iso_mme {
+            iso_mme = Some(iso_mme::export(dir, &prepared.model, &simulation)?);
+        }
+    }
+    Ok(SimulateOutcome {
+        model: prepared.model,
+        simulation,
+        summary,
+        interpreted: prepared.interpreted,
+        notes,
+        written,
+        iso_mme,
+    })
+}
