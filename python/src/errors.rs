@@ -1,10 +1,10 @@
-//! The library's errors as Python exceptions, with the command line's messages.
+//! The library's errors as Python exceptions, with the command line's messages (the keys
+//! named as keywords, from the command layer's one table).
 
 use pyo3::create_exception;
 use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
-use whiplash::error::{CompareError, FitError, RequestError, RunError, SensitivityError};
-use whiplash::study::SweepError;
+use whiplash::command::{Class, CommandError, Names};
 use whiplash_spec::SpecError;
 
 create_exception!(
@@ -57,19 +57,6 @@ impl Diagnostic {
     }
 }
 
-/// The message and its causes joined by `: `, as the command line prints them after
-/// `error: ` (anyhow's `{:#}`).
-pub(crate) fn chain(error: &(dyn std::error::Error + 'static)) -> String {
-    let mut message = error.to_string();
-    let mut source = error.source();
-    while let Some(cause) = source {
-        message.push_str(": ");
-        message.push_str(&cause.to_string());
-        source = cause.source();
-    }
-    message
-}
-
 /// The exception of a model that cannot be loaded: `ModelError` with its diagnostics, or
 /// `OSError` for a file that cannot be read.
 pub(crate) fn spec_error(py: Python<'_>, message: String, spec: &SpecError) -> PyErr {
@@ -100,81 +87,25 @@ pub(crate) fn model_error(
     error
 }
 
-/// A request error as the exception its cause calls for: a model problem is a
-/// `ModelError`, a bad value a `ValueError`.
-pub(crate) fn request_error(py: Python<'_>, error: &RequestError) -> PyErr {
-    let message = chain(error);
-    match error {
-        RequestError::Load { source, .. } => spec_error(py, message, source),
-        RequestError::UnknownModel { .. } => model_error(py, message, &[]),
-        RequestError::Compiled(_) => SimulationError::new_err(message),
-        _ => PyValueError::new_err(message),
-    }
-}
-
-pub(crate) fn run_error(error: &RunError) -> PyErr {
-    let message = chain(error);
-    match error {
-        RunError::Scenario(_) | RunError::Filter(_) => PyValueError::new_err(message),
-        _ => SimulationError::new_err(message),
-    }
-}
-
-pub(crate) fn sweep_error(error: &SweepError) -> PyErr {
-    let message = chain(error);
-    match error {
-        SweepError::Vary { .. } | SweepError::Shard { .. } | SweepError::Grid(_) => {
-            PyValueError::new_err(message)
-        }
-        SweepError::Model(run) => run_error(run),
-        _ => SimulationError::new_err(message),
-    }
-}
-
-pub(crate) fn sensitivity_error(error: &SensitivityError) -> PyErr {
-    match error {
-        SensitivityError::Range { .. } | SensitivityError::Design(_) => {
-            PyValueError::new_err(chain(error))
-        }
-        SensitivityError::Sweep(sweep) => sweep_error(sweep),
-        _ => SimulationError::new_err(chain(error)),
-    }
-}
-
-/// `message` after `context` and `: `, as anyhow's `with_context` prints it; `message` alone
-/// for an empty context.
-pub(crate) fn in_context(context: &str, message: String) -> String {
-    if context.is_empty() {
-        message
-    } else {
-        format!("{context}: {message}")
-    }
-}
-
-/// A comparison error after `context` (`comparing with FILE`), as the command line prints it.
-pub(crate) fn compare_error(context: &str, error: &CompareError) -> PyErr {
-    let message = in_context(context, chain(error));
-    match error {
-        CompareError::NoChannel { .. } => PyValueError::new_err(message),
-        _ => SimulationError::new_err(message),
-    }
-}
-
-/// A fit error after `context` (`fitting to FILE`), as the command line prints it.
-pub(crate) fn fit_error(context: &str, error: &FitError) -> PyErr {
-    let message = in_context(context, chain(error));
-    match error {
-        FitError::Free { .. } | FitError::UnknownParameter { .. } | FitError::NoFree => {
-            PyValueError::new_err(message)
-        }
-        FitError::Compare(CompareError::NoChannel { .. }) => PyValueError::new_err(message),
-        FitError::Run(RunError::Scenario(_) | RunError::Filter(_)) => {
-            PyValueError::new_err(message)
-        }
-        _ => SimulationError::new_err(message),
+/// A command's error as the exception its class calls for, its message naming the keywords
+/// where the command line names flags: a model problem is a `ModelError` (with its
+/// diagnostics), a model file that cannot be read an `OSError`, a bad value a `ValueError`,
+/// anything after the inputs were accepted a `SimulationError`.
+pub(crate) fn command_error(py: Python<'_>, error: &CommandError) -> PyErr {
+    let message = error.message(Names::Keywords);
+    match error.class() {
+        Class::Model => model_error(py, message, error.diagnostics()),
+        Class::Read => PyOSError::new_err(message),
+        Class::Input => PyValueError::new_err(message),
+        Class::Failed => SimulationError::new_err(message),
     }
 }
 
 pub(crate) fn json_error(error: serde_json::Error) -> PyErr {
     SimulationError::new_err(error.to_string())
+}
+
+/// Text the library wrote, or a `SimulationError` if it is not UTF-8.
+pub(crate) fn text_error(text: Result<String, std::string::FromUtf8Error>) -> PyResult<String> {
+    text.map_err(|e| SimulationError::new_err(e.to_string()))
 }

@@ -1,8 +1,9 @@
 """Whiplash: simulate the neck of a car occupant in a rear-end collision.
 
 The simulator itself is the Rust library ``whiplash``; this package is a thin binding
-over it (``whiplash._whiplash``), so every number equals the command line's to the last
-bit: the same models, solver defaults, filters and criteria.
+over it (``whiplash._whiplash``): each function passes its keywords as the request of the
+command's library function, the very one the command line calls, so every number, file and
+message equals the command line's to the last bit.
 
 Quantities are text with a unit (``"20 km/h"``, ``"8 cm"``) or plain numbers in SI
 (m/s, s, m, N*m/rad ...). Simulations release the GIL; ``sweep`` runs on every core.
@@ -21,7 +22,6 @@ from __future__ import annotations
 import io
 import json
 import os
-import tempfile
 from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
@@ -39,9 +39,12 @@ __all__ = [
     "SimulationError",
     "check",
     "compare",
+    "figures",
     "fit",
+    "merge",
     "models",
     "params",
+    "report",
     "sensitivity",
     "simulate",
     "sweep",
@@ -65,8 +68,25 @@ def _floats(buffer: bytearray) -> np.ndarray:
     return np.frombuffer(buffer, dtype=np.float64)
 
 
-def _path(path: Optional[PathLike]) -> Optional[str]:
-    return None if path is None else os.fspath(path)
+def _value(value: Any) -> Any:
+    # what json cannot write as it is: paths as text, numpy scalars and arrays as numbers
+    if isinstance(value, os.PathLike):
+        return os.fspath(value)
+    if isinstance(value, (np.generic, np.ndarray)):
+        return value.tolist()
+    if isinstance(value, Mapping):
+        return dict(value)
+    if isinstance(value, (set, frozenset)):
+        raise TypeError("a set has no order: give a list")
+    if isinstance(value, Iterable) and not isinstance(value, (str, bytes)):
+        return list(value)
+    raise TypeError(f"{type(value).__name__} is not a request value")
+
+
+def _request(**keywords: Any) -> str:
+    """The keywords given (not None) as the JSON request of a command: the keywords are its
+    keys, and the library checks every value and names the keyword of a bad one."""
+    return json.dumps({k: v for k, v in keywords.items() if v is not None}, default=_value)
 
 
 class Run:
@@ -82,9 +102,11 @@ class Run:
             thresholds, S-shape, ramping, solver facts.
         interpreted: whether the model ran through the interpreter (a YAML file that is
             not compiled in) rather than its generated equations.
+        files: the files written with ``out`` (``channels.csv``, ``summary.json``, with
+            ``iso_mme`` the ``.mme`` test file); empty without.
     """
 
-    __slots__ = ("model", "t", "channels", "units", "summary", "interpreted")
+    __slots__ = ("model", "t", "channels", "units", "summary", "interpreted", "files")
 
     def __init__(
         self,
@@ -94,6 +116,7 @@ class Run:
         units: Dict[str, str],
         summary: Dict[str, Any],
         interpreted: bool,
+        files: Sequence[str] = (),
     ) -> None:
         self.model = model
         self.t = t
@@ -101,6 +124,7 @@ class Run:
         self.units = units
         self.summary = summary
         self.interpreted = interpreted
+        self.files = list(files)
 
     def to_pandas(self) -> "Any":
         """The channels as a pandas DataFrame: column ``t`` (s) then one per channel, the
@@ -149,6 +173,8 @@ def simulate(
     atol: Optional[float] = None,
     cfc: Filters = None,
     pulse: Optional[str] = None,
+    out: Optional[PathLike] = None,
+    iso_mme: bool = False,
 ) -> Run:
     """Simulate one scenario, as ``whiplash simulate`` does.
 
@@ -167,25 +193,20 @@ def simulate(
         atol: the absolute tolerance (the command line's default when None).
         cfc: CFC filters applied before the criteria (``{"all": 60}``); none by default.
         pulse: a measured sled acceleration, ``FILE[:CHANNEL]`` (CSV or ISO-MME).
+        out: also write ``channels.csv`` and ``summary.json`` there.
+        iso_mme: with ``out``, also write the run there as an ISO-MME test.
 
     Raises:
         ModelError: the model cannot be loaded; ``diagnostics`` says where.
-        ValueError: a scenario value is bad; the message names the field.
+        ValueError: a scenario value is bad; the message names the keyword.
         SimulationError: the run failed.
     """
-    t, channels, summary, interpreted = _whiplash.simulate(
-        os.fspath(model),
-        pulse,
-        delta_v,
-        pulse_duration,
-        backset,
-        awareness,
-        head_restraint,
-        set,
-        solver,
-        rtol,
-        atol,
-        cfc,
+    t, channels, summary, interpreted, files = _whiplash.simulate(
+        _request(
+            model=model, pulse=pulse, delta_v=delta_v, pulse_duration=pulse_duration,
+            backset=backset, awareness=awareness, head_restraint=head_restraint, set=set,
+            solver=solver, rtol=rtol, atol=atol, cfc=cfc, out=out, iso_mme=iso_mme,
+        )
     )
     summary = json.loads(summary)
     units = {"t": "s"}
@@ -197,6 +218,7 @@ def simulate(
         units,
         summary,
         interpreted,
+        files,
     )
 
 
@@ -209,12 +231,20 @@ def sweep(
     vary: Mapping[str, Values],
     *,
     model: PathLike = DEFAULT_MODEL,
+    delta_v: Optional[Quantity] = None,
+    pulse_duration: Optional[Quantity] = None,
+    backset: Optional[Quantity] = None,
+    awareness: Optional[Quantity] = None,
+    head_restraint: Optional[bool] = None,
     set: Assignments = None,
     solver: Optional[str] = None,
     rtol: Optional[float] = None,
     atol: Optional[float] = None,
     cfc: Filters = None,
     pulse: Optional[str] = None,
+    shard: Optional[str] = None,
+    format: Optional[str] = None,
+    out: Optional[PathLike] = None,
     threads: Optional[int] = None,
     progress: bool = False,
 ) -> "Any":
@@ -226,8 +256,14 @@ def sweep(
             ``pulse_duration``, ``backset``, ``awareness``, ``head_restraint`` or any
             parameter path, each to its values.
         model: a compiled model's name or a YAML file.
-        set: parameters set in the base model before the sweep (see ``simulate``).
+        delta_v, pulse_duration, backset, awareness, head_restraint, set: the base
+            scenario, as for ``simulate``.
         solver, rtol, atol, cfc, pulse: as for ``simulate``, for every run.
+        shard: ``"K/N"``, only part K of N of the grid (the runs i with i % N == K - 1).
+        format: with ``out``, ``"csv"`` (default) or ``"parquet"``.
+        out: write ``sweep.csv`` (or ``sweep.parquet``) and ``sweep.json`` there, as the
+            command line does, and read the frame back from the table (a Parquet table
+            needs pyarrow); without it the rows stay in memory.
         threads: the threads to run on; every core when None.
         progress: draw a progress bar on stderr.
 
@@ -236,9 +272,16 @@ def sweep(
     """
     import pandas as pd
 
-    names, columns = _whiplash.sweep(
-        dict(vary), os.fspath(model), pulse, set, solver, rtol, atol, cfc, threads, progress
+    request = _request(
+        vary=vary, model=model, pulse=pulse, delta_v=delta_v, pulse_duration=pulse_duration,
+        backset=backset, awareness=awareness, head_restraint=head_restraint, set=set,
+        solver=solver, rtol=rtol, atol=atol, cfc=cfc, shard=shard, format=format, out=out,
+        threads=threads, progress=progress,
     )
+    if out is not None:
+        table = _whiplash.sweep(request)
+        return pd.read_parquet(table) if table.endswith(".parquet") else _read_csv(table)
+    names, columns = _whiplash.sweep_rows(request)
     data: Dict[str, Any] = {}
     for name, column in zip(names, columns):
         if isinstance(column, bytearray):
@@ -250,6 +293,14 @@ def sweep(
         else:
             data[name] = column
     return pd.DataFrame(data, columns=names)
+
+
+def merge(shards: Iterable[PathLike], out: PathLike) -> Dict[str, Any]:
+    """Merge the shard directories of one sweep into one table in ``out``, in run order, as
+    ``whiplash sweep merge`` does; what was merged: ``runs``, ``ok``, ``errors`` and the
+    files written, ``table`` and ``json``."""
+    runs, ok, errors, table, definition = _whiplash.merge(_request(shards=shards, out=out))
+    return {"runs": runs, "ok": ok, "errors": errors, "table": table, "json": definition}
 
 
 def compare(
@@ -279,19 +330,12 @@ def compare(
         The scenario arguments are those of ``simulate``.
     """
     text = _whiplash.compare(
-        os.fspath(reference),
-        list(channels),
-        os.fspath(model),
-        pulse,
-        delta_v,
-        pulse_duration,
-        backset,
-        awareness,
-        head_restraint,
-        set,
-        cfc,
-        _path(run),
-        _path(out),
+        _request(
+            reference=reference, channels=channels, model=model, pulse=pulse,
+            delta_v=delta_v, pulse_duration=pulse_duration, backset=backset,
+            awareness=awareness, head_restraint=head_restraint, set=set, cfc=cfc, run=run,
+            out=out,
+        )
     )
     return json.loads(text)
 
@@ -313,8 +357,8 @@ def fit(
     atol: Optional[float] = None,
     cfc: Filters = None,
     pulse: Optional[str] = None,
-    objective: str = "least-squares",
-    max_iterations: int = 50,
+    objective: Optional[str] = None,
+    max_iterations: Optional[int] = None,
     out: Optional[PathLike] = None,
 ) -> Dict[str, Any]:
     """Fit free parameters so the channels match measured curves, as ``whiplash fit`` does
@@ -323,30 +367,19 @@ def fit(
     Args:
         reference, channels: as for ``compare``.
         free: ``PATH`` or ``PATH=LO:HI`` (bounds with units) each.
-        objective: ``"least-squares"`` or ``"iso18571"``.
-        max_iterations: the most accepted Levenberg-Marquardt steps.
+        objective: ``"least-squares"`` (default) or ``"iso18571"``.
+        max_iterations: the most accepted Levenberg-Marquardt steps (50 when None).
         out: also write ``fit.json``, ``fitted.yaml`` and the overlays there.
         The scenario and solver arguments are those of ``simulate``.
     """
     text = _whiplash.fit(
-        os.fspath(reference),
-        list(channels),
-        list(free),
-        os.fspath(model),
-        pulse,
-        delta_v,
-        pulse_duration,
-        backset,
-        awareness,
-        head_restraint,
-        set,
-        solver,
-        rtol,
-        atol,
-        cfc,
-        objective,
-        max_iterations,
-        _path(out),
+        _request(
+            reference=reference, channels=channels, free=free, model=model, pulse=pulse,
+            delta_v=delta_v, pulse_duration=pulse_duration, backset=backset,
+            awareness=awareness, head_restraint=head_restraint, set=set, solver=solver,
+            rtol=rtol, atol=atol, cfc=cfc, objective=objective,
+            max_iterations=max_iterations, out=out,
+        )
     )
     return json.loads(text)
 
@@ -361,86 +394,6 @@ def _read_csv(source: Any) -> "Any":
     return pd.read_csv(source)
 
 
-def _sobol_frame(text: str) -> "Any":
-    return _read_csv(io.StringIO(text))
-
-
-def _sensitivity_global(
-    vary: Optional[Mapping[str, str]],
-    samples: Optional[int],
-    model: PathLike,
-    pulse: Optional[str],
-    solver: Optional[str],
-    rtol: Optional[float],
-    atol: Optional[float],
-    cfc: Filters,
-    shard: Optional[str],
-    resamples: int,
-    out: Optional[PathLike],
-    from_dir: Optional[PathLike],
-    progress: bool,
-) -> "Any":
-    specs = [f"{name}={values}" for name, values in (vary or {}).items()]
-
-    def run(directory: Optional[str]) -> Optional[str]:
-        return _whiplash.sensitivity_global(
-            specs, samples, os.fspath(model), pulse, solver, rtol, atol, cfc, shard,
-            resamples, directory, _path(from_dir), progress,
-        )
-
-    if out is None and from_dir is None and shard is None:
-        # the design's sweep needs a directory; without one it is temporary
-        with tempfile.TemporaryDirectory(prefix="whiplash-sobol-") as directory:
-            text = run(directory)
-    else:
-        text = run(_path(out))
-    return None if text is None else _sobol_frame(text)
-
-
-def _sensitivity_local(
-    vary: Optional[Mapping[str, str]],
-    samples: Optional[int],
-    model: PathLike,
-    pulse: Optional[str],
-    solver: Optional[str],
-    rtol: Optional[float],
-    atol: Optional[float],
-    cfc: Filters,
-    shard: Optional[str],
-    resamples: int,
-    out: Optional[PathLike],
-    from_dir: Optional[PathLike],
-    progress: bool,
-    *,
-    params: Optional[Sequence[str]] = None,
-    delta_v: Optional[Quantity] = None,
-    pulse_duration: Optional[Quantity] = None,
-    backset: Optional[Quantity] = None,
-    awareness: Optional[Quantity] = None,
-    head_restraint: Optional[bool] = None,
-    set: Optional[Mapping[str, Quantity]] = None,
-) -> "Any":
-    for name, given in (("vary", vary), ("samples", samples), ("shard", shard), ("from_dir", from_dir)):
-        if given:
-            raise ValueError(f"{name}: only the global method takes it")
-    text = _whiplash.sensitivity_local(
-        list(params or []), os.fspath(model), pulse, delta_v, pulse_duration, backset,
-        awareness, head_restraint, set, solver, rtol, atol, cfc, _path(out),
-    )
-    return _read_csv(io.StringIO(text))
-
-
-def _sensitivity_global_only(*args: Any, **scenario: Any) -> "Any":
-    given = [name for name, value in scenario.items() if value not in (None, [], ())]
-    if given:
-        raise ValueError(f"{given[0]}: only the local method takes it")
-    return _sensitivity_global(*args)
-
-
-# One entry per mode of `whiplash sensitivity`; a new mode is one more binding and entry.
-_SENSITIVITY_METHODS = {"global": _sensitivity_global_only, "local": _sensitivity_local}
-
-
 def sensitivity(
     vary: Optional[Mapping[str, str]] = None,
     *,
@@ -453,45 +406,78 @@ def sensitivity(
     backset: Optional[Quantity] = None,
     awareness: Optional[Quantity] = None,
     head_restraint: Optional[bool] = None,
-    set: Optional[Mapping[str, Quantity]] = None,
+    set: Assignments = None,
     solver: Optional[str] = None,
     rtol: Optional[float] = None,
     atol: Optional[float] = None,
     cfc: Filters = None,
     pulse: Optional[str] = None,
     shard: Optional[str] = None,
-    resamples: int = 1000,
+    resamples: Optional[int] = None,
     out: Optional[PathLike] = None,
     from_dir: Optional[PathLike] = None,
+    threads: Optional[int] = None,
     progress: bool = False,
 ) -> "Any":
-    """Sensitivity of the injury outputs to parameters, as ``whiplash sensitivity``.
+    """Sensitivity of the injury outputs to parameters, as ``whiplash sensitivity``, at the
+    scenario the scenario keywords give (those of ``simulate``).
 
     ``method="local"`` (the command's default, and this function's when ``vary`` is not
     given): the exact derivatives of every criterion and peak with respect to ``params``
-    (paths of ``params()``; every differentiable parameter when None) at the scenario given
-    by the scenario keywords. Returns ``sensitivity.csv`` as a pandas DataFrame (``output``,
-    ``parameter``, ``value``, ``parameter_value``, ``derivative``, ``normalised``,
-    ``differentiable``, ``unit``, ``parameter_unit``, ``note``); ``out`` also gets the CSV
-    and the tornado charts.
+    (paths of ``params()``; every differentiable parameter when None). Returns
+    ``sensitivity.csv`` as a pandas DataFrame (``output``, ``parameter``, ``value``,
+    ``parameter_value``, ``derivative``, ``normalised``, ``differentiable``, ``unit``,
+    ``parameter_unit``, ``note``); ``out`` also gets the CSV and the tornado charts.
 
     ``method="global"`` (``--global``, the default when ``vary`` is given): first-order and
-    total Sobol indices with bootstrap 95 % intervals over parameters uniform on ranges,
-    ``vary={"backset": "2cm:12cm"}``, from N·(d + 2) runs for N ``samples`` (a power of two)
-    and d parameters. Returns ``sobol.csv`` as a pandas DataFrame, or None for a ``shard``
-    (``"K/N"``), whose table is merged with ``whiplash sweep merge`` and analysed with
-    ``from_dir``. The design's ``sweep.csv``, ``sweep.json``, ``sobol.csv`` and charts go to
-    ``out`` (a temporary directory when None).
+    total Sobol indices with bootstrap 95 % intervals (``resamples``, 1000 when None) over
+    parameters uniform on ranges, ``vary={"backset": "2cm:12cm"}``, from N·(d + 2) runs for
+    N ``samples`` (a power of two) and d parameters. Returns ``sobol.csv`` as a pandas
+    DataFrame, or None for a ``shard`` (``"K/N"``), whose table is merged with ``merge``
+    and analysed with ``from_dir``. The design's ``sweep.csv``, ``sweep.json``,
+    ``sobol.csv`` and charts go to ``out`` (a temporary directory when None).
     """
-    if method is None:
-        method = "global" if vary else "local"
-    try:
-        mode = _SENSITIVITY_METHODS[method]
-    except KeyError:
-        known = ", ".join(sorted(_SENSITIVITY_METHODS))
-        raise ValueError(f"method: unknown sensitivity method `{method}` (expected {known})") from None
-    return mode(
-        vary, samples, model, pulse, solver, rtol, atol, cfc, shard, resamples, out,
-        from_dir, progress, params=params, delta_v=delta_v, pulse_duration=pulse_duration,
-        backset=backset, awareness=awareness, head_restraint=head_restraint, set=set,
+    text = _whiplash.sensitivity(
+        _request(
+            method=method, params=params, vary=vary, samples=samples, resamples=resamples,
+            shard=shard, from_dir=from_dir, model=model, pulse=pulse, delta_v=delta_v,
+            pulse_duration=pulse_duration, backset=backset, awareness=awareness,
+            head_restraint=head_restraint, set=set, solver=solver, rtol=rtol, atol=atol,
+            cfc=cfc, out=out, threads=threads, progress=progress,
+        )
     )
+    return None if text is None else _read_csv(io.StringIO(text))
+
+
+def report(
+    out: PathLike,
+    *,
+    reference: Optional[PathLike] = None,
+    channels: Optional[Iterable[str]] = None,
+    model: PathLike = DEFAULT_MODEL,
+    delta_v: Optional[Quantity] = None,
+    pulse_duration: Optional[Quantity] = None,
+    backset: Optional[Quantity] = None,
+    awareness: Optional[Quantity] = None,
+    head_restraint: Optional[bool] = None,
+    set: Assignments = None,
+    cfc: Filters = None,
+    pulse: Optional[str] = None,
+) -> str:
+    """Simulate a scenario and write a self-contained HTML report, ``out/report.html``, as
+    ``whiplash report`` does (with the local sensitivities, and the ratings against
+    ``reference`` of ``channels`` when given, as for ``compare``); the report's path. The
+    scenario arguments are those of ``simulate``."""
+    return _whiplash.report(
+        _request(
+            out=out, reference=reference, channels=channels, model=model, pulse=pulse,
+            delta_v=delta_v, pulse_duration=pulse_duration, backset=backset,
+            awareness=awareness, head_restraint=head_restraint, set=set, cfc=cfc,
+        )
+    )
+
+
+def figures(out: PathLike, *, model: PathLike = DEFAULT_MODEL) -> List[str]:
+    """Draw the seed paper's Figures 2-11 of ``model`` as SVG files into ``out``, as
+    ``whiplash figures`` does; the files written, in figure order."""
+    return _whiplash.figures(_request(out=out, model=model))

@@ -1,5 +1,6 @@
 """Type stubs of the extension module ``whiplash._whiplash`` (the Rust binding); the
-documented API is ``whiplash`` itself, which wraps these functions."""
+documented API is ``whiplash`` itself, which wraps these functions. Each command takes its
+request as JSON text, an object whose keys are the keywords of the ``whiplash`` function."""
 
 from typing import Any, List, Optional, Tuple
 
@@ -32,94 +33,13 @@ def models() -> List[str]: ...
 def params(model: str = ...) -> List[Tuple[str, float, str]]: ...
 def check(path: str) -> str: ...
 def simulate(
-    model: str,
-    pulse: Optional[str],
-    delta_v: Any,
-    pulse_duration: Any,
-    backset: Any,
-    awareness: Any,
-    head_restraint: Optional[bool],
-    set: Any,
-    solver: Optional[str],
-    rtol: Optional[float],
-    atol: Optional[float],
-    cfc: Any,
-) -> Tuple[bytearray, List[Tuple[str, str, bytearray]], str, bool]: ...
-def sweep(
-    vary: Any,
-    model: str,
-    pulse: Optional[str],
-    set: Any,
-    solver: Optional[str],
-    rtol: Optional[float],
-    atol: Optional[float],
-    cfc: Any,
-    threads: Optional[int],
-    progress: bool,
-) -> Tuple[List[str], List[Any]]: ...
-def compare(
-    reference: str,
-    channels: List[str],
-    model: str,
-    pulse: Optional[str],
-    delta_v: Any,
-    pulse_duration: Any,
-    backset: Any,
-    awareness: Any,
-    head_restraint: Optional[bool],
-    set: Any,
-    cfc: Any,
-    run: Optional[str],
-    out: Optional[str],
-) -> str: ...
-def fit(
-    reference: str,
-    channels: List[str],
-    free: List[str],
-    model: str,
-    pulse: Optional[str],
-    delta_v: Any,
-    pulse_duration: Any,
-    backset: Any,
-    awareness: Any,
-    head_restraint: Optional[bool],
-    set: Any,
-    solver: Optional[str],
-    rtol: Optional[float],
-    atol: Optional[float],
-    cfc: Any,
-    objective: str,
-    max_iterations: int,
-    out: Optional[str],
-) -> str: ...
-def sensitivity_global(
-    vary: List[str],
-    samples: Optional[int],
-    model: str,
-    pulse: Optional[str],
-    solver: Optional[str],
-    rtol: Optional[float],
-    atol: Optional[float],
-    cfc: Any,
-    shard: Optional[str],
-    resamples: int,
-    out: Optional[str],
-    from_dir: Optional[str],
-    progress: bool,
-) -> Optional[str]: ...
-def sensitivity_local(
-    params: List[str],
-    model: str,
-    pulse: Optional[str],
-    delta_v: Any,
-    pulse_duration: Any,
-    backset: Any,
-    awareness: Any,
-    head_restraint: Optional[bool],
-    set: Any,
-    solver: Optional[str],
-    rtol: Optional[float],
-    atol: Optional[float],
-    cfc: Any,
-    out: Optional[str],
-) -> str: ...
+    request: str,
+) -> Tuple[bytearray, List[Tuple[str, str, bytearray]], str, bool, List[str]]: ...
+def sweep(request: str) -> str: ...
+def sweep_rows(request: str) -> Tuple[List[str], List[Any]]: ...
+def merge(request: str) -> Tuple[int, int, int, str, str]: ...
+def compare(request: str) -> str: ...
+def fit(request: str) -> str: ...
+def sensitivity(request: str) -> Optional[str]: ...
+def report(request: str) -> str: ...
+def figures(request: str) -> List[str]: ...
