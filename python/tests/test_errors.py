@@ -53,13 +53,13 @@ def test_a_missing_file_is_an_os_error():
         ({"pulse_duration": "100 fortnights"}, "pulse_duration: unknown unit `fortnights`"),
         ({"backset": "-2cm"}, "applying the scenario: `backset` = -0.02 m: the head would start inside the head restraint"),
         ({"awareness": 0}, "applying the scenario: `awareness` = 0: must be positive"),
-        ({"awareness": [1]}, "awareness: expected a quantity"),
+        ({"awareness": [1]}, "awareness: invalid type: sequence, expected a quantity"),
         ({"set": {"links.femur.mass": "1kg"}}, "--set links.femur.mass=1kg: no parameter `links.femur.mass` (see `whiplash params four-segment`)"),
         ({"set": ["links.thoracic.mass"]}, "--set links.thoracic.mass: expected PATH=VALUE"),
         ({"set": ["links.thoracic.mass=8"]}, "--set links.thoracic.mass=8: `8` has no unit, expected a mass (kg)"),
         ({"solver": "rk4"}, "solver: "),
         ({"rtol": -1.0}, "rtol: must be a positive number"),
-        ({"cfc": {"all": 7}}, "cfc all=7: unknown channel frequency class `7`"),
+        ({"cfc": {"all": 7}}, "cfc: all=7: unknown channel frequency class `7`"),
         ({"cfc": {"no_such_channel": 60}}, "no_such_channel"),
     ],
 )
@@ -102,5 +102,11 @@ def test_a_bad_local_sensitivity_parameter_is_a_value_error():
         whiplash.sensitivity(params=["links.neck.mass"])
     with pytest.raises(ValueError, match="not differentiable: it is a flag"):
         whiplash.sensitivity(params=["head_restraint.enabled"])
-    with pytest.raises(ValueError, match="samples: only the global method"):
+    with pytest.raises(ValueError, match='samples belongs to the global study: add method="global"'):
         whiplash.sensitivity(params=["gravity"], samples=4)
+    with pytest.raises(ValueError, match='params belongs to the local sensitivities, not to method="global"'):
+        whiplash.sensitivity({"backset": "2cm:12cm"}, params=["gravity"], samples=4)
+    with pytest.raises(ValueError, match='method="global" needs samples'):
+        whiplash.sensitivity({"backset": "2cm:12cm"})
+    with pytest.raises(ValueError, match="delta_v cannot be used with from_dir"):
+        whiplash.sensitivity(method="global", from_dir=".", delta_v="15 km/h")

@@ -6,6 +6,7 @@ use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use whiplash::command::compare::{CompareOutcome, CompareRequest};
+use whiplash::command::fields::{Assignment, AxisValues};
 use whiplash::command::figures::FiguresRequest;
 use whiplash::command::fit::FitRequest;
 use whiplash::command::merge::MergeRequest;
@@ -16,7 +17,6 @@ use whiplash::command::sensitivity::{
 use whiplash::command::simulate::{SimulateOutcome, SimulateRequest};
 use whiplash::command::sweep::SweepRequest;
 use whiplash::command::{self, Assignments, Axes, Filters};
-use whiplash::command::fields::{Assignment, AxisValues};
 use whiplash::compare::ChannelPair;
 use whiplash::equations::registry::{self, DEFAULT_MODEL, MODELS};
 use whiplash::present::files;
@@ -743,7 +743,11 @@ fn print_local(outcome: &LocalOutcome) {
         result.simulation_ms
     );
     if let Some((csv, charts)) = outcome.written.split_first() {
-        println!("wrote {} and {} tornado charts", csv.display(), charts.len());
+        println!(
+            "wrote {} and {} tornado charts",
+            csv.display(),
+            charts.len()
+        );
     }
 }
 
@@ -779,7 +783,12 @@ fn print_global(outcome: &GlobalOutcome) {
     print!("{}", sensitivity::table(indices));
     // the design's table and sweep.json were named above
     let skip = if outcome.design.is_some() { 2 } else { 0 };
-    let written: Vec<String> = outcome.written.iter().skip(skip).map(|p| p.display().to_string()).collect();
+    let written: Vec<String> = outcome
+        .written
+        .iter()
+        .skip(skip)
+        .map(|p| p.display().to_string())
+        .collect();
     if !written.is_empty() {
         println!("wrote {}", written.join(", "));
     }

@@ -180,7 +180,16 @@ fn every_case_has_its_test() {
         cases(here, here).into_values().map(|c| c.command).collect();
     assert_eq!(
         commands.into_iter().collect::<Vec<_>>(),
-        ["compare", "figures", "fit", "merge", "report", "sensitivity", "simulate", "sweep"]
+        [
+            "compare",
+            "figures",
+            "fit",
+            "merge",
+            "report",
+            "sensitivity",
+            "simulate",
+            "sweep"
+        ]
     );
 }
 

@@ -89,11 +89,8 @@ pub fn compare(request: &CompareRequest) -> Result<CompareOutcome, CommandError>
             .within(|| format!("--run {}", dir.display()))?,
         None => {
             let prepared = Prepared::new(loaded.model, true)?;
-            let simulation = simulate::simulate_filtered(
-                &prepared,
-                &SolverOptions::default(),
-                &request.cfc.0,
-            )?;
+            let simulation =
+                simulate::simulate_filtered(&prepared, &SolverOptions::default(), &request.cfc.0)?;
             compare::model_curves(&simulation)
         }
     };

@@ -129,11 +129,9 @@ impl Usage {
             Usage::Needs { key, needed } => {
                 format!("{} needs {}", names.of(key), names.of(needed))
             }
-            Usage::Conflicts { key, with } => format!(
-                "{} cannot be used with {}",
-                names.of(key),
-                names.of(with)
-            ),
+            Usage::Conflicts { key, with } => {
+                format!("{} cannot be used with {}", names.of(key), names.of(with))
+            }
         }
     }
 }

@@ -6,8 +6,8 @@ use super::error::CommandError;
 use crate::request::{self, Value};
 use crate::scenario::Quantity;
 use crate::simulate::ChannelFilter;
-use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
 use serde::Deserialize;
+use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
 use std::fmt;
 use std::str::FromStr;
 use whiplash_spec::Model;
@@ -119,11 +119,12 @@ impl Axes {
                 AxisValues::Spec(name, values) => format!("{name}={values}"),
                 AxisValues::List(name, values) => {
                     // an unknown name is reported by the axis's parser, naming it
-                    let unit = Quantity::parse(name, model).map_or(String::new(), |(_, d)| {
-                        match d.si_unit().as_str() {
-                            "1" => String::new(),
-                            unit => format!(" {unit}"),
-                        }
+                    let unit = Quantity::parse(name, model).map_or(String::new(), |(_, d)| match d
+                        .si_unit()
+                        .as_str()
+                    {
+                        "1" => String::new(),
+                        unit => format!(" {unit}"),
                     });
                     let texts: Vec<String> = values
                         .iter()
@@ -207,7 +208,8 @@ impl<'de> Deserialize<'de> for Filters {
                     Entry::Text(text) => text,
                     Entry::Named(name, Class(class)) => format!("{name}={class}"),
                 };
-                ChannelFilter::from_str(&text).map_err(|e| de::Error::custom(format!("{text}: {e}")))
+                ChannelFilter::from_str(&text)
+                    .map_err(|e| de::Error::custom(format!("{text}: {e}")))
             })
             .collect::<Result<_, _>>()
             .map(Filters)

@@ -13,10 +13,10 @@ const FLAGS: [(&str, &str); 5] = [
 /// The command-line flag of the request key `key`: `--delta-v` of `delta_v`, `--param` of
 /// `params`; `--global` of `method`, the one method a flag chooses.
 pub fn flag(key: &str) -> String {
-    FLAGS
-        .iter()
-        .find(|(k, _)| *k == key)
-        .map_or_else(|| format!("--{}", key.replace('_', "-")), |(_, f)| f.to_string())
+    FLAGS.iter().find(|(k, _)| *k == key).map_or_else(
+        || format!("--{}", key.replace('_', "-")),
+        |(_, f)| f.to_string(),
+    )
 }
 
 /// How a message names the keys of a request: as the command line's flags or as the

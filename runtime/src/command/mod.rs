@@ -170,7 +170,10 @@ pub(crate) fn pool(threads: Option<usize>) -> Result<Option<rayon::ThreadPool>, 
 }
 
 /// `f` on `pool`, or on the global pool.
-pub(crate) fn in_pool<T: Send>(pool: &Option<rayon::ThreadPool>, f: impl FnOnce() -> T + Send) -> T {
+pub(crate) fn in_pool<T: Send>(
+    pool: &Option<rayon::ThreadPool>,
+    f: impl FnOnce() -> T + Send,
+) -> T {
     match pool {
         Some(pool) => pool.install(f),
         None => f(),
@@ -178,7 +181,11 @@ pub(crate) fn in_pool<T: Send>(pool: &Option<rayon::ThreadPool>, f: impl FnOnce(
 }
 
 /// The note of a model file that runs through the interpreter, `detail` after it.
-pub(crate) fn interpreter_note(model: &Model, file: Option<&std::path::Path>, detail: &str) -> String {
+pub(crate) fn interpreter_note(
+    model: &Model,
+    file: Option<&std::path::Path>,
+    detail: &str,
+) -> String {
     format!(
         "model `{}` from {} is not compiled in: running it through the interpreter{detail}",
         model.name,
@@ -222,10 +229,19 @@ mod tests {
             "awareness: invalid type: sequence, expected a quantity as text with a unit (`20 km/h`) or a number in SI"
         );
         let unknown = message(r#"{"dleta_v": 1}"#);
-        assert!(unknown.starts_with("dleta_v: unknown field `dleta_v`, expected one of"), "{unknown}");
-        assert!(message(r#"{"cfc": {"all": 7}}"#).starts_with("cfc: all=7: unknown channel frequency class `7`"));
+        assert!(
+            unknown.starts_with("dleta_v: unknown field `dleta_v`, expected one of"),
+            "{unknown}"
+        );
+        assert!(
+            message(r#"{"cfc": {"all": 7}}"#)
+                .starts_with("cfc: all=7: unknown channel frequency class `7`")
+        );
         assert!(message(r#"{"solver": "rk4"}"#).starts_with("solver: unknown solver method `rk4`"));
-        assert_eq!(message(r#"{"set": 3}"#), "set: invalid type: integer `3`, expected a mapping of parameter path to value or a list of `PATH=VALUE`");
+        assert_eq!(
+            message(r#"{"set": 3}"#),
+            "set: invalid type: integer `3`, expected a mapping of parameter path to value or a list of `PATH=VALUE`"
+        );
         assert_eq!(message(r#"{} {}"#), "trailing characters");
     }
 

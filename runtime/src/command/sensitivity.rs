@@ -257,7 +257,11 @@ pub fn global_sensitivity(request: &SensitivityRequest) -> Result<GlobalOutcome,
     // without `out` the design's table is only a step to the indices
     let temporary = match &request.out {
         Some(_) => None,
-        None => Some(tempfile::Builder::new().prefix("whiplash-sobol-").tempdir()?),
+        None => Some(
+            tempfile::Builder::new()
+                .prefix("whiplash-sobol-")
+                .tempdir()?,
+        ),
     };
     let dir: &Path = match (&request.out, &temporary) {
         (Some(out), _) => out,
