@@ -446,7 +446,6 @@ mod tests {
         assert_eq!(contact_interval(&[], &[]), (None, None));
     }
 
-
     fn default_model() -> whiplash_spec::Model {
         let compiled = crate::equations::registry::find("four-segment").unwrap();
         crate::equations::compiled_model(compiled).unwrap()
@@ -524,7 +523,7 @@ mod tests {
         }
         let nic = |s: &Simulation| {
             let summary = criteria::summarize(&sampled(10e3), s).unwrap();
-            summary.criteria.nic_max
+            summary.criteria.value("nic_max").unwrap()
         };
         let (a, b) = (nic(&dense), nic(&moderate));
         assert!((a - b).abs() <= 1e-4 * b, "NICmax {a} and {b}");

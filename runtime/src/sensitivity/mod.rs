@@ -100,7 +100,7 @@ pub fn parse_range(text: &str, model: &Model) -> Result<Axis, SensitivityError> 
     let (target, dimension) = Quantity::parse(name, model).map_err(|e| error(e.to_string()))?;
     let flag = match &target {
         Quantity::HeadRestraint => true,
-        Quantity::Parameter(path) => whiplash_spec::model::FLAGS.contains(&path.as_str()),
+        Quantity::Parameter(path) => model.parameters().iter().any(|p| p.path == *path && p.flag),
         _ => false,
     };
     if flag {
