@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
+import sys
 import threading
-import time
 
 import numpy as np
 import pandas as pd
@@ -68,24 +68,48 @@ def test_set_changes_the_base_model(cli, tmp_path):
 
 
 def test_the_gil_is_released_during_a_sweep():
-    ticks = []
-    done = threading.Event()
+    # Another Python thread finishes a fixed amount of pure-Python work while a sweep is in
+    # flight, told by the order of events, not by how long anything takes.
+    #
+    # With a switch interval far longer than the test could take, the main thread never hands
+    # the GIL over unasked: between `go.set()` and each look at `finished` it gives the GIL up
+    # only if something releases it, and the only thing in that stretch that can is the
+    # extension's call (no I/O, no lock waited on; not `whiplash.sweep`, whose frame numpy
+    # builds with the GIL released for its copies). The worker needs the GIL for every line it
+    # runs, so if the sweep held it throughout, the worker would not have run a single line by
+    # the look, however many sweeps are tried, and the test fails. (With the default 5 ms
+    # interval it would pass: the waiting worker asks for the GIL and gets it between two calls,
+    # as it does around a C call that holds the GIL.) If the sweep releases it, the worker takes
+    # it and, nobody asking for it back, keeps it until its work is done and `finished` set: the
+    # main thread, coming back from the sweep, waits for it, so the look sees the work finished.
+    # The one way the worker can miss a sweep, not being scheduled while the GIL is free, is up
+    # to the operating system; each further sweep is another chance, up to `attempts` of them,
+    # none ordinarily needed. Nothing is timed: the interval is no limit on anything measured.
+    # What this tells is that the call lets other threads run, not for how much of it: a binding
+    # that released the GIL only to set the sweep up (microseconds) and kept it for the runs
+    # would most likely fail too, the worker not waking in time, but not surely.
+    go, finished = threading.Event(), threading.Event()
 
-    def count():
-        while not done.is_set():
-            ticks.append(time.perf_counter())
-            time.sleep(0.001)
+    def work():
+        go.wait()
+        sum(k * k for k in range(100_000))
+        finished.set()
 
-    thread = threading.Thread(target=count)
-    thread.start()
-    time.sleep(0.01)
-    before = len(ticks)
-    started = time.perf_counter()
-    whiplash.sweep({"delta_v": "10km/h:30km/h:0.5km/h", "backset": "2cm,4cm,8cm"})
-    finished = time.perf_counter()
-    done.set()
-    thread.join()
-    during = [t for t in ticks[before:] if started < t < finished]
-    # a thread that could not run while the sweep held the GIL would tick once at most
-    assert finished - started > 0.05, "the sweep was too short to tell"
-    assert len(during) >= 10, (len(during), finished - started)
+    # whiplash.sweep's call of the extension
+    sweep = ({"delta_v": "10km/h:30km/h:5km/h"}, whiplash.DEFAULT_MODEL) + (None,) * 7 + (False,)
+    attempts, tried, seen = 20, 0, False
+    interval = sys.getswitchinterval()
+    sys.setswitchinterval(1e4)
+    try:
+        worker = threading.Thread(target=work)
+        worker.start()
+        go.set()
+        while not seen and tried < attempts:
+            names, columns = whiplash._whiplash.sweep(*sweep)
+            tried += 1
+            seen = finished.is_set()
+        worker.join()
+    finally:
+        sys.setswitchinterval(interval)
+    assert seen, f"no other thread ran during {tried} sweeps"
+    assert columns[names.index("status")] == ["ok"] * 5
