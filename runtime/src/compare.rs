@@ -14,31 +14,6 @@ use whiplash_spec::Dimension;
 /// The rate both curves are resampled to before rating (Hz): the rate ISO/TS 18571 assumes.
 pub const RATING_RATE_HZ: f64 = 10_000.0;
 
-/// `--run DIR` rates the run recorded in `dir` as it ran: the scenario `settings`, a
-/// measured `pulse` and CFC `filters` could change only a new run, so any of them is an
-/// error here rather than silently ignored.
-pub fn check_recorded_run(
-    dir: &Path,
-    settings: &crate::request::Settings,
-    pulse: Option<&str>,
-    filters: &[crate::simulate::ChannelFilter],
-) -> Result<(), CompareError> {
-    let mut flags = settings.flags();
-    if pulse.is_some() {
-        flags.push("--pulse");
-    }
-    if !filters.is_empty() {
-        flags.push("--cfc");
-    }
-    if flags.is_empty() {
-        return Ok(());
-    }
-    Err(CompareError::RecordedRun {
-        dir: dir.to_path_buf(),
-        flags: flags.join(", "),
-    })
-}
-
 /// One `--channel NAME[=COLUMN]`: a model channel and the reference column it is rated
 /// against (the channel's own name when none is given).
 #[derive(Clone, Debug, PartialEq, Eq)]

@@ -20,3 +20,27 @@ pub fn legend<'a, DB: DrawingBackend + 'a, CT: plotters::coord::CoordTranslate>(
         .border_style(RGBColor(160, 160, 160))
         .draw()
 }
+
+/// The largest magnitude a plot draws: a value beyond it is drawn at it, so that an axis's
+/// span, its ticks and the pixel mapping stay finite (values near 1e308 overflow them, and
+/// plotters' tick search then never ends).
+pub const PLOT_LIMIT: f64 = 1e300;
+
+/// `value` clamped into ±[`PLOT_LIMIT`] (NaN stays NaN), as a plot draws it.
+pub fn plottable(value: f64) -> f64 {
+    value.clamp(-PLOT_LIMIT, PLOT_LIMIT)
+}
+
+/// Tick values from this magnitude on are written in scientific notation, not in as many
+/// digits.
+const SCIENTIFIC_TICKS: f64 = 1e12;
+
+/// A tick label of an axis over `range`, with `decimals` decimals, or in scientific notation
+/// when the axis reaches [`SCIENTIFIC_TICKS`].
+pub fn tick_label(value: f64, range: (f64, f64), decimals: usize) -> String {
+    if range.0.abs().max(range.1.abs()) >= SCIENTIFIC_TICKS {
+        format!("{value:.3e}")
+    } else {
+        format!("{value:.decimals$}")
+    }
+}

@@ -12,7 +12,7 @@ use crate::request::Value;
 use crate::simulate;
 use crate::solve::SolverOptions;
 use serde::Deserialize;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// A comparison as asked for. The run uses the default solver options.
 #[derive(Clone, Debug, Default, PartialEq, Deserialize)]
@@ -84,7 +84,7 @@ pub fn compare(request: &CompareRequest) -> Result<CompareOutcome, CommandError>
     }
     if let Some(dir) = &request.run {
         // an earlier run's channels cannot take a scenario: refuse what would be ignored
-        compare::check_recorded_run(
+        check_recorded_run(
             dir,
             &request.scenario().settings()?,
             request.pulse.as_deref(),
@@ -115,5 +115,30 @@ pub fn compare(request: &CompareRequest) -> Result<CompareOutcome, CommandError>
         comparison,
         written,
         notes: loaded.notes,
+    })
+}
+
+/// `--run DIR` rates the run recorded in `dir` as it ran: the scenario `settings`, a
+/// measured `pulse` and CFC `filters` could change only a new run, so any of them is an
+/// error here rather than silently ignored.
+fn check_recorded_run(
+    dir: &Path,
+    settings: &crate::request::Settings,
+    pulse: Option<&str>,
+    filters: &[crate::simulate::ChannelFilter],
+) -> Result<(), crate::error::CompareError> {
+    let mut flags = settings.flags();
+    if pulse.is_some() {
+        flags.push("--pulse");
+    }
+    if !filters.is_empty() {
+        flags.push("--cfc");
+    }
+    if flags.is_empty() {
+        return Ok(());
+    }
+    Err(crate::error::CompareError::RecordedRun {
+        dir: dir.to_path_buf(),
+        flags: flags.join(", "),
     })
 }

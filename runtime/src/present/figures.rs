@@ -6,7 +6,7 @@
 //! so a failed run leaves no partial set.
 
 use crate::base::Staged;
-use crate::base::plot::{FONT, legend};
+use crate::base::plot::{FONT, legend, plottable, tick_label};
 use crate::equations::roles::{ChannelRef, Missing, Role, Roles};
 use crate::error::RunError;
 use crate::scenario::{self, Change, Quantity};
@@ -133,16 +133,6 @@ fn draw_error(figure: &str) -> impl Fn(&dyn std::fmt::Display) -> FigureError + 
     }
 }
 
-/// The largest magnitude a plot draws: a value beyond it is drawn at it, so that an axis's
-/// span, its ticks and the pixel mapping stay finite (values near 1e308 overflow them, and
-/// plotters' tick search then never ends).
-pub const PLOT_LIMIT: f64 = 1e300;
-
-/// `value` clamped into ±[`PLOT_LIMIT`] (NaN stays NaN), as a plot draws it.
-pub(crate) fn plottable(value: f64) -> f64 {
-    value.clamp(-PLOT_LIMIT, PLOT_LIMIT)
-}
-
 /// Padded range of some values, each [`plottable`]; never empty, its span finite.
 fn padded_range(values: impl Iterator<Item = f64>, pad: f64) -> (f64, f64) {
     let (lo, hi) = values
@@ -169,20 +159,6 @@ fn tick_decimals(span: f64) -> usize {
         (-step.log10().floor()).max(0.0) as usize
     } else {
         0
-    }
-}
-
-/// Tick values from this magnitude on are written in scientific notation, not in as many
-/// digits.
-const SCIENTIFIC_TICKS: f64 = 1e12;
-
-/// A tick label of an axis over `range`, with `decimals` decimals, or in scientific notation
-/// when the axis reaches [`SCIENTIFIC_TICKS`].
-pub(crate) fn tick_label(value: f64, range: (f64, f64), decimals: usize) -> String {
-    if range.0.abs().max(range.1.abs()) >= SCIENTIFIC_TICKS {
-        format!("{value:.3e}")
-    } else {
-        format!("{value:.decimals$}")
     }
 }
 

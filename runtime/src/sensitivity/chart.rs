@@ -3,8 +3,8 @@
 
 use super::sobol::Index;
 use crate::base::plot::FONT;
+use crate::base::plot::{plottable, tick_label};
 use crate::error::SensitivityError;
-use crate::present::figures::{plottable, tick_label};
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
