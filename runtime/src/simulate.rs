@@ -22,6 +22,11 @@ pub struct Simulation {
     /// Every root crossing (a spring changing side, the head restraint touched or left), in
     /// time order; `root` indexes [`Simulation::roots`].
     pub events: Vec<crate::solve::RootEvent>,
+    /// Every channel at each crossing of `events`, in its order, when the solver located the
+    /// crossing (it restarts at roots, the default): the channels at the crossing's exact time,
+    /// unfiltered, where a peak that sits on the kink has its value in continuous time.
+    /// `None` for a crossing only seen between two samples.
+    pub instants: Vec<Option<Vec<f64>>>,
     /// The names of the model's root functions.
     pub roots: Vec<String>,
     /// Solver statistics.
@@ -151,11 +156,22 @@ pub fn simulate(prepared: &Prepared, options: &SolverOptions) -> Result<Simulati
         }
         None => (None, None),
     };
+    let instants = trajectory
+        .events
+        .iter()
+        .map(|event| {
+            options
+                .restart_at_roots
+                .then(|| at_crossing(prepared, options, &t, &trajectory, event.t, &breakpoints))
+                .transpose()
+        })
+        .collect::<Result<Vec<_>, RunError>>()?;
     Ok(Simulation {
         t,
         channels: layout.channels,
         columns,
         contact,
+        instants,
         events: trajectory.events,
         roots: layout.roots,
         stats: trajectory.stats,
@@ -163,6 +179,46 @@ pub fn simulate(prepared: &Prepared, options: &SolverOptions) -> Result<Simulati
         options: options.clone(),
         filters: BTreeMap::new(),
     })
+}
+
+/// Every channel at the root crossing at `at` (s): the state integrated on from the last sample
+/// before it (within a sample, under the same options), then the channels there.
+fn at_crossing(
+    prepared: &Prepared,
+    options: &SolverOptions,
+    t: &[f64],
+    trajectory: &solve::Trajectory,
+    at: f64,
+    breakpoints: &[f64],
+) -> Result<Vec<f64>, RunError> {
+    let dynamics = &*prepared.dynamics;
+    let (n, nc) = (dynamics.layout().n(), dynamics.layout().channels.len());
+    let pulse = |t: f64| prepared.model.pulse.acceleration(t);
+    let k = t.iter().rposition(|&tk| tk < at).unwrap_or(0);
+    let y = if t[k] < at {
+        let on = solve::integrate(
+            dynamics,
+            &pulse,
+            breakpoints,
+            trajectory.sample(k),
+            &[t[k], at],
+            options,
+        )?;
+        on.sample(1).to_vec()
+    } else {
+        trajectory.sample(k).to_vec()
+    };
+    let (mut qdd, mut out) = (vec![0.0; n], vec![0.0; nc]);
+    solve::sample(
+        dynamics,
+        at,
+        pulse(at),
+        &y[..n],
+        &y[n..2 * n],
+        &mut qdd,
+        &mut out,
+    )?;
+    Ok(out)
 }
 
 /// Which channels a CFC filter applies to: one by name, or every channel.

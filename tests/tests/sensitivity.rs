@@ -99,9 +99,9 @@ fn check_against_differences(model: &Model, filters: &[ChannelFilter]) -> Local 
         for name in &outputs {
             let output = result.output(name).unwrap();
             let d = &output.derivatives[j];
-            // a peak at a kink is differentiated in continuous time, which the sampled peak
-            // follows only to within a sample (checked in `peaks_at_a_kink_...`)
-            if d.not_differentiable.is_some() || d.note.is_some() {
+            // a peak at a kink is reported and differentiated in continuous time, so its
+            // differences are checked as any other's
+            if d.not_differentiable.is_some() {
                 skipped += 1;
                 continue;
             }
@@ -121,11 +121,11 @@ fn check_against_differences(model: &Model, filters: &[ChannelFilter]) -> Local 
         }
     }
     println!(
-        "{checked} derivatives checked, {skipped} skipped (not differentiable or at a kink), worst relative error {worst:e}"
+        "{checked} derivatives checked, {skipped} skipped (not differentiable), worst relative error {worst:e}"
     );
     assert!(
         skipped * 3 < checked,
-        "{skipped} not differentiable or at a kink, {checked} checked"
+        "{skipped} not differentiable, {checked} checked"
     );
     result
 }
@@ -152,6 +152,75 @@ fn sensitivities_match_central_differences() {
             "{name}"
         );
     }
+}
+
+/// `summary.json` and `sensitivity.csv` report one peak: where a peak sits on the head
+/// restraint's first touch (the head's most negative angular acceleration, NICmax, the upper
+/// neck loads), a finite difference of what `summary.json` reports is the derivative
+/// `sensitivity.csv` gives. The sampled peak, which the summary once reported, differs: for
+/// the C5-C6 damping its difference was 31.2 where the derivative said 32.6.
+#[test]
+fn a_difference_of_the_summary_is_the_sensitivity_at_a_kink() {
+    let model = default_model();
+    // tight, so that the differences are accurate well beyond the comparison's tolerance
+    let options = tight();
+    let prepared = Prepared::new(model.clone(), true).unwrap();
+    let path = "pivots.c5_c6.damping";
+    let parameters = local::parameters(&model, &[path.to_string()]).unwrap();
+    let value = parameters[0].value;
+    let result = local::local(&prepared, &options, &[], parameters).unwrap();
+    let h = 1e-4;
+    let run = |factor: f64| {
+        let moved = moved(&model, path, value, factor);
+        let prepared = Prepared::new(moved.clone(), true).unwrap();
+        let simulation = simulate_filtered(&prepared, &options, &[]).unwrap();
+        let summary = serde_json::to_value(summarize(&moved, &simulation).unwrap()).unwrap();
+        (simulation, summary)
+    };
+    let ((base_sim, base), (plus_sim, plus), (minus_sim, minus)) =
+        (run(1.0), run(1.0 + h), run(1.0 - h));
+    let contact = base_sim.contact.0.unwrap();
+    for name in [
+        "head_ang_acc.min",
+        "nic_max",
+        "upper_neck_shear_max",
+        "upper_neck_tension_max",
+    ] {
+        let output = result.output(name).unwrap();
+        let d = &output.derivatives[0];
+        assert!(d.not_differentiable.is_none(), "{name}: {d:?}");
+        assert!(
+            d.note
+                .as_deref()
+                .is_some_and(|n| n.contains("`head_restraint`")),
+            "{name}: {d:?}"
+        );
+        // the reported peak is the one at the kink, at the contact's exact time
+        assert_eq!(output.value, output_value(&base, name), "{name}");
+        assert_eq!(output.t, contact, "{name}");
+        let fd = (output_value(&plus, name) - output_value(&minus, name)) / (2.0 * h * value);
+        let error = (d.derivative - fd).abs() / d.derivative.abs();
+        assert!(
+            error <= 1e-4,
+            "d {name} / d {path}: exact {} vs the difference of summary.json {fd}",
+            d.derivative
+        );
+    }
+    assert_eq!(
+        base["channels"]["head_ang_acc"]["t_min"].as_f64(),
+        Some(contact)
+    );
+    // the sampled minimum moves otherwise: its difference misses the derivative by a percent
+    let sampled = |sim: &whiplash::simulate::Simulation| {
+        sim.column("head_ang_acc")
+            .unwrap()
+            .iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min)
+    };
+    let fd = (sampled(&plus_sim) - sampled(&minus_sim)) / (2.0 * h * value);
+    let d = result.output("head_ang_acc.min").unwrap().derivatives[0].derivative;
+    assert!((d - fd).abs() > 1e-2 * d.abs(), "sampled {fd}, exact {d}");
 }
 
 #[test]

@@ -232,6 +232,44 @@ pub fn extreme(envelope: Envelope, series: &[f64], range: Range<usize>) -> Optio
     Some(range.start + offset)
 }
 
+/// Where an extreme of a series sits: at a sample, or at a root crossing that the solver
+/// located (an index of `Simulation::events`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum At {
+    /// At this sample.
+    Sample(usize),
+    /// At this crossing.
+    Crossing(usize),
+}
+
+/// The extreme that `envelope` takes of a series over `range` of its samples at times `t`, and
+/// over `crossings` (the series at root crossings: the event, its time (s) and the value):
+/// where it sits, its value and its time (s). A crossing counts when it lies within the span
+/// of the samples of `range` and its value is beyond every one of them (the most extreme
+/// crossing, the first on a tie): the peak that sits on a kink, in continuous time.
+pub fn extreme_at(
+    envelope: Envelope,
+    series: &[f64],
+    range: Range<usize>,
+    t: &[f64],
+    crossings: &[(usize, f64, f64)],
+) -> Option<(At, f64, f64)> {
+    let k = extreme(envelope, series, range.clone())?;
+    let beyond = |a: f64, b: f64| match envelope {
+        Envelope::Maximum => a > b,
+        Envelope::Minimum => a < b,
+        Envelope::NotDifferentiated => false,
+    };
+    let (first, last) = (t[range.start], t[range.end - 1]);
+    let mut best = (At::Sample(k), series[k], t[k]);
+    for &(event, at, value) in crossings {
+        if at >= first && at <= last && beyond(value, best.1) {
+            best = (At::Crossing(event), value, at);
+        }
+    }
+    Some(best)
+}
+
 /// How an entry's numbers are found.
 #[derive(Clone, Copy, Debug)]
 pub enum Compute {
@@ -383,8 +421,14 @@ impl Entry {
                     RunError::Model(format!("criterion `{}` has no series", self.key))
                 })?;
                 let values = series.values(&run.columns(series.channels)?);
+                let crossings: Vec<(usize, f64, f64)> = run
+                    .crossings(series.channels)?
+                    .into_iter()
+                    .map(|(e, at, x)| (e, at, (series.value)(&x)))
+                    .collect();
                 let samples = self.window.samples(run)?;
-                let value = extreme(self.envelope, &values, samples.range).map(|k| values[k]);
+                let value = extreme_at(self.envelope, &values, samples.range, run.t(), &crossings)
+                    .map(|(_, value, _)| value);
                 Ok(Some(vec![value.unwrap_or(f64::NAN)]))
             }
         }
@@ -528,6 +572,88 @@ impl<'a> Run<'a> {
     pub fn anatomy(&self) -> &Anatomy {
         &self.anatomy
     }
+
+    /// The values of `channels` (in order) at each root crossing the solver located: the
+    /// event, its time (s) and the values; none when any of the channels is filtered, which
+    /// smooths the kink away.
+    pub fn crossings(
+        &self,
+        channels: &[ChannelRef],
+    ) -> Result<Vec<(usize, f64, Vec<f64>)>, RunError> {
+        let names = channels
+            .iter()
+            .map(|&c| self.name(c))
+            .collect::<Result<Vec<_>, _>>()?;
+        crossings(self.simulation, &names)
+    }
+}
+
+/// The values of the channels called `names` (in order) at each root crossing of `sim` that
+/// the solver located: the event, its time (s) and the values; none when any of them is
+/// filtered, which smooths the kink away.
+pub fn crossings(
+    sim: &Simulation,
+    names: &[String],
+) -> Result<Vec<(usize, f64, Vec<f64>)>, RunError> {
+    if names.iter().any(|n| sim.filters.contains_key(n)) {
+        return Ok(Vec::new());
+    }
+    let indices = names
+        .iter()
+        .map(|n| {
+            sim.channels
+                .iter()
+                .position(|c| c.name == *n)
+                .ok_or_else(|| {
+                    RunError::Model(format!("no channel `{n}`, which the criteria need"))
+                })
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(sim
+        .instants
+        .iter()
+        .enumerate()
+        .filter_map(|(e, instant)| {
+            let values = instant.as_ref()?;
+            Some((
+                e,
+                sim.events[e].t,
+                indices.iter().map(|&i| values[i]).collect(),
+            ))
+        })
+        .collect())
+}
+
+/// The peak of the channel called `name` in `sim`: its largest and smallest samples with the
+/// times they are first attained, or the value at a located root crossing beyond them (the
+/// peak on a kink, in continuous time, at the crossing's time).
+pub fn channel_peak(sim: &Simulation, name: &str) -> Result<Peak, RunError> {
+    let x = sim
+        .column(name)
+        .ok_or_else(|| RunError::Model(format!("no channel `{name}`")))?;
+    let t = &sim.t;
+    let mut peak = super::peak(t, x);
+    if t.is_empty() {
+        return Ok(peak);
+    }
+    // a flag jumps at its crossing: its value there is neither side's
+    let flag = sim.channels.iter().any(|c| c.name == name && c.is_flag());
+    let crossings: Vec<(usize, f64, f64)> = if flag {
+        Vec::new()
+    } else {
+        crossings(sim, &[name.to_string()])?
+            .into_iter()
+            .map(|(e, at, v)| (e, at, v[0]))
+            .collect()
+    };
+    let whole = 0..t.len();
+    if let Some((_, v, at)) = extreme_at(Envelope::Maximum, x, whole.clone(), t, &crossings) {
+        (peak.max, peak.t_max) = (v, at);
+    }
+    if let Some((_, v, at)) = extreme_at(Envelope::Minimum, x, whole, t, &crossings) {
+        (peak.min, peak.t_min) = (v, at);
+    }
+    Ok(peak)
 }
 
 /// A channel in words: its default model's name with the role (`shear_<head pivot>`).
@@ -603,15 +729,10 @@ const NIC_LIMITS: &[Limit] = &[
     },
 ];
 
-/// The magnitude of the most negative head pivot moment over the run, `max(−min, 0)` (N·m);
-/// NaN stays NaN.
+/// The magnitude of the most negative head pivot moment over the run (its peak, as
+/// `summary.json` has it), `max(−min, 0)` (N·m); NaN stays NaN.
 fn extension_moment(run: &Run<'_>) -> Result<f64, RunError> {
-    let min = run
-        .column(UPPER_NECK_MOMENT)?
-        .iter()
-        .copied()
-        .reduce(f64::min)
-        .unwrap_or(f64::NAN);
+    let min = channel_peak(run.simulation, &run.name(UPPER_NECK_MOMENT)?)?.min;
     // `f64::max` would turn NaN into 0; keep NaN visible instead
     Ok(if min.is_nan() {
         f64::NAN
@@ -620,12 +741,26 @@ fn extension_moment(run: &Run<'_>) -> Result<f64, RunError> {
     })
 }
 
-/// Nkm's classes and maximum at the head pivot.
+/// Nkm's classes and maximum at the head pivot, over the samples and the located root
+/// crossings (as [`extreme_at`] takes a peak: a class's maximum is the larger).
 fn nkm(run: &Run<'_>) -> Result<Option<Vec<f64>>, RunError> {
-    let n = super::nkm(
+    let (shear, moment) = (
         run.column(UPPER_NECK_SHEAR)?,
         run.column(UPPER_NECK_MOMENT)?,
     );
+    let mut n = super::nkm(shear, moment);
+    let t = run.t();
+    for (_, at, x) in run.crossings(NKM.channels)? {
+        if t.is_empty() || at < t[0] || at > t[t.len() - 1] {
+            continue;
+        }
+        let at_crossing = super::nkm(&x[..1], &x[1..]);
+        n.nfa = n.nfa.max(at_crossing.nfa);
+        n.nea = n.nea.max(at_crossing.nea);
+        n.nfp = n.nfp.max(at_crossing.nfp);
+        n.nep = n.nep.max(at_crossing.nep);
+        n.max = n.max.max(at_crossing.max);
+    }
     Ok(Some(vec![n.nfa, n.nea, n.nfp, n.nep, n.max]))
 }
 
@@ -1043,28 +1178,28 @@ pub const PEAKS: [PeakStatistic; 4] = [
         key: "max",
         time: false,
         envelope: Envelope::Maximum,
-        description: "the largest sample",
+        description: "the largest sample, or the value at a located root crossing beyond it",
         value: |p| p.max,
     },
     PeakStatistic {
         key: "t_max",
         time: true,
         envelope: Envelope::NotDifferentiated,
-        description: "the time of the first sample that attains `max`",
+        description: "the time of the first sample that attains `max`, or of that crossing",
         value: |p| p.t_max,
     },
     PeakStatistic {
         key: "min",
         time: false,
         envelope: Envelope::Minimum,
-        description: "the smallest sample",
+        description: "the smallest sample, or the value at a located root crossing beyond it",
         value: |p| p.min,
     },
     PeakStatistic {
         key: "t_min",
         time: true,
         envelope: Envelope::NotDifferentiated,
-        description: "the time of the first sample that attains `min`",
+        description: "the time of the first sample that attains `min`, or of that crossing",
         value: |p| p.t_min,
     },
 ];
@@ -1410,6 +1545,7 @@ mod tests {
             columns,
             contact,
             events: Vec::new(),
+            instants: Vec::new(),
             roots: Vec::new(),
             stats: Default::default(),
             wall_ms: 0.0,
@@ -1488,6 +1624,74 @@ mod tests {
                 }))
             );
         }
+    }
+
+    /// A peak on a kink: the value at a located root crossing replaces the sampled one when it
+    /// is beyond every sample of the window, at the crossing's time; not when it lies outside
+    /// the window's span, nor for a filtered channel or a flag.
+    #[test]
+    fn a_crossing_beyond_the_samples_is_the_peak() {
+        let x = [0.0, 2.0, 5.0, 4.0, 1.0];
+        let t = [0.0, 0.1, 0.2, 0.3, 0.4];
+        let at = |crossings: &[(usize, f64, f64)], range: Range<usize>| {
+            extreme_at(Envelope::Maximum, &x, range, &t, crossings)
+        };
+        assert_eq!(at(&[], 0..5), Some((At::Sample(2), 5.0, 0.2)));
+        // beyond the samples: the crossing (the most extreme of two)
+        assert_eq!(
+            at(&[(0, 0.25, 5.5), (1, 0.27, 6.0)], 0..5),
+            Some((At::Crossing(1), 6.0, 0.27))
+        );
+        // not beyond: the sample (a tie keeps the sample)
+        assert_eq!(at(&[(0, 0.25, 5.0)], 0..5), Some((At::Sample(2), 5.0, 0.2)));
+        // outside the window's span of samples
+        assert_eq!(at(&[(0, 0.35, 9.0)], 0..3), Some((At::Sample(2), 5.0, 0.2)));
+        let min = extreme_at(Envelope::Minimum, &x, 1..5, &t, &[(0, 0.15, -1.0)]);
+        assert_eq!(min, Some((At::Crossing(0), -1.0, 0.15)));
+
+        let model = default_model();
+        let mut sim = simulation(
+            &t,
+            &[
+                ("moment_oc", &x),
+                ("hr_contact", &[0.0, 1.0, 1.0, 1.0, 0.0]),
+            ],
+            (None, None),
+        );
+        sim.events = vec![crate::solve::RootEvent {
+            t: 0.25,
+            root: 0,
+            rising: true,
+        }];
+        sim.roots = vec!["head_restraint".into()];
+        let mut instant = vec![0.0; sim.channels.len()];
+        let moment = sim
+            .channels
+            .iter()
+            .position(|c| c.name == "moment_oc")
+            .unwrap();
+        let flag = sim
+            .channels
+            .iter()
+            .position(|c| c.name == "hr_contact")
+            .unwrap();
+        (instant[moment], instant[flag]) = (7.0, 3.0);
+        sim.instants = vec![Some(instant)];
+        let peak = channel_peak(&sim, "moment_oc").unwrap();
+        assert_eq!(
+            (peak.max, peak.t_max, peak.min, peak.t_min),
+            (7.0, 0.25, 0.0, 0.0)
+        );
+        assert_eq!(channel_peak(&sim, "hr_contact").unwrap().max, 1.0);
+        // the criteria see the crossing too: Nkm at 7 N·m is 7/88.1 in flexion-anterior
+        let run = Run::new(&model, &sim).unwrap();
+        let nkm = entry("nkm").unwrap().measure(&run).unwrap().unwrap();
+        assert_eq!((nkm[0], nkm[4]), (7.0 / 88.1, 7.0 / 88.1));
+        // filtered, the channel keeps its sampled peak
+        sim.filters
+            .insert("moment_oc".into(), crate::signal::CfcClass::Cfc60);
+        let peak = channel_peak(&sim, "moment_oc").unwrap();
+        assert_eq!((peak.max, peak.t_max), (5.0, 0.2));
     }
 
     /// An extreme is the first sample that attains it; a minimum is the smallest.

@@ -3,7 +3,6 @@
 
 use super::catalogue::{self, PEAKS, Run, Values};
 use super::{Peak, Threshold};
-use crate::criteria;
 use crate::error::RunError;
 use crate::simulate::Simulation;
 use serde::Serialize;
@@ -119,12 +118,11 @@ pub fn scenario_summary(model: &Model) -> ScenarioSummary {
 
 /// Peaks, criteria and kinematic measures of a simulation.
 pub fn summarize(model: &Model, sim: &Simulation) -> Result<Summary, RunError> {
-    let t = &sim.t;
     let mut channels = BTreeMap::new();
     let mut units = BTreeMap::new();
-    for (info, values) in sim.channels.iter().zip(&sim.columns) {
+    for info in &sim.channels {
         if !info.auxiliary {
-            channels.insert(info.name.clone(), criteria::peak(t, values));
+            channels.insert(info.name.clone(), catalogue::channel_peak(sim, &info.name)?);
             units.insert(info.name.clone(), info.unit.clone());
         }
     }

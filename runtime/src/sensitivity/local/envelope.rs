@@ -3,7 +3,7 @@
 //! not differentiable (see the parent module).
 
 use super::{Derivative, JUMP_FRACTION, KinkSide, Output, Parameter, SensitivityRun};
-use crate::criteria::catalogue::{self, CATALOGUE, Envelope, PEAKS, Run, Samples};
+use crate::criteria::catalogue::{self, At, CATALOGUE, Envelope, PEAKS, Run, Samples};
 use crate::error::RunError;
 use crate::simulate::Simulation;
 use std::ops::Range;
@@ -167,20 +167,41 @@ pub(super) fn outputs(
     for kind in targets(&run)? {
         let series = kind.series(&base, None)?;
         let window = kind.samples.range.clone();
-        let Some(peak) = catalogue::extreme(Envelope::Maximum, &series, window.clone()) else {
+        let sign = kind.sign;
+        // the series (times its sign) at the located root crossings, as the catalogue's peak
+        let crossings: Vec<(usize, f64, f64)> = catalogue::crossings(simulation, &kind.channels)?
+            .into_iter()
+            .map(|(e, at, x)| (e, at, sign * (kind.value)(&x)))
+            .collect();
+        let Some((at, peak_value, t_peak)) =
+            catalogue::extreme_at(Envelope::Maximum, &series, window.clone(), t, &crossings)
+        else {
             continue;
         };
-        let sign = kind.sign;
-        let value = sign * series[peak];
-        let t_peak = t[peak];
-        let (kink, mut shared) = kink_at(simulation, &kind, t_peak, sample);
-        if peak == window.start && peak > 0 {
+        let value = sign * peak_value;
+        // the sample the peak is at, or the one nearest its crossing
+        let peak = match at {
+            At::Sample(k) => k,
+            At::Crossing(_) => {
+                let k = t.partition_point(|&tk| tk < t_peak).min(t.len() - 1);
+                if k > 0 && t_peak - t[k - 1] < t[k] - t_peak {
+                    k - 1
+                } else {
+                    k
+                }
+            }
+        };
+        let mut shared = None;
+        if let At::Crossing(e) = at {
+            shared = others_at(simulation, e, sample);
+        }
+        if at == At::Sample(window.start) && peak > 0 {
             shared = shared.or(kind
                 .samples
                 .start_moves
                 .map(|m| format!("the peak is at {m}")));
         }
-        if peak + 1 == window.end && window.end < series.len() {
+        if at == At::Sample(window.end - 1) && window.end < series.len() {
             shared = shared.or(kind
                 .samples
                 .end_moves
@@ -200,27 +221,26 @@ pub(super) fn outputs(
             let mut derivative = sign * tangent[peak];
             let mut note = None;
             let mut not_differentiable = shared.clone();
-            if let Some(e) = kink {
+            if let At::Crossing(e) = at {
                 let root = &simulation.roots[simulation.events[e].root];
                 // a derivative this small next to y/p is zero for the sides' comparison
                 let floor = 1e-6 * (value / parameter.scale()).abs();
                 match corner(&kind, simulation, &sides[e], floor)? {
-                    Corner::Smooth => {}
-                    Corner::At(d) => {
+                    Ok(d) => {
                         derivative = sign * d;
                         note = Some(format!(
                             "the peak is at the kink of `{root}` ({:.2} ms): the derivative includes the kink's motion",
-                            simulation.events[e].t * 1e3
+                            t_peak * 1e3
                         ));
                     }
-                    Corner::Undefined(reason) => {
+                    Err(reason) => {
                         not_differentiable = not_differentiable
                             .or(Some(format!("`{root}` switches at the peak: {reason}")));
                     }
                 }
             }
             let jump = maxima.iter().find_map(|&i| {
-                let gap = series[peak] - series[i];
+                let gap = peak_value - series[i];
                 let closing = (tangent[i] - sign * derivative).abs();
                 (gap <= JUMP_FRACTION * parameter.scale() * closing).then(|| {
                     format!(
@@ -257,72 +277,29 @@ pub(super) fn outputs(
     Ok(outputs)
 }
 
-/// The root crossing (an index of `simulation.events`) within 1.5 samples of a peak at
-/// `t_peak` whose kink the peak may sit on, or why the peak cannot be differentiated there.
-///
-/// A CFC filter smooths a kink away: when every channel of the output is filtered, no
-/// crossing counts; when only some are, the output is not differentiable there.
-fn kink_at(
-    simulation: &Simulation,
-    kind: &Target,
-    t_peak: f64,
-    sample: f64,
-) -> (Option<usize>, Option<String>) {
-    let near: Vec<usize> = (0..simulation.events.len())
-        .filter(|&e| (simulation.events[e].t - t_peak).abs() <= 1.5 * sample)
+/// Why a peak at the root crossing `e` cannot be differentiated there: another crossing
+/// within 1.5 samples of it, whose kink the crossing's sides may straddle.
+fn others_at(simulation: &Simulation, e: usize, sample: f64) -> Option<String> {
+    let at = simulation.events[e].t;
+    let near: Vec<String> = (0..simulation.events.len())
+        .filter(|&o| (simulation.events[o].t - at).abs() <= 1.5 * sample)
+        .map(|o| format!("`{}`", simulation.roots[simulation.events[o].root]))
         .collect();
-    let filtered = kind
-        .channels
-        .iter()
-        .filter(|c| simulation.filters.contains_key(c.as_str()))
-        .count();
-    match near.as_slice() {
-        [] => (None, None),
-        _ if filtered == kind.channels.len() => (None, None),
-        [_, _, ..] => {
-            let names: Vec<String> = near
-                .iter()
-                .map(|&e| format!("`{}`", simulation.roots[simulation.events[e].root]))
-                .collect();
-            (
-                None,
-                Some(format!("{} switch at the peak", names.join(" and "))),
-            )
-        }
-        [e] if filtered > 0 => (
-            None,
-            Some(format!(
-                "`{}` switches at the peak, and only some of the output's channels are filtered",
-                simulation.roots[simulation.events[*e].root]
-            )),
-        ),
-        [e] => (Some(*e), None),
-    }
+    (near.len() > 1).then(|| format!("{} switch at the peak", near.join(" and ")))
 }
 
-/// What a root crossing near the peak makes of the peak's derivative.
-enum Corner {
-    /// The series keeps its direction through the kink: the maximum is not at it, and the
-    /// envelope rule at the sample holds.
-    Smooth,
-    /// The maximum is the kink (the series rises into it and falls after): its derivative,
-    /// the series' derivative at the kink plus its rate times the kink's motion in time.
-    At(f64),
-    /// The kink's motion is undefined, or the two sides disagree.
-    Undefined(String),
-}
-
-/// The peak of `kind`'s series at a root crossing, from the crossing's two sides: at a
-/// corner, `C(p) = y(τ(p), p)`, so `C' = ∂y/∂p + ẏ·τ'` with `τ' = −(∂g/∂p)/(dg/dt)` from the
-/// root function g, at τ: from each side, extrapolated linearly from the side's two points
-/// ([`KINK_POINTS`](super::KINK_POINTS)); the two agree since y is continuous there (checked, to 1e-3 or
-/// `floor`).
+/// The derivative of a peak at a root crossing from the crossing's two sides: at a corner,
+/// `C(p) = y(τ(p), p)`, so `C' = ∂y/∂p + ẏ·τ'` with `τ' = −(∂g/∂p)/(dg/dt)` from the root
+/// function g, at τ: from each side, extrapolated linearly from the side's two points
+/// ([`KINK_POINTS`](super::KINK_POINTS)); the two agree since y is continuous there (checked,
+/// to 1e-3 or `floor`), or else the reason they do not; of the series times its sign, as
+/// [`Target::series`].
 fn corner(
     kind: &Target,
     simulation: &Simulation,
     sides: &[KinkSide; 4],
     floor: f64,
-) -> Result<Corner, RunError> {
+) -> Result<Result<f64, String>, RunError> {
     // (rate, the total derivative ∂y/∂p + ẏ·τ') at one point
     let at = |side: &KinkSide| -> Result<(f64, f64), RunError> {
         let values = instant(&side.values);
@@ -340,22 +317,17 @@ fn corner(
         at(&sides[2])?,
         at(&sides[3])?,
     ];
-    if !(points[1].0 > 0.0 && points[2].0 < 0.0) {
-        return Ok(Corner::Smooth);
-    }
     if points.iter().any(|p| !p.1.is_finite()) {
-        return Ok(Corner::Undefined(
-            "the root function does not cross, it touches zero".into(),
+        return Ok(Err(
+            "the root function does not cross, it touches zero".into()
         ));
     }
     let left = 2.0 * points[1].1 - points[0].1;
     let right = 2.0 * points[2].1 - points[3].1;
     if (left - right).abs() > 1e-3 * (left.abs() + right.abs()) + floor {
-        return Ok(Corner::Undefined(format!(
-            "its two sides give {left:e} and {right:e}"
-        )));
+        return Ok(Err(format!("its two sides give {left:e} and {right:e}")));
     }
-    Ok(Corner::At(0.5 * (left + right)))
+    Ok(Ok(0.5 * (left + right)))
 }
 
 /// The samples of `window` other than `peak` that could take its place: interior local

@@ -3,12 +3,14 @@
 //! For each parameter p, the state's sensitivities `s = ∂q/∂p` are integrated with the state
 //! ([`solve::integrate_with_sensitivities`]); at every sample the generated tangents give
 //! `s̈` and every channel's derivative, CFC-filtered like the channel when it is (the filter
-//! is linear). A peak or criterion is the maximum of a series over a window, so its
-//! derivative is the series' derivative at the sample of the maximum (the envelope rule).
-//! That rule fails where the maximum is not differentiable, and each such place is reported
-//! with its reason instead of a number that looks fine:
-//! - a root of the model (a spring changing side, the head restraint touched or left) within
-//!   1.5 samples of the peak, where the series has a kink in time;
+//! is linear). A peak or criterion is the maximum of a series over a window, the one
+//! `summary.json` reports (the catalogue's: at a sample, or at a located root crossing where
+//! it sits on a kink), so its derivative is the series' derivative at the sample of the
+//! maximum (the envelope rule), or at a crossing the derivative in continuous time, the kink's
+//! motion included. That fails where the maximum is not differentiable, and each such place
+//! is reported with its reason instead of a number that looks fine:
+//! - another root crossing within 1.5 samples of a peak at a crossing, or the two sides of
+//!   its kink disagreeing;
 //! - the peak at the end of a window that itself moves with the parameters (the end of the
 //!   head restraint contact for NICmax, the most rearward head position for the rebound);
 //! - another local maximum that overtakes the peak within a change of the parameter of
