@@ -87,11 +87,6 @@ fn central_difference(
     (output_value(plus, name) - output_value(minus, name)) / (2.0 * h * parameter.value)
 }
 
-/// The outputs whose peak is at the head restraint's kink in the default run: differentiated
-/// in continuous time, which the sampled peak follows only to within a sample, so they are
-/// checked by `peaks_at_a_kink_match_central_differences_in_continuous_time` instead.
-const AT_THE_KINK: [&str; 2] = ["nic_max", "head_ang_acc.min"];
-
 /// The outputs that tie or nearly tie in the default run, the only ones that may be labelled
 /// not differentiable, so at most 4 of the 79 outputs for each parameter (5 %): the head
 /// restraint force's minimum and the pulse's are exactly zero over a plateau (before contact;
@@ -126,7 +121,7 @@ fn check_against_differences(model: &Model, filters: &[ChannelFilter]) -> Local 
         .into_iter()
         .chain(["rebound_velocity", "t1_acc_max_g", "theta_oc_head.max"].map(String::from))
         .collect();
-    let (mut checked, mut at_kink, mut worst) = (0, 0, 0.0f64);
+    let (mut checked, mut worst) = (0, 0.0f64);
     let (mut labelled, mut flat, mut least_disagreement) = (0, 0, f64::INFINITY);
     let (h, wide) = (1e-5, 2.0 * local::JUMP_FRACTION);
     for (j, parameter) in result.parameters.iter().enumerate() {
@@ -141,16 +136,9 @@ fn check_against_differences(model: &Model, filters: &[ChannelFilter]) -> Local 
         for name in &outputs {
             let output = result.output(name).unwrap();
             let d = &output.derivatives[j];
+            // a peak at a kink is reported and differentiated in continuous time, so its
+            // differences are checked as any other's
             if d.not_differentiable.is_some() {
-                continue; // checked below with every labelled output
-            }
-            if d.note.is_some() {
-                assert!(
-                    filters.is_empty() && AT_THE_KINK.contains(&name.as_str()),
-                    "{name} / {}: a kink not checked in continuous time: {d:?}",
-                    parameter.path
-                );
-                at_kink += 1;
                 continue;
             }
             let fd = central_difference(&plus, &minus, name, h, parameter);
@@ -201,8 +189,7 @@ fn check_against_differences(model: &Model, filters: &[ChannelFilter]) -> Local 
         }
     }
     println!(
-        "{checked} derivatives checked, worst relative error {worst:e}; {at_kink} at a kink; \
-         {labelled} of {} outputs labelled not differentiable: {flat} on a plateau, the others' \
+        "{checked} derivatives checked, worst relative error {worst:e}; {labelled} of {} outputs labelled not differentiable: {flat} on a plateau, the others' \
          central differences disagreeing by {least_disagreement:.3} or more",
         result.outputs.len() * result.parameters.len()
     );
@@ -231,6 +218,75 @@ fn sensitivities_match_central_differences() {
             "{name}"
         );
     }
+}
+
+/// `summary.json` and `sensitivity.csv` report one peak: where a peak sits on the head
+/// restraint's first touch (the head's most negative angular acceleration, NICmax, the upper
+/// neck loads), a finite difference of what `summary.json` reports is the derivative
+/// `sensitivity.csv` gives. The sampled peak, which the summary once reported, differs: for
+/// the C5-C6 damping its difference was 31.2 where the derivative said 32.6.
+#[test]
+fn a_difference_of_the_summary_is_the_sensitivity_at_a_kink() {
+    let model = default_model();
+    // tight, so that the differences are accurate well beyond the comparison's tolerance
+    let options = tight();
+    let prepared = Prepared::new(model.clone(), true).unwrap();
+    let path = "pivots.c5_c6.damping";
+    let parameters = local::parameters(&model, &[path.to_string()]).unwrap();
+    let value = parameters[0].value;
+    let result = local::local(&prepared, &options, &[], parameters).unwrap();
+    let h = 1e-4;
+    let run = |factor: f64| {
+        let moved = moved(&model, path, value, factor);
+        let prepared = Prepared::new(moved.clone(), true).unwrap();
+        let simulation = simulate_filtered(&prepared, &options, &[]).unwrap();
+        let summary = serde_json::to_value(summarize(&moved, &simulation).unwrap()).unwrap();
+        (simulation, summary)
+    };
+    let ((base_sim, base), (plus_sim, plus), (minus_sim, minus)) =
+        (run(1.0), run(1.0 + h), run(1.0 - h));
+    let contact = base_sim.contact.0.unwrap();
+    for name in [
+        "head_ang_acc.min",
+        "nic_max",
+        "upper_neck_shear_max",
+        "upper_neck_tension_max",
+    ] {
+        let output = result.output(name).unwrap();
+        let d = &output.derivatives[0];
+        assert!(d.not_differentiable.is_none(), "{name}: {d:?}");
+        assert!(
+            d.note
+                .as_deref()
+                .is_some_and(|n| n.contains("`head_restraint`")),
+            "{name}: {d:?}"
+        );
+        // the reported peak is the one at the kink, at the contact's exact time
+        assert_eq!(output.value, output_value(&base, name), "{name}");
+        assert_eq!(output.t, contact, "{name}");
+        let fd = (output_value(&plus, name) - output_value(&minus, name)) / (2.0 * h * value);
+        let error = (d.derivative - fd).abs() / d.derivative.abs();
+        assert!(
+            error <= 1e-4,
+            "d {name} / d {path}: exact {} vs the difference of summary.json {fd}",
+            d.derivative
+        );
+    }
+    assert_eq!(
+        base["channels"]["head_ang_acc"]["t_min"].as_f64(),
+        Some(contact)
+    );
+    // the sampled minimum moves otherwise: its difference misses the derivative by a percent
+    let sampled = |sim: &whiplash::simulate::Simulation| {
+        sim.column("head_ang_acc")
+            .unwrap()
+            .iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min)
+    };
+    let fd = (sampled(&plus_sim) - sampled(&minus_sim)) / (2.0 * h * value);
+    let d = result.output("head_ang_acc.min").unwrap().derivatives[0].derivative;
+    assert!((d - fd).abs() > 1e-2 * d.abs(), "sampled {fd}, exact {d}");
 }
 
 #[test]
