@@ -6,8 +6,10 @@
 //! The modules follow a run through the pipeline: [`equations`] (compiled or interpreted,
 //! behind the `Dynamics` trait), [`solve`] (integration), [`simulate`] (one run sampled on
 //! its grid), [`criteria`] (injury criteria and the summary), [`study`] (parameter studies),
-//! [`sensitivity`] (Sobol indices over a study), [`fit`] (calibration against measured curves) and [`present`] (files, figures, findings
-//! and the report).
+//! [`sensitivity`] (Sobol indices over a study), [`fit`] (calibration against measured
+//! curves), [`present`] (files, figures, findings and the report), and last [`command`]: each
+//! command as one function from a typed request to a typed outcome, which the command line
+//! and the Python package both call.
 
 pub mod base;
 pub mod command;

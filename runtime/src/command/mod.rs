@@ -248,7 +248,14 @@ mod tests {
     #[test]
     fn a_number_reads_back_to_the_very_float() {
         // the Python package writes floats by repr, the shortest text that reads back
-        for x in [25.0 / 3.6, 0.1 + 0.2, 1e-300, 5e-324, 123456789.123456789] {
+        for x in [
+            25.0 / 3.6,
+            0.1 + 0.2,
+            1e-300,
+            5e-324,
+            123456789.12345679,
+            2.0f64.sqrt(),
+        ] {
             let text = format!(r#"{{"delta_v": {}}}"#, serde_json::to_string(&x).unwrap());
             let request: SimulateRequest = from_json(&text).unwrap();
             assert_eq!(request.delta_v, Some(Value::Si(x)), "{text}");
