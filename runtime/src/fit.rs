@@ -732,13 +732,13 @@ fn levenberg_marquardt(
                     stalled(rejected, failed)
                 });
             }
-            if let Some((point, run_failed)) = &previous {
-                if *point == trial {
-                    failed += usize::from(*run_failed);
-                    rejected += 1;
-                    lambda *= 10.0;
-                    continue;
-                }
+            if let Some((point, run_failed)) = &previous
+                && *point == trial
+            {
+                failed += usize::from(*run_failed);
+                rejected += 1;
+                lambda *= 10.0;
+                continue;
             }
             // A run that fails (a value the model rejects), or whose Jacobian's runs fail,
             // counts as no decrease.

@@ -352,14 +352,14 @@ pub fn pulse_warnings(model: &Model) -> Vec<PulseWarning> {
     if !(peak > 0.0 && peak.is_finite()) {
         return warnings;
     }
-    if let Some(last) = samples_stop.map(|a| a / peak) {
-        if last >= PULSE_SIGNIFICANT {
-            warnings.push(PulseWarning::SamplesStop {
-                last: pulse.end(),
-                share: last,
-                run_end,
-            });
-        }
+    if let Some(last) = samples_stop.map(|a| a / peak)
+        && last >= PULSE_SIGNIFICANT
+    {
+        warnings.push(PulseWarning::SamplesStop {
+            last: pulse.end(),
+            share: last,
+            run_end,
+        });
     }
     if pulse.end() > run_end && left_out / peak >= PULSE_SIGNIFICANT {
         warnings.push(PulseWarning::RunEndsFirst {
