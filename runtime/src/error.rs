@@ -74,7 +74,7 @@ pub enum SolveError {
         /// Index of the failing pivot.
         pivot: usize,
     },
-    /// The step budget [`SolverOptions::max_steps`] is exhausted.
+    /// The step budget [`crate::solve::SolverOptions::max_steps`] is exhausted.
     #[error("too many steps ({steps}) at t = {t} s")]
     TooManySteps {
         /// Time reached (s).

@@ -33,7 +33,7 @@ pub fn plottable(value: f64) -> f64 {
 
 /// Tick values from this magnitude on are written in scientific notation, not in as many
 /// digits.
-const SCIENTIFIC_TICKS: f64 = 1e12;
+pub const SCIENTIFIC_TICKS: f64 = 1e12;
 
 /// A tick label of an axis over `range`, with `decimals` decimals, or in scientific notation
 /// when the axis reaches [`SCIENTIFIC_TICKS`].
