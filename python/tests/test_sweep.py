@@ -95,8 +95,8 @@ def test_the_gil_is_released_during_a_sweep():
         sum(k * k for k in range(100_000))
         finished.set()
 
-    # whiplash.sweep's call of the extension
-    sweep = ({"delta_v": "10km/h:30km/h:5km/h"}, whiplash.DEFAULT_MODEL) + (None,) * 7 + (False,)
+    # whiplash.sweep's call of the extension: its request as one JSON object
+    request = whiplash._request(vary={"delta_v": "10km/h:30km/h:5km/h"}, model=whiplash.DEFAULT_MODEL)
     attempts, tried, seen = 20, 0, False
     interval = sys.getswitchinterval()
     sys.setswitchinterval(1e4)
@@ -105,7 +105,7 @@ def test_the_gil_is_released_during_a_sweep():
         worker.start()
         go.set()
         while not seen and tried < attempts:
-            names, columns = whiplash._whiplash.sweep(*sweep)
+            names, columns = whiplash._whiplash.sweep_rows(request)
             tried += 1
             seen = finished.is_set()
         worker.join()
