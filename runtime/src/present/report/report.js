@@ -111,14 +111,22 @@
     speed.value = "1";
     play.click();
     result.play_label = play.textContent;
-    setTimeout(function () {
-      result.played = { time: readout.textContent, label: play.textContent };
+    // Look every 50 ms until play has moved the time (the first animation frame can come late
+    // on a loaded machine), for at most 3 s of the browser's time.
+    var looked = 0;
+    (function look() {
+      if (readout.textContent === result.before.time && looked < 3000) {
+        looked += 50;
+        setTimeout(look, 50);
+        return;
+      }
+      result.played = { time: readout.textContent, label: play.textContent, after_ms: looked };
       if (playing) { play.click(); }
       result.errors = window.__errors.slice();
       var pre = document.createElement("pre");
       pre.id = "test-result";
       pre.textContent = JSON.stringify(result);
       document.body.appendChild(pre);
-    }, 150);
+    })();
   }
 })();
