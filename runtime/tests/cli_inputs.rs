@@ -2,22 +2,10 @@
 //! past its limit, an output grid past its limit, and measured pulses that do not fit the run
 //! (refused, or run with a warning on stderr).
 
-use std::path::Path;
-use std::process::Command;
+mod common;
 
-/// `whiplash ARGS` from the crate's folder: (success, stdout, stderr).
-fn whiplash(args: &[&str]) -> (bool, String, String) {
-    let output = Command::new(env!("CARGO_BIN_EXE_whiplash"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap();
-    (
-        output.status.success(),
-        String::from_utf8(output.stdout).unwrap(),
-        String::from_utf8(output.stderr).unwrap(),
-    )
-}
+use common::whiplash;
+use std::path::Path;
 
 /// A file that never ends is read to the model file's limit and refused, named with it.
 #[cfg(target_os = "linux")]
