@@ -2,23 +2,13 @@
 //! into one directory, interrupts, sizes beyond the limits, unplottable values, and the
 //! messages of flags that cannot apply.
 
+mod common;
+
+use common::whiplash;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
 const BIN: &str = env!("CARGO_BIN_EXE_whiplash");
-
-fn whiplash(args: &[&str]) -> (bool, String, String) {
-    let output = Command::new(BIN)
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap();
-    (
-        output.status.success(),
-        String::from_utf8(output.stdout).unwrap(),
-        String::from_utf8(output.stderr).unwrap(),
-    )
-}
 
 /// The binary run by `sh` after `setup` (shell commands), with `args`.
 fn whiplash_after(setup: &str, args: &[&str]) -> (bool, String, String) {
