@@ -1,6 +1,8 @@
 //! The errors of judging a model against data: comparison, sensitivity, fitting and biofidelity.
 
-use super::*;
+use super::{
+    CorridorError, DatasetError, MeasuredError, RunError, ScenarioError, SignalError, SweepError,
+};
 
 /// Why a model cannot be run against a dataset of volunteers' tests.
 #[derive(Debug, thiserror::Error)]
