@@ -38,6 +38,10 @@ pub struct Simulation {
     pub options: SolverOptions,
     /// The CFC filter each filtered channel had, by channel name; empty when unfiltered.
     pub filters: BTreeMap<String, CfcClass>,
+    /// The extremes of each column as it is, taken while the columns were filled and again
+    /// for each column [`filter`] changes; empty for a simulation built otherwise, whose
+    /// columns [`Simulation::extremes`] then scans.
+    pub(crate) extremes: Vec<Extremes>,
 }
 
 impl Simulation {
@@ -47,6 +51,167 @@ impl Simulation {
             .iter()
             .position(|c| c.name == name)
             .map(|i| self.columns[i].as_slice())
+    }
+
+    /// The extremes of the column of channel `c` (an index of [`Simulation::channels`]):
+    /// those taken while it was filled, else from a scan of it; `None` for an empty column.
+    pub fn extremes(&self, c: usize) -> Option<Extremes> {
+        match self.extremes.get(c) {
+            Some(&extremes) => Some(extremes),
+            None => Extremes::of(&self.columns[c]),
+        }
+    }
+}
+
+/// The largest and smallest sample of a column and the first samples that attain them, as
+/// [`criteria::peak`](crate::criteria::peak) finds them (a later sample replaces one only when
+/// strictly beyond it).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Extremes {
+    /// The largest sample, in the channel's unit.
+    pub max: f64,
+    /// The index of the first sample that attains `max`.
+    pub k_max: usize,
+    /// The smallest sample, in the channel's unit.
+    pub min: f64,
+    /// The index of the first sample that attains `min`.
+    pub k_min: usize,
+}
+
+impl Extremes {
+    /// The extremes of the first sample `v`.
+    fn first(v: f64) -> Extremes {
+        Extremes {
+            max: v,
+            k_max: 0,
+            min: v,
+            k_min: 0,
+        }
+    }
+
+    /// Sample `k` of value `v` taken in, after those before it.
+    #[inline]
+    fn take(&mut self, k: usize, v: f64) {
+        if v > self.max {
+            (self.max, self.k_max) = (v, k);
+        }
+        if v < self.min {
+            (self.min, self.k_min) = (v, k);
+        }
+    }
+
+    /// The extremes of `column`; `None` when it is empty.
+    pub fn of(column: &[f64]) -> Option<Extremes> {
+        let mut extremes = Extremes::first(*column.first()?);
+        for (k, &v) in column.iter().enumerate().skip(1) {
+            extremes.take(k, v);
+        }
+        Some(extremes)
+    }
+}
+
+/// The columns being filled from blocks of rows (a row per sample, a value per channel), the
+/// extremes and the first non-finite sample of each taken in the same pass.
+///
+/// Each row updates every channel's running largest and smallest value at once (side by side,
+/// which the compiler vectorises) while it is in cache; where a block raised a channel's
+/// largest value, its sample is the first of the block's values equal to it, which is the
+/// sample a scan replacing only on a strictly larger value keeps. Keeping the index in the
+/// row loop, or scanning each column with it, cost five times the move of the values.
+struct Fill {
+    columns: Vec<Vec<f64>>,
+    max: Vec<f64>,
+    k_max: Vec<usize>,
+    min: Vec<f64>,
+    k_min: Vec<usize>,
+    /// The running extremes before the block being taken.
+    max_before: Vec<f64>,
+    min_before: Vec<f64>,
+    /// NaN once a channel has had a value that is not finite (v·0 is NaN then, ±0 else).
+    finite: Vec<f64>,
+    non_finite: Vec<Option<usize>>,
+    /// Samples taken so far.
+    taken: usize,
+}
+
+impl Fill {
+    /// Columns of `samples` samples for `channels` channels.
+    fn new(channels: usize, samples: usize) -> Fill {
+        Fill {
+            columns: (0..channels).map(|_| Vec::with_capacity(samples)).collect(),
+            max: vec![0.0; channels],
+            k_max: vec![0; channels],
+            min: vec![0.0; channels],
+            k_min: vec![0; channels],
+            max_before: vec![0.0; channels],
+            min_before: vec![0.0; channels],
+            finite: vec![0.0; channels],
+            non_finite: vec![None; channels],
+            taken: 0,
+        }
+    }
+
+    /// The rows of `block` (`nc` values each, `nc` the number of channels) taken onto the
+    /// columns, while the block is in cache.
+    fn take(&mut self, block: &[f64], nc: usize) {
+        if nc == 0 || block.len() < nc {
+            return;
+        }
+        if self.taken == 0 {
+            // the first sample starts every channel's extremes, as `criteria::peak` does
+            self.max.copy_from_slice(&block[..nc]);
+            self.min.copy_from_slice(&block[..nc]);
+        }
+        self.max_before.copy_from_slice(&self.max);
+        self.min_before.copy_from_slice(&self.min);
+        let (max, min, finite) = (
+            &mut self.max[..nc],
+            &mut self.min[..nc],
+            &mut self.finite[..nc],
+        );
+        for row in block.chunks_exact(nc) {
+            for (((&v, max), min), finite) in row[..nc]
+                .iter()
+                .zip(max.iter_mut())
+                .zip(min.iter_mut())
+                .zip(finite.iter_mut())
+            {
+                *max = if v > *max { v } else { *max };
+                *min = if v < *min { v } else { *min };
+                *finite += v * 0.0;
+            }
+        }
+        let start = self.taken;
+        for (c, column) in self.columns.iter_mut().enumerate() {
+            column.extend(block.chunks_exact(nc).map(|row| row[c]));
+            let taken = &column[start..];
+            let first = |x: f64| taken.iter().position(|&v| v == x).map_or(0, |k| start + k);
+            if self.max[c] > self.max_before[c] {
+                self.k_max[c] = first(self.max[c]);
+            }
+            if self.min[c] < self.min_before[c] {
+                self.k_min[c] = first(self.min[c]);
+            }
+            if self.finite[c].is_nan() && self.non_finite[c].is_none() {
+                self.non_finite[c] = taken.iter().position(|v| !v.is_finite()).map(|k| start + k);
+            }
+        }
+        self.taken += block.len() / nc;
+    }
+
+    /// Each channel's extremes.
+    fn extremes(&self) -> Vec<Extremes> {
+        if self.taken == 0 {
+            return Vec::new();
+        }
+        (0..self.columns.len())
+            .map(|c| Extremes {
+                max: self.max[c],
+                k_max: self.k_max[c],
+                min: self.min[c],
+                k_min: self.k_min[c],
+            })
+            .collect()
     }
 }
 
@@ -229,7 +394,7 @@ pub fn simulate(prepared: &Prepared, options: &SolverOptions) -> Result<Simulati
     // sample onto their columns, or transposing one table of all samples, is slower.
     const BLOCK: usize = 64;
     let mut rows = vec![0.0; BLOCK * nc];
-    let mut columns: Vec<Vec<f64>> = (0..nc).map(|_| Vec::with_capacity(t.len())).collect();
+    let mut fill = Fill::new(nc, t.len());
     let mut qdd = vec![0.0; n];
     for (times, states) in t.chunks(BLOCK).zip(trajectory.y.chunks(BLOCK * 2 * n)) {
         let samples = states.chunks_exact(2 * n);
@@ -243,19 +408,20 @@ pub fn simulate(prepared: &Prepared, options: &SolverOptions) -> Result<Simulati
             // `channels`, would give them)
             solve::sample(dynamics, tk, &base(tk), q, qd, &mut qdd, &mut row[..nc])?;
         }
-        let block = &rows[..times.len() * nc];
-        for (c, column) in columns.iter_mut().enumerate() {
-            column.extend(block.chunks_exact(nc).map(|row| row[c]));
-        }
+        // the extremes and the finiteness check in the same pass
+        fill.take(&rows[..times.len() * nc], nc);
     }
-    for (channel, column) in layout.channels.iter().zip(&columns) {
-        if let Some(k) = column.iter().position(|v| !v.is_finite()) {
+    // the first channel, in channel order, with a sample that is not finite
+    for (channel, non_finite) in layout.channels.iter().zip(&fill.non_finite) {
+        if let &Some(k) = non_finite {
             return Err(RunError::NotFinite {
                 channel: channel.name.clone(),
                 t: t[k],
             });
         }
     }
+    let extremes = fill.extremes();
+    let columns = fill.columns;
     let restraint_acts = model.head_restraint.as_ref().is_some_and(|h| h.enabled);
     let contact = match layout.roots.iter().position(|r| r == "head_restraint") {
         // Without the restraint's force, crossing its plane is no contact.
@@ -300,6 +466,7 @@ pub fn simulate(prepared: &Prepared, options: &SolverOptions) -> Result<Simulati
         wall_ms: started.elapsed().as_secs_f64() * 1e3,
         options: options.clone(),
         filters: BTreeMap::new(),
+        extremes,
     })
 }
 
@@ -407,6 +574,14 @@ pub fn filter(simulation: &mut Simulation, filters: &[ChannelFilter]) -> Result<
         &mut simulation.columns,
         &named,
     )?;
+    // the filtered columns' extremes are no longer those taken when they were filled
+    if !simulation.extremes.is_empty() {
+        for &c in classes.keys() {
+            if let Some(extremes) = Extremes::of(&simulation.columns[c]) {
+                simulation.extremes[c] = extremes;
+            }
+        }
+    }
     simulation.filters.extend(named);
     Ok(())
 }
@@ -607,6 +782,104 @@ mod tests {
             csv: None,
         };
         model
+    }
+
+    /// The columns filled block by block are the rows' values in order, and each column's
+    /// extremes and first non-finite sample are what a scan of the whole column finds: the
+    /// first sample on a tie, across the blocks' boundaries too.
+    #[test]
+    fn the_fill_takes_each_columns_extremes_and_first_non_finite_sample() {
+        // four channels over 10 samples: ties within and across blocks, a NaN and an
+        // infinity late in the second, signed zeros in the fourth
+        let column = |c: usize| -> Vec<f64> {
+            match c {
+                0 => vec![1.0, 3.0, -2.0, 3.0, -2.0, 0.0, 3.0, -2.0, 1.0, 1.0],
+                1 => vec![
+                    0.5,
+                    0.5,
+                    0.5,
+                    0.5,
+                    0.5,
+                    0.5,
+                    0.5,
+                    f64::NAN,
+                    f64::INFINITY,
+                    0.5,
+                ],
+                2 => vec![-1.0, 0.0, 4.0, 4.0, -7.0, 9.0, 9.0, -7.0, 2.0, -0.0],
+                _ => vec![-1.0, -1.0, -0.0, 0.0, -0.0, 0.0, -2.0, -2.0, -0.0, 0.0],
+            }
+        };
+        let nc = 4;
+        let columns: Vec<Vec<f64>> = (0..nc).map(column).collect();
+        let rows: Vec<f64> = (0..10)
+            .flat_map(|k| (0..nc).map(move |c| column(c)[k]))
+            .collect();
+        let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+        let times: Vec<f64> = (0..10).map(f64::from).collect();
+        for block in [1, 3, 4, 10] {
+            let mut fill = Fill::new(nc, 10);
+            for chunk in rows.chunks(block * nc) {
+                fill.take(chunk, nc);
+            }
+            assert_eq!(fill.taken, 10);
+            let extremes = fill.extremes();
+            for c in 0..nc {
+                let x = &columns[c];
+                assert_eq!(bits(&fill.columns[c]), bits(x));
+                let peak = criteria::peak(&times, x);
+                let e = extremes[c];
+                assert_eq!(
+                    bits(&[e.max, e.k_max as f64, e.min, e.k_min as f64]),
+                    bits(&[peak.max, peak.t_max, peak.min, peak.t_min]),
+                    "channel {c}, blocks of {block}"
+                );
+                assert_eq!(Extremes::of(x), Some(e));
+                assert_eq!(fill.non_finite[c], x.iter().position(|v| !v.is_finite()));
+            }
+        }
+        // the values that make the case: first of the ties, the non-finite at sample 7, the
+        // first zero (a negative one) kept over the positive zeros after it
+        let mut fill = Fill::new(nc, 10);
+        fill.take(&rows, nc);
+        let extremes = fill.extremes();
+        assert_eq!((extremes[0].k_max, extremes[0].k_min), (1, 2));
+        assert_eq!((extremes[2].k_max, extremes[2].k_min), (5, 4));
+        assert_eq!(
+            (extremes[3].k_max, extremes[3].max.to_bits()),
+            (2, (-0.0f64).to_bits())
+        );
+        assert_eq!(fill.non_finite, [None, Some(7), None, None]);
+    }
+
+    /// A filtered run's extremes are its filtered columns', not those taken before the filter.
+    #[test]
+    fn a_filtered_runs_extremes_are_of_its_filtered_columns() {
+        let prepared = Prepared::new(default_model(), true).unwrap();
+        let raw = simulate(&prepared, &SolverOptions::default()).unwrap();
+        assert_eq!(raw.extremes.len(), raw.channels.len());
+        for c in 0..raw.channels.len() {
+            assert_eq!(raw.extremes[c], Extremes::of(&raw.columns[c]).unwrap());
+        }
+        let filters: Vec<ChannelFilter> = ["all=60", "moment_oc=1000"]
+            .iter()
+            .map(|f| f.parse().unwrap())
+            .collect();
+        let mut filtered = raw.clone();
+        filter(&mut filtered, &filters).unwrap();
+        let mut changed = 0;
+        for c in 0..filtered.channels.len() {
+            let scanned = Extremes::of(&filtered.columns[c]).unwrap();
+            assert_eq!(
+                filtered.extremes(c),
+                Some(scanned),
+                "{}",
+                filtered.channels[c].name
+            );
+            changed += usize::from(scanned != raw.extremes[c]);
+        }
+        // the filter moved most peaks: stale extremes would fail above
+        assert!(changed > filtered.channels.len() / 2, "{changed}");
     }
 
     #[test]

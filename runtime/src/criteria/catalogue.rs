@@ -628,30 +628,48 @@ pub fn crossings(
 /// times they are first attained, or the value at a located root crossing beyond them (the
 /// peak on a kink, in continuous time, at the crossing's time).
 pub fn channel_peak(sim: &Simulation, name: &str) -> Result<Peak, RunError> {
-    let x = sim
-        .column(name)
+    let c = sim
+        .channels
+        .iter()
+        .position(|c| c.name == name)
         .ok_or_else(|| RunError::Model(format!("no channel `{name}`")))?;
+    channel_peak_at(sim, c)
+}
+
+/// [`channel_peak`] of channel `c`, an index of `sim.channels`: the extremes the run took of
+/// its samples ([`Simulation::extremes`]), then the located crossings beyond them, as
+/// [`extreme_at`] takes them over the whole run (the most extreme crossing, the first on a
+/// tie, within the span of the samples).
+pub fn channel_peak_at(sim: &Simulation, c: usize) -> Result<Peak, RunError> {
     let t = &sim.t;
-    let mut peak = super::peak(t, x);
-    if t.is_empty() {
+    let (Some(extremes), Some(&first), Some(&last)) = (sim.extremes(c), t.first(), t.last()) else {
+        return Ok(super::peak(&[], &[]));
+    };
+    let mut peak = Peak {
+        max: extremes.max,
+        t_max: t[extremes.k_max],
+        min: extremes.min,
+        t_min: t[extremes.k_min],
+    };
+    let channel = &sim.channels[c];
+    // a flag jumps at its crossing: its value there is neither side's; a filtered channel's
+    // kink is smoothed away
+    if channel.is_flag() || sim.filters.contains_key(&channel.name) {
         return Ok(peak);
     }
-    // a flag jumps at its crossing: its value there is neither side's
-    let flag = sim.channels.iter().any(|c| c.name == name && c.is_flag());
-    let crossings: Vec<(usize, f64, f64)> = if flag {
-        Vec::new()
-    } else {
-        crossings(sim, &[name.to_string()])?
-            .into_iter()
-            .map(|(e, at, v)| (e, at, v[0]))
-            .collect()
-    };
-    let whole = 0..t.len();
-    if let Some((_, v, at)) = extreme_at(Envelope::Maximum, x, whole.clone(), t, &crossings) {
-        (peak.max, peak.t_max) = (v, at);
-    }
-    if let Some((_, v, at)) = extreme_at(Envelope::Minimum, x, whole, t, &crossings) {
-        (peak.min, peak.t_min) = (v, at);
+    for (event, instant) in sim.events.iter().zip(&sim.instants) {
+        let (Some(values), at) = (instant, event.t) else {
+            continue;
+        };
+        if at >= first && at <= last {
+            let v = values[c];
+            if v > peak.max {
+                (peak.max, peak.t_max) = (v, at);
+            }
+            if v < peak.min {
+                (peak.min, peak.t_min) = (v, at);
+            }
+        }
     }
     Ok(peak)
 }
@@ -1551,6 +1569,7 @@ mod tests {
             wall_ms: 0.0,
             options: Default::default(),
             filters: Default::default(),
+            extremes: Vec::new(),
         }
     }
 
@@ -1692,6 +1711,63 @@ mod tests {
             .insert("moment_oc".into(), crate::signal::CfcClass::Cfc60);
         let peak = channel_peak(&sim, "moment_oc").unwrap();
         assert_eq!((peak.max, peak.t_max), (5.0, 0.2));
+    }
+
+    /// The peak of a channel as it was computed before the run took its extremes while
+    /// filling the columns: a scan of the column, then [`extreme_at`] over the crossings.
+    fn peak_by_scanning(sim: &Simulation, name: &str) -> Peak {
+        let x = sim.column(name).unwrap();
+        let t = &sim.t;
+        let mut peak = crate::criteria::peak(t, x);
+        let flag = sim.channels.iter().any(|c| c.name == name && c.is_flag());
+        let crossings: Vec<(usize, f64, f64)> = if flag {
+            Vec::new()
+        } else {
+            crossings(sim, &[name.to_string()])
+                .unwrap()
+                .into_iter()
+                .map(|(e, at, v)| (e, at, v[0]))
+                .collect()
+        };
+        let whole = 0..t.len();
+        if let Some((_, v, at)) = extreme_at(Envelope::Maximum, x, whole.clone(), t, &crossings) {
+            (peak.max, peak.t_max) = (v, at);
+        }
+        if let Some((_, v, at)) = extreme_at(Envelope::Minimum, x, whole, t, &crossings) {
+            (peak.min, peak.t_min) = (v, at);
+        }
+        peak
+    }
+
+    /// Every channel's peak from the extremes taken while the columns were filled is the one
+    /// a scan of the columns finds, to the bit: unfiltered (where crossings decide peaks on
+    /// kinks), filtered, and in a run whose head never touches the restraint.
+    #[test]
+    fn peaks_from_the_fill_are_those_of_a_scan() {
+        use crate::simulate::{self, ChannelFilter};
+        let bits = |p: Peak| [p.max, p.t_max, p.min, p.t_min].map(f64::to_bits);
+        let mut far = default_model();
+        far.head_restraint.as_mut().unwrap().backset = 0.5;
+        let filters: Vec<ChannelFilter> = vec!["all=180".parse().unwrap()];
+        let mut on_crossings = 0;
+        for (model, filters) in [
+            (default_model(), &[][..]),
+            (default_model(), &filters[..]),
+            (far, &[][..]),
+        ] {
+            let prepared = crate::equations::Prepared::new(model, true).unwrap();
+            let sim = simulate::simulate_filtered(&prepared, &Default::default(), filters).unwrap();
+            assert!(!sim.extremes.is_empty());
+            for (c, channel) in sim.channels.iter().enumerate() {
+                let new = channel_peak_at(&sim, c).unwrap();
+                let old = peak_by_scanning(&sim, &channel.name);
+                assert_eq!(bits(new), bits(old), "{}: {new:?} {old:?}", channel.name);
+                let sampled = crate::criteria::peak(&sim.t, &sim.columns[c]);
+                on_crossings += usize::from(bits(new) != bits(sampled));
+            }
+        }
+        // some peaks sit on a kink, so the crossings were taken
+        assert!(on_crossings > 0);
     }
 
     /// An extreme is the first sample that attains it; a minimum is the smallest.

@@ -127,9 +127,9 @@ pub fn scenario_summary(model: &Model) -> ScenarioSummary {
 pub fn summarize(model: &Model, sim: &Simulation) -> Result<Summary, RunError> {
     let mut channels = BTreeMap::new();
     let mut units = BTreeMap::new();
-    for info in &sim.channels {
+    for (c, info) in sim.channels.iter().enumerate() {
         if !info.auxiliary {
-            channels.insert(info.name.clone(), catalogue::channel_peak(sim, &info.name)?);
+            channels.insert(info.name.clone(), catalogue::channel_peak_at(sim, c)?);
             units.insert(info.name.clone(), info.unit.clone());
         }
     }
