@@ -16,7 +16,8 @@ pub struct Simulation {
     pub t: Vec<f64>,
     /// Channel names, units and whether auxiliary, in column order.
     pub channels: Vec<crate::equations::dynamics::ChannelInfo>,
-    /// One column per channel, one value per sample.
+    /// One column per channel, one value per sample; empty for a channel the run did not keep
+    /// ([`simulate_kept`]), whose peaks [`Simulation::extremes`] still has.
     pub columns: Vec<Vec<f64>>,
     /// Exact times of first head restraint touch and release (s), from root finding.
     pub contact: (Option<f64>, Option<f64>),
@@ -51,6 +52,8 @@ impl Simulation {
             .iter()
             .position(|c| c.name == name)
             .map(|i| self.columns[i].as_slice())
+            // a column the run did not keep is no column
+            .filter(|column| column.len() == self.t.len())
     }
 
     /// The extremes of the column of channel `c` (an index of [`Simulation::channels`]):
@@ -120,6 +123,8 @@ impl Extremes {
 /// row loop, or scanning each column with it, cost five times the move of the values.
 struct Fill {
     columns: Vec<Vec<f64>>,
+    /// Whether each channel's column is kept (its extremes are taken either way).
+    keep: Vec<bool>,
     max: Vec<f64>,
     k_max: Vec<usize>,
     min: Vec<f64>,
@@ -135,10 +140,21 @@ struct Fill {
 }
 
 impl Fill {
-    /// Columns of `samples` samples for `channels` channels.
+    /// Columns of `samples` samples for `channels` channels, each kept.
+    #[cfg(test)]
     fn new(channels: usize, samples: usize) -> Fill {
+        Fill::keeping(vec![true; channels], samples)
+    }
+
+    /// Columns of `samples` samples for the channels `keep` says, the extremes of every one.
+    fn keeping(keep: Vec<bool>, samples: usize) -> Fill {
+        let channels = keep.len();
         Fill {
-            columns: (0..channels).map(|_| Vec::with_capacity(samples)).collect(),
+            columns: keep
+                .iter()
+                .map(|&kept| Vec::with_capacity(if kept { samples } else { 0 }))
+                .collect(),
+            keep,
             max: vec![0.0; channels],
             k_max: vec![0; channels],
             min: vec![0.0; channels],
@@ -183,9 +199,11 @@ impl Fill {
         }
         let start = self.taken;
         for (c, column) in self.columns.iter_mut().enumerate() {
-            column.extend(block.chunks_exact(nc).map(|row| row[c]));
-            let taken = &column[start..];
-            let first = |x: f64| taken.iter().position(|&v| v == x).map_or(0, |k| start + k);
+            let values = block.chunks_exact(nc).map(|row| row[c]);
+            if self.keep[c] {
+                column.extend(values.clone());
+            }
+            let first = |x: f64| values.clone().position(|v| v == x).map_or(0, |k| start + k);
             if self.max[c] > self.max_before[c] {
                 self.k_max[c] = first(self.max[c]);
             }
@@ -193,7 +211,10 @@ impl Fill {
                 self.k_min[c] = first(self.min[c]);
             }
             if self.finite[c].is_nan() && self.non_finite[c].is_none() {
-                self.non_finite[c] = taken.iter().position(|v| !v.is_finite()).map(|k| start + k);
+                self.non_finite[c] = values
+                    .clone()
+                    .position(|v| !v.is_finite())
+                    .map(|k| start + k);
             }
         }
         self.taken += block.len() / nc;
@@ -370,8 +391,39 @@ pub fn simulate_filtered(
     Ok(simulation)
 }
 
+/// [`simulate_filtered`] keeping the columns of the channels `kept` names and of those
+/// `filters` filter, the others' peaks only (their columns empty): what a sweep's row needs,
+/// `kept` the channels its criteria read (`criteria::catalogue::channels_read`).
+pub fn simulate_kept(
+    prepared: &Prepared,
+    options: &SolverOptions,
+    filters: &[ChannelFilter],
+    kept: &std::collections::BTreeSet<String>,
+) -> Result<Simulation, RunError> {
+    let channels = &prepared.dynamics.layout().channels;
+    let filtered = filter_classes(channels, filters)?;
+    let keep = channels
+        .iter()
+        .enumerate()
+        .map(|(c, channel)| kept.contains(&channel.name) || filtered.contains_key(&c))
+        .collect();
+    let mut simulation = simulate_keeping(prepared, options, Some(keep))?;
+    filter(&mut simulation, filters)?;
+    Ok(simulation)
+}
+
 /// Integrate a prepared model over its scenario and sample every channel.
 pub fn simulate(prepared: &Prepared, options: &SolverOptions) -> Result<Simulation, RunError> {
+    simulate_keeping(prepared, options, None)
+}
+
+/// [`simulate`], keeping the columns `keep` says (every one for `None`), and the head
+/// restraint's penetration, whose samples give the contact without root restarts.
+fn simulate_keeping(
+    prepared: &Prepared,
+    options: &SolverOptions,
+    keep: Option<Vec<bool>>,
+) -> Result<Simulation, RunError> {
     let started = std::time::Instant::now();
     let model = &prepared.model;
     let dynamics = &*prepared.dynamics;
@@ -394,7 +446,11 @@ pub fn simulate(prepared: &Prepared, options: &SolverOptions) -> Result<Simulati
     // sample onto their columns, or transposing one table of all samples, is slower.
     const BLOCK: usize = 64;
     let mut rows = vec![0.0; BLOCK * nc];
-    let mut fill = Fill::new(nc, t.len());
+    let mut keep = keep.unwrap_or_else(|| vec![true; nc]);
+    if let Some(c) = layout.channel("hr_penetration") {
+        keep[c] = true;
+    }
+    let mut fill = Fill::keeping(keep, t.len());
     let mut qdd = vec![0.0; n];
     for (times, states) in t.chunks(BLOCK).zip(trajectory.y.chunks(BLOCK * 2 * n)) {
         let samples = states.chunks_exact(2 * n);

@@ -277,8 +277,12 @@ pub enum Compute {
     /// holds no sample).
     Extreme,
     /// A function of the run: one number per field (one for an entry without fields), or
-    /// `None` when it does not occur (`null`).
-    Own(fn(&Run<'_>) -> Result<Option<Vec<f64>>, RunError>),
+    /// `None` when it does not occur (`null`); then the names of the channels whose columns
+    /// it reads beyond its series', in a model ([`channels_read`]).
+    Own(
+        fn(&Run<'_>) -> Result<Option<Vec<f64>>, RunError>,
+        fn(&Model) -> Result<Vec<String>, RunError>,
+    ),
 }
 
 /// Which set of limits a threshold belongs to; `summary.json` lists them in this order.
@@ -415,7 +419,7 @@ impl Entry {
     /// occur.
     pub fn measure(&self, run: &Run<'_>) -> Result<Option<Vec<f64>>, RunError> {
         match self.compute {
-            Compute::Own(f) => f(run),
+            Compute::Own(f, _) => f(run),
             Compute::Extreme => {
                 let series = self.series.ok_or_else(|| {
                     RunError::Model(format!("criterion `{}` has no series", self.key))
@@ -782,6 +786,59 @@ fn nkm(run: &Run<'_>) -> Result<Option<Vec<f64>>, RunError> {
     Ok(Some(vec![n.nfa, n.nea, n.nfp, n.nep, n.max]))
 }
 
+/// An own function that reads no column beyond its series' (Nkm's is its series).
+fn reads_nothing(_: &Model) -> Result<Vec<String>, RunError> {
+    Ok(Vec::new())
+}
+
+/// The model's name of `channel`, which the criteria need.
+fn name_in(model: &Model, channel: ChannelRef) -> Result<String, RunError> {
+    Roles::of(model).channel(channel).map_err(|missing| {
+        RunError::Model(format!(
+            "model `{}` lacks {missing}, which the criteria need",
+            model.name
+        ))
+    })
+}
+
+/// The columns [`s_shape`] reads: every lower-neck pivot's rotation and the head pivot's.
+fn reads_s_shape(model: &Model) -> Result<Vec<String>, RunError> {
+    let anatomy = model
+        .anatomy()
+        .ok_or_else(|| RunError::Model(format!("model `{}` has no head body", model.name)))?;
+    let mut names: Vec<String> = model.pivots[anatomy.lower_neck_pivots.clone()]
+        .iter()
+        .map(|pivot| format!("phi_{}", pivot.name))
+        .collect();
+    names.push(name_in(model, ChannelRef::Pivot("phi", Role::HeadPivot))?);
+    Ok(names)
+}
+
+/// The column [`ramping`] reads.
+fn reads_ramping(model: &Model) -> Result<Vec<String>, RunError> {
+    Ok(vec![name_in(model, ChannelRef::Head("head_cg_in_t1_y"))?])
+}
+
+/// The channels whose columns the catalogue reads in a run of `model`: every entry's series,
+/// the channel a window starts at, what its own function reads. The others' peaks come from
+/// the extremes a run takes of every channel, so a run that keeps only these columns
+/// (`simulate::simulate_kept`) gives every output of the catalogue to the bit.
+pub fn channels_read(model: &Model) -> Result<std::collections::BTreeSet<String>, RunError> {
+    let mut names = std::collections::BTreeSet::new();
+    for entry in CATALOGUE {
+        for &channel in entry.series.iter().flat_map(|s| s.channels) {
+            names.insert(name_in(model, channel)?);
+        }
+        if let Window::FromMinimum { channel, .. } = entry.window {
+            names.insert(name_in(model, channel)?);
+        }
+        if let Compute::Own(_, reads) = entry.compute {
+            names.extend(reads(model)?);
+        }
+    }
+    Ok(names)
+}
+
 /// The first head restraint contact's start (ms).
 fn contact_start(run: &Run<'_>) -> Result<Option<Vec<f64>>, RunError> {
     Ok(run.simulation.contact.0.map(|s| vec![s * 1e3]))
@@ -885,7 +942,7 @@ pub const CATALOGUE: &[Entry] = &[
         window: Window::Run,
         series: Some(NKM),
         envelope: Envelope::Maximum,
-        compute: Compute::Own(nkm),
+        compute: Compute::Own(nkm, reads_nothing),
         limits: &[
             Limit {
                 name: "Nkm",
@@ -922,7 +979,7 @@ pub const CATALOGUE: &[Entry] = &[
         window: Window::Run,
         series: None,
         envelope: Envelope::NotDifferentiated,
-        compute: Compute::Own(contact_start),
+        compute: Compute::Own(contact_start, reads_nothing),
         limits: &[],
         studied: false,
         nullable: true,
@@ -938,7 +995,7 @@ pub const CATALOGUE: &[Entry] = &[
         window: Window::Run,
         series: None,
         envelope: Envelope::NotDifferentiated,
-        compute: Compute::Own(contact_end),
+        compute: Compute::Own(contact_end, reads_nothing),
         limits: &[],
         studied: false,
         nullable: true,
@@ -1048,7 +1105,7 @@ pub const CATALOGUE: &[Entry] = &[
         window: Window::To(S_SHAPE_WINDOW_S),
         series: None,
         envelope: Envelope::NotDifferentiated,
-        compute: Compute::Own(s_shape),
+        compute: Compute::Own(s_shape, reads_s_shape),
         limits: &[],
         studied: false,
         nullable: true,
@@ -1077,7 +1134,7 @@ pub const CATALOGUE: &[Entry] = &[
         window: Window::To(RAMPING_WINDOW_S),
         series: None,
         envelope: Envelope::NotDifferentiated,
-        compute: Compute::Own(ramping),
+        compute: Compute::Own(ramping, reads_ramping),
         limits: &[],
         studied: false,
         nullable: false,

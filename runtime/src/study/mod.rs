@@ -70,7 +70,8 @@ pub fn model_at(base: &Model, axes: &[Axis], point: &[f64]) -> Result<Model, Run
 }
 
 /// Run one grid point: its model, prepared with the compiled equations when they fit,
-/// simulated and summarized.
+/// simulated and summarized; the run keeps only the columns the criteria read (a row is the
+/// one a full run gives, to the bit).
 pub fn run_point(
     base: &Model,
     axes: &[Axis],
@@ -89,7 +90,9 @@ pub fn run_filtered_point(
     filters: &[ChannelFilter],
 ) -> Result<Summary, RunError> {
     let prepared = Prepared::new(model_at(base, axes, point)?, true)?;
-    let simulation = simulate::simulate_filtered(&prepared, options, filters)?;
+    // a row needs the peaks and criteria: the columns the criteria read, the others' peaks
+    let kept = crate::criteria::catalogue::channels_read(&prepared.model)?;
+    let simulation = simulate::simulate_kept(&prepared, options, filters, &kept)?;
     crate::criteria::summarize(&prepared.model, &simulation)
 }
 
@@ -411,4 +414,58 @@ fn sweep_json(file: &SweepFile) -> Vec<u8> {
     let mut text = serde_json::to_string_pretty(file).unwrap_or_default();
     text.push('\n');
     text.into_bytes()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::equations::registry;
+
+    /// A sweep's row, from a run that keeps only the columns the criteria read, is the row a
+    /// full run gives, to the bit: for two models (the five-segment one has another vertebral
+    /// level for the S-shape), unfiltered, with a channel the criteria do not read filtered,
+    /// and with every channel filtered.
+    #[test]
+    fn a_sweep_row_is_the_row_of_a_full_run() {
+        let options = SolverOptions::default();
+        let bits = |row: &Row| {
+            row.numbers
+                .iter()
+                .map(|v| v.map(f64::to_bits))
+                .collect::<Vec<_>>()
+        };
+        for name in ["four-segment", "five-segment"] {
+            let model = crate::equations::compiled_model(registry::find(name).unwrap()).unwrap();
+            let prepared = Prepared::new(model.clone(), true).unwrap();
+            let channels = &prepared.dynamics.layout().channels;
+            let published = || channels.iter().filter(|c| !c.auxiliary);
+            let columns = Columns {
+                axes: Vec::new(),
+                axis_units: Vec::new(),
+                channels: published().map(|c| c.name.clone()).collect(),
+                channel_units: published().map(|c| c.unit.clone()).collect(),
+            };
+            let kept = crate::criteria::catalogue::channels_read(&model).unwrap();
+            // the run keeps few columns: the rest are peaks only
+            let sparse = simulate::simulate_kept(&prepared, &options, &[], &kept).unwrap();
+            let dropped = sparse.columns.iter().filter(|c| c.is_empty()).count();
+            assert!(dropped > channels.len() / 2, "{name}: {dropped} dropped");
+            for filters in [&[][..], &["axial_t4_t5=180"][..], &["all=60"][..]] {
+                let filters: Vec<ChannelFilter> =
+                    filters.iter().map(|f| f.parse().unwrap()).collect();
+                let full = simulate::simulate_filtered(&prepared, &options, &filters).unwrap();
+                assert!(full.columns.iter().all(|c| c.len() == full.t.len()));
+                let whole = crate::criteria::summarize(&model, &full).unwrap();
+                let from_full = Row::new(&columns, 0, Vec::new(), Ok(whole));
+                let swept = run_filtered_point(&model, &[], &[], &options, &filters).unwrap();
+                let row = Row::new(&columns, 0, Vec::new(), Ok(swept));
+                assert_eq!(bits(&row), bits(&from_full), "{name} {filters:?}");
+                assert_eq!(row.error, None);
+                assert_eq!(
+                    (row.steps, row.rhs_evals),
+                    (from_full.steps, from_full.rhs_evals)
+                );
+            }
+        }
+    }
 }
