@@ -503,21 +503,10 @@ fn simulate_keeping(
     let instants = trajectory
         .events
         .iter()
-        .zip(&trajectory.located)
-        .map(|(event, located)| {
+        .map(|event| {
             options
                 .restart_at_roots
-                .then(|| {
-                    at_crossing(
-                        prepared,
-                        options,
-                        &t,
-                        &trajectory,
-                        event.t,
-                        located.as_deref(),
-                        &breakpoints,
-                    )
-                })
+                .then(|| at_crossing(prepared, options, &t, &trajectory, event.t, &breakpoints))
                 .transpose()
         })
         .collect::<Result<Vec<_>, RunError>>()?;
@@ -537,16 +526,14 @@ fn simulate_keeping(
     })
 }
 
-/// Every channel at the root crossing at `at` (s): of the state `located` there, the one the
-/// solver located the crossing at and restarted from (the default BDF), else of the state
-/// integrated on from the last sample before it (within a sample, under the same options).
+/// Every channel at the root crossing at `at` (s): the state integrated on from the last sample
+/// before it (within a sample, under the same options), then the channels there.
 fn at_crossing(
     prepared: &Prepared,
     options: &SolverOptions,
     t: &[f64],
     trajectory: &solve::Trajectory,
     at: f64,
-    located: Option<&[f64]>,
     breakpoints: &[f64],
 ) -> Result<Vec<f64>, RunError> {
     let dynamics = &*prepared.dynamics;
@@ -554,20 +541,18 @@ fn at_crossing(
     let drive = Drive::of(&prepared.model);
     let base = |t: f64| drive.at(t);
     let k = t.iter().rposition(|&tk| tk < at).unwrap_or(0);
-    let y = match located {
-        Some(y) => y.to_vec(),
-        None if t[k] < at => {
-            let on = solve::integrate(
-                dynamics,
-                &base,
-                breakpoints,
-                trajectory.sample(k),
-                &[t[k], at],
-                options,
-            )?;
-            on.sample(1).to_vec()
-        }
-        None => trajectory.sample(k).to_vec(),
+    let y = if t[k] < at {
+        let on = solve::integrate(
+            dynamics,
+            &base,
+            breakpoints,
+            trajectory.sample(k),
+            &[t[k], at],
+            options,
+        )?;
+        on.sample(1).to_vec()
+    } else {
+        trajectory.sample(k).to_vec()
     };
     let (mut qdd, mut out) = (vec![0.0; n], vec![0.0; nc]);
     solve::sample(
@@ -951,78 +936,6 @@ mod tests {
         }
         // the filter moved most peaks: stale extremes would fail above
         assert!(changed > filtered.channels.len() / 2, "{changed}");
-    }
-
-    /// The channels at each root crossing from the state the BDF restarted from are within
-    /// the solve's tolerance of those of a solve at rtol 1e-10 (within 1e-4 of each channel's
-    /// range, the accuracy guard allowing 1e-3 of a peak; 3.3e-5 at most on these runs, a
-    /// second solve from the sample before the crossing, as they were taken before, 2.6e-5),
-    /// with the head restraint at its default backset and close to the head.
-    #[test]
-    fn the_channels_at_a_crossing_are_within_tolerance_of_rtol_1e_10() {
-        let options = SolverOptions::default();
-        let fine = SolverOptions {
-            rtol: 1e-10,
-            atol: 1e-12,
-            ..SolverOptions::default()
-        };
-        let mut close = default_model();
-        close.head_restraint.as_mut().unwrap().backset = 0.03;
-        for model in [default_model(), close] {
-            let prepared = Prepared::new(model, true).unwrap();
-            let sim = simulate(&prepared, &options).unwrap();
-            let reference = simulate(&prepared, &fine).unwrap();
-            let model = &prepared.model;
-            let drive = Drive::of(model);
-            let base = |t: f64| drive.at(t);
-            let stops = breakpoints(model);
-            let trajectory = solve::integrate(
-                &*prepared.dynamics,
-                &base,
-                &stops,
-                &initial_state(model),
-                &sim.t,
-                &options,
-            )
-            .unwrap();
-            assert_eq!(sim.events.len(), reference.events.len());
-            assert!(sim.events.len() >= 4, "{:?}", sim.events);
-            let mut moved = false;
-            for (i, (event, on_reference)) in sim.events.iter().zip(&reference.events).enumerate() {
-                assert_eq!(
-                    (event.root, event.rising),
-                    (on_reference.root, on_reference.rising)
-                );
-                assert!(trajectory.located[i].is_some());
-                let located = sim.instants[i].as_ref().unwrap();
-                let exact = reference.instants[i].as_ref().unwrap();
-                let again = at_crossing(
-                    &prepared,
-                    &options,
-                    &sim.t,
-                    &trajectory,
-                    event.t,
-                    None,
-                    &stops,
-                )
-                .unwrap();
-                for (c, channel) in sim.channels.iter().enumerate() {
-                    let range = sim.extremes[c].max - sim.extremes[c].min;
-                    if channel.is_flag() || range == 0.0 {
-                        continue;
-                    }
-                    let off = (located[c] - exact[c]).abs() / range;
-                    assert!(
-                        off <= 1e-4,
-                        "{} at {event:?}: {off:e} of its range",
-                        channel.name
-                    );
-                    moved |= located[c] != again[c];
-                }
-            }
-            // a different path to the state than the second solve's
-            assert!(moved);
-        }
     }
 
     #[test]

@@ -30,7 +30,7 @@
 
 use std::cell::Cell;
 
-use super::grid::{Output, Problem, Stops, caught, crosses};
+use super::grid::{Output, Problem, Stops, caught, crosses, record_crossings};
 use super::linalg::{lu_in_place, lu_solve};
 use super::system::System;
 use super::{SolveError, SolverOptions, SolverStats, Trajectory};
@@ -269,9 +269,7 @@ fn drive(
                 write_until(bdf, out, t_root)?;
                 bdf.interpolate(t_root, &mut ybuf);
                 system.roots(&ybuf, t_root, &mut g_new);
-                // the state the integration restarts from, which the channels at the
-                // crossing are taken of
-                out.record_crossings(t_root, index, &g_old, &g_new, Some(&ybuf));
+                record_crossings(&mut out.events, t_root, index, &g_old, &g_new);
                 keep_signs(&mut g_old, &g_new);
                 bdf.restart(t_root, &ybuf)?;
                 restarts += 1;

@@ -9,7 +9,7 @@ use diffsol::{
 };
 
 use super::adapter::{Mat, Model, Vec64};
-use super::grid::{Output, Problem, Stops, caught};
+use super::grid::{Output, Problem, Stops, caught, record_crossings};
 use super::{Method, SolveError, SolverOptions, SolverStats, Trajectory};
 
 type Lu = NalgebraLU<f64>;
@@ -224,7 +224,7 @@ where
                     .system
                     .roots(ybuf.batch_as_slice(0), t_root, &mut g_root);
                 model.system.roots(&y_last, t_last, &mut g_last);
-                out.record_crossings(t_root, index, &g_last, &g_root, None);
+                record_crossings(&mut out.events, t_root, index, &g_last, &g_root);
                 y_last.copy_from_slice(ybuf.batch_as_slice(0));
                 t_last = t_root;
                 // continue from the root: the next step starts on the far side of the kink

@@ -151,8 +151,6 @@ pub(super) struct Output<'a> {
     /// Next sample to write.
     pub(super) col: usize,
     pub(super) events: Vec<RootEvent>,
-    /// The state at each of `events` where the method located it and restarted from it.
-    located: Vec<Option<Vec<f64>>>,
     /// Grid detection: last non-zero sign of each root function and the time it was seen.
     last_sign: Vec<(f64, f64)>,
     g: Vec<f64>,
@@ -166,7 +164,6 @@ impl<'a> Output<'a> {
             y: vec![0.0; t_eval.len() * m],
             col: 0,
             events: Vec::new(),
-            located: Vec::new(),
             last_sign: vec![(0.0, 0.0); nroots],
             g: vec![0.0; nroots],
         }
@@ -215,7 +212,6 @@ impl<'a> Output<'a> {
                     root: i,
                     rising: g > 0.0,
                 });
-                self.located.push(None);
             }
             *last = (t, g);
         }
@@ -228,12 +224,8 @@ impl<'a> Output<'a> {
         mut stats: SolverStats,
         restarts: usize,
     ) -> Trajectory {
-        // grid detection finds crossings sample by sample, their secant times can interleave;
-        // a stable sort, the located states in the same order
-        let mut order: Vec<usize> = (0..self.events.len()).collect();
-        order.sort_by(|&a, &b| self.events[a].t.total_cmp(&self.events[b].t));
-        let events = order.iter().map(|&i| self.events[i]).collect();
-        let located = order.iter().map(|&i| self.located[i].take()).collect();
+        // grid detection finds crossings sample by sample, their secant times can interleave
+        self.events.sort_by(|a, b| a.t.total_cmp(&b.t));
         stats.rhs_evals = system.rhs_evals.get();
         stats.jacobian_evals = system.jacobian_evals.get();
         stats.jac_mul_evals = system.jac_mul_evals.get();
@@ -242,8 +234,7 @@ impl<'a> Output<'a> {
         Trajectory {
             t: self.t_eval.to_vec(),
             y: self.y,
-            events,
-            located,
+            events: self.events,
             stats,
         }
     }
@@ -255,27 +246,22 @@ pub(super) fn crosses(a: f64, b: f64) -> bool {
     a != 0.0 && b != 0.0 && a.is_finite() && b.is_finite() && (a > 0.0) != (b > 0.0)
 }
 
-impl Output<'_> {
-    /// Record the root `index` located at `t`, and any other root function that crossed with
-    /// it (values `before` at the start of the step, `at` the root), with the `state` there
-    /// when the method restarts from it.
-    pub(super) fn record_crossings(
-        &mut self,
-        t: f64,
-        index: usize,
-        before: &[f64],
-        at: &[f64],
-        state: Option<&[f64]>,
-    ) {
-        for (i, (&g0, &g1)) in before.iter().zip(at).enumerate() {
-            if i == index || crosses(g0, g1) {
-                self.events.push(RootEvent {
-                    t,
-                    root: i,
-                    rising: g0 < 0.0,
-                });
-                self.located.push(state.map(<[f64]>::to_vec));
-            }
+/// Record the root `index` located at `t`, and any other root function that crossed with it
+/// (values `before` at the start of the step, `at` the root).
+pub(super) fn record_crossings(
+    events: &mut Vec<RootEvent>,
+    t: f64,
+    index: usize,
+    before: &[f64],
+    at: &[f64],
+) {
+    for (i, (&g0, &g1)) in before.iter().zip(at).enumerate() {
+        if i == index || crosses(g0, g1) {
+            events.push(RootEvent {
+                t,
+                root: i,
+                rising: g0 < 0.0,
+            });
         }
     }
 }

@@ -182,11 +182,6 @@ pub struct Trajectory {
     pub y: Vec<f64>,
     /// Every root crossing, in time order.
     pub events: Vec<RootEvent>,
-    /// The state (as a sample of `y`) at each crossing of `events`, in its order, where the
-    /// method located the crossing on its interpolating polynomial and restarted from that
-    /// state (the default BDF); `None` where it did not (diffsol's methods, crossings seen
-    /// between samples).
-    pub located: Vec<Option<Vec<f64>>>,
     /// Work counters.
     pub stats: SolverStats,
 }

@@ -688,27 +688,6 @@ fn bilinear_spring_events_at_switch_times() {
             );
         }
         assert_eq!(traj.stats.restarts, expected.len());
-        // the default BDF hands back the state it restarted from: at q = 0 on the far side,
-        // moving at the speed the energy gives, q0·√(k_pos/I) (q0 = 0.1, from rest)
-        assert_eq!(traj.located.len(), traj.events.len());
-        let speed = 0.1 * (model.k_pos / model.inertia).sqrt();
-        for (event, located) in traj.events.iter().zip(&traj.located) {
-            let Some(y) = located else {
-                assert_ne!(method, Method::Bdf, "{event:?}");
-                continue;
-            };
-            let (q, qd) = (y[0], y[1]);
-            assert!(q != 0.0 && (q > 0.0) == event.rising, "{event:?}: q = {q}");
-            assert!(q.abs() < 1e-12, "{event:?}: q = {q}");
-            assert!((qd > 0.0) == event.rising, "{event:?}: q̇ = {qd}");
-            assert!(
-                (qd.abs() - speed).abs() < 1e-6 * speed,
-                "{event:?}: q̇ = {qd}"
-            );
-        }
-        if method == Method::Bdf {
-            assert!(traj.located.iter().all(Option::is_some));
-        }
     }
     // grid detection: same events, each within one output interval
     let opts = SolverOptions {
@@ -723,7 +702,6 @@ fn bilinear_spring_events_at_switch_times() {
     }
     assert_eq!(traj.stats.restarts, 0);
     assert_eq!(traj.stats.root_evals, 0);
-    assert!(traj.located.iter().all(Option::is_none));
 }
 
 /// (4) NaN and an indefinite mass matrix give errors, not panics.
