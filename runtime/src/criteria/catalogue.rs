@@ -277,8 +277,12 @@ pub enum Compute {
     /// holds no sample).
     Extreme,
     /// A function of the run: one number per field (one for an entry without fields), or
-    /// `None` when it does not occur (`null`).
-    Own(fn(&Run<'_>) -> Result<Option<Vec<f64>>, RunError>),
+    /// `None` when it does not occur (`null`); then the names of the channels whose columns
+    /// it reads beyond its series', in a model ([`channels_read`]).
+    Own(
+        fn(&Run<'_>) -> Result<Option<Vec<f64>>, RunError>,
+        fn(&Model) -> Result<Vec<String>, RunError>,
+    ),
 }
 
 /// Which set of limits a threshold belongs to; `summary.json` lists them in this order.
@@ -415,7 +419,7 @@ impl Entry {
     /// occur.
     pub fn measure(&self, run: &Run<'_>) -> Result<Option<Vec<f64>>, RunError> {
         match self.compute {
-            Compute::Own(f) => f(run),
+            Compute::Own(f, _) => f(run),
             Compute::Extreme => {
                 let series = self.series.ok_or_else(|| {
                     RunError::Model(format!("criterion `{}` has no series", self.key))
@@ -628,30 +632,48 @@ pub fn crossings(
 /// times they are first attained, or the value at a located root crossing beyond them (the
 /// peak on a kink, in continuous time, at the crossing's time).
 pub fn channel_peak(sim: &Simulation, name: &str) -> Result<Peak, RunError> {
-    let x = sim
-        .column(name)
+    let c = sim
+        .channels
+        .iter()
+        .position(|c| c.name == name)
         .ok_or_else(|| RunError::Model(format!("no channel `{name}`")))?;
+    channel_peak_at(sim, c)
+}
+
+/// [`channel_peak`] of channel `c`, an index of `sim.channels`: the extremes the run took of
+/// its samples ([`Simulation::extremes`]), then the located crossings beyond them, as
+/// [`extreme_at`] takes them over the whole run (the most extreme crossing, the first on a
+/// tie, within the span of the samples).
+pub fn channel_peak_at(sim: &Simulation, c: usize) -> Result<Peak, RunError> {
     let t = &sim.t;
-    let mut peak = super::peak(t, x);
-    if t.is_empty() {
+    let (Some(extremes), Some(&first), Some(&last)) = (sim.extremes(c), t.first(), t.last()) else {
+        return Ok(super::peak(&[], &[]));
+    };
+    let mut peak = Peak {
+        max: extremes.max,
+        t_max: t[extremes.k_max],
+        min: extremes.min,
+        t_min: t[extremes.k_min],
+    };
+    let channel = &sim.channels[c];
+    // a flag jumps at its crossing: its value there is neither side's; a filtered channel's
+    // kink is smoothed away
+    if channel.is_flag() || sim.filters.contains_key(&channel.name) {
         return Ok(peak);
     }
-    // a flag jumps at its crossing: its value there is neither side's
-    let flag = sim.channels.iter().any(|c| c.name == name && c.is_flag());
-    let crossings: Vec<(usize, f64, f64)> = if flag {
-        Vec::new()
-    } else {
-        crossings(sim, &[name.to_string()])?
-            .into_iter()
-            .map(|(e, at, v)| (e, at, v[0]))
-            .collect()
-    };
-    let whole = 0..t.len();
-    if let Some((_, v, at)) = extreme_at(Envelope::Maximum, x, whole.clone(), t, &crossings) {
-        (peak.max, peak.t_max) = (v, at);
-    }
-    if let Some((_, v, at)) = extreme_at(Envelope::Minimum, x, whole, t, &crossings) {
-        (peak.min, peak.t_min) = (v, at);
+    for (event, instant) in sim.events.iter().zip(&sim.instants) {
+        let (Some(values), at) = (instant, event.t) else {
+            continue;
+        };
+        if at >= first && at <= last {
+            let v = values[c];
+            if v > peak.max {
+                (peak.max, peak.t_max) = (v, at);
+            }
+            if v < peak.min {
+                (peak.min, peak.t_min) = (v, at);
+            }
+        }
     }
     Ok(peak)
 }
@@ -764,6 +786,59 @@ fn nkm(run: &Run<'_>) -> Result<Option<Vec<f64>>, RunError> {
     Ok(Some(vec![n.nfa, n.nea, n.nfp, n.nep, n.max]))
 }
 
+/// An own function that reads no column beyond its series' (Nkm's is its series).
+fn reads_nothing(_: &Model) -> Result<Vec<String>, RunError> {
+    Ok(Vec::new())
+}
+
+/// The model's name of `channel`, which the criteria need.
+fn name_in(model: &Model, channel: ChannelRef) -> Result<String, RunError> {
+    Roles::of(model).channel(channel).map_err(|missing| {
+        RunError::Model(format!(
+            "model `{}` lacks {missing}, which the criteria need",
+            model.name
+        ))
+    })
+}
+
+/// The columns [`s_shape`] reads: every lower-neck pivot's rotation and the head pivot's.
+fn reads_s_shape(model: &Model) -> Result<Vec<String>, RunError> {
+    let anatomy = model
+        .anatomy()
+        .ok_or_else(|| RunError::Model(format!("model `{}` has no head body", model.name)))?;
+    let mut names: Vec<String> = model.pivots[anatomy.lower_neck_pivots.clone()]
+        .iter()
+        .map(|pivot| format!("phi_{}", pivot.name))
+        .collect();
+    names.push(name_in(model, ChannelRef::Pivot("phi", Role::HeadPivot))?);
+    Ok(names)
+}
+
+/// The column [`ramping`] reads.
+fn reads_ramping(model: &Model) -> Result<Vec<String>, RunError> {
+    Ok(vec![name_in(model, ChannelRef::Head("head_cg_in_t1_y"))?])
+}
+
+/// The channels whose columns the catalogue reads in a run of `model`: every entry's series,
+/// the channel a window starts at, what its own function reads. The others' peaks come from
+/// the extremes a run takes of every channel, so a run that keeps only these columns
+/// (`simulate::simulate_kept`) gives every output of the catalogue to the bit.
+pub fn channels_read(model: &Model) -> Result<std::collections::BTreeSet<String>, RunError> {
+    let mut names = std::collections::BTreeSet::new();
+    for entry in CATALOGUE {
+        for &channel in entry.series.iter().flat_map(|s| s.channels) {
+            names.insert(name_in(model, channel)?);
+        }
+        if let Window::FromMinimum { channel, .. } = entry.window {
+            names.insert(name_in(model, channel)?);
+        }
+        if let Compute::Own(_, reads) = entry.compute {
+            names.extend(reads(model)?);
+        }
+    }
+    Ok(names)
+}
+
 /// The first head restraint contact's start (ms).
 fn contact_start(run: &Run<'_>) -> Result<Option<Vec<f64>>, RunError> {
     Ok(run.simulation.contact.0.map(|s| vec![s * 1e3]))
@@ -867,7 +942,7 @@ pub const CATALOGUE: &[Entry] = &[
         window: Window::Run,
         series: Some(NKM),
         envelope: Envelope::Maximum,
-        compute: Compute::Own(nkm),
+        compute: Compute::Own(nkm, reads_nothing),
         limits: &[
             Limit {
                 name: "Nkm",
@@ -904,7 +979,7 @@ pub const CATALOGUE: &[Entry] = &[
         window: Window::Run,
         series: None,
         envelope: Envelope::NotDifferentiated,
-        compute: Compute::Own(contact_start),
+        compute: Compute::Own(contact_start, reads_nothing),
         limits: &[],
         studied: false,
         nullable: true,
@@ -920,7 +995,7 @@ pub const CATALOGUE: &[Entry] = &[
         window: Window::Run,
         series: None,
         envelope: Envelope::NotDifferentiated,
-        compute: Compute::Own(contact_end),
+        compute: Compute::Own(contact_end, reads_nothing),
         limits: &[],
         studied: false,
         nullable: true,
@@ -1030,7 +1105,7 @@ pub const CATALOGUE: &[Entry] = &[
         window: Window::To(S_SHAPE_WINDOW_S),
         series: None,
         envelope: Envelope::NotDifferentiated,
-        compute: Compute::Own(s_shape),
+        compute: Compute::Own(s_shape, reads_s_shape),
         limits: &[],
         studied: false,
         nullable: true,
@@ -1059,7 +1134,7 @@ pub const CATALOGUE: &[Entry] = &[
         window: Window::To(RAMPING_WINDOW_S),
         series: None,
         envelope: Envelope::NotDifferentiated,
-        compute: Compute::Own(ramping),
+        compute: Compute::Own(ramping, reads_ramping),
         limits: &[],
         studied: false,
         nullable: false,
@@ -1551,6 +1626,7 @@ mod tests {
             wall_ms: 0.0,
             options: Default::default(),
             filters: Default::default(),
+            extremes: Vec::new(),
         }
     }
 
@@ -1692,6 +1768,63 @@ mod tests {
             .insert("moment_oc".into(), crate::signal::CfcClass::Cfc60);
         let peak = channel_peak(&sim, "moment_oc").unwrap();
         assert_eq!((peak.max, peak.t_max), (5.0, 0.2));
+    }
+
+    /// The peak of a channel as it was computed before the run took its extremes while
+    /// filling the columns: a scan of the column, then [`extreme_at`] over the crossings.
+    fn peak_by_scanning(sim: &Simulation, name: &str) -> Peak {
+        let x = sim.column(name).unwrap();
+        let t = &sim.t;
+        let mut peak = crate::criteria::peak(t, x);
+        let flag = sim.channels.iter().any(|c| c.name == name && c.is_flag());
+        let crossings: Vec<(usize, f64, f64)> = if flag {
+            Vec::new()
+        } else {
+            crossings(sim, &[name.to_string()])
+                .unwrap()
+                .into_iter()
+                .map(|(e, at, v)| (e, at, v[0]))
+                .collect()
+        };
+        let whole = 0..t.len();
+        if let Some((_, v, at)) = extreme_at(Envelope::Maximum, x, whole.clone(), t, &crossings) {
+            (peak.max, peak.t_max) = (v, at);
+        }
+        if let Some((_, v, at)) = extreme_at(Envelope::Minimum, x, whole, t, &crossings) {
+            (peak.min, peak.t_min) = (v, at);
+        }
+        peak
+    }
+
+    /// Every channel's peak from the extremes taken while the columns were filled is the one
+    /// a scan of the columns finds, to the bit: unfiltered (where crossings decide peaks on
+    /// kinks), filtered, and in a run whose head never touches the restraint.
+    #[test]
+    fn peaks_from_the_fill_are_those_of_a_scan() {
+        use crate::simulate::{self, ChannelFilter};
+        let bits = |p: Peak| [p.max, p.t_max, p.min, p.t_min].map(f64::to_bits);
+        let mut far = default_model();
+        far.head_restraint.as_mut().unwrap().backset = 0.5;
+        let filters: Vec<ChannelFilter> = vec!["all=180".parse().unwrap()];
+        let mut on_crossings = 0;
+        for (model, filters) in [
+            (default_model(), &[][..]),
+            (default_model(), &filters[..]),
+            (far, &[][..]),
+        ] {
+            let prepared = crate::equations::Prepared::new(model, true).unwrap();
+            let sim = simulate::simulate_filtered(&prepared, &Default::default(), filters).unwrap();
+            assert!(!sim.extremes.is_empty());
+            for (c, channel) in sim.channels.iter().enumerate() {
+                let new = channel_peak_at(&sim, c).unwrap();
+                let old = peak_by_scanning(&sim, &channel.name);
+                assert_eq!(bits(new), bits(old), "{}: {new:?} {old:?}", channel.name);
+                let sampled = crate::criteria::peak(&sim.t, &sim.columns[c]);
+                on_crossings += usize::from(bits(new) != bits(sampled));
+            }
+        }
+        // some peaks sit on a kink, so the crossings were taken
+        assert!(on_crossings > 0);
     }
 
     /// An extreme is the first sample that attains it; a minimum is the smallest.
