@@ -3,7 +3,13 @@
 //! Every node of the shared DAG that must be computed becomes one `let` binding, in
 //! increasing id order; constants and variables are inlined.  The emitted operations are
 //! exactly those of [`Graph::eval`] and the tape, so the generated code reproduces their
-//! results bit for bit.
+//! results bit for bit, but for the sines and cosines: the emitted code calls `sin_cos`, `sin`
+//! and `cos` of its scope (the runtime's polynomial, within an ulp of the libm that
+//! [`Graph::eval`] and the tape call).
+//!
+//! Over lanes ([`emit_lane_phases`]) the same bindings hold four samples each: the values
+//! that depend on a per-sample variable are lane values (the runtime's `F64x4`, with the
+//! arithmetic operators), a select is `if_nonneg(c, a, b)` and a maximum `max(a, b)`.
 
 use std::collections::HashMap;
 
@@ -20,7 +26,7 @@ use crate::expr::{Graph, Id, Node};
 /// `var_expr(id, name)` gives the expression of a variable; it is inserted at every use
 /// and must be a primary expression (a path, field access, index, call or parenthesised
 /// expression) of type `f64`.  When a sine and a cosine of the same argument are both
-/// needed they are bound together by `let (tN, tM) = x.sin_cos();`.
+/// needed they are bound together by `let (tN, tM) = sin_cos(x);`.
 ///
 /// Returns the statements and one expression per output: a `tN` ident, or an inline
 /// constant or variable expression.  Emit all the outputs of one scope in a single call
@@ -63,6 +69,40 @@ pub fn emit_phases(
         graph,
         var_expr,
         names: HashMap::new(),
+        lanes: None,
+    };
+    let mut counter = 0usize;
+    phases
+        .iter()
+        .map(|outputs| emit_phase(&mut em, outputs, prefix, &mut counter))
+        .collect()
+}
+
+/// [`emit_phases`] over lanes of samples: a node is a lane value when it depends on a variable
+/// that `per_sample` says differs between samples (the state, the base input), and every
+/// output is one (`F64x4::splat(x)` when it is not); the parameters stay scalars.
+pub fn emit_lane_phases(
+    graph: &Graph,
+    phases: &[&[Id]],
+    var_expr: &dyn Fn(Id, &str) -> TokenStream,
+    per_sample: &dyn Fn(Id) -> bool,
+    prefix: &str,
+) -> Vec<(TokenStream, Vec<TokenStream>)> {
+    let all: Vec<Id> = phases.iter().flat_map(|p| p.iter().copied()).collect();
+    // every reachable node, the negations the emitted code subtracts instead of binding too
+    let reached = graph.reachable(&all);
+    let mut lanes = vec![false; reached.last().map_or(0, |l| l.index() + 1)];
+    for &n in &reached {
+        lanes[n.index()] = match graph.node(n) {
+            Node::Var(_) => per_sample(n),
+            node => node.children().any(|c| lanes[c.index()]),
+        };
+    }
+    let mut em = Emitter {
+        graph,
+        var_expr,
+        names: HashMap::new(),
+        lanes: Some(lanes),
     };
     let mut counter = 0usize;
     phases
@@ -105,8 +145,8 @@ fn emit_phase(
             is_live.get(other.index()).copied().unwrap_or(false)
         }) {
             let (si, ci) = (fresh(), fresh());
-            let recv = em.operand(arg, Ctx::Receiver);
-            lets.extend(quote! { let (#si, #ci) = #recv.sin_cos(); });
+            let x = em.operand(arg, Ctx::Typed);
+            lets.extend(quote! { let (#si, #ci) = sin_cos(#x); });
             em.names.insert(s, si);
             em.names.insert(c, ci);
             continue;
@@ -118,9 +158,16 @@ fn emit_phase(
     }
     let outs = outputs
         .iter()
-        .map(|&o| match graph.node(o) {
-            Node::Const(bits) => f64_literal(f64::from_bits(bits)),
-            _ => em.operand(o, Ctx::Plain),
+        .map(|&o| {
+            let value = match graph.node(o) {
+                Node::Const(bits) => f64_literal(f64::from_bits(bits)),
+                _ => em.operand(o, Ctx::Plain),
+            };
+            if em.lanes.is_some() && !em.is_lane(o) {
+                quote! { F64x4::splat(#value) }
+            } else {
+                value
+            }
         })
         .collect();
     (lets, outs)
@@ -142,9 +189,18 @@ struct Emitter<'a> {
     graph: &'a Graph,
     var_expr: &'a dyn Fn(Id, &str) -> TokenStream,
     names: HashMap<Id, Ident>,
+    /// Over lanes, whether each node (by index) is a lane value.
+    lanes: Option<Vec<bool>>,
 }
 
 impl Emitter<'_> {
+    /// Whether node `id` is a lane value (never, but over lanes).
+    fn is_lane(&self, id: Id) -> bool {
+        self.lanes
+            .as_ref()
+            .is_some_and(|l| l.get(id.index()).copied().unwrap_or(false))
+    }
+
     fn operand(&self, id: Id, ctx: Ctx) -> TokenStream {
         if let Some(ident) = self.names.get(&id) {
             return quote! { #ident };
@@ -225,12 +281,12 @@ impl Emitter<'_> {
                 quote! { -#x }
             }
             Node::Sin(a) => {
-                let x = recv(a);
-                quote! { #x.sin() }
+                let x = self.operand(a, Ctx::Typed);
+                quote! { sin(#x) }
             }
             Node::Cos(a) => {
-                let x = recv(a);
-                quote! { #x.cos() }
+                let x = self.operand(a, Ctx::Typed);
+                quote! { cos(#x) }
             }
             Node::Sqrt(a) => {
                 let x = recv(a);
@@ -249,6 +305,18 @@ impl Emitter<'_> {
                 }
                 exp.append(Literal::u32_unsuffixed(k.unsigned_abs()));
                 quote! { #x.powi(#exp) }
+            }
+            Node::Select { cond, nonneg, neg } if self.is_lane(n) => {
+                let c = self.operand(cond, Ctx::Typed);
+                let (p, q) = (
+                    self.operand(nonneg, Ctx::Typed),
+                    self.operand(neg, Ctx::Typed),
+                );
+                quote! { if_nonneg(#c, #p, #q) }
+            }
+            Node::Max(a, b) if self.is_lane(n) => {
+                let (x, y) = (self.operand(a, Ctx::Typed), self.operand(b, Ctx::Typed));
+                quote! { max(#x, #y) }
             }
             Node::Select { cond, nonneg, neg } => {
                 let c = self.operand(cond, Ctx::Plain);
@@ -386,6 +454,23 @@ mod tests {
                 Val::F(x[i])
             }
             Expr::Paren(p) => eval_expr(&p.expr, env, x),
+            // the sines and cosines of the emitted code's scope, here libm's
+            Expr::Call(c) => {
+                let Expr::Path(f) = &*c.func else {
+                    panic!("unexpected callee")
+                };
+                let args: Vec<f64> = c.args.iter().map(|a| eval_expr(a, env, x).f()).collect();
+                let name = f.path.get_ident().expect("a function's name").to_string();
+                match (name.as_str(), &args[..]) {
+                    ("sin", [v]) => Val::F(v.sin()),
+                    ("cos", [v]) => Val::F(v.cos()),
+                    ("sin_cos", [v]) => {
+                        let (s, c) = v.sin_cos();
+                        Val::Pair(s, c)
+                    }
+                    (name, _) => panic!("unexpected function {name}"),
+                }
+            }
             Expr::Unary(u) => match u.op {
                 UnOp::Neg(_) => Val::F(-eval_expr(&u.expr, env, x).f()),
                 _ => panic!("unexpected unary operator"),
@@ -535,7 +620,7 @@ mod tests {
         // one binding per computed node
         let lets = text.matches("let ").count();
         let ops = g.count_ops(&outs).total();
-        let pairs = text.matches("sin_cos()").count();
+        let pairs = text.matches("sin_cos(").count();
         assert_eq!(lets + pairs, ops);
     }
 
@@ -581,7 +666,7 @@ fn f() {
     let t0 = l * l;
     let t1 = m * t0;
     let t2 = q0 - q1;
-    let (t3, t4) = t2.sin_cos();
+    let (t3, t4) = sin_cos(t2);
     let t5 = t1 * t4;
     let t6 = -0.5 * t3;
     let t7 = t6 + 9.81;
@@ -638,7 +723,7 @@ fn f() {
         let (lets, _) = emit_block(&g, &[s, r], &|_, _| unreachable!());
         let text = format_file(quote! { fn f() { #lets } }).unwrap();
         assert!(text.contains("let t0 = 1.0_f64 / 0.0_f64;"), "{text}");
-        assert!(text.contains("let t1 = t0.sin();"), "{text}");
+        assert!(text.contains("let t1 = sin(t0);"), "{text}");
         assert!(text.contains("let t2 = (-1.0_f64).sqrt();"), "{text}");
     }
 

@@ -1,7 +1,7 @@
 //! Rust source of a model's equations: one module per model, formatted, deterministic.
 
 use crate::derive::{Equations, derive, derive_driven};
-use crate::emit::{emit_block, emit_phases, f64_literal, format_file};
+use crate::emit::{emit_block, emit_lane_phases, emit_phases, f64_literal, format_file};
 use crate::error::CodegenError;
 use crate::expr::{Id, OpCount};
 use crate::hoist::{Hoisting, hoist};
@@ -57,6 +57,11 @@ fn ident(name: &str) -> Ident {
 
 /// Generate the Rust module of `model`; `source_path` names its YAML in the header.
 pub fn generate(model: &Model, source_path: &str) -> Result<GeneratedModel, CodegenError> {
+    // the compiled models' sine and cosine, and the lane values of `sample_lanes`
+    let imports = quote! {
+        use crate::equations::lanes::{F64x4, if_nonneg, max};
+        use crate::equations::trig::{cos, sin, sin_cos};
+    };
     let mut eq = derive(model);
     // the readable equations are those derived, before the parameter-only values are hoisted
     let readable_equations = equations_text(&eq);
@@ -66,7 +71,7 @@ pub fn generate(model: &Model, source_path: &str) -> Result<GeneratedModel, Code
     let params = params_struct(model, &eq);
     let hoisted = hoisted_struct(&eq, &hoisting);
     let functions = functions(&eq, &bodies);
-    let glue = dynamics_glue(&eq);
+    let glue = dynamics_glue(&eq, bodies.sample_lanes.is_some());
     let driven = derive_driven(model).map(|mut driven| {
         let text = equations_text(&driven);
         let hoisting = hoist(&mut driven);
@@ -89,7 +94,7 @@ pub fn generate(model: &Model, source_path: &str) -> Result<GeneratedModel, Code
             let constants = self::constants(driven);
             let hoisted = hoisted_struct(driven, hoisting);
             let functions = self::functions(driven, &bodies);
-            let glue = dynamics_glue(driven);
+            let glue = dynamics_glue(driven, bodies.sample_lanes.is_some());
             driven_counts = bodies.op_counts;
             driven_text = text.clone();
             driven_n = Some(driven.n);
@@ -99,13 +104,16 @@ pub fn generate(model: &Model, source_path: &str) -> Result<GeneratedModel, Code
                 /// coordinates are the links above it.
                 pub mod t1 {
                     pub use super::Params;
+                    #imports
                     #constants #hoisted #functions #glue
                 }
             }
         }
         None => TokenStream::new(),
     };
-    let body = format_file(quote! { #constants #params #hoisted #functions #glue #driven_module })?;
+    let body = format_file(
+        quote! { #imports #constants #params #hoisted #functions #glue #driven_module },
+    )?;
     let count_lines = |counts: &[(String, OpCount)], prefix: &str| -> String {
         counts
             .iter()
@@ -170,6 +178,10 @@ struct BaseTokens {
     root_tangent_param: TokenStream,
     /// What the glue passes for it.
     root_tangent_from_glue: TokenStream,
+    /// The parameter of `sample_lanes`, the base input of four samples.
+    lanes_param: TokenStream,
+    /// What the glue passes to it from its `base: &BaseLanes`.
+    lanes_from_glue: TokenStream,
 }
 
 impl BaseTokens {
@@ -186,6 +198,8 @@ impl BaseTokens {
                 tangent_from_glue: quote! { &direction.base },
                 root_tangent_param: quote! { db: &crate::equations::dynamics::BaseInput, },
                 root_tangent_from_glue: quote! { &direction.base, },
+                lanes_param: quote! { b: &crate::equations::lanes::BaseLanes },
+                lanes_from_glue: quote! { base },
             }
         } else {
             BaseTokens {
@@ -199,6 +213,8 @@ impl BaseTokens {
                 tangent_from_glue: quote! { direction.a_v },
                 root_tangent_param: TokenStream::new(),
                 root_tangent_from_glue: TokenStream::new(),
+                lanes_param: quote! { a_v: F64x4 },
+                lanes_from_glue: quote! { base.a_x },
             }
         }
     }
@@ -342,6 +358,53 @@ impl Emitter<'_> {
     }
 }
 
+impl Emitter<'_> {
+    /// The body of `sample_lanes`: `sample`'s over lanes of four samples, its bindings the
+    /// same, the Cholesky solve over lanes; `None` for a model too large for one function,
+    /// whose samples the runtime then takes one at a time.
+    fn sample_lanes(&self, mass_force: &[Id], channels: &[Id]) -> Option<TokenStream> {
+        let graph = &self.eq.graph;
+        let all: Vec<Id> = mass_force.iter().chain(channels).copied().collect();
+        if graph.count_ops(&all).total() > MAX_OPS_PER_FUNCTION {
+            return None;
+        }
+        let phases = emit_lane_phases(
+            graph,
+            &[mass_force, channels],
+            &|id, _name| variable(self.eq, self.hoisting, id),
+            &|id| per_sample(self.eq, id),
+            "t",
+        );
+        let n2 = self.eq.n * self.eq.n;
+        let (first, second) = (&phases[0], &phases[1]);
+        let (lets1, lets2) = (&first.0, &second.0);
+        let mass = &first.1[..n2];
+        let force = &first.1[n2..];
+        let out = &second.1;
+        let out_index = 0..out.len();
+        Some(quote! {
+            #lets1
+            let mut mass = [#(#mass),*];
+            let mut force = [#(#force),*];
+            crate::equations::lanes::factor_and_solve(&mut mass, &mut force)?;
+            *qdd = force;
+            #lets2
+            #(out[#out_index] = #out;)*
+            Ok(())
+        })
+    }
+}
+
+/// Whether the variable `id` differs from sample to sample: the state, its accelerations and
+/// the base input, not the parameters.
+fn per_sample(eq: &Equations, id: Id) -> bool {
+    let driven = eq
+        .driven
+        .as_ref()
+        .is_some_and(|d| [d.a_x, d.a_y, d.rot, d.omega, d.alpha].contains(&id));
+    driven || id == eq.pulse || eq.q.contains(&id) || eq.qd.contains(&id) || eq.qdd.contains(&id)
+}
+
 /// The bodies of the generated functions.
 struct Bodies {
     mass_and_force: TokenStream,
@@ -353,6 +416,8 @@ struct Bodies {
     channel_tangent: TokenStream,
     root_tangent: TokenStream,
     sample: TokenStream,
+    /// `sample_lanes`, for a model small enough for one function.
+    sample_lanes: Option<TokenStream>,
     /// The functions split off the large ones.
     parts: Vec<TokenStream>,
     /// Operations per call of each function.
@@ -420,6 +485,7 @@ impl Bodies {
         );
         let root_tangent = emitter.block(&eq.tangents.roots, 0, &store("out"));
         let sample = emitter.sample(&mass_force_outputs, &channel_outputs);
+        let sample_lanes = emitter.sample_lanes(&mass_force_outputs, &channel_outputs);
 
         // What each function computes per call: the parts of a split function recompute some
         // shared subexpressions, so their counts add up to more than the unsplit graph's.
@@ -464,6 +530,7 @@ impl Bodies {
             channel_tangent,
             root_tangent,
             sample,
+            sample_lanes,
             parts: emitter.parts,
             op_counts,
         }
@@ -613,6 +680,7 @@ fn functions(eq: &Equations, bodies: &Bodies) -> TokenStream {
         state_param: state_base,
         tangent_param,
         root_tangent_param,
+        lanes_param,
         ..
     } = BaseTokens::of(eq);
     let Bodies {
@@ -625,9 +693,28 @@ fn functions(eq: &Equations, bodies: &Bodies) -> TokenStream {
         channel_tangent,
         root_tangent,
         sample,
+        sample_lanes,
         parts,
         ..
     } = bodies;
+    let sample_lanes = sample_lanes.as_ref().map(|body| {
+        quote! {
+            /// [`sample`] for four samples at once, one per lane, each lane bit for bit what
+            /// `sample` gives for its sample. Returns the index of a non-positive pivot of any
+            /// lane's M.
+            pub fn sample_lanes(
+                #lanes_param,
+                q: &[F64x4; N],
+                qd: &[F64x4; N],
+                p: &Params,
+                h: &Hoisted,
+                qdd: &mut [F64x4; N],
+                out: &mut [F64x4; NC],
+            ) -> Result<(), usize> {
+                #body
+            }
+        }
+    });
     quote! {
         /// Mass matrix M(q) and generalised forces f(a_v, q, q̇): `M·q̈ = f`.
         pub fn mass_and_force(
@@ -729,6 +816,8 @@ fn functions(eq: &Equations, bodies: &Bodies) -> TokenStream {
             #sample
         }
 
+        #sample_lanes
+
         /// The tangent of every root function along `(dq, dqd, dp)`.
         pub fn root_tangent(
             #state_base
@@ -750,14 +839,33 @@ fn functions(eq: &Equations, bodies: &Bodies) -> TokenStream {
 }
 
 /// The model behind the runtime's `Dynamics` interface: the same for every model.
-fn dynamics_glue(eq: &Equations) -> TokenStream {
+fn dynamics_glue(eq: &Equations, lanes: bool) -> TokenStream {
     let BaseTokens {
         from_glue: base,
         state_from_glue: state_base,
         tangent_from_glue: tangent,
         root_tangent_from_glue: root_tangent_base,
+        lanes_from_glue,
         ..
     } = BaseTokens::of(eq);
+    let sample_lanes = lanes.then(|| {
+        quote! {
+            fn sample_lanes(&self, base: &crate::equations::lanes::BaseLanes, q: &[F64x4], qd: &[F64x4], qdd: &mut [F64x4], rows: &mut [f64]) -> Result<(), usize> {
+                let mut out = [F64x4::default(); NC];
+                sample_lanes(
+                    #lanes_from_glue,
+                    q.try_into().expect("n angles"),
+                    qd.try_into().expect("n rates"),
+                    &self.params,
+                    &self.hoisted,
+                    qdd.try_into().expect("n accelerations"),
+                    &mut out,
+                )?;
+                crate::equations::lanes::store_rows(&out, rows);
+                Ok(())
+            }
+        }
+    });
     let driven_fn = match eq.driven {
         Some(_) => quote! {
             fn driven(&self) -> bool {
@@ -904,6 +1012,7 @@ fn dynamics_glue(eq: &Equations) -> TokenStream {
                     out.try_into().expect("NC channels"),
                 )
             }
+            #sample_lanes
             fn root_tangent(&self, base: &crate::equations::dynamics::BaseInput, q: &[f64], qd: &[f64], direction: &crate::equations::dynamics::Direction<'_>, out: &mut [f64]) {
                 root_tangent(
                     #state_base

@@ -230,19 +230,10 @@ pub fn simulate(prepared: &Prepared, options: &SolverOptions) -> Result<Simulati
     const BLOCK: usize = 64;
     let mut rows = vec![0.0; BLOCK * nc];
     let mut columns: Vec<Vec<f64>> = (0..nc).map(|_| Vec::with_capacity(t.len())).collect();
-    let mut qdd = vec![0.0; n];
     for (times, states) in t.chunks(BLOCK).zip(trajectory.y.chunks(BLOCK * 2 * n)) {
-        let samples = states.chunks_exact(2 * n);
-        for ((&tk, y), row) in times
-            .iter()
-            .zip(samples)
-            .zip(rows.chunks_exact_mut(nc.max(1)))
-        {
-            let (q, qd) = y.split_at(n);
-            // q̈ and the channels from one generated function (as `solve::accelerations`, then
-            // `channels`, would give them)
-            solve::sample(dynamics, tk, &base(tk), q, qd, &mut qdd, &mut row[..nc])?;
-        }
+        // q̈ and the channels from one generated function, four samples at a time (as
+        // `solve::accelerations`, then `channels`, would give them)
+        solve::sample_rows(dynamics, times, &base, states, &mut rows)?;
         let block = &rows[..times.len() * nc];
         for (c, column) in columns.iter_mut().enumerate() {
             column.extend(block.chunks_exact(nc).map(|row| row[c]));

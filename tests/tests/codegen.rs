@@ -78,13 +78,21 @@ fn type_check(source: &str, n: usize) {
         env!("CARGO_MANIFEST_DIR"),
         "/../runtime/src/equations/dynamics.rs"
     ));
-    // the Cholesky solve the generated per-sample function calls, as the runtime has it
-    let cholesky = dynamics.with_file_name("cholesky.rs");
+    // the Cholesky solve the generated per-sample function calls, the sine and cosine and
+    // the lane values, as the runtime has them
+    let module = |name: &str| {
+        let path = dynamics.with_file_name(format!("{name}.rs"));
+        format!(
+            "    #[path = {:?}]\n    pub mod {name};\n",
+            path.canonicalize().unwrap()
+        )
+    };
     let lib = format!(
-        "pub mod equations {{\n    #[path = {:?}]\n    pub mod dynamics;\n    #[path = {:?}]\n    pub mod cholesky;\n}}\n\
+        "pub mod equations {{\n{}}}\n\
          #[allow(clippy::all, unused, missing_docs)]\npub mod model {{\n    include!(\"model.rs\");\n}}\n",
-        dynamics.canonicalize().unwrap(),
-        cholesky.canonicalize().unwrap()
+        ["dynamics", "cholesky", "lanes", "trig"]
+            .map(module)
+            .concat()
     );
     std::fs::write(dir.join("lib.rs"), lib).unwrap();
     let rustc = std::env::var("RUSTC").unwrap_or_else(|_| "rustc".to_string());

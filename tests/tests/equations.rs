@@ -545,3 +545,80 @@ fn sample_is_accelerations_then_channels() {
         }
     }
 }
+
+/// Four samples through `sample_lanes` are, lane by lane and bit for bit, what `sample` gives
+/// each of them, for every compiled model seat-driven and driven at T1 (so that a run alone
+/// and the same run in a sweep, whose samples fall into lanes alike, agree to the last bit).
+#[test]
+fn sample_lanes_is_sample_in_every_lane() {
+    use whiplash::equations::lanes::{BaseLanes, F64x4, LANES};
+    let mut rng = Lcg(23);
+    for case in cases() {
+        let d = case.compiled();
+        let (n, nc) = (case.n(), d.layout().channels.len());
+        for _ in 0..250 {
+            let samples: Vec<_> = (0..LANES)
+                .map(|_| random_case_state(&mut rng, &case))
+                .collect();
+            let lanes = |f: &dyn Fn(&(BaseInput, Vec<f64>, Vec<f64>)) -> &[f64]| -> Vec<F64x4> {
+                (0..n)
+                    .map(|i| F64x4(std::array::from_fn(|l| f(&samples[l])[i])))
+                    .collect()
+            };
+            let (q, qd) = (lanes(&|s| &s.1), lanes(&|s| &s.2));
+            let base = BaseLanes::new(std::array::from_fn(|l| samples[l].0));
+            let (mut qdd, mut rows) = (vec![F64x4::default(); n], vec![0.0; LANES * nc]);
+            d.sample_lanes(&base, &q, &qd, &mut qdd, &mut rows).unwrap();
+            for (l, (b, q, qd)) in samples.iter().enumerate() {
+                let (mut qdd1, mut out1) = (vec![0.0; n], vec![0.0; nc]);
+                d.sample(b, q, qd, &mut qdd1, &mut out1).unwrap();
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                let lane = |v: &[F64x4]| v.iter().map(|x| x.0[l].to_bits()).collect::<Vec<_>>();
+                assert_eq!(lane(&qdd), bits(&qdd1), "{}", case.model.name);
+                assert_eq!(
+                    bits(&rows[l * nc..(l + 1) * nc]),
+                    bits(&out1),
+                    "{}",
+                    case.model.name
+                );
+            }
+        }
+    }
+}
+
+/// The rows of a block of samples, four at a time and the rest one by one, are bit for bit
+/// those `solve::sample` gives sample by sample.
+#[test]
+fn sample_rows_are_the_samples_rows() {
+    let mut rng = Lcg(29);
+    for case in cases() {
+        let d = case.compiled();
+        let (n, nc) = (case.n(), d.layout().channels.len());
+        // 4·4 + 3 samples: whole groups of lanes and a remainder
+        let samples: Vec<_> = (0..19)
+            .map(|_| random_case_state(&mut rng, &case))
+            .collect();
+        let times: Vec<f64> = (0..samples.len()).map(|k| k as f64 * 1e-3).collect();
+        let states: Vec<f64> = samples
+            .iter()
+            .flat_map(|(_, q, qd)| q.iter().chain(qd).copied())
+            .collect();
+        let base = |t: f64| samples[(t * 1e3).round() as usize].0;
+        let mut rows = vec![f64::NAN; (samples.len() + 5) * nc];
+        whiplash::solve::sample_rows(&*d, &times, &base, &states, &mut rows).unwrap();
+        for (k, (b, q, qd)) in samples.iter().enumerate() {
+            let (mut qdd, mut row) = (vec![0.0; n], vec![0.0; nc]);
+            whiplash::solve::sample(&*d, times[k], b, q, qd, &mut qdd, &mut row).unwrap();
+            let got = &rows[k * nc..(k + 1) * nc];
+            assert!(
+                got.iter()
+                    .zip(&row)
+                    .all(|(a, b)| a.to_bits() == b.to_bits()),
+                "{}: sample {k}",
+                case.model.name
+            );
+        }
+        // past the block's samples, nothing written
+        assert!(rows[samples.len() * nc..].iter().all(|v| v.is_nan()));
+    }
+}

@@ -3,7 +3,10 @@
 //! A model is `M(q)·q̈ = f(b(t), q, q̇)` with n link angles q and the base input b
 //! ([`BaseInput`]): the seat's acceleration for the seat-driven equations, T1's motion for
 //! the equations driven at T1.
-//! Matrices are row-major slices of length n·n; nothing here allocates.
+//! Matrices are row-major slices of length n·n; nothing here allocates but the default
+//! `sample_lanes` (the interpreter's).
+
+use super::lanes::{BaseLanes, F64x4, LANES};
 
 /// Names and units of a model's coordinates, channels and root functions.
 #[derive(Clone, Debug, PartialEq)]
@@ -145,6 +148,35 @@ pub trait Dynamics: Send {
         qdd: &mut [f64],
         out: &mut [f64],
     ) -> Result<(), usize>;
+
+    /// [`Dynamics::sample`] for four samples at once, one per lane: their accelerations into
+    /// `qdd` and their channels into `rows` (four rows of every channel, row-major), every lane
+    /// bit for bit what `sample` gives for its sample. Returns a non-positive pivot's index if
+    /// any lane's M has one (then which sample is `sample`'s to tell). This default calls
+    /// `sample` lane by lane; the compiled models compute the four together.
+    fn sample_lanes(
+        &self,
+        base: &BaseLanes,
+        q: &[F64x4],
+        qd: &[F64x4],
+        qdd: &mut [F64x4],
+        rows: &mut [f64],
+    ) -> Result<(), usize> {
+        let n = q.len();
+        let nc = self.layout().channels.len();
+        let (mut q1, mut qd1, mut qdd1) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        for lane in 0..LANES {
+            for i in 0..n {
+                (q1[i], qd1[i]) = (q[i].0[lane], qd[i].0[lane]);
+            }
+            let row = &mut rows[lane * nc..(lane + 1) * nc];
+            self.sample(&base.lane(lane), &q1, &qd1, &mut qdd1, row)?;
+            for (value, lanes) in qdd1.iter().zip(qdd.iter_mut()) {
+                lanes.0[lane] = *value;
+            }
+        }
+        Ok(())
+    }
 
     /// Root functions: their sign changes mark kinks of the right-hand side.
     fn roots(&self, base: &BaseInput, q: &[f64], qd: &[f64], out: &mut [f64]);

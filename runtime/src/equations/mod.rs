@@ -4,9 +4,11 @@
 pub mod cholesky;
 pub mod dynamics;
 pub mod interpreted;
+pub mod lanes;
 pub mod prepare;
 pub mod registry;
 pub mod roles;
+pub mod trig;
 
 pub use dynamics::{BaseInput, ChannelInfo, Dynamics, Layout};
 pub use prepare::{Prepared, compiled_model};

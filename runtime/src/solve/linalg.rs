@@ -5,6 +5,7 @@
 use super::SolveError;
 use crate::equations::cholesky::{cholesky_solve, factor_and_solve};
 use crate::equations::dynamics::{BaseInput, Dynamics};
+use crate::equations::lanes::{BaseLanes, F64x4, LANES};
 
 /// Preallocated buffers for one model of n coordinates: mass matrix and its Cholesky factor,
 /// forces, accelerations and the two Jacobian blocks.
@@ -86,6 +87,61 @@ pub fn sample(
 ) -> Result<(), SolveError> {
     let result = dynamics.sample(base, q, qd, qdd, out);
     checked(result, t, qdd)
+}
+
+/// Every channel at each of the samples at `times` (s) into `rows` (row-major, the model's nc
+/// channels a sample, from its start), from `states` (q then q̇ of each sample, 2n values a
+/// sample) and the base input `base(t)`: four samples at a time through
+/// [`Dynamics::sample_lanes`], the rest one at a time through [`sample`], every row bit for
+/// bit what [`sample`] gives. A sample whose M is not positive definite or whose q̈ is not
+/// finite gives the first such sample's error, as [`sample`] gives it.
+pub fn sample_rows(
+    dynamics: &dyn Dynamics,
+    times: &[f64],
+    base: &dyn Fn(f64) -> BaseInput,
+    states: &[f64],
+    rows: &mut [f64],
+) -> Result<(), SolveError> {
+    let layout = dynamics.layout();
+    let (n, nc) = (layout.n(), layout.channels.len());
+    let rows = &mut rows[..times.len() * nc];
+    let states = &states[..times.len() * 2 * n];
+    let mut qdd = vec![0.0; n];
+    let (mut q4, mut qd4) = (vec![F64x4::default(); n], vec![F64x4::default(); n]);
+    let mut qdd4 = vec![F64x4::default(); n];
+    let whole = times.len() / LANES * LANES;
+    for k in (0..whole).step_by(LANES) {
+        let bases: [BaseInput; LANES] = std::array::from_fn(|l| base(times[k + l]));
+        for l in 0..LANES {
+            let y = &states[(k + l) * 2 * n..(k + l + 1) * 2 * n];
+            for i in 0..n {
+                (q4[i].0[l], qd4[i].0[l]) = (y[i], y[n + i]);
+            }
+        }
+        let group = &mut rows[k * nc..(k + LANES) * nc];
+        let solved = dynamics.sample_lanes(&BaseLanes::new(bases), &q4, &qd4, &mut qdd4, group);
+        if solved.is_err() || !qdd4.iter().all(|v| v.is_finite()) {
+            // which sample failed, and how, is the scalar function's to say
+            for (l, row) in group.chunks_exact_mut(nc.max(1)).enumerate() {
+                let (q, qd) = states[(k + l) * 2 * n..(k + l + 1) * 2 * n].split_at(n);
+                sample(
+                    dynamics,
+                    times[k + l],
+                    &bases[l],
+                    q,
+                    qd,
+                    &mut qdd,
+                    &mut row[..nc],
+                )?;
+            }
+        }
+    }
+    for k in whole..times.len() {
+        let (q, qd) = states[k * 2 * n..(k + 1) * 2 * n].split_at(n);
+        let row = &mut rows[k * nc..(k + 1) * nc];
+        sample(dynamics, times[k], &base(times[k]), q, qd, &mut qdd, row)?;
+    }
+    Ok(())
 }
 
 /// The error of accelerations `qdd` at time `t` (s) whose solve gave `result`.

@@ -32,7 +32,7 @@ mod linalg;
 mod options;
 mod system;
 
-pub use linalg::{Workspace, accelerations, sample, tangent_accelerations};
+pub use linalg::{Workspace, accelerations, sample, sample_rows, tangent_accelerations};
 pub use options::{
     Method, RootEvent, Sensitivity, SolverOptions, SolverStats, Trajectory, UnknownMethod,
 };
