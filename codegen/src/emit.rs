@@ -3,9 +3,9 @@
 //! Every node of the shared DAG that must be computed becomes one `let` binding, in
 //! increasing id order; constants and variables are inlined.  The emitted operations are
 //! exactly those of [`Graph::eval`] and the tape, so the generated code reproduces their
-//! results bit for bit, but for the sines and cosines: the emitted code calls `sin_cos`, `sin`
-//! and `cos` of its scope (the runtime's polynomial, within an ulp of the libm that
-//! [`Graph::eval`] and the tape call).
+//! results bit for bit; but [`emit_phases`] with [`Trig::Polynomial`] and [`emit_lane_phases`]
+//! take the sines and cosines by the functions `sin_cos`, `sin` and `cos` of the emitted code's
+//! scope (the runtime's polynomial, within an ulp of the libm [`Graph::eval`] and the tape call).
 //!
 //! Over lanes ([`emit_lane_phases`]) the same bindings hold four samples each: the values
 //! that depend on a per-sample variable are lane values (the runtime's `F64x4`, with the
@@ -26,7 +26,7 @@ use crate::expr::{Graph, Id, Node};
 /// `var_expr(id, name)` gives the expression of a variable; it is inserted at every use
 /// and must be a primary expression (a path, field access, index, call or parenthesised
 /// expression) of type `f64`.  When a sine and a cosine of the same argument are both
-/// needed they are bound together by `let (tN, tM) = sin_cos(x);`.
+/// needed they are bound together by `let (tN, tM) = x.sin_cos();`.
 ///
 /// Returns the statements and one expression per output: a `tN` ident, or an inline
 /// constant or variable expression.  Emit all the outputs of one scope in a single call
@@ -49,9 +49,18 @@ pub fn emit_block_with_prefix(
     var_expr: &dyn Fn(Id, &str) -> TokenStream,
     prefix: &str,
 ) -> (TokenStream, Vec<TokenStream>) {
-    emit_phases(graph, &[outputs], var_expr, prefix)
+    emit_phases(graph, &[outputs], var_expr, prefix, Trig::Libm)
         .pop()
         .expect("one phase")
+}
+
+/// How the emitted code takes sines and cosines.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Trig {
+    /// By `f64`'s methods (libm), as [`Graph::eval`] and the tape do: `x.sin_cos()`.
+    Libm,
+    /// By the functions of the emitted code's scope: `sin_cos(x)`, `sin(x)`, `cos(x)`.
+    Polynomial,
 }
 
 /// [`emit_block_with_prefix`] for outputs computed in phases in one scope, code of the
@@ -64,12 +73,14 @@ pub fn emit_phases(
     phases: &[&[Id]],
     var_expr: &dyn Fn(Id, &str) -> TokenStream,
     prefix: &str,
+    trig: Trig,
 ) -> Vec<(TokenStream, Vec<TokenStream>)> {
     let mut em = Emitter {
         graph,
         var_expr,
         names: HashMap::new(),
         lanes: None,
+        trig,
     };
     let mut counter = 0usize;
     phases
@@ -80,7 +91,8 @@ pub fn emit_phases(
 
 /// [`emit_phases`] over lanes of samples: a node is a lane value when it depends on a variable
 /// that `per_sample` says differs between samples (the state, the base input), and every
-/// output is one (`F64x4::splat(x)` when it is not); the parameters stay scalars.
+/// output is one (`F64x4::splat(x)` when it is not); the parameters stay scalars. The sines
+/// and cosines are [`Trig::Polynomial`]'s, which the runtime has over lanes.
 pub fn emit_lane_phases(
     graph: &Graph,
     phases: &[&[Id]],
@@ -103,6 +115,7 @@ pub fn emit_lane_phases(
         var_expr,
         names: HashMap::new(),
         lanes: Some(lanes),
+        trig: Trig::Polynomial,
     };
     let mut counter = 0usize;
     phases
@@ -145,8 +158,13 @@ fn emit_phase(
             is_live.get(other.index()).copied().unwrap_or(false)
         }) {
             let (si, ci) = (fresh(), fresh());
-            let x = em.operand(arg, Ctx::Typed);
-            lets.extend(quote! { let (#si, #ci) = sin_cos(#x); });
+            if em.trig == Trig::Libm {
+                let recv = em.operand(arg, Ctx::Receiver);
+                lets.extend(quote! { let (#si, #ci) = #recv.sin_cos(); });
+            } else {
+                let x = em.operand(arg, Ctx::Typed);
+                lets.extend(quote! { let (#si, #ci) = sin_cos(#x); });
+            }
             em.names.insert(s, si);
             em.names.insert(c, ci);
             continue;
@@ -191,6 +209,8 @@ struct Emitter<'a> {
     names: HashMap<Id, Ident>,
     /// Over lanes, whether each node (by index) is a lane value.
     lanes: Option<Vec<bool>>,
+    /// How sines and cosines are taken.
+    trig: Trig,
 }
 
 impl Emitter<'_> {
@@ -279,6 +299,14 @@ impl Emitter<'_> {
             Node::Neg(a) => {
                 let x = self.operand(a, Ctx::Receiver);
                 quote! { -#x }
+            }
+            Node::Sin(a) if self.trig == Trig::Libm => {
+                let x = recv(a);
+                quote! { #x.sin() }
+            }
+            Node::Cos(a) if self.trig == Trig::Libm => {
+                let x = recv(a);
+                quote! { #x.cos() }
             }
             Node::Sin(a) => {
                 let x = self.operand(a, Ctx::Typed);
@@ -620,7 +648,7 @@ mod tests {
         // one binding per computed node
         let lets = text.matches("let ").count();
         let ops = g.count_ops(&outs).total();
-        let pairs = text.matches("sin_cos(").count();
+        let pairs = text.matches("sin_cos()").count();
         assert_eq!(lets + pairs, ops);
     }
 
@@ -666,7 +694,7 @@ fn f() {
     let t0 = l * l;
     let t1 = m * t0;
     let t2 = q0 - q1;
-    let (t3, t4) = sin_cos(t2);
+    let (t3, t4) = t2.sin_cos();
     let t5 = t1 * t4;
     let t6 = -0.5 * t3;
     let t7 = t6 + 9.81;
@@ -679,6 +707,15 @@ fn f() {
         // a different prefix
         let (lets, _) = emit_block_with_prefix(&g, &[e0], &var, "mass_");
         assert!(lets.to_string().starts_with("let mass_0 = l * l ;"));
+        // the sines and cosines by the functions of the scope
+        let (lets, _) = emit_phases(&g, &[&[e0, e1], &[e3]], &var, "t", Trig::Polynomial)
+            .into_iter()
+            .next()
+            .unwrap();
+        assert!(
+            lets.to_string().contains("let (t3 , t4) = sin_cos (t2) ;"),
+            "{lets}"
+        );
     }
 
     #[test]
@@ -723,7 +760,7 @@ fn f() {
         let (lets, _) = emit_block(&g, &[s, r], &|_, _| unreachable!());
         let text = format_file(quote! { fn f() { #lets } }).unwrap();
         assert!(text.contains("let t0 = 1.0_f64 / 0.0_f64;"), "{text}");
-        assert!(text.contains("let t1 = sin(t0);"), "{text}");
+        assert!(text.contains("let t1 = t0.sin();"), "{text}");
         assert!(text.contains("let t2 = (-1.0_f64).sqrt();"), "{text}");
     }
 

@@ -1,7 +1,7 @@
 //! Rust source of a model's equations: one module per model, formatted, deterministic.
 
 use crate::derive::{Equations, derive, derive_driven};
-use crate::emit::{emit_block, emit_lane_phases, emit_phases, f64_literal, format_file};
+use crate::emit::{Trig, emit_block, emit_lane_phases, emit_phases, f64_literal, format_file};
 use crate::error::CodegenError;
 use crate::expr::{Id, OpCount};
 use crate::hoist::{Hoisting, hoist};
@@ -57,7 +57,8 @@ fn ident(name: &str) -> Ident {
 
 /// Generate the Rust module of `model`; `source_path` names its YAML in the header.
 pub fn generate(model: &Model, source_path: &str) -> Result<GeneratedModel, CodegenError> {
-    // the compiled models' sine and cosine, and the lane values of `sample_lanes`
+    // the sine and cosine of `sample` and `sample_lanes`, and the latter's lane values (the
+    // solver's functions take libm's, cheaper one value at a time)
     let imports = quote! {
         use crate::equations::lanes::{F64x4, if_nonneg, max};
         use crate::equations::trig::{cos, sin, sin_cos};
@@ -338,6 +339,7 @@ impl Emitter<'_> {
             &[mass_force, channels],
             &|id, _name| variable(self.eq, self.hoisting, id),
             "t",
+            Trig::Polynomial,
         );
         let n2 = self.eq.n * self.eq.n;
         let (first, second) = (&phases[0], &phases[1]);
@@ -802,7 +804,8 @@ fn functions(eq: &Equations, bodies: &Bodies) -> TokenStream {
         }
 
         /// One sample: q̈ = M⁻¹f into `qdd` and every channel into `out`, the numbers of
-        /// `mass_and_force`, the Cholesky solve and `channels`, from one set of shared values.
+        /// `mass_and_force`, the Cholesky solve and `channels`, from one set of shared values,
+        /// its sines and cosines the runtime's polynomial (`sample_lanes`'s in every lane).
         /// Returns the index of a non-positive pivot of M.
         pub fn sample(
             #base,

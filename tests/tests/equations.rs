@@ -515,8 +515,10 @@ fn tangents_match_finite_differences() {
     }
 }
 
-/// The per-sample function gives, bit for bit, what M and f, a Cholesky solve and the
-/// channels give separately, compiled and interpreted.
+/// The per-sample function gives what M and f, a Cholesky solve and the channels give
+/// separately: bit for bit interpreted, and compiled within what its sines and cosines (the
+/// polynomial's, where the solver's functions take libm's, an ulp apart) change once the
+/// solve for q̈ has amplified them by M's condition number (up to about 10⁴ at these states).
 #[test]
 fn sample_is_accelerations_then_channels() {
     let mut rng = Lcg(17);
@@ -524,7 +526,7 @@ fn sample_is_accelerations_then_channels() {
         let model = &case.model;
         let interpreted = case.interpreted();
         let d = case.compiled();
-        for dynamics in [&*d as &dyn Dynamics, &interpreted] {
+        for (dynamics, exact) in [(&*d as &dyn Dynamics, false), (&interpreted, true)] {
             let (n, nc) = (case.n(), dynamics.layout().channels.len());
             let mut work = whiplash::solve::Workspace::new(n);
             for _ in 0..20 {
@@ -539,8 +541,19 @@ fn sample_is_accelerations_then_channels() {
                 dynamics
                     .sample(a_v, &q, &qd, &mut sampled_qdd, &mut sampled)
                     .unwrap();
-                assert_eq!(sampled_qdd, qdd, "{}", model.name);
-                assert_eq!(sampled, channels, "{}", model.name);
+                if exact {
+                    assert_eq!(sampled_qdd, qdd, "{}", model.name);
+                    assert_eq!(sampled, channels, "{}", model.name);
+                }
+                let values = sampled_qdd.iter().zip(&qdd);
+                for (i, (a, b)) in values.chain(sampled.iter().zip(&channels)).enumerate() {
+                    let scale = a.abs().max(b.abs()).max(1.0);
+                    assert!(
+                        (a - b).abs() <= 1e-10 * scale,
+                        "{}: value {i}: {a} vs {b}",
+                        model.name
+                    );
+                }
             }
         }
     }

@@ -138,8 +138,11 @@ pub trait Dynamics: Send {
     fn channels(&self, base: &BaseInput, q: &[f64], qd: &[f64], qdd: &[f64], out: &mut [f64]);
 
     /// One sample: the accelerations q̈ = M⁻¹f (into `qdd`) and every channel (into `out`),
-    /// the same numbers as `mass_and_force`, a Cholesky solve and `channels`, from one set of
-    /// shared values. Returns the index of a non-positive pivot of M (then `out` is unset).
+    /// the numbers of `mass_and_force`, a Cholesky solve and `channels`, from one set of
+    /// shared values (a compiled model's with its polynomial sine and cosine,
+    /// [`crate::equations::trig`], where the solver's functions take libm's: the two agree
+    /// within an ulp's consequences). Returns the index of a non-positive pivot of M (then
+    /// `out` is unset).
     fn sample(
         &self,
         base: &BaseInput,
