@@ -573,12 +573,14 @@ fn sample_lanes_is_sample_in_every_lane() {
             let samples: Vec<_> = (0..LANES)
                 .map(|_| random_case_state(&mut rng, &case))
                 .collect();
-            let lanes = |f: &dyn Fn(&(BaseInput, Vec<f64>, Vec<f64>)) -> &[f64]| -> Vec<F64x4> {
+            // the angles or the rates of the four samples as lanes
+            let lanes = |rates: bool| -> Vec<F64x4> {
+                let of = |l: usize| if rates { &samples[l].2 } else { &samples[l].1 };
                 (0..n)
-                    .map(|i| F64x4(std::array::from_fn(|l| f(&samples[l])[i])))
+                    .map(|i| F64x4(std::array::from_fn(|l| of(l)[i])))
                     .collect()
             };
-            let (q, qd) = (lanes(&|s| &s.1), lanes(&|s| &s.2));
+            let (q, qd) = (lanes(false), lanes(true));
             let base = BaseLanes::new(std::array::from_fn(|l| samples[l].0));
             let (mut qdd, mut rows) = (vec![F64x4::default(); n], vec![0.0; LANES * nc]);
             d.sample_lanes(&base, &q, &qd, &mut qdd, &mut rows).unwrap();

@@ -278,10 +278,10 @@ mod tests {
                 x[k % LANES] = special[(k / 50) % special.len()];
             }
             let (s, c) = sin_cos(F64x4(x));
-            for i in 0..LANES {
-                let (ws, wc) = sin_cos(x[i]);
-                assert_eq!(s.0[i].to_bits(), ws.to_bits(), "sin {}", x[i]);
-                assert_eq!(c.0[i].to_bits(), wc.to_bits(), "cos {}", x[i]);
+            for (i, &x) in x.iter().enumerate() {
+                let (ws, wc) = sin_cos(x);
+                assert_eq!(s.0[i].to_bits(), ws.to_bits(), "sin {x}");
+                assert_eq!(c.0[i].to_bits(), wc.to_bits(), "cos {x}");
             }
         }
     }

@@ -1,6 +1,6 @@
-//! The sine and cosine of the compiled models: a polynomial with its own argument reduction,
-//! written so that four lanes of it ([`crate::equations::lanes::F64x4`]) vectorise and give,
-//! lane by lane, the scalar function's bits.
+//! The sine and cosine of the generated per-sample functions (`sample`, `sample_lanes`): a
+//! polynomial with its own argument reduction, written so that four lanes of it
+//! ([`crate::equations::lanes::F64x4`]) vectorise and give, lane by lane, the scalar bits.
 //!
 //! The argument is reduced by π/2 in the Cody–Waite manner: j = x·2/π rounded to the nearest
 //! integer (by adding 1.5·2⁵²), and r = x − j·π/2 as a head and a tail from π/2 in three parts
@@ -17,35 +17,35 @@
 //! where r is so small against j that its relative error could pass 2⁻⁶⁰ (|r| < |j|·2⁻⁵⁷,
 //! within about 2⁻⁵⁷·|j| of a multiple of π/2), both functions are libm's.
 
+use std::f64::consts::FRAC_2_PI;
 use std::ops::{Add, Mul, Sub};
 
 /// The largest |x| (rad) the polynomial's reduction takes: past it, libm's `sin_cos`.
 pub const REDUCTION_LIMIT: f64 = 1.0e6;
 
-const FRAC_2_PI: f64 = 6.366_197_723_675_813_824_33e-1;
 /// 1.5·2⁵²: adding it rounds a value below 2⁵¹ to an integer, held in the low mantissa bits.
-const TO_INT: f64 = 6_755_399_441_055_744.0;
+const TO_INT: f64 = 6755399441055744.0;
 /// π/2 in three parts: the first 33 bits, the next 33 bits, the rest (fdlibm's `pio2_1`,
 /// `pio2_2`, `pio2_2t`).
-const PIO2_1: f64 = 1.570_796_326_734_125_614_17;
-const PIO2_2: f64 = 6.077_100_506_303_965_976_60e-11;
-const PIO2_2T: f64 = 2.022_266_248_795_950_631_54e-21;
+const PIO2_1: f64 = 1.5707963267341256;
+const PIO2_2: f64 = 6.077100506303966e-11;
+const PIO2_2T: f64 = 2.0222662487959506e-21;
 /// 2⁻⁵⁷: below |j| times it, r is left to libm.
-const SMALL_R: f64 = 6.938_893_903_907_228e-18;
+const SMALL_R: f64 = 6.938893903907228e-18;
 
-const S1: f64 = -1.666_666_666_666_663_243_48e-1;
-const S2: f64 = 8.333_333_333_322_489_461_24e-3;
-const S3: f64 = -1.984_126_982_985_794_931_34e-4;
-const S4: f64 = 2.755_731_370_707_006_767_89e-6;
-const S5: f64 = -2.505_076_025_340_686_341_95e-8;
-const S6: f64 = 1.589_690_995_211_550_102_21e-10;
+const S1: f64 = -0.16666666666666632;
+const S2: f64 = 0.00833333333332249;
+const S3: f64 = -0.0001984126982985795;
+const S4: f64 = 2.7557313707070068e-6;
+const S5: f64 = -2.5050760253406863e-8;
+const S6: f64 = 1.58969099521155e-10;
 
-const C1: f64 = 4.166_666_666_666_660_190_37e-2;
-const C2: f64 = -1.388_888_888_887_410_957_49e-3;
-const C3: f64 = 2.480_158_728_947_672_941_78e-5;
-const C4: f64 = -2.755_731_435_139_066_330_35e-7;
-const C5: f64 = 2.087_572_321_298_174_827_90e-9;
-const C6: f64 = -1.135_964_755_778_819_482_65e-11;
+const C1: f64 = 0.0416666666666666;
+const C2: f64 = -0.001388888888887411;
+const C3: f64 = 2.480158728947673e-5;
+const C4: f64 = -2.7557314351390663e-7;
+const C5: f64 = 2.087572321298175e-9;
+const C6: f64 = -1.1359647557788195e-11;
 
 /// What the generated code takes sines and cosines of: one value, or four lanes of them
 /// ([`crate::equations::lanes::F64x4`]), each lane as the scalar function gives it.
@@ -187,7 +187,7 @@ mod tests {
     #[test]
     fn within_one_ulp_of_libm_densely_over_a_hundred_radians() {
         // 2·10⁶ arguments over [−100, 100], not on a grid libm could favour
-        let xs = (0..2_000_000).map(|i| -100.0 + (i as f64 + 0.318_309_886) * 1e-4);
+        let xs = (0..2_000_000).map(|i| -100.0 + (i as f64 + 0.377) * 1e-4);
         let (worst, differ, count) = largest_error(xs);
         assert!(worst <= 1, "{worst} ulps");
         // the polynomial is no libm call in disguise: it differs somewhere
