@@ -3,7 +3,13 @@
 //! Every node of the shared DAG that must be computed becomes one `let` binding, in
 //! increasing id order; constants and variables are inlined.  The emitted operations are
 //! exactly those of [`Graph::eval`] and the tape, so the generated code reproduces their
-//! results bit for bit.
+//! results bit for bit; but [`emit_phases`] with [`Trig::Polynomial`] and [`emit_lane_phases`]
+//! take the sines and cosines by the functions `sin_cos`, `sin` and `cos` of the emitted code's
+//! scope (the runtime's polynomial, within an ulp of the libm [`Graph::eval`] and the tape call).
+//!
+//! Over lanes ([`emit_lane_phases`]) the same bindings hold four samples each: the values
+//! that depend on a per-sample variable are lane values (the runtime's `F64x4`, with the
+//! arithmetic operators), a select is `if_nonneg(c, a, b)` and a maximum `max(a, b)`.
 
 use std::collections::HashMap;
 
@@ -43,9 +49,18 @@ pub fn emit_block_with_prefix(
     var_expr: &dyn Fn(Id, &str) -> TokenStream,
     prefix: &str,
 ) -> (TokenStream, Vec<TokenStream>) {
-    emit_phases(graph, &[outputs], var_expr, prefix)
+    emit_phases(graph, &[outputs], var_expr, prefix, Trig::Libm)
         .pop()
         .expect("one phase")
+}
+
+/// How the emitted code takes sines and cosines.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Trig {
+    /// By `f64`'s methods (libm), as [`Graph::eval`] and the tape do: `x.sin_cos()`.
+    Libm,
+    /// By the functions of the emitted code's scope: `sin_cos(x)`, `sin(x)`, `cos(x)`.
+    Polynomial,
 }
 
 /// [`emit_block_with_prefix`] for outputs computed in phases in one scope, code of the
@@ -58,11 +73,49 @@ pub fn emit_phases(
     phases: &[&[Id]],
     var_expr: &dyn Fn(Id, &str) -> TokenStream,
     prefix: &str,
+    trig: Trig,
 ) -> Vec<(TokenStream, Vec<TokenStream>)> {
     let mut em = Emitter {
         graph,
         var_expr,
         names: HashMap::new(),
+        lanes: None,
+        trig,
+    };
+    let mut counter = 0usize;
+    phases
+        .iter()
+        .map(|outputs| emit_phase(&mut em, outputs, prefix, &mut counter))
+        .collect()
+}
+
+/// [`emit_phases`] over lanes of samples: a node is a lane value when it depends on a variable
+/// that `per_sample` says differs between samples (the state, the base input), and every
+/// output is one (`F64x4::splat(x)` when it is not); the parameters stay scalars. The sines
+/// and cosines are [`Trig::Polynomial`]'s, which the runtime has over lanes.
+pub fn emit_lane_phases(
+    graph: &Graph,
+    phases: &[&[Id]],
+    var_expr: &dyn Fn(Id, &str) -> TokenStream,
+    per_sample: &dyn Fn(Id) -> bool,
+    prefix: &str,
+) -> Vec<(TokenStream, Vec<TokenStream>)> {
+    let all: Vec<Id> = phases.iter().flat_map(|p| p.iter().copied()).collect();
+    // every reachable node, the negations the emitted code subtracts instead of binding too
+    let reached = graph.reachable(&all);
+    let mut lanes = vec![false; reached.last().map_or(0, |l| l.index() + 1)];
+    for &n in &reached {
+        lanes[n.index()] = match graph.node(n) {
+            Node::Var(_) => per_sample(n),
+            node => node.children().any(|c| lanes[c.index()]),
+        };
+    }
+    let mut em = Emitter {
+        graph,
+        var_expr,
+        names: HashMap::new(),
+        lanes: Some(lanes),
+        trig: Trig::Polynomial,
     };
     let mut counter = 0usize;
     phases
@@ -105,8 +158,13 @@ fn emit_phase(
             is_live.get(other.index()).copied().unwrap_or(false)
         }) {
             let (si, ci) = (fresh(), fresh());
-            let recv = em.operand(arg, Ctx::Receiver);
-            lets.extend(quote! { let (#si, #ci) = #recv.sin_cos(); });
+            if em.trig == Trig::Libm {
+                let recv = em.operand(arg, Ctx::Receiver);
+                lets.extend(quote! { let (#si, #ci) = #recv.sin_cos(); });
+            } else {
+                let x = em.operand(arg, Ctx::Typed);
+                lets.extend(quote! { let (#si, #ci) = sin_cos(#x); });
+            }
             em.names.insert(s, si);
             em.names.insert(c, ci);
             continue;
@@ -118,9 +176,16 @@ fn emit_phase(
     }
     let outs = outputs
         .iter()
-        .map(|&o| match graph.node(o) {
-            Node::Const(bits) => f64_literal(f64::from_bits(bits)),
-            _ => em.operand(o, Ctx::Plain),
+        .map(|&o| {
+            let value = match graph.node(o) {
+                Node::Const(bits) => f64_literal(f64::from_bits(bits)),
+                _ => em.operand(o, Ctx::Plain),
+            };
+            if em.lanes.is_some() && !em.is_lane(o) {
+                quote! { F64x4::splat(#value) }
+            } else {
+                value
+            }
         })
         .collect();
     (lets, outs)
@@ -142,9 +207,20 @@ struct Emitter<'a> {
     graph: &'a Graph,
     var_expr: &'a dyn Fn(Id, &str) -> TokenStream,
     names: HashMap<Id, Ident>,
+    /// Over lanes, whether each node (by index) is a lane value.
+    lanes: Option<Vec<bool>>,
+    /// How sines and cosines are taken.
+    trig: Trig,
 }
 
 impl Emitter<'_> {
+    /// Whether node `id` is a lane value (never, but over lanes).
+    fn is_lane(&self, id: Id) -> bool {
+        self.lanes
+            .as_ref()
+            .is_some_and(|l| l.get(id.index()).copied().unwrap_or(false))
+    }
+
     fn operand(&self, id: Id, ctx: Ctx) -> TokenStream {
         if let Some(ident) = self.names.get(&id) {
             return quote! { #ident };
@@ -224,13 +300,21 @@ impl Emitter<'_> {
                 let x = self.operand(a, Ctx::Receiver);
                 quote! { -#x }
             }
-            Node::Sin(a) => {
+            Node::Sin(a) if self.trig == Trig::Libm => {
                 let x = recv(a);
                 quote! { #x.sin() }
             }
-            Node::Cos(a) => {
+            Node::Cos(a) if self.trig == Trig::Libm => {
                 let x = recv(a);
                 quote! { #x.cos() }
+            }
+            Node::Sin(a) => {
+                let x = self.operand(a, Ctx::Typed);
+                quote! { sin(#x) }
+            }
+            Node::Cos(a) => {
+                let x = self.operand(a, Ctx::Typed);
+                quote! { cos(#x) }
             }
             Node::Sqrt(a) => {
                 let x = recv(a);
@@ -249,6 +333,18 @@ impl Emitter<'_> {
                 }
                 exp.append(Literal::u32_unsuffixed(k.unsigned_abs()));
                 quote! { #x.powi(#exp) }
+            }
+            Node::Select { cond, nonneg, neg } if self.is_lane(n) => {
+                let c = self.operand(cond, Ctx::Typed);
+                let (p, q) = (
+                    self.operand(nonneg, Ctx::Typed),
+                    self.operand(neg, Ctx::Typed),
+                );
+                quote! { if_nonneg(#c, #p, #q) }
+            }
+            Node::Max(a, b) if self.is_lane(n) => {
+                let (x, y) = (self.operand(a, Ctx::Typed), self.operand(b, Ctx::Typed));
+                quote! { max(#x, #y) }
             }
             Node::Select { cond, nonneg, neg } => {
                 let c = self.operand(cond, Ctx::Plain);
@@ -386,6 +482,23 @@ mod tests {
                 Val::F(x[i])
             }
             Expr::Paren(p) => eval_expr(&p.expr, env, x),
+            // the sines and cosines of the emitted code's scope, here libm's
+            Expr::Call(c) => {
+                let Expr::Path(f) = &*c.func else {
+                    panic!("unexpected callee")
+                };
+                let args: Vec<f64> = c.args.iter().map(|a| eval_expr(a, env, x).f()).collect();
+                let name = f.path.get_ident().expect("a function's name").to_string();
+                match (name.as_str(), &args[..]) {
+                    ("sin", [v]) => Val::F(v.sin()),
+                    ("cos", [v]) => Val::F(v.cos()),
+                    ("sin_cos", [v]) => {
+                        let (s, c) = v.sin_cos();
+                        Val::Pair(s, c)
+                    }
+                    (name, _) => panic!("unexpected function {name}"),
+                }
+            }
             Expr::Unary(u) => match u.op {
                 UnOp::Neg(_) => Val::F(-eval_expr(&u.expr, env, x).f()),
                 _ => panic!("unexpected unary operator"),
@@ -594,6 +707,15 @@ fn f() {
         // a different prefix
         let (lets, _) = emit_block_with_prefix(&g, &[e0], &var, "mass_");
         assert!(lets.to_string().starts_with("let mass_0 = l * l ;"));
+        // the sines and cosines by the functions of the scope
+        let (lets, _) = emit_phases(&g, &[&[e0, e1], &[e3]], &var, "t", Trig::Polynomial)
+            .into_iter()
+            .next()
+            .unwrap();
+        assert!(
+            lets.to_string().contains("let (t3 , t4) = sin_cos (t2) ;"),
+            "{lets}"
+        );
     }
 
     #[test]

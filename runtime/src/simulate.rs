@@ -451,19 +451,10 @@ fn simulate_keeping(
         keep[c] = true;
     }
     let mut fill = Fill::keeping(keep, t.len());
-    let mut qdd = vec![0.0; n];
     for (times, states) in t.chunks(BLOCK).zip(trajectory.y.chunks(BLOCK * 2 * n)) {
-        let samples = states.chunks_exact(2 * n);
-        for ((&tk, y), row) in times
-            .iter()
-            .zip(samples)
-            .zip(rows.chunks_exact_mut(nc.max(1)))
-        {
-            let (q, qd) = y.split_at(n);
-            // q̈ and the channels from one generated function (as `solve::accelerations`, then
-            // `channels`, would give them)
-            solve::sample(dynamics, tk, &base(tk), q, qd, &mut qdd, &mut row[..nc])?;
-        }
+        // q̈ and the channels from one generated function, four samples at a time (as
+        // `solve::accelerations`, then `channels`, would give them)
+        solve::sample_rows(dynamics, times, &base, states, &mut rows)?;
         // the extremes and the finiteness check in the same pass
         fill.take(&rows[..times.len() * nc], nc);
     }

@@ -515,8 +515,10 @@ fn tangents_match_finite_differences() {
     }
 }
 
-/// The per-sample function gives, bit for bit, what M and f, a Cholesky solve and the
-/// channels give separately, compiled and interpreted.
+/// The per-sample function gives what M and f, a Cholesky solve and the channels give
+/// separately: bit for bit interpreted, and compiled within what its sines and cosines (the
+/// polynomial's, where the solver's functions take libm's, an ulp apart) change once the
+/// solve for q̈ has amplified them by M's condition number (up to about 10⁴ at these states).
 #[test]
 fn sample_is_accelerations_then_channels() {
     let mut rng = Lcg(17);
@@ -524,7 +526,7 @@ fn sample_is_accelerations_then_channels() {
         let model = &case.model;
         let interpreted = case.interpreted();
         let d = case.compiled();
-        for dynamics in [&*d as &dyn Dynamics, &interpreted] {
+        for (dynamics, exact) in [(&*d as &dyn Dynamics, false), (&interpreted, true)] {
             let (n, nc) = (case.n(), dynamics.layout().channels.len());
             let mut work = whiplash::solve::Workspace::new(n);
             for _ in 0..20 {
@@ -539,9 +541,99 @@ fn sample_is_accelerations_then_channels() {
                 dynamics
                     .sample(a_v, &q, &qd, &mut sampled_qdd, &mut sampled)
                     .unwrap();
-                assert_eq!(sampled_qdd, qdd, "{}", model.name);
-                assert_eq!(sampled, channels, "{}", model.name);
+                if exact {
+                    assert_eq!(sampled_qdd, qdd, "{}", model.name);
+                    assert_eq!(sampled, channels, "{}", model.name);
+                }
+                let values = sampled_qdd.iter().zip(&qdd);
+                for (i, (a, b)) in values.chain(sampled.iter().zip(&channels)).enumerate() {
+                    let scale = a.abs().max(b.abs()).max(1.0);
+                    assert!(
+                        (a - b).abs() <= 1e-10 * scale,
+                        "{}: value {i}: {a} vs {b}",
+                        model.name
+                    );
+                }
             }
         }
+    }
+}
+
+/// Four samples through `sample_lanes` are, lane by lane and bit for bit, what `sample` gives
+/// each of them, for every compiled model seat-driven and driven at T1 (so that a run alone
+/// and the same run in a sweep, whose samples fall into lanes alike, agree to the last bit).
+#[test]
+fn sample_lanes_is_sample_in_every_lane() {
+    use whiplash::equations::lanes::{BaseLanes, F64x4, LANES};
+    let mut rng = Lcg(23);
+    for case in cases() {
+        let d = case.compiled();
+        let (n, nc) = (case.n(), d.layout().channels.len());
+        for _ in 0..250 {
+            let samples: Vec<_> = (0..LANES)
+                .map(|_| random_case_state(&mut rng, &case))
+                .collect();
+            // the angles or the rates of the four samples as lanes
+            let lanes = |rates: bool| -> Vec<F64x4> {
+                let of = |l: usize| if rates { &samples[l].2 } else { &samples[l].1 };
+                (0..n)
+                    .map(|i| F64x4(std::array::from_fn(|l| of(l)[i])))
+                    .collect()
+            };
+            let (q, qd) = (lanes(false), lanes(true));
+            let base = BaseLanes::new(std::array::from_fn(|l| samples[l].0));
+            let (mut qdd, mut rows) = (vec![F64x4::default(); n], vec![0.0; LANES * nc]);
+            d.sample_lanes(&base, &q, &qd, &mut qdd, &mut rows).unwrap();
+            for (l, (b, q, qd)) in samples.iter().enumerate() {
+                let (mut qdd1, mut out1) = (vec![0.0; n], vec![0.0; nc]);
+                d.sample(b, q, qd, &mut qdd1, &mut out1).unwrap();
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                let lane = |v: &[F64x4]| v.iter().map(|x| x.0[l].to_bits()).collect::<Vec<_>>();
+                assert_eq!(lane(&qdd), bits(&qdd1), "{}", case.model.name);
+                assert_eq!(
+                    bits(&rows[l * nc..(l + 1) * nc]),
+                    bits(&out1),
+                    "{}",
+                    case.model.name
+                );
+            }
+        }
+    }
+}
+
+/// The rows of a block of samples, four at a time and the rest one by one, are bit for bit
+/// those `solve::sample` gives sample by sample.
+#[test]
+fn sample_rows_are_the_samples_rows() {
+    let mut rng = Lcg(29);
+    for case in cases() {
+        let d = case.compiled();
+        let (n, nc) = (case.n(), d.layout().channels.len());
+        // 4·4 + 3 samples: whole groups of lanes and a remainder
+        let samples: Vec<_> = (0..19)
+            .map(|_| random_case_state(&mut rng, &case))
+            .collect();
+        let times: Vec<f64> = (0..samples.len()).map(|k| k as f64 * 1e-3).collect();
+        let states: Vec<f64> = samples
+            .iter()
+            .flat_map(|(_, q, qd)| q.iter().chain(qd).copied())
+            .collect();
+        let base = |t: f64| samples[(t * 1e3).round() as usize].0;
+        let mut rows = vec![f64::NAN; (samples.len() + 5) * nc];
+        whiplash::solve::sample_rows(&*d, &times, &base, &states, &mut rows).unwrap();
+        for (k, (b, q, qd)) in samples.iter().enumerate() {
+            let (mut qdd, mut row) = (vec![0.0; n], vec![0.0; nc]);
+            whiplash::solve::sample(&*d, times[k], b, q, qd, &mut qdd, &mut row).unwrap();
+            let got = &rows[k * nc..(k + 1) * nc];
+            assert!(
+                got.iter()
+                    .zip(&row)
+                    .all(|(a, b)| a.to_bits() == b.to_bits()),
+                "{}: sample {k}",
+                case.model.name
+            );
+        }
+        // past the block's samples, nothing written
+        assert!(rows[samples.len() * nc..].iter().all(|v| v.is_nan()));
     }
 }
