@@ -497,7 +497,7 @@ fn simulate_keeping(
         .map(|event| {
             options
                 .restart_at_roots
-                .then(|| at_crossing(prepared, options, &t, &trajectory, event.t, &breakpoints))
+                .then(|| at_crossing(dynamics, &base, &t, &trajectory, event.t))
                 .transpose()
         })
         .collect::<Result<Vec<_>, RunError>>()?;
@@ -517,31 +517,20 @@ fn simulate_keeping(
     })
 }
 
-/// Every channel at the root crossing at `at` (s): the state integrated on from the last sample
-/// before it (within a sample, under the same options), then the channels there.
+/// Every channel at the root crossing at `at` (s): the state carried on from the last sample
+/// before it by [`solve::state_ahead`] (within a sample, where the equations are smooth up to
+/// the crossing), then the channels there.
 fn at_crossing(
-    prepared: &Prepared,
-    options: &SolverOptions,
+    dynamics: &dyn crate::equations::Dynamics,
+    base: &dyn Fn(f64) -> BaseInput,
     t: &[f64],
     trajectory: &solve::Trajectory,
     at: f64,
-    breakpoints: &[f64],
 ) -> Result<Vec<f64>, RunError> {
-    let dynamics = &*prepared.dynamics;
     let (n, nc) = (dynamics.layout().n(), dynamics.layout().channels.len());
-    let drive = Drive::of(&prepared.model);
-    let base = |t: f64| drive.at(t);
     let k = t.iter().rposition(|&tk| tk < at).unwrap_or(0);
     let y = if t[k] < at {
-        let on = solve::integrate(
-            dynamics,
-            &base,
-            breakpoints,
-            trajectory.sample(k),
-            &[t[k], at],
-            options,
-        )?;
-        on.sample(1).to_vec()
+        solve::state_ahead(dynamics, base, t[k], trajectory.sample(k), at)?
     } else {
         trajectory.sample(k).to_vec()
     };
@@ -800,6 +789,129 @@ mod tests {
         assert_opt_close(s, Some(0.01025));
         assert_eq!(e, None);
         assert_eq!(contact_interval(&[], &[]), (None, None));
+    }
+
+    /// The channels at each root crossing, carried on from the sample before by a Taylor step
+    /// ([`solve::state_ahead`]), against a second solve from the same sample (the way the
+    /// crossings were taken before): from a sample of an rtol 1e-10 run, the step alone, within
+    /// 1e-6 of each channel's range of the solve at rtol 1e-12 (a run's crossings err 2e-5); in a run at the default
+    /// tolerances, as close to the tight values as the second solve was.
+    #[test]
+    fn the_channels_at_a_crossing_are_those_of_a_second_solve() {
+        let tight = SolverOptions {
+            rtol: 1e-10,
+            atol: 1e-12,
+            ..SolverOptions::default()
+        };
+        let tighter = SolverOptions {
+            rtol: 1e-12,
+            atol: 1e-14,
+            ..SolverOptions::default()
+        };
+        let cases = [("default", None), ("far head restraint", Some(0.16))];
+        for (name, backset) in cases {
+            let mut model = default_model();
+            if let Some(backset) = backset {
+                model
+                    .set_parameter("head_restraint.backset", backset)
+                    .unwrap();
+            }
+            let prepared = Prepared::new(model, true).unwrap();
+            let dynamics = &*prepared.dynamics;
+            let n = dynamics.layout().n();
+            let drive = Drive::of(&prepared.model);
+            let base = |t: f64| drive.at(t);
+            let stops = breakpoints(&prepared.model);
+            let y0 = initial_state(&prepared.model);
+            let grid = sample_grid(
+                prepared.model.scenario.duration,
+                prepared.model.scenario.sample_rate,
+            );
+            let channels = |at: f64, y: &[f64]| {
+                let (mut qdd, mut out) =
+                    (vec![0.0; n], vec![0.0; dynamics.layout().channels.len()]);
+                solve::sample(
+                    dynamics,
+                    at,
+                    &base(at),
+                    &y[..n],
+                    &y[n..],
+                    &mut qdd,
+                    &mut out,
+                )
+                .unwrap();
+                out
+            };
+            let by_solve = |trajectory: &solve::Trajectory, at: f64, options: &SolverOptions| {
+                let k = grid.iter().rposition(|&tk| tk < at).unwrap();
+                let on = solve::integrate(
+                    dynamics,
+                    &base,
+                    &stops,
+                    trajectory.sample(k),
+                    &[grid[k], at],
+                    options,
+                )
+                .unwrap();
+                channels(at, on.sample(1))
+            };
+            let by_taylor = |trajectory: &solve::Trajectory, at: f64| {
+                let k = grid.iter().rposition(|&tk| tk < at).unwrap();
+                channels(
+                    at,
+                    &solve::state_ahead(dynamics, &base, grid[k], trajectory.sample(k), at)
+                        .unwrap(),
+                )
+            };
+            let run = simulate(&prepared, &SolverOptions::default()).unwrap();
+            let reference = simulate(&prepared, &tight).unwrap();
+            let default = solve::integrate(
+                dynamics,
+                &base,
+                &stops,
+                &y0,
+                &grid,
+                &SolverOptions::default(),
+            )
+            .unwrap();
+            let precise = solve::integrate(dynamics, &base, &stops, &y0, &grid, &tight).unwrap();
+            assert!(
+                reference.events.len() >= 4,
+                "{name}: {} crossings",
+                reference.events.len()
+            );
+            assert_eq!(run.events.len(), reference.events.len(), "{name}");
+            let range: Vec<f64> = reference
+                .columns
+                .iter()
+                .map(|column| column.iter().fold(1e-300_f64, |m, v| m.max(v.abs())))
+                .collect();
+            let flag: Vec<bool> = reference.channels.iter().map(|c| c.is_flag()).collect();
+            let worst = |a: &[f64], b: &[f64]| {
+                (0..a.len())
+                    .filter(|&c| !flag[c])
+                    .map(|c| (a[c] - b[c]).abs() / range[c])
+                    .fold(0.0_f64, f64::max)
+            };
+            let (mut step, mut taylor, mut second) = (0.0_f64, 0.0_f64, 0.0_f64);
+            for (event, got) in reference.events.iter().zip(&run.instants) {
+                let want = by_solve(&precise, event.t, &tighter);
+                step = step.max(worst(&by_taylor(&precise, event.t), &want));
+                taylor = taylor.max(worst(got.as_ref().unwrap(), &want));
+                second = second.max(worst(
+                    &by_solve(&default, event.t, &SolverOptions::default()),
+                    &want,
+                ));
+            }
+            eprintln!(
+                "{name}: the step {step:.1e}; in a run the Taylor step {taylor:.2e}, the second solve {second:.2e}"
+            );
+            assert!(step < 1e-6, "{name}: the step alone {step:e}");
+            assert!(
+                taylor <= 1.1 * second + 1e-9,
+                "{name}: {taylor:e} against {second:e}"
+            );
+        }
     }
 
     fn default_model() -> whiplash_spec::Model {

@@ -103,3 +103,42 @@ pub fn integrate_with_sensitivities(
 
 #[cfg(test)]
 mod tests;
+
+/// The state at `at` (s), a moment less than an output interval after the state `y` = (q, q̇)
+/// at `t` (s) with no kink of the equations between them: q's Taylor polynomial to third order
+/// and q̇'s to second, from q̈ and q⃛ at `t` (q⃛ from the generated force tangent along the
+/// motion, as a restart takes it). Over a sample interval h its error is of order h⁴·q⁽⁴⁾ in q
+/// and h³·q⁽⁴⁾ in q̇, below the solver's own; it spares a solve.
+pub fn state_ahead(
+    dynamics: &dyn Dynamics,
+    base: &dyn Fn(f64) -> BaseInput,
+    t: f64,
+    y: &[f64],
+    at: f64,
+) -> Result<Vec<f64>, SolveError> {
+    let n = dynamics.layout().n();
+    let system = system::System::new(dynamics, base, &[], false, y);
+    let mut ydot = vec![0.0; 2 * n];
+    system.rhs(y, t, &mut ydot);
+    let mut jerk = vec![0.0; n];
+    let s = at - t;
+    let zero_params = vec![0.0; dynamics.layout().parameters.len()];
+    let dt = 1e-7 * (t.abs() + s);
+    system.acceleration_rate(y, &ydot[n..], t, dt, &zero_params, &mut jerk);
+    if let Some(fault) = system.take_fault() {
+        return Err(fault);
+    }
+    let mut ahead = vec![0.0; 2 * n];
+    for i in 0..n {
+        let (q, qd, qdd, qddd) = (y[i], y[n + i], ydot[n + i], jerk[i]);
+        ahead[i] = q + s * (qd + s * (qdd / 2.0 + s * qddd / 6.0));
+        ahead[n + i] = qd + s * (qdd + s * qddd / 2.0);
+    }
+    if ahead.iter().any(|v| !v.is_finite()) {
+        return Err(SolveError::NonFinite {
+            t: at,
+            what: "state",
+        });
+    }
+    Ok(ahead)
+}
