@@ -24,6 +24,7 @@ pub mod present;
 pub mod request;
 pub mod scenario;
 pub mod sensitivity;
+pub mod serve;
 pub mod signal;
 pub mod simulate;
 pub mod solve;

@@ -108,6 +108,20 @@ enum Command {
     /// Rate a model against a dataset of volunteers' tests (data/<name>/manifest.yaml).
     Biofidelity(Box<BiofidelityArgs>),
     // --- end biofidelity ---
+    // --- serve ---
+    /// Serve the explorer page and the JSON API on a local web server (writes no files).
+    Serve {
+        /// The port to listen on; 0 picks a free one.
+        #[arg(long, default_value_t = 8080)]
+        port: u16,
+        /// The address to listen on; only this machine reaches 127.0.0.1.
+        #[arg(long, default_value = "127.0.0.1")]
+        host: String,
+        /// The model a request runs when it names none: a compiled model's name or a YAML file.
+        #[arg(long, default_value = DEFAULT_MODEL)]
+        model: String,
+    },
+    // --- end serve ---
 }
 
 /// The model and the scenario changes applied to it, shared by `simulate`, `sweep`,
@@ -413,6 +427,17 @@ fn run() -> Result<ExitCode> {
                     p.dimension
                 );
             }
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Serve { port, host, model } => {
+            let server = whiplash::serve::Server::bind(&host, port, Some(&model))
+                .map_err(|e| anyhow::anyhow!(command::chain(&e)))?;
+            println!(
+                "whiplash serve: {} (model {model}); Ctrl+C stops it",
+                server.url()
+            );
+            std::io::Write::flush(&mut std::io::stdout())?;
+            server.run(whiplash::serve::WORKERS);
             Ok(ExitCode::SUCCESS)
         }
         Command::Eom { model } => {

@@ -6,7 +6,7 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
 /// The top-level modules of `runtime/src`, from the bottom up: each may import those before it.
-const LAYERS: [&str; 17] = [
+const LAYERS: [&str; 18] = [
     "base",
     "error",
     "equations",
@@ -24,6 +24,7 @@ const LAYERS: [&str; 17] = [
     "present",
     "request",
     "command",
+    "serve",
 ];
 
 fn runtime_src() -> PathBuf {

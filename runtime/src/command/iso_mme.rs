@@ -18,14 +18,13 @@ pub struct IsoMmeOutcome {
     pub channels: usize,
 }
 
-/// Write the run `simulation` of `model` as the ISO-MME test [`TEST_NAME`] into `dir`: ISO
-/// codes and units, J211 signs, each code carrying the CFC class its product channel was
-/// filtered with.
-pub fn export(
-    dir: &Path,
+/// The curves of the run `simulation` of `model` as the ISO-MME test writes them, and its
+/// title: ISO codes and units, J211 signs, each code carrying the CFC class its product
+/// channel was filtered with.
+fn curves(
     model: &Model,
     simulation: &Simulation,
-) -> Result<IsoMmeOutcome, CommandError> {
+) -> Result<(Vec<(measured::IsoChannel, measured::Curve)>, String), CommandError> {
     let channels: Vec<_> = measured::iso_channels(model)
         .into_iter()
         .map(|c| {
@@ -37,11 +36,32 @@ pub fn export(
         })
         .collect();
     let curves = measured::simulation_curves(simulation, &channels)?;
-    let title = format!("whiplash {} model", model.name);
+    Ok((curves, format!("whiplash {} model", model.name)))
+}
+
+/// Write the run `simulation` of `model` as the ISO-MME test [`TEST_NAME`] into `dir`: ISO
+/// codes and units, J211 signs, each code carrying the CFC class its product channel was
+/// filtered with.
+pub fn export(
+    dir: &Path,
+    model: &Model,
+    simulation: &Simulation,
+) -> Result<IsoMmeOutcome, CommandError> {
+    let (curves, title) = curves(model, simulation)?;
     let path = measured::write_iso_mme(dir, TEST_NAME, &curves, &title)
         .within(|| format!("writing the ISO-MME test to {}", dir.display()))?;
     Ok(IsoMmeOutcome {
         path,
         channels: curves.len(),
     })
+}
+
+/// The files [`export`] writes, each with its path inside `dir` and its text, made in
+/// memory (`whiplash serve`'s download).
+pub fn files(
+    model: &Model,
+    simulation: &Simulation,
+) -> Result<Vec<(String, String)>, CommandError> {
+    let (curves, title) = curves(model, simulation)?;
+    Ok(measured::iso_mme_files(TEST_NAME, &curves, &title)?)
 }

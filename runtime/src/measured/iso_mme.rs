@@ -499,18 +499,17 @@ fn channel_frequency_class(code: &str) -> String {
     }
 }
 
-/// Write `curves` (each in SI units with the product's signs, as
-/// [`super::simulation_curves`] gives them) as the ISO-MME test `test_name` in `dir` (created
-/// if missing): `<test_name>.mme`, titled `title`, `Channel/<test_name>.chn` and one data
-/// file per channel, `Channel/<test_name>.001` on, each value `sign · value / scale` in the
-/// channel's unit. Every file is renamed into place only when all are complete. Returns the
-/// `.mme` file.
-pub fn write_iso_mme(
-    dir: &Path,
+/// The files of `curves` (each in SI units with the product's signs, as
+/// [`super::simulation_curves`] gives them) as the ISO-MME test `test_name`, each with its
+/// path inside the test's folder: `<test_name>.mme`, titled `title`,
+/// `Channel/<test_name>.chn` and one data file per channel, `Channel/<test_name>.001` on,
+/// each value `sign · value / scale` in the channel's unit. [`write_iso_mme`] writes them;
+/// `whiplash serve` packs them into a download.
+pub fn iso_mme_files(
     test_name: &str,
     curves: &[(IsoChannel, Curve)],
     title: &str,
-) -> Result<PathBuf, MeasuredError> {
+) -> Result<Vec<(String, String)>, MeasuredError> {
     let name_ok = !test_name.is_empty()
         && test_name
             .bytes()
@@ -548,19 +547,36 @@ pub fn write_iso_mme(
         line(&mut chn, &format!("Name of channel {:03}", k + 1), &listed);
     }
 
+    let mut files_in = vec![
+        (format!("{test_name}.mme"), mme),
+        (format!("Channel/{test_name}.chn"), chn),
+    ];
+    for (k, text) in files.into_iter().enumerate() {
+        files_in.push((format!("Channel/{test_name}.{:03}", k + 1), text));
+    }
+    Ok(files_in)
+}
+
+/// Write `curves` as the ISO-MME test `test_name` in `dir` (created if missing), the files of
+/// [`iso_mme_files`]. Every file is renamed into place only when all are complete. Returns
+/// the `.mme` file.
+pub fn write_iso_mme(
+    dir: &Path,
+    test_name: &str,
+    curves: &[(IsoChannel, Curve)],
+    title: &str,
+) -> Result<PathBuf, MeasuredError> {
+    let files = iso_mme_files(test_name, curves, title)?;
     let channel_dir = dir.join("Channel");
     std::fs::create_dir_all(&channel_dir).map_err(|error| MeasuredError::Write {
         file: channel_dir.display().to_string(),
         error,
     })?;
     let mme_path = dir.join(format!("{test_name}.mme"));
-    let mut targets = vec![
-        (mme_path.clone(), mme),
-        (channel_dir.join(format!("{test_name}.chn")), chn),
-    ];
-    for (k, text) in files.into_iter().enumerate() {
-        targets.push((channel_dir.join(format!("{test_name}.{:03}", k + 1)), text));
-    }
+    let targets: Vec<(PathBuf, String)> = files
+        .into_iter()
+        .map(|(inside, text)| (dir.join(inside), text))
+        .collect();
     let mut staged = Staged::new();
     for (target, text) in &targets {
         staged

@@ -33,7 +33,7 @@ pub use codes::{Frame, IsoChannel, iso_channels, simulation_curves};
 pub use dataset::{
     CurveSet, Dataset, DatasetKind, Drive, Group, Peak, Response, Signed, Test, read_dataset,
 };
-pub use iso_mme::{read_iso_mme, write_iso_mme};
+pub use iso_mme::{iso_mme_files, read_iso_mme, write_iso_mme};
 pub use t1::{T1Reader, T1Spelling, read_t1_motion};
 
 /// One measured (or simulated) time series, in SI units.

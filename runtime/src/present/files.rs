@@ -151,6 +151,11 @@ pub fn channels_csv(simulation: &Simulation) -> String {
     String::from_utf8(bytes).unwrap_or_default()
 }
 
+/// `summary.json`: the summary as indented JSON with a final line break.
+pub fn summary_json(summary: &Summary) -> std::io::Result<String> {
+    Ok(serde_json::to_string_pretty(summary).map_err(std::io::Error::other)? + "\n")
+}
+
 /// Write `channels.csv` and `summary.json` into `dir` (created if missing), both renamed into
 /// place only when both are complete, so a failure leaves no partial file.
 pub fn write_results(
@@ -159,7 +164,7 @@ pub fn write_results(
     summary: &Summary,
 ) -> std::io::Result<()> {
     std::fs::create_dir_all(dir)?;
-    let json = serde_json::to_string_pretty(summary).map_err(std::io::Error::other)? + "\n";
+    let json = summary_json(summary)?;
     let mut staged = Staged::new();
     staged.write(
         &dir.join("channels.csv"),

@@ -159,8 +159,11 @@ fn animation(model: &Model, sim: &Simulation) -> Result<Animation, ReportError> 
 
 /// A plot of one channel as inline SVG, with a hidden time cursor line that the script
 /// moves: its `data-*` attributes map time (ms) to the SVG's x pixels.
+/// With `pinned`, that run's curve is drawn first and labelled `pinned`, the run's over it
+/// labelled `current`.
 fn channel_plot(
     sim: &Simulation,
+    pinned: Option<&Simulation>,
     name: &str,
     title: &str,
     y_label: &str,
@@ -169,15 +172,21 @@ fn channel_plot(
     let Some(values) = sim.column(name) else {
         return Ok(None);
     };
+    let series = |sim: &Simulation, values: &[f64], label: &str| Series {
+        label: label.into(),
+        x: sim.t.iter().map(|t| t * 1e3).collect(),
+        y: values.iter().map(|v| v * scale).collect(),
+    };
+    let pinned = pinned.and_then(|p| p.column(name).map(|values| series(p, values, "pinned")));
+    let series = match pinned {
+        Some(pinned) => vec![pinned, series(sim, values, "current")],
+        None => vec![series(sim, values, "")],
+    };
     let plot = LinePlot {
         title: title.into(),
         x_label: "t (ms)".into(),
         y_label: y_label.into(),
-        series: vec![Series {
-            label: String::new(),
-            x: sim.t.iter().map(|t| t * 1e3).collect(),
-            y: values.iter().map(|v| v * scale).collect(),
-        }],
+        series,
         legend: LegendCorner::UpperRight,
         size: (600, 340),
     };
@@ -349,9 +358,7 @@ pub fn report_html_with(
     biofidelity: Option<&Biofidelity>,
 ) -> Result<String, ReportError> {
     let animation = animation(model, sim)?;
-    let data = serde_json::to_string(&animation)?
-        // JSON inside <script>: a "</" would end the element.
-        .replace("</", "<\\/");
+    let data = script_json(&animation)?;
     let mut out = String::with_capacity(256 * 1024);
     let title = format!("whiplash report: {}", summary.model);
     let _ = write!(
@@ -364,41 +371,11 @@ pub fn report_html_with(
     let _ = writeln!(out, "<h1>{}</h1>", escape(&title));
     out.push_str("<div class=\"top\">\n<section>\n<h2>Scenario</h2>\n");
     table(&mut out, &scenario_rows(model, summary));
-    out.push_str("<h2>Criteria against thresholds</h2>\n<table class=\"thresholds\">\n");
-    out.push_str(
-        "<tr><th>criterion</th><th>measured</th><th>threshold</th><th>unit</th><th>verdict</th><th>source</th></tr>\n",
-    );
-    let limits = catalogue::limits();
-    for t in &summary.thresholds {
-        let class = if t.exceeded { "exceeded" } else { "below" };
-        let verdict = crate::present::files::verdict(t).to_lowercase();
-        let unit = pretty_unit(t.unit);
-        // a sliding scale: full points up to the higher limit, none above the lower one
-        let threshold = match t.higher_performance_limit {
-            Some(full) => format!("{full} → {}", t.value),
-            None => t.value.to_string(),
-        };
-        let source = limits
-            .iter()
-            .find(|(_, l)| l.name == t.name)
-            .map_or("", |(_, l)| l.source);
-        let _ = writeln!(
-            out,
-            "<tr class=\"{class}\"><td>{}</td><td>{:.3}</td><td>{}</td><td>{}</td><td class=\"verdict\">{verdict}</td><td>{}</td></tr>",
-            escape(t.name),
-            t.measured,
-            escape(&threshold),
-            escape(&unit),
-            escape(source)
-        );
-    }
-    out.push_str("</table>\n<h2>Criteria and kinematics</h2>\n");
-    let roles = Roles::of(model);
-    // The summary exists, so the model has a head and a head pivot.
-    let oc = roles
-        .word(Role::HeadPivot)
-        .unwrap_or_else(|_| "head pivot".into());
-    table(&mut out, &criteria_rows(summary, &oc));
+    out.push_str("<h2>Criteria against thresholds</h2>\n");
+    out.push_str(&thresholds_table(summary));
+    out.push_str("<h2>Criteria and kinematics</h2>\n");
+
+    out.push_str(&criteria_table(model, summary));
     out.push_str("</section>\n<section class=\"animation\">\n<h2>Spine and head</h2>\n");
     out.push_str(
         "<svg id=\"posture\" viewBox=\"0 0 480 480\" role=\"img\" aria-label=\"spine and head posture\"></svg>\n\
@@ -421,23 +398,9 @@ pub fn report_html_with(
         }
     );
     out.push_str("</section>\n</div>\n<h2>Channels</h2>\n<div class=\"plots\">\n");
-    let mut missing = Vec::new();
-    for (channel, title, y_label, scale) in PLOTTED {
-        let (name, title) = match plotted(&roles, channel, title) {
-            Ok(plotted) => plotted,
-            Err(lacking) => {
-                missing.push(lacking);
-                continue;
-            }
-        };
-        match channel_plot(sim, &name, &title, y_label, scale)? {
-            Some(svg) => {
-                out.push_str("<figure>");
-                out.push_str(&svg);
-                out.push_str("</figure>\n");
-            }
-            None => missing.push(name),
-        }
+    let (figures, missing) = plots(model, sim, None)?;
+    for figure in figures {
+        out.push_str(&figure);
     }
     out.push_str("</div>\n");
     if let Some(comparison) = comparison {
@@ -447,7 +410,7 @@ pub fn report_html_with(
         biofidelity_section(&mut out, rated)?;
     }
     if let Some(local) = sensitivity {
-        sensitivity_section(&mut out, local, &roles)?;
+        sensitivity_section(&mut out, model, local)?;
     }
     if !missing.is_empty() {
         let _ = writeln!(
@@ -484,6 +447,114 @@ pub fn report_html_with(
     Ok(out)
 }
 
+/// The criteria beside their thresholds as an HTML table, each row's class its verdict
+/// (`exceeded`, `below`), which the style colours.
+pub fn thresholds_table(summary: &Summary) -> String {
+    let mut out = String::from("<table class=\"thresholds\">\n");
+    out.push_str(
+        "<tr><th>criterion</th><th>measured</th><th>threshold</th><th>unit</th><th>verdict</th><th>source</th></tr>\n",
+    );
+    let limits = catalogue::limits();
+    for t in &summary.thresholds {
+        let class = if t.exceeded { "exceeded" } else { "below" };
+        let verdict = crate::present::files::verdict(t).to_lowercase();
+        let unit = pretty_unit(t.unit);
+        // a sliding scale: full points up to the higher limit, none above the lower one
+        let threshold = match t.higher_performance_limit {
+            Some(full) => format!("{full} → {}", t.value),
+            None => t.value.to_string(),
+        };
+        let source = limits
+            .iter()
+            .find(|(_, l)| l.name == t.name)
+            .map_or("", |(_, l)| l.source);
+        let _ = writeln!(
+            out,
+            "<tr class=\"{class}\"><td>{}</td><td>{:.3}</td><td>{}</td><td>{}</td><td class=\"verdict\">{verdict}</td><td>{}</td></tr>",
+            escape(t.name),
+            t.measured,
+            escape(&threshold),
+            escape(&unit),
+            escape(source)
+        );
+    }
+    out.push_str("</table>\n");
+    out
+}
+
+/// The criteria and kinematic measures of `summary` as an HTML table, from the catalogue.
+pub fn criteria_table(model: &Model, summary: &Summary) -> String {
+    let roles = Roles::of(model);
+    // The summary exists, so the model has a head and a head pivot.
+    let oc = roles
+        .word(Role::HeadPivot)
+        .unwrap_or_else(|_| "head pivot".into());
+    let mut out = String::new();
+    table(&mut out, &criteria_rows(summary, &oc));
+    out
+}
+
+/// The scenario of `summary` as an HTML table.
+pub fn scenario_table(model: &Model, summary: &Summary) -> String {
+    let mut out = String::new();
+    table(&mut out, &scenario_rows(model, summary));
+    out
+}
+
+/// The report's plots of `sim` (see [`PLOTTED`]), each an inline SVG with its time cursor
+/// in a `<figure>`, `pinned`'s curves under the run's when given; and the plots the model
+/// cannot have, in words.
+pub fn plots(
+    model: &Model,
+    sim: &Simulation,
+    pinned: Option<&Simulation>,
+) -> Result<(Vec<String>, Vec<String>), ReportError> {
+    let roles = Roles::of(model);
+    let mut figures = Vec::new();
+    let mut missing = Vec::new();
+    for (channel, title, y_label, scale) in PLOTTED {
+        let (name, title) = match plotted(&roles, channel, title) {
+            Ok(plotted) => plotted,
+            Err(lacking) => {
+                missing.push(lacking);
+                continue;
+            }
+        };
+        match channel_plot(sim, pinned, &name, &title, y_label, scale)? {
+            Some(svg) => figures.push(format!("<figure>{svg}</figure>\n")),
+            None => missing.push(name),
+        }
+    }
+    Ok((figures, missing))
+}
+
+/// What the posture script animates, as JSON safe inside a `<script>` element.
+pub fn animation_json(model: &Model, sim: &Simulation) -> Result<String, ReportError> {
+    script_json(&animation(model, sim)?)
+}
+
+fn script_json(animation: &Animation) -> Result<String, ReportError> {
+    // JSON inside <script>: a "</" would end the element.
+    Ok(serde_json::to_string(animation)?.replace("</", "<\\/"))
+}
+
+/// The tornado charts of the report's sensitivity section (NICmax and the head pivot's
+/// moment, both peaks), each an SVG in a `<figure>`.
+pub fn tornado_figures(model: &Model, local: &Local) -> Result<Vec<String>, ReportError> {
+    let roles = Roles::of(model);
+    let mut names = vec!["nic_max".to_string()];
+    if let Ok(moment) = roles.channel(ChannelRef::Pivot("moment", Role::HeadPivot)) {
+        names.extend([format!("{moment}.min"), format!("{moment}.max")]);
+    }
+    let mut figures = Vec::new();
+    for name in names {
+        if let Some(svg) = local::tornado_svg(local, &name)? {
+            figures.push(format!("<figure>{svg}</figure>\n"));
+        }
+    }
+    Ok(figures)
+}
+
 /// Write `html` to `dir/report.html` (`dir` created if missing), renamed into place only when
 /// complete (see [`Staged`]). Returns the path.
 pub fn write_report(dir: &Path, html: &str) -> std::io::Result<PathBuf> {
@@ -498,35 +569,27 @@ pub fn write_report(dir: &Path, html: &str) -> std::io::Result<PathBuf> {
 // The files start at their first line; the page puts each after a line break of its own.
 
 /// Collects script errors before anything else runs, so that they can be shown and tested.
-const ERROR_CAPTURE: &str = include_str!("error_capture.js");
+pub const ERROR_CAPTURE: &str = include_str!("error_capture.js");
 
 /// The page's layout and colours, with the verdict colours of the thresholds table.
-const STYLE: &str = include_str!("report.css");
+pub const STYLE: &str = include_str!("report.css");
 
 /// Draws the posture from the embedded link angles and keeps the slider, the time read-out
 /// and the plot cursors in step. With `#test` in the URL it moves the slider, presses play
 /// and writes what it saw into a `<pre id="test-result">` for a headless browser test.
-const SCRIPT: &str = include_str!("report.js");
+pub const SCRIPT: &str = include_str!("report.js");
 
 /// The scores of `comparison` in a table and an overlay plot per channel.
 /// The tornado charts of NICmax and of the head pivot's (OC's) moment, both peaks.
-fn sensitivity_section(out: &mut String, local: &Local, roles: &Roles) -> Result<(), ReportError> {
+fn sensitivity_section(out: &mut String, model: &Model, local: &Local) -> Result<(), ReportError> {
     out.push_str(
         "<h2>Sensitivity</h2>\n<p class=\"note\">Normalised sensitivities (p/y)·dy/dp of the \
          largest parameters, exact (forward sensitivities of the equations); grey where the \
          peak is not differentiable. Every output and parameter: <code>whiplash sensitivity \
          --out DIR</code>.</p>\n<div class=\"plots\">\n",
     );
-    let mut names = vec!["nic_max".to_string()];
-    if let Ok(moment) = roles.channel(ChannelRef::Pivot("moment", Role::HeadPivot)) {
-        names.extend([format!("{moment}.min"), format!("{moment}.max")]);
-    }
-    for name in names {
-        if let Some(svg) = local::tornado_svg(local, &name)? {
-            out.push_str("<figure>");
-            out.push_str(&svg);
-            out.push_str("</figure>\n");
-        }
+    for figure in tornado_figures(model, local)? {
+        out.push_str(&figure);
     }
     out.push_str("</div>\n");
     Ok(())

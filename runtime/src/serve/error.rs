@@ -1,0 +1,19 @@
+//! The server's errors: what stops it from starting.
+
+use crate::command::CommandError;
+
+/// Why `whiplash serve` could not start.
+#[derive(Debug, thiserror::Error)]
+pub enum ServeError {
+    /// The address could not be bound (in use, not this machine's, not permitted).
+    #[error("cannot listen on {address}: {message}")]
+    Bind {
+        /// The host and port asked for.
+        address: String,
+        /// Why not, as the system says.
+        message: String,
+    },
+    /// The model the server runs is unknown or invalid.
+    #[error(transparent)]
+    Model(#[from] CommandError),
+}

@@ -1,0 +1,523 @@
+//! `whiplash serve`'s API over HTTP, the server on a free port (`0`): its numbers are the
+//! command line's to the last bit (`simulate --out`'s `summary.json` and `channels.csv`, its
+//! downloads the very files, its local sensitivities the command's), a bad request is
+//! answered 400 with the command's message and a body past the limit 413, the server keeps
+//! serving after them, and concurrent requests are each answered as if alone.
+
+mod common;
+
+use common::{temp_dir, whiplash};
+use serde_json::Value as Json;
+use std::io::{Read, Write};
+use std::net::SocketAddr;
+use std::sync::OnceLock;
+use whiplash::command::{self, Names};
+use whiplash::serve::{BODY_LIMIT, Running, Server, WORKERS};
+
+/// One server for every test of this file.
+fn server() -> SocketAddr {
+    static SERVER: OnceLock<Running> = OnceLock::new();
+    SERVER
+        .get_or_init(|| Server::bind("127.0.0.1", 0, None).unwrap().start(WORKERS))
+        .address()
+}
+
+/// An HTTP answer: status, headers (names lowercase), body.
+struct Answer {
+    status: u16,
+    headers: Vec<(String, String)>,
+    body: Vec<u8>,
+}
+
+impl Answer {
+    fn json(&self) -> Json {
+        serde_json::from_slice(&self.body)
+            .unwrap_or_else(|e| panic!("{e}: {}", String::from_utf8_lossy(&self.body)))
+    }
+
+    fn header(&self, name: &str) -> Option<&str> {
+        self.headers
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, v)| v.as_str())
+    }
+}
+
+/// `method path` with `body` and the extra header lines `extra`, over a fresh connection.
+fn http(method: &str, path: &str, body: &[u8], extra: &str) -> Answer {
+    let address = server();
+    let mut stream = std::net::TcpStream::connect(address).unwrap();
+    let head = format!(
+        "{method} {path} HTTP/1.1\r\nHost: 127.0.0.1:{}\r\nContent-Length: {}\r\nConnection: close\r\n{extra}\r\n",
+        address.port(),
+        body.len()
+    );
+    stream.write_all(head.as_bytes()).unwrap();
+    // a server that answers before reading all of a large body may close on the rest
+    let _ = stream.write_all(body);
+    let mut bytes = Vec::new();
+    stream.read_to_end(&mut bytes).unwrap();
+    let split = bytes.windows(4).position(|w| w == b"\r\n\r\n").unwrap();
+    let head = String::from_utf8(bytes[..split].to_vec()).unwrap();
+    let mut lines = head.lines();
+    let status = lines
+        .next()
+        .unwrap()
+        .split(' ')
+        .nth(1)
+        .unwrap()
+        .parse()
+        .unwrap();
+    let headers = lines
+        .filter_map(|l| l.split_once(':'))
+        .map(|(n, v)| (n.trim().to_lowercase(), v.trim().to_string()))
+        .collect();
+    Answer {
+        status,
+        headers,
+        body: bytes[split + 4..].to_vec(),
+    }
+}
+
+fn post(path: &str, body: &str) -> Answer {
+    http("POST", path, body.as_bytes(), "")
+}
+
+/// `answer` without the solver's wall time, the one number of a summary that differs
+/// between two runs.
+fn without_wall_time(mut answer: Json) -> Json {
+    let summary = if answer.get("summary").is_some() {
+        &mut answer["summary"]
+    } else {
+        &mut answer
+    };
+    let solver = summary["solver"].as_object_mut().unwrap();
+    assert!(solver.remove("wall_ms").is_some());
+    answer
+}
+
+/// Every float of a JSON value, in order, as bits: equal values to the last bit.
+fn bits(value: &Json, out: &mut Vec<Option<u64>>) {
+    match value {
+        Json::Number(n) => out.push(n.as_f64().map(f64::to_bits)),
+        Json::Array(items) => items.iter().for_each(|v| bits(v, out)),
+        Json::Object(map) => map.values().for_each(|v| bits(v, out)),
+        _ => {}
+    }
+}
+
+#[test]
+fn a_run_is_the_command_lines_to_the_last_bit() {
+    let dir = temp_dir("serve-simulate");
+    let (ok, _, err) = whiplash(&[
+        "simulate",
+        "--delta-v",
+        "15 km/h",
+        "--backset",
+        "4 cm",
+        "--set",
+        "pivots.oc.damping=2.5 N*m*s/rad",
+        "--out",
+        dir.to_str().unwrap(),
+        "--iso-mme",
+    ]);
+    assert!(ok, "{err}");
+    let body = r#"{"delta_v": "15 km/h", "backset": "4 cm", "set": {"pivots.oc.damping": 2.5}}"#;
+    let answer = post("/api/simulate", body);
+    assert_eq!(
+        answer.status,
+        200,
+        "{}",
+        String::from_utf8_lossy(&answer.body)
+    );
+    assert_eq!(answer.header("content-type"), Some("application/json"));
+    let json = without_wall_time(answer.json());
+
+    // the summary: summary.json's, every number to the bit (but the wall time of the solve)
+    let file: Json =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    let file = without_wall_time(file);
+    assert_eq!(json["summary"], file);
+    let (mut ours, mut theirs) = (Vec::new(), Vec::new());
+    bits(&json["summary"], &mut ours);
+    bits(&file, &mut theirs);
+    assert_eq!(ours, theirs);
+    assert!(ours.len() > 100, "{} numbers", ours.len());
+
+    // the channels: channels.csv's columns, in its order, every sample to the bit
+    let csv = std::fs::read_to_string(dir.join("channels.csv")).unwrap();
+    let mut rows = csv.lines();
+    let header: Vec<&str> = rows.next().unwrap().split(',').collect();
+    let channels = json["channels"].as_object().unwrap();
+    let names: Vec<&str> = header
+        .iter()
+        .map(|h| h.split(" [").next().unwrap())
+        .collect();
+    let keys: Vec<&str> = channels.keys().map(String::as_str).collect();
+    let mut sorted = names.clone();
+    sorted.sort_unstable();
+    // serde_json's map sorts keys: the answer's text keeps channels.csv's order
+    assert_eq!(keys, sorted);
+    let text = String::from_utf8(answer.body.clone()).unwrap();
+    let at = |name: &str| text.find(&format!("\"{name}\":[")).unwrap();
+    assert!(
+        names.windows(2).all(|w| at(w[0]) < at(w[1])),
+        "channel order"
+    );
+    let mut samples = 0;
+    for (k, row) in rows.enumerate() {
+        for (field, name) in row.split(',').zip(&names) {
+            let file: f64 = field.parse().unwrap();
+            let served = channels[*name][k].as_f64().unwrap();
+            assert_eq!(served.to_bits(), file.to_bits(), "{name} at row {k}");
+            samples += 1;
+        }
+    }
+    assert_eq!(channels["t"].as_array().unwrap().len(), 3001);
+    assert_eq!(samples, 3001 * names.len());
+
+    // the downloads: the very bytes of the files
+    for name in ["channels.csv", "summary.json"] {
+        let download = post(&format!("/api/download/{name}"), body);
+        assert_eq!(download.status, 200);
+        assert_eq!(
+            download.header("content-disposition"),
+            Some(format!("attachment; filename=\"{name}\"").as_str())
+        );
+        let written = std::fs::read(dir.join(name)).unwrap();
+        if name == "summary.json" {
+            // the same text but the wall time's line
+            let lines = |bytes: &[u8]| -> Vec<String> {
+                String::from_utf8(bytes.to_vec())
+                    .unwrap()
+                    .lines()
+                    .filter(|l| !l.trim_start().starts_with("\"wall_ms\""))
+                    .map(str::to_string)
+                    .collect()
+            };
+            assert_eq!(lines(&download.body), lines(&written));
+            assert!(download.body.ends_with(b"}\n"));
+        } else {
+            assert_eq!(download.body, written, "{name}");
+        }
+    }
+    let zip = post("/api/download/iso-mme.zip", body);
+    assert_eq!(zip.status, 200);
+    let entries = stored_entries(&zip.body);
+    let mut on_disk = Vec::new();
+    for sub in ["", "Channel"] {
+        for entry in std::fs::read_dir(dir.join(sub)).unwrap() {
+            let path = entry.unwrap().path();
+            let name = path
+                .strip_prefix(&dir)
+                .unwrap()
+                .to_string_lossy()
+                .into_owned();
+            if path.is_file() && !["channels.csv", "summary.json"].contains(&name.as_str()) {
+                on_disk.push(name);
+            }
+        }
+    }
+    on_disk.sort();
+    let mut zipped: Vec<String> = entries.iter().map(|(n, _)| n.clone()).collect();
+    zipped.sort();
+    assert_eq!(zipped, on_disk);
+    for (name, data) in &entries {
+        assert_eq!(data, &std::fs::read(dir.join(name)).unwrap(), "{name}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The entries of a zip archive of stored files, read from their local headers.
+fn stored_entries(zip: &[u8]) -> Vec<(String, Vec<u8>)> {
+    let u16_at = |i: usize| u16::from_le_bytes([zip[i], zip[i + 1]]) as usize;
+    let u32_at = |i: usize| u32::from_le_bytes(zip[i..i + 4].try_into().unwrap()) as usize;
+    let mut entries = Vec::new();
+    let mut at = 0;
+    while u32_at(at) == 0x0403_4b50 {
+        assert_eq!(u16_at(at + 8), 0, "stored");
+        let size = u32_at(at + 18);
+        assert_eq!(size, u32_at(at + 22));
+        let (name_len, extra_len) = (u16_at(at + 26), u16_at(at + 28));
+        let name = String::from_utf8(zip[at + 30..at + 30 + name_len].to_vec()).unwrap();
+        let start = at + 30 + name_len + extra_len;
+        entries.push((name, zip[start..start + size].to_vec()));
+        at = start + size;
+    }
+    assert_eq!(u32_at(at), 0x0201_4b50, "the central directory follows");
+    entries
+}
+
+#[test]
+fn the_local_sensitivities_are_the_commands() {
+    let body =
+        r#"{"params": ["head_restraint.backset", "pivots.oc.spring.extension"], "awareness": 1.5}"#;
+    let answer = post("/api/sensitivity", body);
+    assert_eq!(
+        answer.status,
+        200,
+        "{}",
+        String::from_utf8_lossy(&answer.body)
+    );
+    let json = answer.json();
+    let request = command::from_json(body).unwrap();
+    let local = command::sensitivity::local_sensitivity(&request)
+        .unwrap()
+        .local;
+    let parameters = json["parameters"].as_array().unwrap();
+    assert_eq!(parameters.len(), 2);
+    assert_eq!(parameters[0]["path"], "head_restraint.backset");
+    assert_eq!(
+        parameters[1]["value"].as_f64(),
+        Some(local.parameters[1].value)
+    );
+    let outputs = json["outputs"].as_array().unwrap();
+    assert_eq!(outputs.len(), local.outputs.len());
+    for (served, output) in outputs.iter().zip(&local.outputs) {
+        assert_eq!(served["name"], output.name.as_str());
+        assert_eq!(
+            served["value"].as_f64().map(f64::to_bits),
+            Some(output.value.to_bits())
+        );
+        for (d, derivative) in served["derivatives"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .zip(&output.derivatives)
+        {
+            assert_eq!(
+                d["derivative"].as_f64().map(f64::to_bits),
+                Some(derivative.derivative.to_bits()),
+                "{}",
+                output.name
+            );
+            match d["normalised"].as_f64() {
+                Some(n) => assert_eq!(n.to_bits(), derivative.normalised.to_bits()),
+                None => assert!(derivative.normalised.is_nan()),
+            }
+            assert_eq!(
+                d["not_differentiable"].as_str(),
+                derivative.not_differentiable.as_deref()
+            );
+        }
+    }
+    let global = post(
+        "/api/sensitivity",
+        r#"{"vary": ["head_restraint.backset=2cm:8cm"], "samples": 8}"#,
+    );
+    assert_eq!(global.status, 400);
+    assert!(
+        global.json()["error"]
+            .as_str()
+            .unwrap()
+            .contains("--global")
+    );
+}
+
+/// The message the command gives for the request `body` of `simulate`.
+fn command_message(body: &str) -> String {
+    let error = command::from_json::<command::simulate::SimulateRequest>(body)
+        .and_then(|request| command::simulate::simulate(&request).map(|_| ()))
+        .unwrap_err();
+    error.message(Names::Keywords)
+}
+
+#[test]
+fn a_bad_request_is_answered_400_with_the_commands_message_and_the_server_goes_on() {
+    let bad = [
+        r#"{"dleta_v": "15 km/h"}"#,
+        r#"{"backset": "4 kg"}"#,
+        r#"{"delta_v": [1]}"#,
+        r#"{"set": {"scenario.duration": -1}}"#,
+        r#"{"set": {"links.nowhere.mass": 1}}"#,
+        r#"{"model": "no-such-model"}"#,
+        r#"{"rtol": -1}"#,
+        "not json",
+    ];
+    for body in bad {
+        let answer = post("/api/simulate", body);
+        assert_eq!(answer.status, 400, "{body}");
+        let message = answer.json()["error"].as_str().unwrap().to_string();
+        assert_eq!(message, command_message(body), "{body}");
+        assert!(!message.is_empty());
+        // and on the next request the server answers as before
+        assert_eq!(post("/api/simulate", "{}").status, 200);
+    }
+    // the server writes no files
+    for (body, key) in [
+        (r#"{"out": "/tmp/x"}"#, "out"),
+        (r#"{"iso_mme": true}"#, "iso_mme"),
+    ] {
+        let answer = post("/api/simulate", body);
+        assert_eq!(answer.status, 400);
+        assert!(
+            answer.json()["error"]
+                .as_str()
+                .unwrap()
+                .starts_with(&format!("{key}: the server writes no files"))
+        );
+    }
+    assert_eq!(post("/api/nowhere", "{}").status, 404);
+    assert_eq!(post("/api/download/report.html", "{}").status, 404);
+    assert_eq!(http("GET", "/api/simulate", b"", "").status, 405);
+    // a page reached through another name for this machine (DNS rebinding) is refused
+    let address = server();
+    let mut stream = std::net::TcpStream::connect(address).unwrap();
+    stream
+        .write_all(b"GET / HTTP/1.1\r\nHost: attacker.example\r\nConnection: close\r\n\r\n")
+        .unwrap();
+    let mut text = String::new();
+    stream.read_to_string(&mut text).unwrap();
+    assert!(text.starts_with("HTTP/1.1 403"), "{text}");
+}
+
+#[test]
+fn a_body_past_the_limit_is_answered_413_unread() {
+    let mut body = br#"{"delta_v": "15 km/h"}"#.to_vec();
+    body.resize(BODY_LIMIT + 1, b' ');
+    let answer = http("POST", "/api/simulate", &body, "");
+    assert_eq!(answer.status, 413);
+    assert!(
+        answer.json()["error"]
+            .as_str()
+            .unwrap()
+            .contains(&BODY_LIMIT.to_string())
+    );
+    // at the limit it is read and run
+    body.truncate(BODY_LIMIT);
+    assert_eq!(http("POST", "/api/simulate", &body, "").status, 200);
+    assert_eq!(post("/api/simulate", "{}").status, 200);
+}
+
+#[test]
+fn concurrent_requests_are_each_answered_as_if_alone() {
+    let bodies: Vec<String> = (0..8)
+        .map(|k| {
+            format!(
+                r#"{{"delta_v": "{} km/h", "backset": "{} cm"}}"#,
+                10 + 2 * k,
+                2 + k
+            )
+        })
+        .collect();
+    let alone: Vec<Vec<u8>> = bodies
+        .iter()
+        .map(|b| post("/api/simulate", b).body)
+        .collect();
+    let together: Vec<Answer> = std::thread::scope(|scope| {
+        let handles: Vec<_> = bodies
+            .iter()
+            .map(|b| scope.spawn(move || post("/api/simulate", b)))
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    for (k, (answer, alone)) in together.iter().zip(&alone).enumerate() {
+        assert_eq!(answer.status, 200);
+        let alone: Json = serde_json::from_slice(alone).unwrap();
+        assert!(
+            without_wall_time(answer.json()) == without_wall_time(alone),
+            "request {k} answered differently together"
+        );
+    }
+    // and they are different runs
+    assert_ne!(alone[0], alone[7]);
+
+    // a client that stalls in the middle of its body holds one worker; the others answer
+    let address = server();
+    let mut stalled = std::net::TcpStream::connect(address).unwrap();
+    let head = format!(
+        "POST /api/simulate HTTP/1.1\r\nHost: 127.0.0.1:{}\r\nContent-Length: 100\r\n\r\n{{",
+        address.port()
+    );
+    stalled.write_all(head.as_bytes()).unwrap();
+    stalled.flush().unwrap();
+    for _ in 0..WORKERS {
+        assert_eq!(post("/api/simulate", "{}").status, 200);
+    }
+    drop(stalled);
+}
+
+#[test]
+fn the_pages_command_line_makes_the_same_run() {
+    let request = r#"{"delta_v": "25 km/h", "pulse_duration": 0.09, "head_restraint": false, "awareness": 1.25, "set": {"bodies.head.mass": 4.75}}"#;
+    let view = post(
+        "/api/view",
+        &format!(r#"{{"request": {request}, "pinned": {{}}}}"#),
+    );
+    assert_eq!(view.status, 200, "{}", String::from_utf8_lossy(&view.body));
+    let view = view.json();
+    let line = view["command"].as_str().unwrap();
+    assert_eq!(
+        line,
+        "whiplash simulate --model four-segment --delta-v '25 km/h' --pulse-duration 0.09s \
+         --awareness 1.25 --set bodies.head.mass=4.75kg --no-head-restraint"
+    );
+    // the shell's words of the line, run
+    let mut words = Vec::new();
+    let mut quoted = false;
+    let mut word = String::new();
+    for c in line.chars() {
+        match c {
+            '\'' => quoted = !quoted,
+            ' ' if !quoted => words.push(std::mem::take(&mut word)),
+            c => word.push(c),
+        }
+    }
+    words.push(word);
+    let dir = temp_dir("serve-command");
+    let mut args: Vec<&str> = words[1..].iter().map(String::as_str).collect();
+    let out = dir.to_str().unwrap().to_string();
+    args.extend(["--out", &out]);
+    let (ok, _, err) = whiplash(&args);
+    assert!(ok, "{err}");
+    let file: Json =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(
+        without_wall_time(view["summary"].clone()),
+        without_wall_time(file)
+    );
+    // the page's pieces: six plots with the pinned run under each, the thresholds coloured
+    let plots = view["plots"].as_array().unwrap();
+    assert_eq!(plots.len(), 6);
+    // plotters writes a legend's label on a line of its own
+    for plot in plots {
+        let plot = plot.as_str().unwrap();
+        assert!(plot.contains(">\npinned\n</text>") && plot.contains(">\ncurrent\n</text>"));
+    }
+    let thresholds = view["thresholds"].as_str().unwrap();
+    assert!(
+        thresholds.contains("<tr class=\"exceeded\">")
+            || thresholds.contains("<tr class=\"below\">")
+    );
+    assert!(view["animation"]["t_ms"].as_array().unwrap().len() > 100);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn the_page_is_self_contained() {
+    let page = http("GET", "/", b"", "");
+    assert_eq!(page.status, 200);
+    let html = String::from_utf8(page.body).unwrap();
+    assert!(html.starts_with("<!DOCTYPE html>"));
+    for fetch in [" src=", " href=", "@import", "url(", "http:", "https:"] {
+        let without = html.replace("\"http://www.w3.org/2000/svg\"", "");
+        assert!(!without.contains(fetch), "the page contains {fetch}");
+    }
+    for id in [
+        "posture",
+        "time-slider",
+        "thresholds",
+        "plots",
+        "explorer-data",
+        "param-list",
+    ] {
+        assert!(html.contains(&format!("id=\"{id}\"")), "no #{id}");
+    }
+    // every parameter of `whiplash params` is in the searchable list
+    let (ok, params, _) = whiplash(&["params"]);
+    assert!(ok);
+    for line in params.lines() {
+        let path = line.split_whitespace().next().unwrap();
+        assert!(html.contains(&format!("\"path\":\"{path}\"")), "{path}");
+    }
+}
