@@ -8,9 +8,10 @@
 //! which `--dump-dom` prints. Without Chromium the browser test fails when `CI` is set
 //! and is skipped with a note otherwise.
 
+mod browser;
+
+use browser::{between, chromium, headless, unescape};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
 use whiplash::criteria::Summary;
 use whiplash::equations::Prepared;
 use whiplash::simulate::{self, Simulation};
@@ -128,96 +129,6 @@ fn report_is_self_contained_and_shows_the_thresholds() {
     }
     assert_eq!(html.matches("<line class=\"cursor\"").count(), 6);
     let _ = std::fs::remove_dir_all(&dir);
-}
-
-/// The Chromium binary, if installed.
-fn chromium() -> Option<PathBuf> {
-    if let Some(path) = std::env::var_os("WHIPLASH_CHROMIUM") {
-        return Some(PathBuf::from(path));
-    }
-    ["/usr/bin/chromium", "/usr/bin/chromium-browser"]
-        .into_iter()
-        .map(PathBuf::from)
-        .find(|p| p.exists())
-}
-
-/// Run headless Chromium on `url` with `extra` arguments, in a fresh profile: its stdout,
-/// and the page's console messages that Chromium logged.
-fn headless(chromium: &Path, profile: &Path, extra: &[String], url: &str) -> (String, Vec<String>) {
-    let mut child = Command::new(chromium)
-        .args([
-            "--headless",
-            "--no-sandbox",
-            "--disable-gpu",
-            "--disable-quic",
-            "--no-first-run",
-            "--disable-background-networking",
-            "--disable-component-update",
-            "--disable-sync",
-            "--hide-scrollbars",
-            "--virtual-time-budget=5000",
-            // Log the page's console to stderr, a second witness beside the page's own.
-            "--enable-logging=stderr",
-            "--v=0",
-        ])
-        .arg(format!("--user-data-dir={}", profile.display()))
-        .args(extra)
-        .arg(url)
-        .stdin(Stdio::null())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap_or_else(|e| panic!("starting {}: {e}", chromium.display()));
-    // Read stdout on a thread so a full pipe cannot stall the browser.
-    let mut stdout = child.stdout.take().unwrap();
-    let reader = std::thread::spawn(move || {
-        let mut out = String::new();
-        std::io::Read::read_to_string(&mut stdout, &mut out).unwrap();
-        out
-    });
-    let mut stderr = child.stderr.take().unwrap();
-    let err_reader = std::thread::spawn(move || {
-        let mut out = String::new();
-        let _ = std::io::Read::read_to_string(&mut stderr, &mut out);
-        out
-    });
-    let started = Instant::now();
-    let status = loop {
-        if let Some(status) = child.try_wait().unwrap() {
-            break status;
-        }
-        if started.elapsed() > Duration::from_secs(120) {
-            let _ = child.kill();
-            let _ = child.wait();
-            panic!("chromium did not finish within 120 s on {url}");
-        }
-        std::thread::sleep(Duration::from_millis(50));
-    };
-    let out = reader.join().unwrap();
-    let err = err_reader.join().unwrap();
-    assert!(
-        status.success(),
-        "chromium failed ({status}) on {url}:\n{err}"
-    );
-    let console = err
-        .lines()
-        .filter(|l| l.contains(":CONSOLE"))
-        .map(str::to_string)
-        .collect();
-    (out, console)
-}
-
-fn between<'a>(text: &'a str, start: &str, end: &str) -> Option<&'a str> {
-    let from = text.find(start)? + start.len();
-    let to = text[from..].find(end)? + from;
-    Some(&text[from..to])
-}
-
-fn unescape(text: &str) -> String {
-    text.replace("&quot;", "\"")
-        .replace("&lt;", "<")
-        .replace("&gt;", ">")
-        .replace("&amp;", "&")
 }
 
 #[test]

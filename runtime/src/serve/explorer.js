@@ -190,7 +190,7 @@
 
   // The page's own test (`#test`): once the first run is shown, move the Δv slider through
   // ten positions at once by the real input events, wait until the page is idle, and write
-  // what was shown before and after, and the requests sent, into <pre id="test-result">.
+  // what was shown before and after, and the requests sent, into the element #test-result.
   function whenIdle(f) { if (!inFlight && !stale) { f(); } else { idle.push(f); } }
   function seen() {
     // the plot's curve: the line of most points in the first plot (its axes are short ones)

@@ -1,0 +1,168 @@
+//! `whiplash serve`'s page in headless Chromium: it loads the run from the server, and when
+//! its Δv slider is moved (ten positions at once, through the real input events) a plot, the
+//! posture and a criterion beside its threshold change to the numbers of the last position,
+//! the requests coalesced (one in flight, the latest position sent next); its screenshot is
+//! drawn. Without Chromium the test fails when `CI` is set and is skipped with a note
+//! otherwise.
+//!
+//! With `WHIPLASH_SERVE_SCREENSHOT=FILE` the screenshot is also copied to FILE (how
+//! `docs/figures/serve.png` is made).
+
+mod browser;
+
+use browser::{between, chromium, headless, unescape};
+use serde_json::Value as Json;
+use whiplash::command::simulate::{SimulateRequest, simulate};
+use whiplash::command::{self, CommandError};
+use whiplash::serve::{Server, WORKERS};
+
+fn run(body: &str) -> Result<whiplash::command::simulate::SimulateOutcome, CommandError> {
+    simulate(&command::from_json::<SimulateRequest>(body)?)
+}
+
+#[test]
+fn the_explorer_follows_its_slider_in_chromium() {
+    let Some(chromium) = chromium() else {
+        let message = "chromium is not installed (apt-get install -y chromium): the explorer's browser test cannot run";
+        if std::env::var_os("CI").is_some() {
+            panic!("{message}");
+        }
+        eprintln!("note: skipping: {message}");
+        return;
+    };
+    let server = Server::bind("127.0.0.1", 0, None).unwrap();
+    let url = server.url();
+    let _running = server.start(WORKERS);
+    let dir = std::env::temp_dir().join(format!("whiplash-serve-browser-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+
+    let (dom, console) = headless(
+        &chromium,
+        &dir.join("profile-dom"),
+        &["--dump-dom".to_string()],
+        &format!("{url}#test"),
+    );
+    let result = between(&dom, "<pre id=\"test-result\">", "</pre>").unwrap_or_else(|| {
+        panic!("the page wrote no test result; console {console:#?}; DOM:\n{dom}")
+    });
+    assert!(
+        !console
+            .iter()
+            .any(|l| l.contains("Uncaught") || l.contains("Error")),
+        "console: {console:#?}"
+    );
+    let result: Json =
+        serde_json::from_str(&unescape(result)).unwrap_or_else(|e| panic!("{e}: {result}"));
+    assert_eq!(result["errors"], serde_json::json!([]), "script errors");
+    assert_eq!(result["error"], "", "the page showed an error");
+    let (before, after) = (&result["before"], &result["after"]);
+
+    // before: the model's own run, every threshold in a coloured row, six plots
+    let default = run("{}").unwrap();
+    let nic = |summary: &whiplash::criteria::Summary| {
+        serde_json::to_value(summary).unwrap()["criteria"]["nic_max"].as_f64()
+    };
+    assert!(nic(&default.summary).is_some());
+    assert_eq!(before["nic_max"].as_f64(), nic(&default.summary));
+    assert_eq!(before["threshold_rows"], default.summary.thresholds.len());
+    assert_eq!(before["plots"], 6);
+    assert_eq!(before["command"], "whiplash simulate --model four-segment");
+
+    // after: the last position's run (the numbers the API and the command give it)
+    let last = result["last"].as_str().unwrap();
+    assert_eq!(last, "30 km/h");
+    assert_eq!(result["shown_request"]["delta_v"], last);
+    let moved = run(&format!(r#"{{"delta_v": "{last}"}}"#)).unwrap();
+    assert_eq!(after["nic_max"].as_f64(), nic(&moved.summary));
+    assert_eq!(
+        after["delta_v"].as_f64().map(f64::to_bits),
+        moved.summary.scenario.delta_v.map(f64::to_bits)
+    );
+    assert_ne!(before["nic_max"], after["nic_max"]);
+    // a criterion beside its threshold, a plot's curve and the posture changed on the page
+    let nic_threshold = default
+        .summary
+        .thresholds
+        .iter()
+        .position(|t| t.name == "NIC")
+        .unwrap();
+    assert_eq!(nic_threshold, 0, "the first row is NIC's");
+    assert_eq!(
+        after["threshold_cell"],
+        format!("{:.3}", moved.summary.thresholds[0].measured)
+    );
+    assert_ne!(before["threshold_cell"], after["threshold_cell"]);
+    let curve = |v: &Json| v["first_plot"].as_str().unwrap().split(' ').count();
+    assert!(
+        curve(before) > 500 && curve(after) > 500,
+        "the curve is the plot's data"
+    );
+    assert_ne!(
+        before["first_plot"], after["first_plot"],
+        "the plot did not change"
+    );
+    assert_ne!(
+        before["spine"], after["spine"],
+        "the posture did not change"
+    );
+    assert_eq!(
+        after["command"],
+        format!("whiplash simulate --model four-segment --delta-v '{last}'")
+    );
+
+    // coalesced: ten positions, one request in flight and the latest sent after it
+    let positions = result["positions"].as_u64().unwrap();
+    let sent = result["sent_after"].as_u64().unwrap() - result["sent_before"].as_u64().unwrap();
+    assert_eq!(positions, 10);
+    assert!(
+        (1..=2).contains(&sent),
+        "{sent} requests for {positions} positions"
+    );
+    assert_eq!(result["answered"], result["sent_after"]);
+
+    // a screenshot: the page drawn, with the spine in its colour
+    let shot = dir.join("serve.png");
+    let (_, console) = headless(
+        &chromium,
+        &dir.join("profile-shot"),
+        &[
+            format!("--screenshot={}", shot.display()),
+            "--window-size=1600,1000".to_string(),
+        ],
+        &url,
+    );
+    assert!(
+        !console
+            .iter()
+            .any(|l| l.contains("Uncaught") || l.contains("Error")),
+        "console: {console:#?}"
+    );
+    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&shot).unwrap()));
+    let mut reader = decoder.read_info().unwrap();
+    let mut pixels = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut pixels).unwrap();
+    assert_eq!((info.width, info.height), (1600, 1000));
+    let channels = info.color_type.samples();
+    let (mut spine, mut exceeded) = (0usize, 0usize);
+    for px in pixels[..info.buffer_size()].chunks(channels) {
+        let (r, g, b) = (px[0], px[1], px[2]);
+        // the animation's spine stroke, #d62728
+        if r.abs_diff(214) < 12 && g.abs_diff(39) < 12 && b.abs_diff(40) < 12 {
+            spine += 1;
+        }
+        // an exceeded threshold's verdict, #c62828
+        if r.abs_diff(198) < 8 && g.abs_diff(40) < 8 && b.abs_diff(40) < 8 {
+            exceeded += 1;
+        }
+    }
+    assert!(spine > 100, "the spine is not drawn ({spine} pixels)");
+    assert!(
+        exceeded > 100,
+        "no exceeded verdict is drawn ({exceeded} pixels)"
+    );
+    if let Some(copy) = std::env::var_os("WHIPLASH_SERVE_SCREENSHOT") {
+        std::fs::copy(&shot, copy).unwrap();
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
