@@ -9,7 +9,8 @@
 //! [`sensitivity`] (Sobol indices over a study), [`fit`] (calibration against measured
 //! curves), [`present`] (files, figures, findings and the report), and last [`command`]: each
 //! command as one function from a typed request to a typed outcome, which the command line
-//! and the Python package both call.
+//! and the Python package both call; above it [`serve`], the local web server of `whiplash
+//! serve`, whose page and JSON API answer through the same functions.
 
 pub mod base;
 pub mod biofidelity;
