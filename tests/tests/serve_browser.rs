@@ -1,8 +1,9 @@
 //! `whiplash serve`'s page in headless Chromium: it loads the run from the server, and when
 //! its Δv slider is moved (ten positions at once, through the real input events) a plot, the
 //! posture and a criterion beside its threshold change to the numbers of the last position,
-//! the requests coalesced (one in flight, the latest position sent next); its screenshot is
-//! drawn. Without Chromium the test fails when `CI` is set and is skipped with a note
+//! the requests coalesced (one in flight, the latest position sent next); a pinned run is
+//! drawn under the next, a parameter added from the list is run and named in the command
+//! line, the tornado charts come on demand; its screenshot is drawn. Without Chromium the test fails when `CI` is set and is skipped with a note
 //! otherwise.
 //!
 //! With `WHIPLASH_SERVE_SCREENSHOT=FILE` the screenshot is also copied to FILE (how
@@ -120,6 +121,37 @@ fn the_explorer_follows_its_slider_in_chromium() {
         "{sent} requests for {positions} positions"
     );
     assert_eq!(result["answered"], result["sent_after"]);
+
+    // pinned: the run at 30 km/h under the one with the backset moved, both labelled
+    let pinned = &result["pinned"];
+    assert_eq!(pinned["pinned"]["delta_v"], last);
+    assert_eq!(pinned["request"]["backset"], "4 cm");
+    assert_eq!(pinned["request"]["delta_v"], last);
+    assert_eq!(
+        pinned["labelled"], true,
+        "the plots do not show the pinned run"
+    );
+    let shown = |request: &Json| nic(&run(&request.to_string()).unwrap().summary);
+    assert_eq!(pinned["nic_max"].as_f64(), shown(&pinned["request"]));
+    assert_ne!(pinned["nic_max"], after["nic_max"]);
+    // a parameter from the list, set in SI, and the command line of it
+    let parameter = &result["parameter"];
+    assert_eq!(
+        parameter["request"]["set"],
+        serde_json::json!({"bodies.head.mass": 4.5})
+    );
+    assert_eq!(parameter["nic_max"].as_f64(), shown(&parameter["request"]));
+    assert_ne!(parameter["nic_max"], pinned["nic_max"]);
+    assert!(
+        parameter["command"]
+            .as_str()
+            .unwrap()
+            .ends_with("--backset '4 cm' --set bodies.head.mass=4.5kg"),
+        "{}",
+        parameter["command"]
+    );
+    // the tornado charts of NICmax and the head pivot's moment
+    assert_eq!(result["tornado"], 3);
 
     // a screenshot: the page drawn, with the spine in its colour
     let shot = dir.join("serve.png");

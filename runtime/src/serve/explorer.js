@@ -189,8 +189,10 @@
   });
 
   // The page's own test (`#test`): once the first run is shown, move the Δv slider through
-  // ten positions at once by the real input events, wait until the page is idle, and write
-  // what was shown before and after, and the requests sent, into the element #test-result.
+  // ten positions at once by the real input events and wait until the page is idle; then pin
+  // the run and move the backset, add a parameter from the list and change it, and ask for
+  // the sensitivities; write what was shown at each step, and the requests sent, into the
+  // element #test-result.
   function whenIdle(f) { if (!inFlight && !stale) { f(); } else { idle.push(f); } }
   function seen() {
     // the plot's curve: the line of most points in the first plot (its axes are short ones)
@@ -231,12 +233,46 @@
           result.sent_after = counts.sent;
           result.answered = counts.answered;
           result.shown_request = shown.request;
-          result.error = $("error").textContent;
-          result.errors = window.__errors.slice();
-          var pre = document.createElement("pre");
-          pre.id = "test-result";
-          pre.textContent = JSON.stringify(result);
-          document.body.appendChild(pre);
+          // pin this run, then move the backset: the plots draw both
+          $("pin").click();
+          whenIdle(function () {
+            var backset = sliders.backset.input;
+            backset.value = "4";
+            backset.dispatchEvent(new Event("input", { bubbles: true }));
+            whenIdle(function () {
+              result.pinned = {
+                request: shown.request,
+                pinned: pinned,
+                nic_max: shown.view.summary.criteria.nic_max,
+                labelled: $("plots").innerHTML.indexOf("\npinned\n") >= 0 && $("plots").innerHTML.indexOf("\ncurrent\n") >= 0
+              };
+              // a parameter from the searchable list, then its value changed
+              $("param-search").value = "bodies.head.mass";
+              $("param-add").click();
+              whenIdle(function () {
+                var input = document.querySelector("#params .param input");
+                input.value = "4.5";
+                input.dispatchEvent(new Event("input", { bubbles: true }));
+                whenIdle(function () {
+                  result.parameter = { request: shown.request, nic_max: shown.view.summary.criteria.nic_max, command: $("command").textContent };
+                  // the tornado charts at this point
+                  $("sensitivity").click();
+                  var looked = 0;
+                  (function look() {
+                    var figures = $("tornado").querySelectorAll("figure svg").length;
+                    if (figures === 0 && !$("error").textContent && looked < 600) { looked++; setTimeout(look, 50); return; }
+                    result.tornado = figures;
+                    result.error = $("error").textContent;
+                    result.errors = window.__errors.slice();
+                    var pre = document.createElement("pre");
+                    pre.id = "test-result";
+                    pre.textContent = JSON.stringify(result);
+                    document.body.appendChild(pre);
+                  })();
+                });
+              });
+            });
+          });
         });
       });
     };
