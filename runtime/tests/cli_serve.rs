@@ -521,3 +521,59 @@ fn the_page_is_self_contained() {
         assert!(html.contains(&format!("\"path\":\"{path}\"")), "{path}");
     }
 }
+
+#[test]
+fn the_command_prints_its_url_and_serves_the_page() {
+    use std::io::BufRead;
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_whiplash"))
+        .args(["serve", "--port", "0"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut line = String::new();
+    std::io::BufReader::new(child.stdout.take().unwrap())
+        .read_line(&mut line)
+        .unwrap();
+    let url = line
+        .split_whitespace()
+        .find(|w| w.starts_with("http://127.0.0.1:"))
+        .unwrap_or_else(|| panic!("no URL in {line:?}"));
+    let address = url
+        .trim_start_matches("http://")
+        .trim_end_matches('/')
+        .to_string();
+    let fetched = (|| {
+        let mut stream = std::net::TcpStream::connect(&address).ok()?;
+        let request = format!("GET / HTTP/1.1\r\nHost: {address}\r\nConnection: close\r\n\r\n");
+        stream.write_all(request.as_bytes()).ok()?;
+        let mut text = String::new();
+        stream.read_to_string(&mut text).ok()?;
+        Some(text)
+    })();
+    let _ = child.kill();
+    let _ = child.wait();
+    let text = fetched.expect("the server answers");
+    assert!(
+        text.starts_with("HTTP/1.1 200"),
+        "{}",
+        &text[..text.len().min(200)]
+    );
+    assert!(text.contains("<title>whiplash explorer: four-segment</title>"));
+
+    // a model it cannot run, or an address it cannot bind: an error, and no server
+    let (ok, _, err) = whiplash(&["serve", "--model", "no-such-model", "--port", "0"]);
+    assert!(!ok);
+    assert!(
+        err.starts_with("error: no compiled model named `no-such-model`"),
+        "{err}"
+    );
+    let taken = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    let port = taken.local_addr().unwrap().port().to_string();
+    let (ok, _, err) = whiplash(&["serve", "--port", &port]);
+    assert!(!ok);
+    assert!(
+        err.starts_with(&format!("error: cannot listen on 127.0.0.1:{port}: ")),
+        "{err}"
+    );
+}
