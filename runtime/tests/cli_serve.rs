@@ -387,6 +387,29 @@ fn a_body_past_the_limit_is_answered_413_unread() {
     body.truncate(BODY_LIMIT);
     assert_eq!(http("POST", "/api/simulate", &body, "").status, 200);
     assert_eq!(post("/api/simulate", "{}").status, 200);
+
+    // a body declared far larger than memory is refused before any of it is sent or read
+    let address = server();
+    let mut stream = std::net::TcpStream::connect(address).unwrap();
+    let head = format!(
+        "POST /api/simulate HTTP/1.1\r\nHost: 127.0.0.1:{}\r\nContent-Length: 100000000000000\r\n\r\n{{",
+        address.port()
+    );
+    stream.write_all(head.as_bytes()).unwrap();
+    let mut text = String::new();
+    stream.read_to_string(&mut text).unwrap();
+    assert!(text.starts_with("HTTP/1.1 413 "), "{text}");
+    drop(stream);
+    // a body in chunks, of no length said before, is refused
+    let chunked = http(
+        "POST",
+        "/api/simulate",
+        b"2\r\n{}\r\n0\r\n\r\n",
+        "Transfer-Encoding: chunked\r\n",
+    );
+    assert_eq!(chunked.status, 411);
+    // and the server goes on
+    assert_eq!(post("/api/simulate", "{}").status, 200);
 }
 
 #[test]
