@@ -6,8 +6,9 @@
 //! line, the tornado charts come on demand; its screenshot is drawn. Without Chromium the test fails when `CI` is set and is skipped with a note
 //! otherwise.
 //!
-//! With `WHIPLASH_SERVE_SCREENSHOT=FILE` the screenshot is also copied to FILE (how
-//! `docs/figures/serve.png` is made).
+//! With `WHIPLASH_SERVE_SCREENSHOT=FILE` a screenshot of the page after its own test (a run
+//! pinned under the current one, a parameter set, the sensitivities drawn) is written to FILE
+//! (how `docs/figures/serve.png` is made).
 
 mod browser;
 
@@ -194,7 +195,20 @@ fn the_explorer_follows_its_slider_in_chromium() {
         "no exceeded verdict is drawn ({exceeded} pixels)"
     );
     if let Some(copy) = std::env::var_os("WHIPLASH_SERVE_SCREENSHOT") {
-        std::fs::copy(&shot, copy).unwrap();
+        // README's picture: the page after its own test, a run pinned under the current one
+        // and the sensitivities drawn (the test's result below the fold)
+        let figure = dir.join("serve-test.png");
+        headless(
+            &chromium,
+            &dir.join("profile-figure"),
+            &[
+                format!("--screenshot={}", figure.display()),
+                "--window-size=1600,1760".to_string(),
+                "--virtual-time-budget=15000".to_string(),
+            ],
+            &format!("{url}#test"),
+        );
+        std::fs::copy(&figure, copy).unwrap();
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
