@@ -499,9 +499,10 @@ fn the_pages_command_line_makes_the_same_run() {
         without_wall_time(view["summary"].clone()),
         without_wall_time(file)
     );
-    // the page's pieces: six plots with the pinned run under each, the thresholds coloured
+    // the page's pieces: the report's seven plots with the pinned run under each, the
+    // thresholds coloured
     let plots = view["plots"].as_array().unwrap();
-    assert_eq!(plots.len(), 6);
+    assert_eq!(plots.len(), 7);
     // plotters writes a legend's label on a line of its own
     for plot in plots {
         let plot = plot.as_str().unwrap();

@@ -60,7 +60,10 @@ fn attributes<'a>(html: &'a str, name: &str) -> Vec<&'a str> {
 #[test]
 fn report_is_self_contained_and_shows_the_thresholds() {
     let Run {
-        summary, html, sim, ..
+        model,
+        summary,
+        html,
+        sim,
     } = run();
     let dir = temp_dir("report-static");
     let path = whiplash::present::report::write_report(&dir, &html).unwrap();
@@ -120,14 +123,34 @@ fn report_is_self_contained_and_shows_the_thresholds() {
         "head_ang_acc",
         "hr_force",
         "head_cg_in_t1_y",
+        "nic",
     ] {
-        assert!(sim.column(channel).is_some());
+        assert!(channel == "nic" || sim.column(channel).is_some());
         assert!(
             html.contains(&format!("data-channel=\"{channel}\"")),
             "no plot of {channel}"
         );
     }
-    assert_eq!(html.matches("<line class=\"cursor\"").count(), 6);
+    // and NIC's series, from the channels NICmax is made of: its largest sample in NIC's
+    // window is NICmax but for the instants between samples NICmax also takes (the root
+    // crossings, where the head restraint contact starts), within 0.1 %
+    assert_eq!(html.matches("<line class=\"cursor\"").count(), 7);
+    let roles = whiplash::equations::roles::Roles::of(&model);
+    let nic = whiplash::present::report::nic_series(&roles, &sim).unwrap();
+    let end = whiplash::criteria::catalogue::nic_window_end(&sim).unwrap();
+    let largest = nic
+        .iter()
+        .zip(&sim.t)
+        .filter(|(_, t)| **t <= end + 1e-12)
+        .map(|(v, _)| *v)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let nic_max = serde_json::to_value(&summary).unwrap()["criteria"]["nic_max"]
+        .as_f64()
+        .unwrap();
+    assert!(
+        largest <= nic_max && largest >= 0.999 * nic_max,
+        "{largest} against NICmax {nic_max}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -184,9 +207,9 @@ fn report_runs_in_chromium() {
     let t1 = attributes(&html, "data-t1");
     let before = result["before"]["cursor_x"].as_array().unwrap();
     let after = result["after"]["cursor_x"].as_array().unwrap();
-    assert_eq!(result["cursors"], 6);
-    assert_eq!(after.len(), 6);
-    for i in 0..6 {
+    assert_eq!(result["cursors"], 7);
+    assert_eq!(after.len(), 7);
+    for i in 0..7 {
         let num = |s: &str| s.parse::<f64>().unwrap();
         let (x0, x1, t0, t1) = (num(x0[i]), num(x1[i]), num(t0[i]), num(t1[i]));
         assert!(

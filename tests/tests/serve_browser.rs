@@ -60,7 +60,7 @@ fn the_explorer_follows_its_slider_in_chromium() {
     assert_eq!(result["error"], "", "the page showed an error");
     let (before, after) = (&result["before"], &result["after"]);
 
-    // before: the model's own run, every threshold in a coloured row, six plots
+    // before: the model's own run, every threshold in a coloured row, the report's seven plots
     let default = run("{}").unwrap();
     let nic = |summary: &whiplash::criteria::Summary| {
         serde_json::to_value(summary).unwrap()["criteria"]["nic_max"].as_f64()
@@ -68,7 +68,7 @@ fn the_explorer_follows_its_slider_in_chromium() {
     assert!(nic(&default.summary).is_some());
     assert_eq!(before["nic_max"].as_f64(), nic(&default.summary));
     assert_eq!(before["threshold_rows"], default.summary.thresholds.len());
-    assert_eq!(before["plots"], 6);
+    assert_eq!(before["plots"], 7);
     assert_eq!(before["command"], "whiplash simulate --model four-segment");
 
     // after: the last position's run (the numbers the API and the command give it)
@@ -203,7 +203,7 @@ fn the_explorer_follows_its_slider_in_chromium() {
             &dir.join("profile-figure"),
             &[
                 format!("--screenshot={}", figure.display()),
-                "--window-size=1600,1760".to_string(),
+                "--window-size=1600,2000".to_string(),
                 "--virtual-time-budget=15000".to_string(),
             ],
             &format!("{url}#test"),

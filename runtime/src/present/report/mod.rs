@@ -172,12 +172,27 @@ fn channel_plot(
     let Some(values) = sim.column(name) else {
         return Ok(None);
     };
+    let pinned = pinned.and_then(|p| p.column(name).map(|values| (p, values.to_vec())));
+    values_plot(sim, values, pinned, name, title, y_label, scale).map(Some)
+}
+
+/// The plot of `values` on `sim`'s samples (see [`channel_plot`]), named `name`, with the
+/// pinned run's values under them when given.
+fn values_plot(
+    sim: &Simulation,
+    values: &[f64],
+    pinned: Option<(&Simulation, Vec<f64>)>,
+    name: &str,
+    title: &str,
+    y_label: &str,
+    scale: f64,
+) -> Result<String, ReportError> {
     let series = |sim: &Simulation, values: &[f64], label: &str| Series {
         label: label.into(),
         x: sim.t.iter().map(|t| t * 1e3).collect(),
         y: values.iter().map(|v| v * scale).collect(),
     };
-    let pinned = pinned.and_then(|p| p.column(name).map(|values| series(p, values, "pinned")));
+    let pinned = pinned.map(|(p, values)| series(p, &values, "pinned"));
     let series = match pinned {
         Some(pinned) => vec![pinned, series(sim, values, "current")],
         None => vec![series(sim, values, "")],
@@ -220,7 +235,26 @@ fn channel_plot(
         t0 = x_range.0,
         t1 = x_range.1,
     );
-    Ok(Some(out))
+    Ok(out)
+}
+
+/// NIC's series (m²/s²) at every sample of `sim` of the model of `roles`, as the catalogue
+/// defines NICmax's, from the channels it is made of; `None` when the model lacks one.
+pub fn nic_series(roles: &Roles, sim: &Simulation) -> Option<Vec<f64>> {
+    let series = CATALOGUE
+        .iter()
+        .find(|entry| entry.key == "nic_max")
+        .and_then(|entry| entry.series.as_ref())?;
+    let names = series
+        .channels
+        .iter()
+        .map(|&channel| roles.channel(channel).ok())
+        .collect::<Option<Vec<String>>>()?;
+    let columns = names
+        .iter()
+        .map(|name| sim.column(name))
+        .collect::<Option<Vec<&[f64]>>>()?;
+    Some(series.values(&columns))
 }
 
 /// The name and the title of a plotted channel in the model of `roles`, or else the plot
@@ -501,7 +535,7 @@ pub fn scenario_table(model: &Model, summary: &Summary) -> String {
     out
 }
 
-/// The report's plots of `sim` (see [`PLOTTED`]), each an inline SVG with its time cursor
+/// The report's plots of `sim` (see [`PLOTTED`], then NIC's series), each an inline SVG with its time cursor
 /// in a `<figure>`, `pinned`'s curves under the run's when given; and the plots the model
 /// cannot have, in words.
 pub fn plots(
@@ -524,6 +558,22 @@ pub fn plots(
             Some(svg) => figures.push(format!("<figure>{svg}</figure>\n")),
             None => missing.push(name),
         }
+    }
+    match nic_series(&roles, sim) {
+        Some(nic) => {
+            let pinned = pinned.and_then(|p| nic_series(&roles, p).map(|values| (p, values)));
+            let svg = values_plot(
+                sim,
+                &nic,
+                pinned,
+                "nic",
+                "NIC, 0.2·a_rel + v_rel² of T1 to the head CG",
+                "NIC (m²/s²)",
+                1.0,
+            )?;
+            figures.push(format!("<figure>{svg}</figure>\n"));
+        }
+        None => missing.push("the NIC series, which needs T1's and the head CG's motion".into()),
     }
     Ok((figures, missing))
 }
