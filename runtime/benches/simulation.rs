@@ -2,8 +2,8 @@
 //! the solve alone against the whole pipeline; a 1 000-run sweep.
 //!
 //! `cargo bench -p whiplash --bench simulation`. Before the timings, the solver's work
-//! counters and the peaks of the default run are printed, so that a change of speed can be
-//! told apart from a change of work.
+//! counters and the peaks of the default run (and of the run driven by a NBDL test's T1
+//! motion) are printed, so that a change of speed can be told apart from a change of work.
 
 use divan::{Bencher, black_box};
 use whiplash::equations::Prepared;
@@ -15,6 +15,7 @@ use whiplash_spec::Model;
 
 fn main() {
     report();
+    report_driven();
     divan::main();
 }
 
@@ -98,6 +99,36 @@ fn report() {
     }
 }
 
+/// The NBDL-driven run's work across its drive's kinks and stopping at each sample, and how
+/// far its peaks are from a tight solve stopping at each sample.
+fn report_driven() {
+    let prepared = Prepared::new(nbdl_1635_model(), true).expect("prepared");
+    let reference = SolverOptions {
+        rtol: 1e-10,
+        atol: 1e-12,
+        ..stopping_at_every_sample()
+    };
+    let reference = simulate::simulate(&prepared, &reference).expect("tight reference solve");
+    eprintln!("driven by the NBDL test 1635's T1 motion, rtol 1e-6, atol 1e-8:");
+    eprintln!(
+        "  {:<18} {:>6} {:>6} {:>6} {:>7}  largest peak error against rtol 1e-10",
+        "kinks", "steps", "rhs", "jac", "newton"
+    );
+    let rules = [
+        ("integrated across", SolverOptions::default()),
+        ("stopped at", stopping_at_every_sample()),
+    ];
+    for (rule, options) in rules {
+        let sim = simulate::simulate(&prepared, &options).expect("driven simulation");
+        let s = sim.stats;
+        let (channel, error) = worst_peak_error(&sim, &reference);
+        eprintln!(
+            "  {:<18} {:>6} {:>6} {:>6} {:>7}  {:.2e} ({channel})",
+            rule, s.steps, s.rhs_evals, s.jacobian_evals, s.newton_iterations, error
+        );
+    }
+}
+
 /// The published channel whose peak (largest |value|) differs most, relatively, between
 /// two runs; channels whose peak is below 1e-9 of their unit are skipped.
 fn worst_peak_error(sim: &simulate::Simulation, reference: &simulate::Simulation) -> (String, f64) {
@@ -176,7 +207,11 @@ fn prepare_alone(bencher: Bencher) {
 
 /// A whole simulation of `model` in-process: prepare, solve, channels, criteria; no files.
 fn bench_whole_simulation(bencher: Bencher, model: Model) {
-    let options = SolverOptions::default();
+    bench_whole_simulation_with(bencher, model, SolverOptions::default());
+}
+
+/// [`bench_whole_simulation`] under `options`.
+fn bench_whole_simulation_with(bencher: Bencher, model: Model, options: SolverOptions) {
     bencher
         .with_inputs(|| model.clone())
         .bench_local_values(|model| {
@@ -202,8 +237,12 @@ fn sensitivity_one_parameter(bencher: Bencher) {
 
 /// One parameter's (`path`) sensitivity run of `model`, with the run and the envelope rule.
 fn bench_one_sensitivity(bencher: Bencher, model: Model, path: &str) {
+    bench_one_sensitivity_with(bencher, model, path, SolverOptions::default());
+}
+
+/// [`bench_one_sensitivity`] under `options`.
+fn bench_one_sensitivity_with(bencher: Bencher, model: Model, path: &str, options: SolverOptions) {
     use whiplash::sensitivity::local;
-    let options = SolverOptions::default();
     let prepared = Prepared::new(model.clone(), true).unwrap();
     let parameters = local::parameters(&model, &[path.into()]).unwrap();
     bencher.bench_local(|| local::local(&prepared, &options, &[], parameters.clone()).unwrap());
@@ -246,7 +285,7 @@ fn nbdl_1635_model() -> Model {
 
 /// A whole run driven at T1 by a measured volunteer's motion: prepare, solve, channels,
 /// criteria; against `whole_simulation`, the cost of the T1-driven equations and of a
-/// measured drive (599 samples, each a kink of its interpolants).
+/// measured drive (599 samples, each a kink of its interpolants, integrated across).
 #[divan::bench]
 fn whole_simulation_t1_driven_nbdl(bencher: Bencher) {
     bench_whole_simulation(bencher, nbdl_1635_model());
@@ -257,6 +296,33 @@ fn whole_simulation_t1_driven_nbdl(bencher: Bencher) {
 #[divan::bench]
 fn sensitivity_one_parameter_t1_driven_nbdl(bencher: Bencher) {
     bench_one_sensitivity(bencher, nbdl_1635_model(), "pivots.oc.spring.flexion");
+}
+
+/// The solver options of the rule before the kinks of a measured drive were integrated
+/// across: a stop at each of the motion's samples.
+fn stopping_at_every_sample() -> SolverOptions {
+    SolverOptions {
+        stop_at_every_kink: true,
+        ..SolverOptions::default()
+    }
+}
+
+/// `whole_simulation_t1_driven_nbdl` stopping at each of the motion's 597 inner samples, as
+/// before its kinks were integrated across.
+#[divan::bench]
+fn whole_simulation_t1_driven_nbdl_every_sample(bencher: Bencher) {
+    bench_whole_simulation_with(bencher, nbdl_1635_model(), stopping_at_every_sample());
+}
+
+/// `sensitivity_one_parameter_t1_driven_nbdl` stopping at each of the motion's samples.
+#[divan::bench]
+fn sensitivity_one_parameter_t1_driven_nbdl_every_sample(bencher: Bencher) {
+    bench_one_sensitivity_with(
+        bencher,
+        nbdl_1635_model(),
+        "pivots.oc.spring.flexion",
+        stopping_at_every_sample(),
+    );
 }
 
 /// The whole default simulation from the embedded YAML, as the command line starts it.

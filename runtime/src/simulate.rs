@@ -138,8 +138,14 @@ pub(crate) fn initial_state(model: &whiplash_spec::Model) -> Vec<f64> {
     y0
 }
 
-/// The kinks of the pulse or of the T1 motion inside the run (s), the integrator's stop times, no two closer than one
-/// output interval h = 1 / `scenario.sample_rate` (nor closer than h to the run's start or end).
+/// How many output intervals a segment of a T1 motion must be long for a kink at its end to
+/// be a stop: the solver's steps are bounded by a twentieth of the shortest interval between
+/// stop times (`solve::grid::Stops`), so a stop never bounds them below one output interval.
+pub(crate) const T1_COARSE_INTERVALS: f64 = 20.0;
+
+/// The kinks of the pulse or of the T1 motion inside the run (s), the integrator's stop times,
+/// no two closer than one output interval h = 1 / `scenario.sample_rate` (nor closer than h to
+/// the run's start or end); with [`SolverOptions::stop_at_every_kink`], every kink so spaced.
 ///
 /// A table is linear between its samples, so each sample is a kink: a jump of the jerk, with
 /// q̈ continuous across it. A kink is a stop time where the table is coarse, with a segment at
@@ -148,19 +154,36 @@ pub(crate) fn initial_state(model: &whiplash_spec::Model) -> Vec<f64> {
 /// them, the pulse still evaluated exactly between its samples, instead of stopping at each
 /// (which bounded the step by a twentieth of the sample spacing and ran out of steps). Of
 /// kinks closer together than h, the first is kept.
-pub(crate) fn breakpoints(model: &whiplash_spec::Model) -> Vec<f64> {
+///
+/// A T1 motion is coarse where a segment on one side of a kink is at least
+/// [`T1_COARSE_INTERVALS`] output intervals long. A measured motion (the NBDL tests, 0.5 ms
+/// apart at a 0.1 ms output interval) is integrated across: stopping at each of its samples
+/// bounded the step by 25 µs, where the error control, across the same kinks, takes 55 µs on
+/// average (14 321 steps of a run down to 5 426), with every peak and rating within 0.1 % of a
+/// solve at rtol 1e-10 stopping at every sample (tested).
+pub(crate) fn breakpoints(model: &whiplash_spec::Model, options: &SolverOptions) -> Vec<f64> {
     let h = 1.0 / model.scenario.sample_rate;
     // the samples of a grid at h are h apart but for rounding
-    let at_least_h = |gap: f64| gap >= h * (1.0 - 1e-6);
-    let kinks = Drive::of(model).kinks();
-    let gap = |i: usize, j: usize| match (kinks.get(i), kinks.get(j)) {
-        (Some(a), Some(b)) => b - a,
-        _ => f64::INFINITY,
+    let at_least = |gap: f64, span: f64| gap >= span * (1.0 - 1e-6);
+    let at_least_h = |gap: f64| at_least(gap, h);
+    let drive = Drive::of(model);
+    let coarse_from = match (&drive, options.stop_at_every_kink) {
+        (_, true) => 0.0,
+        (Drive::Pulse(_), false) => h,
+        (Drive::T1(_), false) => T1_COARSE_INTERVALS * h,
     };
+    let kinks = drive.kinks();
+    // a T1 motion's kinks are its inner samples: its first (at 0) and last sample bound the
+    // segments at either end
+    let (start, end) = match &drive {
+        Drive::Pulse(_) => (f64::NEG_INFINITY, f64::INFINITY),
+        Drive::T1(motion) => (0.0, motion.end()),
+    };
+    let at = |i: usize| kinks.get(i).copied().unwrap_or(end);
     let mut stops: Vec<f64> = Vec::new();
     for (i, &kink) in kinks.iter().enumerate() {
-        let coarse = at_least_h(i.checked_sub(1).map_or(f64::INFINITY, |j| gap(j, i)))
-            || at_least_h(gap(i, i + 1));
+        let before = kink - i.checked_sub(1).map_or(start, |j| kinks[j]);
+        let coarse = at_least(before, coarse_from) || at_least(at(i + 1) - kink, coarse_from);
         let previous = stops.last().copied().unwrap_or(0.0);
         if coarse && at_least_h(kink - previous) && at_least_h(model.scenario.duration - kink) {
             stops.push(kink);
@@ -219,7 +242,7 @@ pub fn simulate(prepared: &Prepared, options: &SolverOptions) -> Result<Simulati
     let y0 = initial_state(model);
     let drive = Drive::of(model);
     let base = |t: f64| drive.at(t);
-    let breakpoints = breakpoints(model);
+    let breakpoints = breakpoints(model, options);
     let trajectory = solve::integrate(dynamics, &base, &breakpoints, &y0, &t, options)
         .map_err(|error| named_pulse(model, error))?;
 
@@ -611,19 +634,86 @@ mod tests {
 
     #[test]
     fn stop_times_are_a_tables_coarse_kinks_no_two_within_an_output_interval() {
+        let stops = |model: &whiplash_spec::Model| breakpoints(model, &SolverOptions::default());
         // a hand-written table: every kink a stop (h = 0.1 ms)
         let coarse = table(&[(0.0, 0.0), (0.05, 80.0), (0.1, 0.0)]);
-        assert_eq!(breakpoints(&coarse), [0.05, 0.1]);
+        assert_eq!(stops(&coarse), [0.05, 0.1]);
         // a near-jump: two kinks 1 µs apart, the first kept
         let jump = table(&[(0.0, 0.0), (0.05, 80.0), (0.050001, 0.0), (0.2, 0.0)]);
-        assert_eq!(breakpoints(&jump), [0.05, 0.2]);
+        assert_eq!(stops(&jump), [0.05, 0.2]);
         // 500 kHz from 0 to 150 ms: only the end, where the table stops
         let dense = sampled(500e3);
-        assert_eq!(breakpoints(&dense), [0.15]);
+        assert_eq!(stops(&dense), [0.15]);
         // at the output rate itself, every sample is still a stop, as before
-        assert_eq!(breakpoints(&sampled(10e3)).len(), 1500);
+        assert_eq!(stops(&sampled(10e3)).len(), 1500);
         // the half-sine's one kink
-        assert_eq!(breakpoints(&default_model()), [0.1]);
+        assert_eq!(stops(&default_model()), [0.1]);
+        // the reference rule stops at every kink, no two within h: at 500 kHz, every 50th
+        let every = SolverOptions {
+            stop_at_every_kink: true,
+            ..SolverOptions::default()
+        };
+        let reference = breakpoints(&dense, &every);
+        assert_eq!(reference.len(), 1500);
+        assert!(
+            reference
+                .windows(2)
+                .all(|w| w[1] - w[0] >= 0.1e-3 * (1.0 - 1e-6))
+        );
+    }
+
+    /// The default model driven by a T1 motion sampled at `times` (s), a forward acceleration
+    /// of 3 g between its first and last sample, through `--t1-motion`'s one way in.
+    fn driven(times: &[f64]) -> whiplash_spec::Model {
+        let mut model = default_model();
+        let (first, last) = (times[0], times[times.len() - 1]);
+        let x = times
+            .iter()
+            .map(|&t| {
+                if t > first && t < last {
+                    3.0 * 9.81
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        let motion = whiplash_spec::model::T1Motion {
+            source: "test".into(),
+            t: times.to_vec(),
+            x: whiplash_spec::model::T1Signal::Acceleration(x),
+            z: whiplash_spec::model::T1Signal::Acceleration(vec![0.0; times.len()]),
+            rot: vec![0.0; times.len()],
+            columns: ["x".into(), "z".into(), "rot".into()],
+            axes: whiplash_spec::model::T1Axes::Ground,
+        };
+        crate::scenario::measured_t1_motion(&mut model, motion).unwrap();
+        model
+    }
+
+    #[test]
+    fn a_t1_motion_stops_where_a_segment_spans_twenty_output_intervals() {
+        let every = SolverOptions {
+            stop_at_every_kink: true,
+            ..SolverOptions::default()
+        };
+        let default = SolverOptions::default();
+        // 2 kHz from 0 to 299 ms, as the NBDL tests (h = 0.1 ms): integrated across
+        let measured: Vec<f64> = (0..=598).map(|k| k as f64 * 0.5e-3).collect();
+        assert_eq!(breakpoints(&driven(&measured), &default), Vec::<f64>::new());
+        // the reference stops at each of its 597 inner samples, as before
+        let reference = breakpoints(&driven(&measured), &every);
+        assert_eq!(reference, measured[1..598].to_vec());
+        // hand-written: segments of 2 ms (20 h) and more are coarse, the kinks between two
+        // shorter ones (1.5 ms) are not
+        let written = [0.0, 0.01, 0.012, 0.0135, 0.015, 0.0165, 0.05, 0.2];
+        assert_eq!(
+            breakpoints(&driven(&written), &default),
+            [0.01, 0.012, 0.0165, 0.05]
+        );
+        assert_eq!(
+            breakpoints(&driven(&written), &every),
+            written[1..7].to_vec()
+        );
     }
 
     /// The default half-sine sampled at 500 kHz runs (stopping at each sample, it ran out of

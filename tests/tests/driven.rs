@@ -525,3 +525,125 @@ fn an_upward_acceleration_of_t1_is_more_gravity_for_the_whole_chain() {
     }
     assert!(compared >= 12, "compared {compared} channels");
 }
+
+/// The runs of `whiplash biofidelity --dataset data/nbdl-15g-frontal` integrate across the
+/// kinks of their measured T1 motions (0.5 ms apart, five output intervals) instead of
+/// stopping at each: every published channel's peak of every test and every ISO/TS 18571
+/// rating within 0.1 % of a solve at rtol 1e-10 that stops at every sample (the rule before),
+/// and test 1635's sensitivities to two parameters within 0.1 % of the same reference's.
+#[test]
+fn nbdl_runs_across_their_drives_kinks_agree_with_a_tight_solve_stopping_at_every_sample() {
+    use whiplash::sensitivity::local;
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/nbdl-15g-frontal");
+    let dataset = whiplash::measured::read_dataset(&dir).unwrap();
+    let set = whiplash::biofidelity::curve_set(&dataset).unwrap();
+    let base = whiplash::equations::compiled_model(
+        whiplash::equations::registry::find("four-segment").unwrap(),
+    )
+    .unwrap();
+    let default = SolverOptions::default();
+    let every_sample = SolverOptions {
+        stop_at_every_kink: true,
+        ..SolverOptions::default()
+    };
+    let reference = SolverOptions {
+        stop_at_every_kink: true,
+        ..tight()
+    };
+    let close = |a: f64, b: f64, scale: f64| (a - b).abs() <= 1e-3 * scale;
+    for test in &set.tests {
+        let model = whiplash::biofidelity::test_model(&base, set, test).unwrap();
+        let prepared = Prepared::new(model, true).unwrap();
+        let run = |options: &SolverOptions| simulate(&prepared, options).unwrap();
+        let (across, exact) = (run(&default), run(&reference));
+        // the rule is what changed: stopping at every sample takes more than twice the steps
+        let before = run(&every_sample);
+        assert!(
+            2 * across.stats.steps < before.stats.steps,
+            "{}: {} steps across the kinks, {} stopping at each",
+            test.name,
+            across.stats.steps,
+            before.stats.steps
+        );
+        let peaks = |s: &Simulation| {
+            whiplash::criteria::summarize(&prepared.model, s)
+                .unwrap()
+                .channels
+        };
+        let (pa, pe) = (peaks(&across), peaks(&exact));
+        for (i, info) in exact.channels.iter().enumerate() {
+            if info.auxiliary {
+                continue;
+            }
+            // the channel's largest magnitude, the scale of the accuracy guard
+            let scale = exact.columns[i].iter().fold(1e-9f64, |m, v| m.max(v.abs()));
+            let (a, e) = (&pa[&info.name], &pe[&info.name]);
+            for (u, v) in [(a.max, e.max), (a.min, e.min)] {
+                assert!(
+                    close(u, v, scale),
+                    "{}: {}: {u} against {v} (scale {scale})",
+                    test.name,
+                    info.name
+                );
+            }
+        }
+    }
+    let method = whiplash::signal::corridor::Method::Pointwise;
+    let rate = |options: &SolverOptions| {
+        whiplash::biofidelity::rate_dataset(&base, &dataset, method, options).unwrap()
+    };
+    let (across, exact) = (rate(&default), rate(&reference));
+    assert_eq!(across.channels.len(), exact.channels.len());
+    for (a, e) in across.channels.iter().zip(&exact.channels) {
+        let pairs = [
+            (a.rating_mean, e.rating_mean),
+            (a.average_rating_mean, e.average_rating_mean),
+            (a.inside_mean, e.inside_mean),
+        ];
+        for (u, v) in pairs {
+            assert!(close(u, v, v.abs()), "{}: {u} against {v}", e.channel);
+        }
+        for (s, r) in a.tests.iter().zip(&e.tests) {
+            for (u, v) in [(s.rating, r.rating), (s.average_rating, r.average_rating)] {
+                assert!(
+                    close(u, v, v.abs()),
+                    "{} of {}: {u} against {v}",
+                    e.channel,
+                    r.test
+                );
+            }
+        }
+    }
+    let test = set.tests.iter().find(|t| t.name == "1635").unwrap();
+    let model = whiplash::biofidelity::test_model(&base, set, test).unwrap();
+    let prepared = Prepared::new(model.clone(), true).unwrap();
+    let paths = [
+        "pivots.oc.spring.flexion".into(),
+        "links.upper_cervical.mass".into(),
+    ];
+    let parameters = local::parameters(&model, &paths).unwrap();
+    let sensitivities = |options: &SolverOptions| {
+        local::local(&prepared, options, &[], parameters.clone()).unwrap()
+    };
+    let (across, exact) = (sensitivities(&default), sensitivities(&reference));
+    let mut compared = 0;
+    for (a, e) in across.outputs.iter().zip(&exact.outputs) {
+        assert_eq!(a.name, e.name);
+        for (da, de) in a.derivatives.iter().zip(&e.derivatives) {
+            if de.not_differentiable.is_some() || !de.normalised.is_finite() {
+                continue;
+            }
+            // normalised ((p/y)·dy/dp): each output's derivatives in one dimensionless scale;
+            // below 0.1, 1e-4 of it
+            assert!(
+                close(da.normalised, de.normalised, de.normalised.abs().max(0.1)),
+                "{}: {} against {}",
+                e.name,
+                da.normalised,
+                de.normalised
+            );
+            compared += 1;
+        }
+    }
+    assert!(compared > 50, "only {compared} derivatives compared");
+}

@@ -967,8 +967,8 @@ mod tests {
             a_x: model.pulse.acceleration(t),
             ..Default::default()
         };
-        let breakpoints = crate::simulate::breakpoints(&model);
         let options = SolverOptions::default();
+        let breakpoints = crate::simulate::breakpoints(&model, &options);
         let stops = Stops::new(0.0, 0.3, &breakpoints, &options);
         let run = |fixed: bool| {
             let system = System::new(&*prepared.dynamics, &pulse, &[], true, &y0);

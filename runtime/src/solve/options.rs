@@ -103,6 +103,10 @@ pub struct SolverOptions {
     /// first step across the whole pulse (the forcing is only sampled at the step's end, where
     /// the half-sine is back to zero) and never sees it.
     pub max_step: Option<f64>,
+    /// Stop at every kink of the drive (each sample of a table pulse or of a T1 motion, no two
+    /// within an output interval), as the reference of the default rule, which integrates
+    /// across the kinks of a densely sampled stretch (`simulate::breakpoints`). Off by default.
+    pub stop_at_every_kink: bool,
 }
 
 impl Default for SolverOptions {
@@ -115,6 +119,7 @@ impl Default for SolverOptions {
             restart_at_roots: true,
             restart_at_breakpoints: false,
             max_step: None,
+            stop_at_every_kink: false,
         }
     }
 }

@@ -282,7 +282,7 @@ fn sensitivity_run(
     let trajectory = solve::integrate_with_sensitivities(
         dynamics,
         &base,
-        &simulate::breakpoints(model),
+        &simulate::breakpoints(model, options),
         &y0,
         &grid,
         options,
