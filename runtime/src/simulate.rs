@@ -514,13 +514,29 @@ fn simulate_keeping(
         }
         None => (None, None),
     };
+    let kinks = if trajectory.events.is_empty() {
+        Vec::new()
+    } else {
+        drive.kinks()
+    };
     let instants = trajectory
         .events
         .iter()
         .map(|event| {
             options
                 .restart_at_roots
-                .then(|| at_crossing(dynamics, &base, &t, &trajectory, event.t))
+                .then(|| {
+                    let crossing = Crossing::of(&t, &trajectory.events, &kinks, event.t);
+                    at_crossing(
+                        prepared,
+                        options,
+                        &base,
+                        &t,
+                        &trajectory,
+                        &breakpoints,
+                        crossing,
+                    )
+                })
                 .transpose()
         })
         .collect::<Result<Vec<_>, RunError>>()?;
@@ -540,22 +556,55 @@ fn simulate_keeping(
     })
 }
 
-/// Every channel at the root crossing at `at` (s): the state carried on from the last sample
-/// before it by [`solve::state_ahead`] (within a sample, where the equations are smooth up to
-/// the crossing), then the channels there.
+/// A root crossing at `at` (s), the last sample `k` before it, and whether the equations are
+/// smooth between them: no other crossing and no kink of the base input in `[t_k, at)`.
+struct Crossing {
+    at: f64,
+    k: usize,
+    smooth: bool,
+}
+
+impl Crossing {
+    /// The crossing at `at` of a run sampled at `t` with root crossings `events` and the base
+    /// input's `kinks` (s).
+    fn of(t: &[f64], events: &[solve::RootEvent], kinks: &[f64], at: f64) -> Crossing {
+        let k = t.iter().rposition(|&tk| tk < at).unwrap_or(0);
+        let from = t[k];
+        let smooth = !events.iter().any(|e| e.t > from && e.t < at)
+            && !kinks.iter().any(|&kink| kink >= from && kink < at);
+        Crossing { at, k, smooth }
+    }
+}
+
+/// Every channel at a root crossing: the state there carried on from the last sample before it
+/// by [`solve::state_ahead`] where the equations are smooth between them, else integrated on
+/// from that sample (within a sample, under the same options), then the channels there.
 fn at_crossing(
-    dynamics: &dyn crate::equations::Dynamics,
+    prepared: &Prepared,
+    options: &SolverOptions,
     base: &dyn Fn(f64) -> BaseInput,
     t: &[f64],
     trajectory: &solve::Trajectory,
-    at: f64,
+    breakpoints: &[f64],
+    crossing: Crossing,
 ) -> Result<Vec<f64>, RunError> {
+    let dynamics = &*prepared.dynamics;
     let (n, nc) = (dynamics.layout().n(), dynamics.layout().channels.len());
-    let k = t.iter().rposition(|&tk| tk < at).unwrap_or(0);
-    let y = if t[k] < at {
+    let Crossing { at, k, smooth } = crossing;
+    let y = if t[k] >= at {
+        trajectory.sample(k).to_vec()
+    } else if smooth {
         solve::state_ahead(dynamics, base, t[k], trajectory.sample(k), at)?
     } else {
-        trajectory.sample(k).to_vec()
+        let on = solve::integrate(
+            dynamics,
+            base,
+            breakpoints,
+            trajectory.sample(k),
+            &[t[k], at],
+            options,
+        )?;
+        on.sample(1).to_vec()
     };
     let (mut qdd, mut out) = (vec![0.0; n], vec![0.0; nc]);
     solve::sample(
@@ -815,10 +864,13 @@ mod tests {
     }
 
     /// The channels at each root crossing, carried on from the sample before by a Taylor step
-    /// ([`solve::state_ahead`]), against a second solve from the same sample (the way the
-    /// crossings were taken before): from a sample of an rtol 1e-10 run, the step alone, within
-    /// 1e-6 of each channel's range of the solve at rtol 1e-12 (a run's crossings err 2e-5); in a run at the default
-    /// tolerances, as close to the tight values as the second solve was.
+    /// ([`solve::state_ahead`]) where no other crossing or kink lies between, else by a second
+    /// solve from it, against a second solve from the same sample (the way every crossing was
+    /// taken before): from a sample of an rtol 1e-10 run, the step alone within 1e-6 of each
+    /// channel's range of the solve at rtol 1e-12 (a run's crossings err 2e-5; the third case,
+    /// a spring's crossing and the head's touch within one sample interval, gave 3.6e-4 before
+    /// the touch fell back to the solve); in a run at the default tolerances, as close to the
+    /// tight values as the second solve.
     #[test]
     fn the_channels_at_a_crossing_are_those_of_a_second_solve() {
         let tight = SolverOptions {
@@ -831,13 +883,21 @@ mod tests {
             atol: 1e-14,
             ..SolverOptions::default()
         };
-        let cases = [("default", None), ("far head restraint", Some(0.16))];
-        for (name, backset) in cases {
+        let cases = [
+            ("default", vec![]),
+            ("far head restraint", vec![("head_restraint.backset", 0.16)]),
+            (
+                "25 km/h, 6.5 cm",
+                vec![
+                    ("pulse.half_sine.delta_v", 6.944444444444444),
+                    ("head_restraint.backset", 0.065),
+                ],
+            ),
+        ];
+        for (name, settings) in cases {
             let mut model = default_model();
-            if let Some(backset) = backset {
-                model
-                    .set_parameter("head_restraint.backset", backset)
-                    .unwrap();
+            for (path, value) in settings {
+                model.set_parameter(path, value).unwrap();
             }
             let prepared = Prepared::new(model, true).unwrap();
             let dynamics = &*prepared.dynamics;
@@ -878,13 +938,13 @@ mod tests {
                 .unwrap();
                 channels(at, on.sample(1))
             };
-            let by_taylor = |trajectory: &solve::Trajectory, at: f64| {
-                let k = grid.iter().rposition(|&tk| tk < at).unwrap();
-                channels(
-                    at,
-                    &solve::state_ahead(dynamics, &base, grid[k], trajectory.sample(k), at)
-                        .unwrap(),
+            // as a run takes them: by the Taylor step where smooth, else by a second solve
+            let by_rule = |trajectory: &solve::Trajectory, at: f64, options: &SolverOptions| {
+                let crossing = Crossing::of(&grid, &trajectory.events, &drive.kinks(), at);
+                at_crossing(
+                    &prepared, options, &base, &grid, trajectory, &stops, crossing,
                 )
+                .unwrap()
             };
             let run = simulate(&prepared, &SolverOptions::default()).unwrap();
             let reference = simulate(&prepared, &tight).unwrap();
@@ -919,7 +979,7 @@ mod tests {
             let (mut step, mut taylor, mut second) = (0.0_f64, 0.0_f64, 0.0_f64);
             for (event, got) in reference.events.iter().zip(&run.instants) {
                 let want = by_solve(&precise, event.t, &tighter);
-                step = step.max(worst(&by_taylor(&precise, event.t), &want));
+                step = step.max(worst(&by_rule(&precise, event.t, &tighter), &want));
                 taylor = taylor.max(worst(got.as_ref().unwrap(), &want));
                 second = second.max(worst(
                     &by_solve(&default, event.t, &SolverOptions::default()),
@@ -927,7 +987,7 @@ mod tests {
                 ));
             }
             eprintln!(
-                "{name}: the step {step:.1e}; in a run the Taylor step {taylor:.2e}, the second solve {second:.2e}"
+                "{name}: the step {step:.1e}; in a run the rule {taylor:.2e}, the second solve {second:.2e}"
             );
             assert!(step < 1e-6, "{name}: the step alone {step:e}");
             assert!(
