@@ -78,29 +78,20 @@ pub struct Peak {
 /// Panics if `t` and `x` differ in length.
 pub fn peak(t: &[f64], x: &[f64]) -> Peak {
     assert_same_len("peak", t.len(), x.len());
-    let Some(&first) = x.first() else {
-        return Peak {
+    // one pass for both, finding what `argmax` and `argmin` find: the first of equal values
+    match crate::simulate::Extremes::of(x) {
+        Some(e) => Peak {
+            max: e.max,
+            t_max: t[e.k_max],
+            min: e.min,
+            t_min: t[e.k_min],
+        },
+        None => Peak {
             max: f64::NAN,
             t_max: f64::NAN,
             min: f64::NAN,
             t_min: f64::NAN,
-        };
-    };
-    // one pass for both, finding what `argmax` and `argmin` find: the first of equal values
-    let (mut i_max, mut i_min, mut max, mut min) = (0, 0, first, first);
-    for (i, &v) in x.iter().enumerate().skip(1) {
-        if v > max {
-            (i_max, max) = (i, v);
-        }
-        if v < min {
-            (i_min, min) = (i, v);
-        }
-    }
-    Peak {
-        max,
-        t_max: t[i_max],
-        min,
-        t_min: t[i_min],
+        },
     }
 }
 
