@@ -10,7 +10,7 @@
 
 mod browser;
 
-use browser::{between, chromium, headless, unescape};
+use browser::{between, chromium, headless, screenshot, unescape};
 use std::path::{Path, PathBuf};
 use whiplash::criteria::Summary;
 use whiplash::equations::Prepared;
@@ -233,32 +233,17 @@ fn report_runs_in_chromium() {
 
     // A screenshot: the page is drawn, with the spine in its colour.
     let shot = dir.join("screenshot.png");
-    let (_, console) = headless(
+    let (width, height) = (1200, 900);
+    let pixels = screenshot(
         &chromium,
         &dir.join("profile-shot"),
-        &[
-            format!("--screenshot={}", shot.display()),
-            "--window-size=1200,900".to_string(),
-        ],
+        &shot,
         &url,
+        (width, height),
     );
-    assert!(
-        !console
-            .iter()
-            .any(|l| l.contains("Uncaught") || l.contains("Error")),
-        "console: {console:#?}"
-    );
-    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&shot).unwrap()));
-    let mut reader = decoder.read_info().unwrap();
-    let mut pixels = vec![0; reader.output_buffer_size().unwrap()];
-    let info = reader.next_frame(&mut pixels).unwrap();
-    assert_eq!((info.width, info.height), (1200, 900));
-    let channels = info.color_type.samples();
-    assert!(channels >= 3, "{:?}", info.color_type);
     let mut colours = std::collections::BTreeSet::new();
     let (mut non_white, mut spine) = (0usize, 0usize);
-    for px in pixels[..info.buffer_size()].chunks(channels) {
-        let (r, g, b) = (px[0], px[1], px[2]);
+    for (r, g, b) in pixels {
         colours.insert((r, g, b));
         if (r, g, b) != (255, 255, 255) {
             non_white += 1;
@@ -268,7 +253,7 @@ fn report_runs_in_chromium() {
             spine += 1;
         }
     }
-    let total = (info.width * info.height) as usize;
+    let total = (width * height) as usize;
     assert!(colours.len() > 50, "{} colours", colours.len());
     assert!(
         non_white * 20 > total,

@@ -12,7 +12,7 @@
 
 mod browser;
 
-use browser::{between, chromium, headless, unescape};
+use browser::{between, chromium, headless, screenshot, unescape};
 use serde_json::Value as Json;
 use whiplash::command::simulate::{SimulateRequest, simulate};
 use whiplash::command::{self, CommandError};
@@ -156,30 +156,15 @@ fn the_explorer_follows_its_slider_in_chromium() {
 
     // a screenshot: the page drawn, with the spine in its colour
     let shot = dir.join("serve.png");
-    let (_, console) = headless(
+    let pixels = screenshot(
         &chromium,
         &dir.join("profile-shot"),
-        &[
-            format!("--screenshot={}", shot.display()),
-            "--window-size=1600,1000".to_string(),
-        ],
+        &shot,
         &url,
+        (1600, 1000),
     );
-    assert!(
-        !console
-            .iter()
-            .any(|l| l.contains("Uncaught") || l.contains("Error")),
-        "console: {console:#?}"
-    );
-    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&shot).unwrap()));
-    let mut reader = decoder.read_info().unwrap();
-    let mut pixels = vec![0; reader.output_buffer_size().unwrap()];
-    let info = reader.next_frame(&mut pixels).unwrap();
-    assert_eq!((info.width, info.height), (1600, 1000));
-    let channels = info.color_type.samples();
     let (mut spine, mut exceeded) = (0usize, 0usize);
-    for px in pixels[..info.buffer_size()].chunks(channels) {
-        let (r, g, b) = (px[0], px[1], px[2]);
+    for (r, g, b) in pixels {
         // the animation's spine stroke, #d62728
         if r.abs_diff(214) < 12 && g.abs_diff(39) < 12 && b.abs_diff(40) < 12 {
             spine += 1;

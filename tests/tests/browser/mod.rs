@@ -103,3 +103,41 @@ pub fn unescape(text: &str) -> String {
         .replace("&gt;", ">")
         .replace("&amp;", "&")
 }
+
+/// A screenshot of `url` at `width` × `height` pixels taken by headless Chromium in the
+/// profile `profile`, into `shot`, checked free of script errors in the console: its pixels'
+/// (r, g, b), row by row.
+pub fn screenshot(
+    chromium: &Path,
+    profile: &Path,
+    shot: &Path,
+    url: &str,
+    (width, height): (u32, u32),
+) -> Vec<(u8, u8, u8)> {
+    let (_, console) = headless(
+        chromium,
+        profile,
+        &[
+            format!("--screenshot={}", shot.display()),
+            format!("--window-size={width},{height}"),
+        ],
+        url,
+    );
+    assert!(
+        !console
+            .iter()
+            .any(|l| l.contains("Uncaught") || l.contains("Error")),
+        "console: {console:#?}"
+    );
+    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(shot).unwrap()));
+    let mut reader = decoder.read_info().unwrap();
+    let mut pixels = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut pixels).unwrap();
+    assert_eq!((info.width, info.height), (width, height));
+    let channels = info.color_type.samples();
+    assert!(channels >= 3, "{:?}", info.color_type);
+    pixels[..info.buffer_size()]
+        .chunks(channels)
+        .map(|px| (px[0], px[1], px[2]))
+        .collect()
+}
