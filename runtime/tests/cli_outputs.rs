@@ -178,6 +178,61 @@ fn an_interrupted_sweep_leaves_no_temporary_file() {
     }
 }
 
+/// `kill -KILL` leaves a sweep's staged table and its lock: the next command to take the
+/// lock removes them, and only them.
+#[cfg(unix)]
+#[test]
+fn a_killed_writers_staged_files_are_removed_by_the_next() {
+    let dir = temp_dir("killed");
+    let mut child = Command::new(BIN)
+        .args([
+            "sweep",
+            "--vary",
+            "backset=2cm:12cm:0.0001cm",
+            "--out",
+            dir.to_str().unwrap(),
+        ])
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let staged = |dir: &Path| {
+        files(dir)
+            .into_iter()
+            .filter(|f| f.ends_with(".tmp"))
+            .collect::<Vec<_>>()
+    };
+    let mut waited = 0;
+    while staged(&dir).is_empty() {
+        assert!(waited < 6000, "no staged table in {}", dir.display());
+        std::thread::sleep(std::time::Duration::from_millis(10));
+        waited += 1;
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let left = staged(&dir);
+    assert_eq!(left.len(), 1, "{left:?}");
+    assert!(left[0].starts_with(".sweep.csv."), "{left:?}");
+    // the user's own file that looks like a staged one is not the dead writer's
+    std::fs::write(dir.join(".notes.csv.abc123.tmp"), "mine").unwrap();
+    assert_eq!(
+        files(&dir),
+        [".notes.csv.abc123.tmp", left[0].as_str(), ".whiplash.lock"]
+    );
+    let (ok, _, stderr) = whiplash(&[
+        "sweep",
+        "--vary",
+        "backset=2cm,4cm",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(ok, "{stderr}");
+    assert_eq!(
+        files(&dir),
+        [".notes.csv.abc123.tmp", "sweep.csv", "sweep.json"]
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// The shard of a large Saltelli design makes its own points only: 51 runs of a design of
 /// 50 331 648 run in a 1 GB address space (the whole design took 1.6 GB), and sizes beyond
 /// the limits are refused with the limit.
@@ -331,7 +386,26 @@ fn messages_blame_what_was_given_and_say_their_cause_once() {
         file.to_str().unwrap(),
     ]);
     assert!(!ok);
-    assert!(stderr.contains("(os error"), "{stderr}");
-    assert_eq!(stderr.matches("(os error").count(), 1, "{stderr}");
+    // said once, and as what it is, not as the system's "File exists (os error 17)"
+    assert_eq!(
+        stderr.matches("a file is there, not a directory").count(),
+        1,
+        "{stderr}"
+    );
+    assert!(!stderr.contains("os error"), "{stderr}");
+    let below = file.join("run");
+    for out in [&file, &below] {
+        let (ok, _, stderr) = whiplash(&["simulate", "--out", out.to_str().unwrap()]);
+        assert!(!ok);
+        let expected = if out == &file {
+            "a file is there, not a directory".to_string()
+        } else {
+            format!("{} is a file, not a directory", file.display())
+        };
+        assert_eq!(
+            stderr,
+            format!("error: writing results to {}: {expected}\n", out.display())
+        );
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }

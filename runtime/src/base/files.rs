@@ -19,6 +19,11 @@ use std::path::{Path, PathBuf};
 /// until the `Staged` is committed or dropped: a second writer into the same folder, in this
 /// process or another, fails at once with [`OutputBusy`] instead of renaming its files among
 /// the first one's.
+///
+/// The lock file lists the names of the temporaries staged under it. A writer killed
+/// outright (`kill -KILL`, a power cut) leaves its lock file and its temporaries; the next
+/// writer to take that lock removes the temporaries it lists, and nothing else: no file of
+/// a live writer (whose lock it could not have taken) nor any file the list does not name.
 #[derive(Debug, Default)]
 pub struct Staged {
     files: Vec<(tempfile::NamedTempFile, PathBuf)>,
@@ -45,16 +50,23 @@ impl Staged {
             Some(parent) if !parent.as_os_str().is_empty() => parent,
             _ => Path::new("."),
         };
-        if !self.locks.iter().any(|lock| lock.folder == folder) {
-            self.locks.push(OutputLock::acquire(folder)?);
-        }
+        let lock = match self.locks.iter().position(|lock| lock.folder == folder) {
+            Some(lock) => lock,
+            None => {
+                self.locks.push(OutputLock::acquire(folder)?);
+                self.locks.len() - 1
+            }
+        };
         let name = target
             .file_name()
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_default();
         let prefix = format!(".{name}.");
         let mut builder = tempfile::Builder::new();
-        builder.prefix(&prefix).suffix(".tmp");
+        builder
+            .prefix(&prefix)
+            .rand_bytes(RANDOM_CHARS)
+            .suffix(".tmp");
         #[cfg(unix)]
         {
             use std::os::unix::fs::PermissionsExt;
@@ -66,6 +78,7 @@ impl Staged {
         let temporary = builder.tempfile_in(folder)?;
         held.push(temporary.path().to_path_buf());
         drop(held);
+        self.locks[lock].record(temporary.path());
         let file = temporary.as_file().try_clone()?;
         self.files.push((temporary, target.to_path_buf()));
         Ok(file)
@@ -120,6 +133,31 @@ impl Drop for Staged {
     }
 }
 
+/// Create the folder `dir` for result files, and the folders above it. A file where a
+/// folder must be is named as such (the system says only "File exists" or "Not a
+/// directory"), with the error kind the system gave.
+pub fn create_folder(dir: &Path) -> std::io::Result<()> {
+    let error = match std::fs::create_dir_all(dir) {
+        Ok(()) => return Ok(()),
+        Err(error) => error,
+    };
+    let file = dir
+        .ancestors()
+        .filter(|a| !a.as_os_str().is_empty())
+        .find(|a| std::fs::metadata(a).is_ok_and(|m| !m.is_dir()));
+    match file {
+        Some(file) if file == dir => Err(std::io::Error::new(
+            error.kind(),
+            "a file is there, not a directory",
+        )),
+        Some(file) => Err(std::io::Error::new(
+            error.kind(),
+            format!("{} is a file, not a directory", file.display()),
+        )),
+        None => Err(error),
+    }
+}
+
 /// The name of a folder's output lock: a file that a writer of results into the folder
 /// creates, locks (an advisory lock, `flock` on Unix) while its files are staged and
 /// renamed, and removes when done.
@@ -145,8 +183,35 @@ pub struct OutputBusy {
 struct OutputLock {
     folder: PathBuf,
     path: PathBuf,
-    /// Holds the lock; closing it releases the lock.
-    _file: std::fs::File,
+    /// Holds the lock; closing it releases the lock. It lists the temporaries staged under
+    /// it, one name a line.
+    file: std::fs::File,
+    /// Whether the file system locked it (else the folder is written unlocked, and the
+    /// list is neither read nor acted on).
+    locked: bool,
+}
+
+/// The most of a lock file's list of temporaries read back (bytes): far more names than one
+/// command stages.
+const LOCK_LIST_BYTES: u64 = 1 << 16;
+
+/// The random characters of a temporary's name (tempfile's default).
+const RANDOM_CHARS: usize = 6;
+
+/// Whether `name`, from a lock file's list, is a name [`Staged::create`] gives a temporary:
+/// `.TARGET.RANDOM.tmp`, a plain name in the folder, `RANDOM` [`RANDOM_CHARS`] letters and
+/// digits.
+fn is_staged_name(name: &str) -> bool {
+    let Some(inner) = name.strip_prefix('.').and_then(|n| n.strip_suffix(".tmp")) else {
+        return false;
+    };
+    let Some((target, random)) = inner.rsplit_once('.') else {
+        return false;
+    };
+    !target.is_empty()
+        && random.len() == RANDOM_CHARS
+        && random.chars().all(|c| c.is_ascii_alphanumeric())
+        && !name.contains(['/', '\\', '\0'])
 }
 
 impl OutputLock {
@@ -165,8 +230,8 @@ impl OutputLock {
                 .create(true)
                 .truncate(false)
                 .open(&path)?;
-            match file.try_lock() {
-                Ok(()) => {}
+            let locked = match file.try_lock() {
+                Ok(()) => true,
                 Err(std::fs::TryLockError::WouldBlock) => {
                     return Err(std::io::Error::new(
                         std::io::ErrorKind::WouldBlock,
@@ -176,18 +241,51 @@ impl OutputLock {
                         },
                     ));
                 }
-                Err(std::fs::TryLockError::Error(_)) => {}
-            }
+                Err(std::fs::TryLockError::Error(_)) => false,
+            };
             // The writer before may have removed the file between our open and our lock: the
             // lock then holds a file no one else will open, so try again with the one there.
             if still_at(&file, &path) {
                 held.push(path.clone());
-                return Ok(OutputLock {
+                let lock = OutputLock {
                     folder: folder.to_path_buf(),
                     path,
-                    _file: file,
-                });
+                    file,
+                    locked,
+                };
+                lock.remove_stale();
+                return Ok(lock);
             }
+        }
+    }
+
+    /// Remove the temporaries a writer that died holding this lock listed in it, then empty
+    /// the list. Only a lock really taken is read: then no live writer stages in the folder.
+    fn remove_stale(&self) {
+        use std::io::{Read as _, Seek as _};
+        if !self.locked {
+            return;
+        }
+        let mut list = String::new();
+        let mut file = &self.file;
+        let _ = file.take(LOCK_LIST_BYTES).read_to_string(&mut list);
+        for name in list.lines().filter(|name| is_staged_name(name)) {
+            let stale = self.folder.join(name);
+            // a regular file only: never a folder, nor what a symlink points to
+            if std::fs::symlink_metadata(&stale).is_ok_and(|m| m.file_type().is_file()) {
+                let _ = std::fs::remove_file(&stale);
+            }
+        }
+        let _ = self.file.set_len(0);
+        let _ = file.rewind();
+    }
+
+    /// List the temporary at `path` in the lock file, so that a writer taking the lock after
+    /// this one dies removes it.
+    fn record(&self, path: &Path) {
+        if let Some(name) = path.file_name().and_then(|n| n.to_str()) {
+            let mut file = &self.file;
+            let _ = file.write_all(format!("{name}\n").as_bytes());
         }
     }
 }
@@ -295,6 +393,70 @@ mod tests {
         assert_eq!(std::fs::read_to_string(&two).unwrap(), "first");
         let left: Vec<_> = std::fs::read_dir(dir.path()).unwrap().collect();
         assert_eq!(left.len(), 2, "no temporary and no lock left");
+    }
+
+    /// A writer killed outright leaves its lock file, listing its temporaries, and the
+    /// temporaries: the next writer to take the lock removes those it lists and that are
+    /// named as temporaries are, and nothing else.
+    #[test]
+    #[cfg(unix)]
+    fn a_dead_writers_temporaries_are_removed_when_its_lock_is_taken() {
+        let dir = tempfile::tempdir().unwrap();
+        let at = |name: &str| dir.path().join(name);
+        // while a writer stages, its lock lists its temporary
+        let mut live = Staged::new();
+        live.write(&at("table.csv"), b"partial").unwrap();
+        let list = std::fs::read_to_string(at(LOCK_FILE)).unwrap();
+        let staged: Vec<&str> = list.lines().collect();
+        assert_eq!(staged.len(), 1, "{list}");
+        assert!(staged[0].starts_with(".table.csv.") && at(staged[0]).is_file());
+        drop(live);
+        assert!(!at(LOCK_FILE).exists());
+
+        // what `kill -KILL` leaves: the lock file, unlocked, and the files it lists
+        let dead = ".sweep.csv.Ab12Cd.tmp";
+        std::fs::write(at(dead), "half a table").unwrap();
+        let unlisted = ".other.csv.Zz99Yy.tmp";
+        std::fs::write(at(unlisted), "another's").unwrap();
+        std::fs::write(at("notes.txt"), "the user's").unwrap();
+        std::fs::create_dir(at(".dir.csv.asdfgh.tmp")).unwrap();
+        std::os::unix::fs::symlink(at("notes.txt"), at(".link.csv.qwerty.tmp")).unwrap();
+        let outside = tempfile::tempdir().unwrap();
+        let far = outside.path().join(".far.csv.poiuyt.tmp");
+        std::fs::write(&far, "elsewhere").unwrap();
+        std::fs::write(
+            at(LOCK_FILE),
+            format!(
+                "{dead}\nnotes.txt\n.dir.csv.asdfgh.tmp\n.link.csv.qwerty.tmp\n{}\n../{}/.far.csv.poiuyt.tmp\n",
+                far.display(),
+                outside.path().file_name().unwrap().to_string_lossy()
+            ),
+        )
+        .unwrap();
+        let mut next = Staged::new();
+        next.write(&at("result.txt"), b"done").unwrap();
+        assert!(!at(dead).exists(), "the dead writer's temporary is removed");
+        next.commit().unwrap();
+        let mut left: Vec<String> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        left.sort();
+        assert_eq!(
+            left,
+            [
+                ".dir.csv.asdfgh.tmp",
+                ".link.csv.qwerty.tmp",
+                unlisted,
+                "notes.txt",
+                "result.txt"
+            ]
+        );
+        assert!(far.exists());
+        assert_eq!(
+            std::fs::read_to_string(at("notes.txt")).unwrap(),
+            "the user's"
+        );
     }
 
     #[test]

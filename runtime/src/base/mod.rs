@@ -7,5 +7,5 @@ pub mod files;
 pub mod format;
 pub mod plot;
 
-pub use files::Staged;
+pub use files::{Staged, create_folder};
 pub use format::{number, with_unit};

@@ -568,7 +568,7 @@ pub fn write_iso_mme(
 ) -> Result<PathBuf, MeasuredError> {
     let files = iso_mme_files(test_name, curves, title)?;
     let channel_dir = dir.join("Channel");
-    std::fs::create_dir_all(&channel_dir).map_err(|error| MeasuredError::Write {
+    crate::base::create_folder(&channel_dir).map_err(|error| MeasuredError::Write {
         file: channel_dir.display().to_string(),
         error,
     })?;

@@ -61,7 +61,7 @@ pub fn biofidelity_json(rated: &Biofidelity) -> String {
 /// Write `DIR/biofidelity.json` and the overlays, all or none; returns the files written.
 pub fn write_biofidelity(dir: &Path, rated: &Biofidelity) -> std::io::Result<Vec<PathBuf>> {
     let drawn = overlays(rated).map_err(std::io::Error::other)?;
-    std::fs::create_dir_all(dir)?;
+    crate::base::create_folder(dir)?;
     let mut staged = Staged::new();
     staged.write(
         &dir.join("biofidelity.json"),

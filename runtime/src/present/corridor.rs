@@ -245,7 +245,7 @@ pub fn overlay_svg(
 /// Write `corridor.csv` and `corridor.svg` into `dir`, both or neither (`base::Staged`);
 /// returns the files written.
 pub fn write_corridor(dir: &Path, csv: &str, svg: &str) -> std::io::Result<Vec<PathBuf>> {
-    std::fs::create_dir_all(dir)?;
+    crate::base::create_folder(dir)?;
     let mut staged = Staged::new();
     staged.write(&dir.join("corridor.csv"), csv.as_bytes())?;
     staged.write(&dir.join("corridor.svg"), svg.as_bytes())?;

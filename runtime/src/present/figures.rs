@@ -890,7 +890,7 @@ impl SeedFigures {
 /// Write `figures` into `dir` (created if missing), all renamed into place only when every
 /// one is complete (see [`Staged`]). Returns the written paths.
 pub fn write_figures(dir: &Path, figures: &[Figure]) -> std::io::Result<Vec<PathBuf>> {
-    std::fs::create_dir_all(dir)?;
+    crate::base::create_folder(dir)?;
     let mut staged = Staged::new();
     for figure in figures {
         staged.write(&dir.join(figure.file_name), figure.svg.as_bytes())?;

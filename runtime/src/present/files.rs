@@ -163,7 +163,7 @@ pub fn write_results(
     simulation: &Simulation,
     summary: &Summary,
 ) -> std::io::Result<()> {
-    std::fs::create_dir_all(dir)?;
+    crate::base::create_folder(dir)?;
     let json = summary_json(summary)?;
     let mut staged = Staged::new();
     staged.write(
@@ -182,7 +182,7 @@ pub fn write_comparison(dir: &Path, comparison: &Comparison) -> Result<Vec<PathB
         let path = path.to_path_buf();
         move |source| CompareError::Io { path, source }
     };
-    std::fs::create_dir_all(dir).map_err(io(dir))?;
+    crate::base::create_folder(dir).map_err(io(dir))?;
     let mut staged = Staged::new();
     let json_path = dir.join("compare.json");
     let json = serde_json::to_string_pretty(comparison).map_err(|e| CompareError::Io {
@@ -231,7 +231,7 @@ pub fn write_fit(dir: &Path, result: &FitResult) -> Result<Vec<PathBuf>, FitErro
             svgs.push((dir.join(format!("fit_{name}_{when}.svg")), svg));
         }
     }
-    std::fs::create_dir_all(dir).map_err(io(dir))?;
+    crate::base::create_folder(dir).map_err(io(dir))?;
     let mut staged = Staged::new();
     let json_path = dir.join("fit.json");
     staged

@@ -608,7 +608,7 @@ pub fn tornado_figures(model: &Model, local: &Local) -> Result<Vec<String>, Repo
 /// Write `html` to `dir/report.html` (`dir` created if missing), renamed into place only when
 /// complete (see [`Staged`]). Returns the path.
 pub fn write_report(dir: &Path, html: &str) -> std::io::Result<PathBuf> {
-    std::fs::create_dir_all(dir)?;
+    crate::base::create_folder(dir)?;
     let target = dir.join("report.html");
     let mut staged = Staged::new();
     staged.write(&target, html.as_bytes())?;

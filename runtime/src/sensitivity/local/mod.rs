@@ -546,7 +546,7 @@ pub fn write(
         let path = path.to_path_buf();
         move |source| SensitivityError::Io { path, source }
     };
-    std::fs::create_dir_all(dir).map_err(io(dir))?;
+    crate::base::create_folder(dir).map_err(io(dir))?;
     let mut staged = crate::base::Staged::new();
     let csv = dir.join(SENSITIVITY_FILE);
     staged
