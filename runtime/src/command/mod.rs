@@ -191,44 +191,84 @@ pub(crate) fn refuse_pulse_names(
     }
 }
 
-/// The solver options of `solver`, `rtol` and `atol`, the defaults for those not given.
+/// The range of a relative tolerance a user may ask for. Below 1e-14 (about 50 times the
+/// spacing of `f64`s near 1, 2.2e-16) no step can be that accurate, as its own rounding is
+/// larger, and the step size collapses; above 1 a relative error is no accuracy at all.
+pub const RTOL_RANGE: (f64, f64) = (1e-14, 1.0);
+
+/// The range of an absolute tolerance (in the state's units: rad, rad/s, m, m/s). Below
+/// 1e-20 it is 10¹⁴ times finer than the smallest motion the model resolves and the error
+/// test asks the impossible of a state near zero; above 1 it accepts an error of a radian.
+pub const ATOL_RANGE: (f64, f64) = (1e-20, 1.0);
+
+/// The solver options of `solver`, `rtol` and `atol`, the defaults for those not given;
+/// a tolerance outside [`RTOL_RANGE`] or [`ATOL_RANGE`] is refused.
 pub(crate) fn solver_options(
     solver: Option<Method>,
     rtol: Option<f64>,
     atol: Option<f64>,
 ) -> Result<SolverOptions, CommandError> {
     let defaults = SolverOptions::default();
-    let positive = |key: &'static str, value: Option<f64>, default: f64| match value {
-        Some(v) if v > 0.0 && v.is_finite() => Ok(v),
-        Some(_) => Err(Usage::Invalid {
-            key,
-            reason: "must be a positive number".into(),
-        }),
-        None => Ok(default),
+    let within = |key: &'static str, value: Option<f64>, default: f64, (low, high): (f64, f64)| {
+        match value {
+            Some(v) if v > 0.0 && v.is_finite() && (low..=high).contains(&v) => Ok(v),
+            Some(v) if v > 0.0 && v.is_finite() => Err(Usage::Invalid {
+                key,
+                reason: format!("{v:e} is outside the plausible range {low:e} to {high:e}"),
+            }),
+            Some(_) => Err(Usage::Invalid {
+                key,
+                reason: "must be a positive number".into(),
+            }),
+            None => Ok(default),
+        }
     };
     Ok(SolverOptions {
         method: solver.unwrap_or(defaults.method),
-        rtol: positive("rtol", rtol, defaults.rtol)?,
-        atol: positive("atol", atol, defaults.atol)?,
+        rtol: within("rtol", rtol, defaults.rtol, RTOL_RANGE)?,
+        atol: within("atol", atol, defaults.atol, ATOL_RANGE)?,
         ..defaults
     })
 }
 
-/// A rayon pool of `threads` threads, or `None` for the global pool of every core.
+/// A rayon pool of `threads` threads, or `None` for the global pool of every core; more
+/// threads than cores are capped at the cores, as [`pool_for`] caps them.
 pub(crate) fn pool(threads: Option<usize>) -> Result<Option<rayon::ThreadPool>, CommandError> {
+    Ok(pool_for(threads, usize::MAX)?.0)
+}
+
+/// A rayon pool of `threads` threads for `work` independent runs, or `None` for the global
+/// pool of every core, with the note of a cap: threads beyond the cores or the runs would
+/// only idle, each holding its stack (10 000 of them for a sweep of 2 runs took 39 s and
+/// 1.5 GB), so a pool gets at most as many threads as either.
+pub(crate) fn pool_for(
+    threads: Option<usize>,
+    work: usize,
+) -> Result<(Option<rayon::ThreadPool>, Option<String>), CommandError> {
     let invalid = |reason: String| Usage::Invalid {
         key: "threads",
         reason,
     };
-    match threads {
-        None => Ok(None),
-        Some(0) => Err(invalid("must be at least 1".into()).into()),
-        Some(n) => rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build()
-            .map(Some)
-            .map_err(|e| invalid(e.to_string()).into()),
-    }
+    let asked = match threads {
+        None => return Ok((None, None)),
+        Some(0) => return Err(invalid("must be at least 1".into()).into()),
+        Some(n) => n,
+    };
+    let cores = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
+    let used = asked.min(cores).min(work.max(1));
+    let note = (used < asked).then(|| {
+        let by = if used == work.max(1) && used < cores {
+            format!("the runs ({work})")
+        } else {
+            format!("the cores of this machine ({cores})")
+        };
+        format!("threads: {asked} asked for, {used} used: no more than {by}")
+    });
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(used)
+        .build()
+        .map_err(|e| CommandError::from(invalid(e.to_string())))?;
+    Ok((Some(pool), note))
 }
 
 /// `f` on `pool`, or on the global pool.

@@ -3,7 +3,7 @@
 
 use super::error::{CommandError, Usage, Within};
 use super::fields::{Assignments, Axes, Filters, from_text};
-use super::{ScenarioKeys, in_pool, interpreter_note, pool, solver_options};
+use super::{ScenarioKeys, in_pool, interpreter_note, pool_for, solver_options};
 use crate::equations::registry;
 use crate::request::Value;
 use crate::solve::Method;
@@ -116,12 +116,14 @@ pub struct SweepOutcome {
 pub fn setup(request: &SweepRequest) -> Result<SweepSetup, CommandError> {
     let loaded = request.scenario().load()?;
     let options = solver_options(request.solver, request.rtol, request.atol)?;
-    let pool = pool(request.threads)?;
     let specs = request.vary.specs(&loaded.model);
     super::refuse_pulse_axes(&loaded.model, &specs)?;
     let sweep = Sweep::new(loaded.model, &loaded.source, &specs, options)?
         .with_filters(request.cfc.0.clone())?;
+    let runs = request.shard.unwrap_or(Shard::ALL).count(sweep.grid.len());
+    let (pool, capped) = pool_for(request.threads, runs)?;
     let mut notes = loaded.notes;
+    notes.extend(capped);
     if registry::find(&sweep.base.name).is_none() {
         notes.push(interpreter_note(&sweep.base, loaded.file.as_deref(), ""));
     }

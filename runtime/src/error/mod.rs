@@ -168,6 +168,79 @@ pub enum SweepError {
     /// Shards do not form one complete grid, or a shard directory is unusable.
     #[error("{0}")]
     Merge(String),
+    /// A field of a shard's `sweep.json` is out of its range or disagrees with the others.
+    #[error("{}: {field}: {reason}", path.display())]
+    ShardFile {
+        /// The `sweep.json`.
+        path: std::path::PathBuf,
+        /// The field (`shard.k`, `table_runs`).
+        field: &'static str,
+        /// What is wrong.
+        reason: String,
+    },
+    /// A shard's table holds a run's axis value other than its grid's.
+    #[error(
+        "{}:{line}: run {run}: `{axis}` is {found} where the grid of sweep.json has {expected}",
+        path.display()
+    )]
+    AxisValue {
+        /// The table.
+        path: std::path::PathBuf,
+        /// The line (from 1).
+        line: u64,
+        /// The run's index.
+        run: usize,
+        /// The axis column.
+        axis: String,
+        /// The value in the table, as written.
+        found: String,
+        /// The grid's value, as the table writes it.
+        expected: String,
+    },
+    /// The design's points, hashed from a shard's table, are not those `sweep.json` records.
+    #[error(
+        "the axis values of the first {points} runs in the shards' tables are not the points of the design their sweep.json records (fingerprint {fingerprint}): was a table edited?"
+    )]
+    DesignValues {
+        /// The runs hashed.
+        points: usize,
+        /// The fingerprint `sweep.json` records.
+        fingerprint: String,
+    },
+    /// A shard's table holds another number of rows than its `sweep.json` says.
+    #[error("{}: {rows} rows where sweep.json says table_runs = {table_runs}", path.display())]
+    RowCount {
+        /// The table.
+        path: std::path::PathBuf,
+        /// The rows it holds.
+        rows: usize,
+        /// The rows its `sweep.json` says.
+        table_runs: usize,
+    },
+    /// A shard's table holds a run of another shard.
+    #[error("{}:{line}: run {run} is not of shard {shard}", path.display())]
+    ForeignRun {
+        /// The table.
+        path: std::path::PathBuf,
+        /// The line (from 1).
+        line: u64,
+        /// The run's index.
+        run: usize,
+        /// The shard, `K/N`.
+        shard: String,
+    },
+    /// The merged table would be written over one of the shards merged.
+    #[error(
+        "the output directory {} is the shard directory {}: merging into it would replace that shard's table; write elsewhere",
+        out.display(),
+        shard.display()
+    )]
+    OutIsShard {
+        /// The output directory.
+        out: std::path::PathBuf,
+        /// The shard directory as given.
+        shard: std::path::PathBuf,
+    },
 }
 
 /// Why a scenario change cannot be made.
@@ -338,6 +411,17 @@ pub enum CorridorError {
         /// Why.
         #[source]
         source: SignalError,
+    },
+    /// A curve is another's again, sample for sample: a test given twice, which would
+    /// narrow the corridor to nothing.
+    #[error(
+        "curve {index} is curve {first} again (the same times and values): give each test once"
+    )]
+    Repeated {
+        /// Its place in the list, from 0.
+        index: usize,
+        /// The place of the curve it repeats.
+        first: usize,
     },
     /// The curves (or a curve and the corridor) share no interval of time.
     #[error(

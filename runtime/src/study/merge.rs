@@ -1,7 +1,12 @@
 //! Merging the shards of one sweep into one table, in run order.
 
-use super::{CSV_FILE, Format, JSON_FILE, Shard, SweepError, SweepFile, io_error, sweep_json};
+use super::{
+    CSV_FILE, FINGERPRINT_POINTS, Fnv1a64, Format, Grid, JSON_FILE, MAX_RUNS, Shard, SweepError,
+    SweepFile, io_error, sweep_json,
+};
 use crate::base::Staged;
+use crate::base::format::number;
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// What a merge wrote.
@@ -35,8 +40,88 @@ pub fn read_sweep_file(dir: &Path) -> Result<SweepFile, SweepError> {
             }
         }
     })?;
-    serde_json::from_str(&text)
-        .map_err(|e| SweepError::Merge(format!("{}: not a sweep definition: {e}", path.display())))
+    let mut deserializer = serde_json::Deserializer::from_str(&text);
+    let file: SweepFile = serde_path_to_error::deserialize(&mut deserializer).map_err(|error| {
+        let field = error.path().to_string();
+        let error = error.into_inner();
+        if field == "." {
+            SweepError::Merge(format!(
+                "{}: not a sweep definition: {error}",
+                path.display()
+            ))
+        } else {
+            SweepError::Merge(format!(
+                "{}: {field}: not a sweep definition: {error}",
+                path.display()
+            ))
+        }
+    })?;
+    check_sweep_file(&path, &file)?;
+    Ok(file)
+}
+
+/// The fields of `file` (read from `path`) that must agree with each other: the runs with
+/// the axes, the shard's K and N, and the counts of its table. A hand-edited file is refused
+/// here, naming the field, rather than merged wrong.
+fn check_sweep_file(path: &Path, file: &SweepFile) -> Result<(), SweepError> {
+    let wrong = |field: &'static str, reason: String| SweepError::ShardFile {
+        path: path.to_path_buf(),
+        field,
+        reason,
+    };
+    let runs = file.definition.runs;
+    if runs == 0 || runs > MAX_RUNS {
+        return Err(wrong(
+            "runs",
+            format!("{runs}: a grid has 1 to {MAX_RUNS} runs"),
+        ));
+    }
+    if file.definition.design.is_none() {
+        let grid = Grid::new(file.definition.vary.clone())
+            .map_err(|error| wrong("vary", error.to_string()))?;
+        if grid.len() != runs {
+            return Err(wrong(
+                "runs",
+                format!("{runs}, where the axes of `vary` make {} runs", grid.len()),
+            ));
+        }
+    }
+    let expected = match file.shard {
+        Some(Shard { n, .. }) if n == 0 || n > MAX_RUNS => {
+            return Err(wrong(
+                "shard.n",
+                format!("{n}: a sweep has 1 to {MAX_RUNS} shards"),
+            ));
+        }
+        Some(Shard { k, n }) if k == 0 || k > n => {
+            return Err(wrong(
+                "shard.k",
+                format!("{k}: it must be between 1 and shard.n ({n})"),
+            ));
+        }
+        Some(shard) => shard.count(runs),
+        None => runs,
+    };
+    if file.table_runs != expected {
+        let of = match file.shard {
+            Some(shard) => format!("shard {shard} of a grid of {runs} runs holds {expected}"),
+            None => format!("the whole grid holds {runs}"),
+        };
+        return Err(wrong(
+            "table_runs",
+            format!("{}, but {of}", file.table_runs),
+        ));
+    }
+    if file.ok.checked_add(file.errors) != Some(file.table_runs) {
+        return Err(wrong(
+            "ok",
+            format!(
+                "{} runs ok and {} failed do not add up to table_runs ({})",
+                file.ok, file.errors, file.table_runs
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// Index ranges, shortened for a message: `0-3, 7, 9-12` and a count of the rest.
@@ -64,18 +149,33 @@ fn ranges(indices: &[usize]) -> String {
     parts.join(", ")
 }
 
-/// One shard's table, read a row at a time.
-struct ShardRows {
+/// One shard's table, read a row at a time, each row checked against the shard's
+/// `sweep.json`: its run of this shard, its axis values the grid's.
+struct ShardRows<'a> {
     path: PathBuf,
     records: csv::StringRecordsIntoIter<std::fs::File>,
     /// The next row not yet merged, with its run index.
     head: Option<(usize, csv::StringRecord)>,
     last: Option<usize>,
+    /// The shard its `sweep.json` says the table holds.
+    shard: Shard,
+    /// The rows its `sweep.json` says the table holds.
+    table_runs: usize,
+    /// The rows read so far.
+    rows: usize,
+    /// The Cartesian grid whose points the axis columns must hold; `None` for a design.
+    grid: Option<&'a Grid>,
 }
 
-impl ShardRows {
+impl<'a> ShardRows<'a> {
     /// Open `dir`'s table and check that its header is `header`.
-    fn open(dir: &Path, header: &[String], runs: usize) -> Result<ShardRows, SweepError> {
+    fn open(
+        dir: &Path,
+        sweep: &SweepFile,
+        header: &[String],
+        grid: Option<&'a Grid>,
+    ) -> Result<ShardRows<'a>, SweepError> {
+        let runs = sweep.definition.runs;
         let path = dir.join(CSV_FILE);
         let file = std::fs::File::open(&path).map_err(io_error(&path))?;
         let mut reader = csv::Reader::from_reader(file);
@@ -91,6 +191,10 @@ impl ShardRows {
             records: reader.into_records(),
             head: None,
             last: None,
+            shard: sweep.shard.unwrap_or(Shard::ALL),
+            table_runs: sweep.table_runs,
+            rows: 0,
+            grid,
         };
         rows.advance(runs)?;
         Ok(rows)
@@ -99,8 +203,16 @@ impl ShardRows {
     fn advance(&mut self, runs: usize) -> Result<(), SweepError> {
         let Some(record) = self.records.next() else {
             self.head = None;
+            if self.rows != self.table_runs {
+                return Err(SweepError::RowCount {
+                    path: self.path.clone(),
+                    rows: self.rows,
+                    table_runs: self.table_runs,
+                });
+            }
             return Ok(());
         };
+        self.rows += 1;
         let record = record.map_err(|e| csv_error(&self.path, e))?;
         let line = record.position().map_or(0, |p| p.line());
         let index = record
@@ -120,6 +232,31 @@ impl ShardRows {
                 self.path.display()
             )));
         }
+        if !self.shard.contains(index) {
+            return Err(SweepError::ForeignRun {
+                path: self.path.clone(),
+                line,
+                run: index,
+                shard: self.shard.to_string(),
+            });
+        }
+        if let Some(grid) = self.grid {
+            let point = grid.point(index);
+            for (a, (axis, value)) in grid.axes.iter().zip(point).enumerate() {
+                let expected = number(value);
+                let found = record.get(a + 1).unwrap_or_default();
+                if found != expected {
+                    return Err(SweepError::AxisValue {
+                        path: self.path.clone(),
+                        line,
+                        run: index,
+                        axis: axis.name.clone(),
+                        found: found.to_string(),
+                        expected,
+                    });
+                }
+            }
+        }
         self.last = Some(index);
         self.head = Some((index, record));
         Ok(())
@@ -137,6 +274,7 @@ pub fn merge(shards: &[PathBuf], out: &Path) -> Result<MergeReport, SweepError> 
     let Some(first_dir) = shards.first() else {
         return Err(SweepError::Merge("no shard directories to merge".into()));
     };
+    refuse_out_among(shards, out)?;
     let files = shards
         .iter()
         .map(|d| read_sweep_file(d))
@@ -148,11 +286,17 @@ pub fn merge(shards: &[PathBuf], out: &Path) -> Result<MergeReport, SweepError> 
     let runs = first.definition.runs;
     check_shards_cover(shards, &files, runs)?;
     let header = &first.definition.columns;
+    // checked by `check_sweep_file`: the axes make a grid of `runs`
+    let grid = match first.definition.design {
+        None => Some(Grid::new(first.definition.vary.clone())?),
+        Some(_) => None,
+    };
     let mut readers = shards
         .iter()
-        .map(|dir| ShardRows::open(dir, header, runs))
+        .zip(&files)
+        .map(|(dir, file)| ShardRows::open(dir, file, header, grid.as_ref()))
         .collect::<Result<Vec<_>, _>>()?;
-    std::fs::create_dir_all(out).map_err(io_error(out))?;
+    crate::base::create_folder(out).map_err(io_error(out))?;
     let table = out.join(CSV_FILE);
     let json = out.join(JSON_FILE);
     let mut staged = Staged::new();
@@ -161,8 +305,16 @@ pub fn merge(shards: &[PathBuf], out: &Path) -> Result<MergeReport, SweepError> 
     writer
         .write_record(header)
         .map_err(|e| csv_error(&table, e))?;
-    let status_column = first.definition.vary.len() + 1;
-    let (ok, errors) = merge_rows(&mut readers, runs, status_column, &mut writer, &table)?;
+    let axes = first.definition.vary.len();
+    let mut design = first
+        .definition
+        .design
+        .as_ref()
+        .map(|d| DesignCheck::new(&d.fingerprint, runs));
+    let (ok, errors) = merge_rows(&mut readers, runs, axes, &mut design, &mut writer, &table)?;
+    if let Some(design) = design {
+        design.finish()?;
+    }
     writer.flush().map_err(io_error(&table))?;
     drop(writer);
     let merged = SweepFile {
@@ -185,6 +337,70 @@ pub fn merge(shards: &[PathBuf], out: &Path) -> Result<MergeReport, SweepError> 
         table,
         json,
     })
+}
+
+/// `out` must not be one of the `shards` (compared as canonical paths, so a symlink or
+/// `s1/.` is caught too): its table would be replaced while it is read.
+fn refuse_out_among(shards: &[PathBuf], out: &Path) -> Result<(), SweepError> {
+    // an `out` that does not exist yet is none of the shards, which must exist
+    let Ok(out_canonical) = std::fs::canonicalize(out) else {
+        return Ok(());
+    };
+    for shard in shards {
+        if std::fs::canonicalize(shard).is_ok_and(|s| s == out_canonical) {
+            return Err(SweepError::OutIsShard {
+                out: out.to_path_buf(),
+                shard: shard.clone(),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// The check of a design's points: the axis values of its first [`FINGERPRINT_POINTS`] runs,
+/// read from the tables in run order, hashed as [`Grid::from_source`] hashed them.
+struct DesignCheck<'a> {
+    fingerprint: &'a str,
+    /// The runs hashed.
+    points: usize,
+    hash: Fnv1a64,
+    /// A value that does not read as a number was met.
+    unreadable: bool,
+}
+
+impl<'a> DesignCheck<'a> {
+    fn new(fingerprint: &'a str, runs: usize) -> DesignCheck<'a> {
+        DesignCheck {
+            fingerprint,
+            points: runs.min(FINGERPRINT_POINTS),
+            hash: Fnv1a64::default(),
+            unreadable: false,
+        }
+    }
+
+    /// Hash the axis values of run `index`'s `record`, if it is among those hashed.
+    fn row(&mut self, index: usize, record: &csv::StringRecord, axes: usize) {
+        if index >= self.points {
+            return;
+        }
+        for a in 1..=axes {
+            match record.get(a).and_then(|f| f.parse::<f64>().ok()) {
+                Some(value) => self.hash.update(value.to_bits().to_le_bytes()),
+                None => self.unreadable = true,
+            }
+        }
+    }
+
+    fn finish(self) -> Result<(), SweepError> {
+        if !self.unreadable && self.hash.text() == self.fingerprint {
+            Ok(())
+        } else {
+            Err(SweepError::DesignValues {
+                points: self.points,
+                fingerprint: self.fingerprint.to_string(),
+            })
+        }
+    }
 }
 
 /// Shard `dir` (`file`) must come from the same sweep as `first_dir` (`first`).
@@ -236,34 +452,38 @@ fn check_shards_cover(
     else {
         return Ok(());
     };
-    let mut seen: Vec<Vec<&Path>> = vec![Vec::new(); n];
+    // by K, as N may be far more than the shards given (up to MAX_RUNS)
+    let mut seen: BTreeMap<usize, Vec<&Path>> = BTreeMap::new();
     for (dir, file) in shards.iter().zip(files) {
         if let Some(shard) = file.shard {
-            seen[shard.k - 1].push(dir);
+            seen.entry(shard.k).or_default().push(dir);
         }
     }
     let mut problems = Vec::new();
-    let missing: Vec<String> = (0..n)
-        .filter(|&k| seen[k].is_empty())
-        .map(|k| format!("{}/{n}", k + 1))
-        .collect();
-    if !missing.is_empty() {
-        let lost: usize = (0..n)
-            .filter(|&k| seen[k].is_empty())
-            .map(|k| Shard { k: k + 1, n }.count(runs))
-            .sum();
+    let absent = n - seen.len();
+    if absent > 0 {
+        const SHOWN: usize = 10;
+        let mut missing: Vec<String> = (1..=n)
+            .filter(|k| !seen.contains_key(k))
+            .take(SHOWN)
+            .map(|k| format!("{k}/{n}"))
+            .collect();
+        if absent > SHOWN {
+            missing.push(format!("and {} more", absent - SHOWN));
+        }
+        let held: usize = seen.keys().map(|&k| Shard { k, n }.count(runs)).sum();
         problems.push(format!(
-            "missing shard{} {} ({lost} of {runs} runs)",
-            if missing.len() == 1 { "" } else { "s" },
-            missing.join(", ")
+            "missing shard{} {} ({} of {runs} runs)",
+            if absent == 1 { "" } else { "s" },
+            missing.join(", "),
+            runs - held
         ));
     }
-    for (k, dirs) in seen.iter().enumerate() {
+    for (k, dirs) in &seen {
         if dirs.len() > 1 {
             let dirs: Vec<String> = dirs.iter().map(|d| d.display().to_string()).collect();
             problems.push(format!(
-                "shard {}/{n} given {} times ({})",
-                k + 1,
+                "shard {k}/{n} given {} times ({})",
                 dirs.len(),
                 dirs.join(", ")
             ));
@@ -282,12 +502,14 @@ fn check_shards_cover(
 /// Write the shards' rows to `writer` in run order, checking that every run of `0..runs`
 /// comes exactly once; returns (ok, errors) counted from the status column.
 fn merge_rows<W: std::io::Write>(
-    readers: &mut [ShardRows],
+    readers: &mut [ShardRows<'_>],
     runs: usize,
-    status_column: usize,
+    axes: usize,
+    design: &mut Option<DesignCheck<'_>>,
     writer: &mut csv::Writer<W>,
     table: &Path,
 ) -> Result<(usize, usize), SweepError> {
+    let status_column = axes + 1;
     // Each shard's rows are in ascending run order: a k-way merge streams them.
     let (mut missing, mut repeated) = (Vec::new(), Vec::new());
     let (mut ok, mut errors) = (0, 0);
@@ -311,6 +533,9 @@ fn merge_rows<W: std::io::Write>(
         }
         missing.extend(expected..index);
         expected = index + 1;
+        if let Some(design) = design {
+            design.row(index, &record, axes);
+        }
         match record.get(status_column) {
             Some("ok") => ok += 1,
             Some("error") => errors += 1,

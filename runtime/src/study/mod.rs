@@ -132,12 +132,33 @@ impl ModelId {
 
 /// The FNV-1a 64 hash of `bytes`, written `fnv1a64:` and 16 hex digits.
 fn fnv1a64(bytes: impl IntoIterator<Item = u8>) -> String {
-    let mut hash: u64 = 0xcbf2_9ce4_8422_2325;
-    for byte in bytes {
-        hash ^= u64::from(byte);
-        hash = hash.wrapping_mul(0x0100_0000_01b3);
+    let mut hash = Fnv1a64::default();
+    hash.update(bytes);
+    hash.text()
+}
+
+/// An FNV-1a 64 hash fed piece by piece, for bytes that come a row at a time.
+#[derive(Clone, Copy, Debug)]
+struct Fnv1a64(u64);
+
+impl Default for Fnv1a64 {
+    fn default() -> Fnv1a64 {
+        Fnv1a64(0xcbf2_9ce4_8422_2325)
     }
-    format!("fnv1a64:{hash:016x}")
+}
+
+impl Fnv1a64 {
+    fn update(&mut self, bytes: impl IntoIterator<Item = u8>) {
+        for byte in bytes {
+            self.0 ^= u64::from(byte);
+            self.0 = self.0.wrapping_mul(0x0100_0000_01b3);
+        }
+    }
+
+    /// The hash written `fnv1a64:` and 16 hex digits.
+    fn text(self) -> String {
+        format!("fnv1a64:{:016x}", self.0)
+    }
 }
 
 /// The solver settings a sweep ran with.
@@ -328,7 +349,7 @@ impl Sweep {
     /// Run the sweep (or its shard) on every core and write `DIR/sweep.csv` (or
     /// `sweep.parquet`) and `DIR/sweep.json`. Nothing is left under those names if it fails.
     pub fn run(&self, dir: &Path, settings: RunSettings) -> Result<Report, SweepError> {
-        std::fs::create_dir_all(dir).map_err(io_error(dir))?;
+        crate::base::create_folder(dir).map_err(io_error(dir))?;
         let shard = settings.shard.unwrap_or(Shard::ALL);
         let count = shard.count(self.grid.len());
         let table = dir.join(settings.format.file_name());
