@@ -12,7 +12,7 @@ use crate::scenario::{self, Change, Quantity};
 use std::path::{Path, PathBuf};
 use whiplash_spec::{Dimension, Model, parse_quantity_with_unit};
 
-pub use crate::measured::{T1Reader, T1Spelling, read_t1_motion};
+pub use crate::measured::{T1Reader, T1Spelling, read_t1_motion, read_t1_spec};
 
 /// A compiled model's name, or a YAML file (a name ending in `.yaml` or `.yml`, or one that
 /// exists as a path); the model, and the file's path when it is one.
@@ -76,18 +76,10 @@ pub fn load(
 /// ISO-MME test) drives `model` instead of its pulse, and its run ends at the motion's last
 /// sample ([`scenario::measured_t1_motion`]).
 pub fn use_t1_motion(model: &mut Model, spec: &str) -> Result<(), RequestError> {
-    let spelling = T1Spelling::parse(spec);
-    let error = |reason: String| RequestError::T1Motion {
+    let motion = read_t1_spec(spec).map_err(|reason| RequestError::T1Motion {
         spec: spec.to_string(),
         reason,
-    };
-    let motion = read_t1_motion(
-        Path::new(spelling.file),
-        spelling.file,
-        spelling.columns,
-        spelling.axes,
-    )
-    .map_err(error)?;
+    })?;
     scenario::measured_t1_motion(model, motion).map_err(|source| RequestError::T1MotionScenario {
         spec: spec.to_string(),
         source: Box::new(source),

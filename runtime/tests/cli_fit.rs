@@ -549,3 +549,42 @@ fn a_dataset_fit_refuses_what_it_replaces() {
         assert!(files(&out).is_empty(), "{:?}", files(&out));
     }
 }
+
+/// `fit --leave-one-out` over a dataset of one test said `nothing_identifiable` after the
+/// whole fit: it is refused at once, saying that leave-one-out needs two tests.
+#[test]
+fn leave_one_out_of_a_single_test_is_refused() {
+    let dir = temp_dir("fit-leave-one-out-single");
+    std::fs::create_dir_all(&dir).unwrap();
+    let shipped = Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/nbdl-15g-frontal");
+    std::fs::copy(shipped.join("1635.csv"), dir.join("1635.csv")).unwrap();
+    let manifest = std::fs::read_to_string(shipped.join("manifest.yaml")).unwrap();
+    let manifest = manifest.replace(
+        "tests: [1635.csv, 1636.csv, 1637.csv, 1638.csv, 1639.csv, 1641.csv, 1644.csv]",
+        "tests: [1635.csv]",
+    );
+    assert!(manifest.contains("tests: [1635.csv]\n"));
+    std::fs::write(dir.join("manifest.yaml"), manifest).unwrap();
+    let out = temp_dir("fit-leave-one-out-single-out");
+    let (ok, _, stderr) = whiplash(&[
+        "fit",
+        "--dataset",
+        dir.to_str().unwrap(),
+        "--free",
+        "pivots.oc.spring.flexion=10:200 N*m/rad",
+        "--leave-one-out",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!ok);
+    assert!(
+        stderr.contains(
+            "leave_one_out needs at least two tests (each is left out of a fit to the others), \
+             the dataset has 1"
+        ),
+        "{stderr}"
+    );
+    assert!(!stderr.contains("nothing_identifiable"), "{stderr}");
+    assert!(!out.exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}

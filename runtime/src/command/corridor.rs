@@ -106,7 +106,9 @@ pub fn corridor(request: &CorridorRequest) -> Result<CorridorOutcome, CommandErr
     let made =
         corridor::corridor(&refs, method, request.sd.unwrap_or(1.0), None).map_err(|error| {
             match error {
-                CorridorError::Curve { index, .. } => CommandError::within(name(index), error),
+                CorridorError::Curve { index, .. } | CorridorError::Repeated { index, .. } => {
+                    CommandError::within(name(index), error)
+                }
                 _ => CommandError::within(
                     format!(
                         "the corridor of column `{channel}` of {} file{}",

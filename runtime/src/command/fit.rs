@@ -200,6 +200,9 @@ fn fit_dataset(request: &FitRequest) -> Result<FitOutcome, CommandError> {
     let loaded = request.scenario().load()?;
     let model = &loaded.model;
     let cases = biofidelity::fit_cases(model, &set).within(within)?;
+    if request.leave_one_out {
+        fit::check_leave_one_out(&cases).within(within)?;
+    }
     // parsed against a test's model: driven by its T1 motion, which refuses the pulse's
     let driven = cases.first().map_or(model, |case| &case.model);
     let free = request

@@ -242,6 +242,14 @@ pub enum FitError {
     /// Nothing is free.
     #[error("no free parameter: give at least one --free PATH")]
     NoFree,
+    /// Leave-one-out asked of fewer than two tests: without one, none is left to fit to.
+    #[error(
+        "leave_one_out needs at least two tests (each is left out of a fit to the others), the dataset has {tests}"
+    )]
+    LeaveOneOutTests {
+        /// The tests there are.
+        tests: usize,
+    },
     /// A measured channel is zero throughout, so it gives no scale to the residuals.
     #[error("{reference} is zero throughout: it gives no scale to the residuals")]
     ZeroReference {

@@ -687,15 +687,26 @@ pub fn fit_cases(
     })
 }
 
+/// `Ok` when `cases` has the two tests or more that [`leave_one_out`] needs: checked before
+/// the fit to them all, so a single test is refused at once.
+pub fn check_leave_one_out(cases: &[FitCase]) -> Result<(), FitError> {
+    if cases.len() < 2 {
+        return Err(FitError::LeaveOneOutTests { tests: cases.len() });
+    }
+    Ok(())
+}
+
 /// For each test of `cases`, a fit of `free` to the other tests ([`fit_cases`]) and the
 /// ISO/TS 18571 ratings of the test left out, at the start values and at the values fitted
-/// without it: whether a fit generalises to a test it has not seen.
+/// without it: whether a fit generalises to a test it has not seen. Fewer than two tests
+/// are refused ([`check_leave_one_out`]).
 pub fn leave_one_out(
     model: &Model,
     cases: &[FitCase],
     free: &[Free],
     settings: &FitSettings,
 ) -> Result<Vec<HeldOut>, FitError> {
+    check_leave_one_out(cases)?;
     let mut held_out = Vec::with_capacity(cases.len());
     for (k, case) in cases.iter().enumerate() {
         let others: Vec<FitCase> = cases

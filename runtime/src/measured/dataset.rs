@@ -382,14 +382,7 @@ impl Check<'_> {
                 file: self.dir.join(file),
             })
             .collect();
-        for (i, test) in tests.iter().enumerate() {
-            if !test.file.exists() {
-                return Err(self.invalid(
-                    &format!("tests[{i}]"),
-                    format!("no test file {}", test.file.display()),
-                ));
-            }
-        }
+        self.tests_in_folder(&raw.tests, &tests)?;
         let Some(drive) = &raw.drive else {
             return Err(self.invalid(
                 "drive",
@@ -416,6 +409,45 @@ impl Check<'_> {
             scenario,
             responses,
         })
+    }
+
+    /// Every test a file (or an ISO-MME test folder) inside the dataset's folder, its
+    /// canonical path (symlinks resolved) under the folder's, and none named twice: a test
+    /// outside is refused unread, and a test twice would narrow the corridor to nothing.
+    fn tests_in_folder(&self, written: &[String], tests: &[Test]) -> Result<(), DatasetError> {
+        let folder = std::fs::canonicalize(self.dir).map_err(|error| {
+            self.invalid(
+                "tests",
+                format!("the dataset's folder {}: {error}", self.dir.display()),
+            )
+        })?;
+        let mut seen: Vec<PathBuf> = Vec::with_capacity(tests.len());
+        for (i, (test, name)) in tests.iter().zip(written).enumerate() {
+            let field = format!("tests[{i}]");
+            let Ok(canonical) = std::fs::canonicalize(&test.file) else {
+                return Err(self.invalid(&field, format!("no test file {}", test.file.display())));
+            };
+            if !canonical.starts_with(&folder) || canonical == folder {
+                return Err(self.invalid(
+                    &field,
+                    format!(
+                        "`{name}` is outside the dataset's folder {}: a dataset's tests are files in its folder",
+                        self.dir.display()
+                    ),
+                ));
+            }
+            if let Some(first) = seen.iter().position(|p| *p == canonical) {
+                return Err(self.invalid(
+                    &field,
+                    format!(
+                        "`{name}` is the test of tests[{first}] again: each test is named once, \
+                         or its corridor narrows to nothing"
+                    ),
+                ));
+            }
+            seen.push(canonical);
+        }
+        Ok(())
     }
 
     fn signed(&self, field: &str, raw: &RawSigned) -> Result<Signed, DatasetError> {
@@ -447,8 +479,12 @@ impl Check<'_> {
             for (field, signal) in [("drive.x", &x), ("drive.z", &z)] {
                 // An acceleration, or else a displacement: the unit says which.
                 let column = Some(signal.column.as_str());
-                if read_curve(&test.file, column, Some(Dimension::ACCELERATION)).is_ok() {
-                    continue;
+                match read_curve(&test.file, column, Some(Dimension::ACCELERATION)) {
+                    Ok(_) => continue,
+                    // another dimension: a length, perhaps
+                    Err(MeasuredError::Unit { .. }) => {}
+                    // the file itself is at fault (a ragged row, a missing column): say so
+                    Err(error) => return Err(self.data(field, error)),
                 }
                 match read_curve(&test.file, column, Some(Dimension::LENGTH)) {
                     Ok(_) => {}
@@ -833,6 +869,70 @@ responses:
         assert_eq!(
             error(&manifest),
             "DIR/manifest.yaml:6:16: tests[1]: no test file DIR/b.csv"
+        );
+    }
+
+    /// A test outside the folder, by `..`, by an absolute path or through a symlink, is
+    /// refused unread: the message quotes nothing of the file.
+    #[cfg(unix)]
+    #[test]
+    fn a_test_outside_the_folder_is_refused_unread() {
+        let outside = tempfile::tempdir().unwrap();
+        let secret = outside.path().join("secret.csv");
+        std::fs::write(&secret, "t [s],root:x:0:0 [g]\n0,1\n").unwrap();
+        let dir = folder(SMALL);
+        let climb = "../".repeat(dir.path().components().count()) + &secret.display().to_string();
+        std::os::unix::fs::symlink(&secret, dir.path().join("link.csv")).unwrap();
+        for name in [climb.as_str(), &secret.display().to_string(), "link.csv"] {
+            let manifest = SMALL.replace("tests: [a.csv]", &format!("tests: [a.csv, '{name}']"));
+            std::fs::write(dir.path().join("manifest.yaml"), manifest).unwrap();
+            let message = read_dataset(dir.path()).unwrap_err().to_string();
+            let shown = dir.path().display().to_string();
+            assert_eq!(
+                message.replace(&shown, "DIR"),
+                format!(
+                    "DIR/manifest.yaml:6:16: tests[1]: `{name}` is outside the dataset's folder \
+                     DIR: a dataset's tests are files in its folder"
+                ),
+            );
+            assert!(!message.contains("root"), "{message}");
+        }
+    }
+
+    /// A test named twice, by one name or two, is refused: its corridor would have no width.
+    #[test]
+    fn a_test_named_twice_is_refused() {
+        for tests in ["[a.csv, a.csv]", "[a.csv, ./a.csv]"] {
+            let manifest = SMALL.replace("tests: [a.csv]", &format!("tests: {tests}"));
+            let message = error(&manifest);
+            assert!(
+                message.starts_with("DIR/manifest.yaml:6:16: tests[1]: `")
+                    && message.ends_with(
+                        "` is the test of tests[0] again: each test is named once, or its \
+                         corridor narrows to nothing"
+                    ),
+                "{message}"
+            );
+        }
+    }
+
+    /// A ragged row of a test file is named with its line, as `--t1-motion` names it, not
+    /// taken for a unit of the wrong kind.
+    #[test]
+    fn a_ragged_row_of_a_test_is_named_with_its_line() {
+        let dir = folder(SMALL);
+        std::fs::write(
+            dir.path().join("a.csv"),
+            "t [ms],t1_x_acc [g],t1_z_acc [g],t1_rot [deg],head_rot [deg],head_x [mm],t1_x [mm]\n\
+             0,0,0,0,0,0,0\n\
+             0.5,-1,0.5,1,2\n",
+        )
+        .unwrap();
+        let shown = dir.path().display().to_string();
+        let message = read_dataset(dir.path()).unwrap_err().to_string();
+        assert_eq!(
+            message.replace(&shown, "DIR"),
+            "DIR/manifest.yaml:8:6: drive.x: DIR/a.csv:3: 5 fields where the header has 7"
         );
     }
 

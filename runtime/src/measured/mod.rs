@@ -34,7 +34,7 @@ pub use dataset::{
     CurveSet, Dataset, DatasetKind, Drive, Group, Peak, Response, Signed, Test, read_dataset,
 };
 pub use iso_mme::{iso_mme_files, read_iso_mme, write_iso_mme};
-pub use t1::{T1Reader, T1Spelling, read_t1_motion};
+pub use t1::{T1Reader, T1Spelling, read_t1_motion, read_t1_spec};
 
 /// One measured (or simulated) time series, in SI units.
 #[derive(Clone, Debug, PartialEq)]

@@ -56,6 +56,63 @@ impl<'a> T1Spelling<'a> {
     }
 }
 
+impl T1Spelling<'_> {
+    /// What may be a mistyped suffix of `spec` when its file does not exist: an `@` suffix
+    /// that is neither `@t1` nor `@ground`, or a `:` suffix of names that are not three
+    /// (both taken as part of the file's name, so `cannot read FILE@t2` alone would hide the
+    /// slip).
+    fn doubtful_suffix(&self, spec: &str) -> Option<String> {
+        if Path::new(self.file).exists() {
+            return None;
+        }
+        let plain = |text: &str| !text.is_empty() && !text.contains(['/', '\\', ':']);
+        if let Some((_, axes)) = spec.rsplit_once('@')
+            && plain(axes)
+            && !["t1", "ground"].contains(&axes)
+        {
+            return Some(format!(
+                "`@{axes}` is no axes: write `@t1` or `@ground` after the file and its columns"
+            ));
+        }
+        let rest = spec
+            .strip_suffix("@t1")
+            .or_else(|| spec.strip_suffix("@ground"))
+            .unwrap_or(spec);
+        // only when the whole was taken for the file: three names are the columns
+        if let Some((file, columns)) = rest.rsplit_once(':')
+            && self.file == rest
+            && !file.is_empty()
+            && !columns.contains(['/', '\\', '@'])
+        {
+            let names = columns.split(',').count();
+            if columns.contains(',') || names != 3 {
+                return Some(format!(
+                    "`:{columns}` names {names} column{} where the columns of a T1 motion are three, \
+                     `:X,Z,ROT`, none empty",
+                    if names == 1 { "" } else { "s" }
+                ));
+            }
+        }
+        None
+    }
+}
+
+/// The T1 motion `spec` names, `FILE[:X,Z,ROT][@t1]` ([`T1Spelling`]), read by
+/// [`read_t1_motion`]; when its file does not exist, a suffix that looks mistyped is named
+/// in the error rather than taken as part of the file's name.
+pub fn read_t1_spec(spec: &str) -> Result<T1Motion, String> {
+    let spelling = T1Spelling::parse(spec);
+    if let Some(why) = spelling.doubtful_suffix(spec) {
+        return Err(format!("{why} (no file {} exists)", spelling.file));
+    }
+    read_t1_motion(
+        Path::new(spelling.file),
+        spelling.file,
+        spelling.columns,
+        spelling.axes,
+    )
+}
+
 /// The T1 motion in the CSV file or ISO-MME test at `path` (`written`, the file as the user
 /// wrote it, is its `source`): the columns x, z (each a length or an acceleration, by its
 /// unit) and rot (an angle), read through [`read_curve_among`] and checked by
@@ -437,5 +494,46 @@ mod tests {
             ),
             "{error}"
         );
+    }
+
+    /// A file that does not exist, with an `@` or `:` suffix that is not one: the suffix is
+    /// named, not only the file that was not found.
+    #[test]
+    fn a_mistyped_suffix_of_a_missing_file_is_named() {
+        let dir = tempfile::tempdir().unwrap();
+        let f = dir.path().join("m.csv").display().to_string();
+        let cases = [
+            (
+                format!("{f}@t2"),
+                format!(
+                    "`@t2` is no axes: write `@t1` or `@ground` after the file and its columns \
+                     (no file {f}@t2 exists)"
+                ),
+            ),
+            (
+                format!("{f}:x,z"),
+                format!(
+                    "`:x,z` names 2 columns where the columns of a T1 motion are three, \
+                     `:X,Z,ROT`, none empty (no file {f}:x,z exists)"
+                ),
+            ),
+            (
+                format!("{f}:x,,rot@t1"),
+                format!(
+                    "`:x,,rot` names 3 columns where the columns of a T1 motion are three, \
+                     `:X,Z,ROT`, none empty (no file {f}:x,,rot exists)"
+                ),
+            ),
+        ];
+        for (spec, expected) in cases {
+            assert_eq!(read_t1_spec(&spec).unwrap_err(), expected, "{spec}");
+        }
+        // a right suffix on a missing file: the file is what is missing
+        let error = read_t1_spec(&format!("{f}:x,z,rot@t1")).unwrap_err();
+        assert!(error.starts_with(&format!("cannot read {f}: ")), "{error}");
+        // a file whose own name ends like a suffix reads
+        let odd = dir.path().join("m@t2");
+        std::fs::write(&odd, "t [s],x [m],z [m],rot [rad]\n0,0,0,0\n0.02,1,1,1\n").unwrap();
+        assert!(read_t1_spec(&odd.display().to_string()).is_ok());
     }
 }

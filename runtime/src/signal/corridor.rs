@@ -40,8 +40,12 @@ pub enum Method {
 /// Points of arc length when none are asked for.
 pub const DEFAULT_ARC_POINTS: usize = 500;
 
-/// The most points of arc length a corridor takes (the product's output grid limit).
-pub const MAX_ARC_POINTS: usize = 1_000_000;
+/// The most points of arc length a corridor takes. The curves are linear between their
+/// samples, so points past their samples add nothing: 10 000 is a second of a test sampled at
+/// 10 kHz, 20 times the default. The registration's work grows with the points (three
+/// NBDL tests took 4 s at 1 000 points and 25 s at 10 000 on a loaded machine; the former
+/// limit, 1 000 000, took 6 minutes with no sign of progress).
+pub const MAX_ARC_POINTS: usize = 10_000;
 
 /// The most interior control points a warp takes: each is searched for in turn, sweep after
 /// sweep, so the registration's work grows with their number.
@@ -97,6 +101,13 @@ pub fn corridor(
     k: f64,
     rate_hz: Option<f64>,
 ) -> Result<Corridor, CorridorError> {
+    // Measured tests: one given twice adds no spread but narrows the deviation. (A model's
+    // curves of several tests, averaged by `pointwise`, may well repeat.)
+    for (index, curve) in curves.iter().enumerate() {
+        if let Some(first) = curves[..index].iter().position(|c| c == curve) {
+            return Err(CorridorError::Repeated { index, first });
+        }
+    }
     match method {
         Method::Pointwise => pointwise(curves, k, rate_hz),
         Method::ArcLength {
@@ -174,7 +185,7 @@ pub fn arc_length(
         return Err(CorridorError::Parameter {
             what: "the number of arc-length points",
             value: points as f64,
-            range: "from 2 to 1000000",
+            range: "from 2 to 10000",
         });
     }
     if warp_points > MAX_WARP_POINTS {
@@ -621,13 +632,26 @@ mod tests {
         warp_points: 0,
     };
 
+    /// Identical curves, which `corridor` refuses as one test given thrice, give that curve
+    /// and no width by either method's own function.
     #[test]
     fn identical_curves_give_that_curve_and_no_width() {
         let t = times(0.0, 0.2, 1000.0);
         let v: Vec<f64> = t.iter().map(|&x| pulse(x, 0.05) - 0.3 * x).collect();
         let curves = [(&t[..], &v[..]); 3];
         for method in [Method::Pointwise, ARC] {
-            let c = corridor(&curves, method, 1.0, None).unwrap();
+            assert_eq!(
+                corridor(&curves, method, 1.0, None),
+                Err(CorridorError::Repeated { index: 1, first: 0 })
+            );
+            let c = match method {
+                Method::Pointwise => pointwise(&curves, 1.0, None),
+                Method::ArcLength {
+                    points,
+                    warp_points,
+                } => arc_length(&curves, 1.0, points, warp_points, None),
+            }
+            .unwrap();
             assert_eq!(c.curves, 3);
             for (lo, hi) in c.lower.iter().zip(&c.upper) {
                 assert!((hi - lo).abs() < 1e-12, "{method:?}: {lo} … {hi}");
@@ -825,6 +849,7 @@ mod tests {
     fn bad_input_is_refused() {
         let t = [0.0, 0.1, 0.2];
         let v = [0.0, 1.0, 0.0];
+        let w = [0.0, 2.0, 0.0];
         for method in [Method::Pointwise, ARC] {
             assert_eq!(
                 corridor(&[(&t, &v)], method, 1.0, None),
@@ -847,9 +872,14 @@ mod tests {
                 Err(CorridorError::Curve { index: 0, .. })
             ));
             assert!(matches!(
-                corridor(&[(&t, &v), (&t, &v)], method, -1.0, None),
+                corridor(&[(&t, &v), (&t, &w)], method, -1.0, None),
                 Err(CorridorError::Parameter { .. })
             ));
+            // one test twice, the same samples: no spread, refused
+            assert_eq!(
+                corridor(&[(&t, &w), (&t, &v), (&t, &w)], method, 1.0, None),
+                Err(CorridorError::Repeated { index: 2, first: 0 })
+            );
         }
         for (points, warp_points) in [(1, 0), (MAX_ARC_POINTS + 1, 0), (10, MAX_WARP_POINTS + 1)] {
             let method = Method::ArcLength {
@@ -857,7 +887,7 @@ mod tests {
                 warp_points,
             };
             assert!(matches!(
-                corridor(&[(&t, &v), (&t, &v)], method, 1.0, None),
+                corridor(&[(&t, &v), (&t, &w)], method, 1.0, None),
                 Err(CorridorError::Parameter { .. })
             ));
         }
