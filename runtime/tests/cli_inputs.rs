@@ -232,3 +232,133 @@ fn a_csv_pulse_with_semicolons_is_named_as_such() {
         )
     );
 }
+
+/// Finite values far past anything physical ran on into "non-finite right-hand side",
+/// "mass matrix is not positive definite" or "step size collapsed", naming nothing, and
+/// `check` passed the model: each is refused where it is written.
+#[test]
+fn values_past_their_plausible_range_are_refused_naming_the_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let shipped =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../model-spec/models/four-segment.yaml");
+    let text = std::fs::read_to_string(shipped).unwrap();
+    let heavy = dir.path().join("heavy.yaml");
+    std::fs::write(&heavy, text.replacen("mass: 8.14 kg", "mass: 1e308 kg", 1)).unwrap();
+    let line = text
+        .lines()
+        .position(|l| l.contains("mass: 8.14 kg"))
+        .unwrap()
+        + 1;
+    let (ok, _, stderr) = whiplash(&["check", heavy.to_str().unwrap()]);
+    assert!(!ok);
+    assert!(
+        stderr.starts_with(&format!(
+            "{}:{line}:11: links[0].mass: 1e308 kg is past the plausible range of a mass (kg): \
+             at most 1e6 kg in magnitude",
+            heavy.display()
+        )),
+        "{stderr}"
+    );
+    let (ok, _, stderr) = whiplash(&["simulate", "--delta-v", "1e308 m/s"]);
+    assert!(!ok);
+    assert!(
+        stderr.contains(
+            "pulse.half_sine.delta_v: 1e308 m/s is past the plausible range of a speed (m/s)"
+        ),
+        "{stderr}"
+    );
+    let (ok, _, stderr) = whiplash(&["simulate", "--rtol", "1e-300"]);
+    assert!(!ok);
+    assert!(
+        stderr.contains("rtol: 1e-300 is outside the plausible range 1e-14 to 1"),
+        "{stderr}"
+    );
+    let t1 = dir.path().join("t1.csv");
+    std::fs::write(
+        &t1,
+        "t [s],x [m/s^2],z [m/s^2],rot [rad]\n0,0,0,0\n0.05,1e308,0,0\n0.1,0,0,0\n",
+    )
+    .unwrap();
+    let (ok, _, stderr) = whiplash(&["simulate", "--t1-motion", t1.to_str().unwrap()]);
+    assert!(!ok);
+    assert!(
+        stderr.contains(&format!(
+            "{}: column `x`: sample 2: 1e308 m/s^2 is past the plausible range of an \
+             acceleration (m/s^2)",
+            t1.display()
+        )),
+        "{stderr}"
+    );
+    let pulse = dir.path().join("pulse.csv");
+    std::fs::write(&pulse, "t [s],a [m/s^2]\n0,0\n0.05,1e308\n0.1,0\n").unwrap();
+    let (ok, _, stderr) = whiplash(&["simulate", "--pulse", pulse.to_str().unwrap()]);
+    assert!(!ok);
+    assert!(
+        stderr.contains(&format!("{} column `a`", pulse.display()))
+            && stderr.contains("1e308 m/s^2 is past the plausible range of an acceleration"),
+        "{stderr}"
+    );
+    // every shipped model passes
+    for name in ["four-segment", "four-segment-nbdl", "five-segment"] {
+        let file =
+            Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../model-spec/models/{name}.yaml"));
+        let (ok, _, stderr) = whiplash(&["check", file.to_str().unwrap()]);
+        assert!(ok, "{name}: {stderr}");
+    }
+}
+
+/// `FILE@t2` and `FILE:x,z` said "cannot read FILE@t2: No such file": the suffix that is
+/// not one is named.
+#[test]
+fn a_mistyped_t1_motion_suffix_is_named() {
+    let shipped = "../data/nbdl-15g-frontal/1635.csv";
+    for (spec, expected) in [
+        (
+            format!("{shipped}@t2"),
+            "`@t2` is no axes: write `@t1` or `@ground`",
+        ),
+        (
+            format!("{shipped}:t1_x_acc,t1_z_acc"),
+            "`:t1_x_acc,t1_z_acc` names 2 columns where the columns of a T1 motion are three",
+        ),
+    ] {
+        let (ok, _, stderr) = whiplash(&["simulate", "--t1-motion", &spec]);
+        assert!(!ok);
+        assert!(stderr.contains(expected), "{spec}: {stderr}");
+        assert!(!stderr.contains("No such file"), "{spec}: {stderr}");
+    }
+}
+
+/// `corridor 1635.csv 1635.csv` made a corridor of width 0; and 1 000 000 points of arc
+/// length (the documented maximum) took 6 minutes without a sign of progress. Both are
+/// refused.
+#[test]
+fn a_corridor_of_one_test_twice_or_of_too_many_points_is_refused() {
+    let test = "../data/nbdl-15g-frontal/1635.csv";
+    let other = "../data/nbdl-15g-frontal/1636.csv";
+    let (ok, _, stderr) = whiplash(&["corridor", test, other, test, "--channel", "head_rot"]);
+    assert!(!ok);
+    assert!(
+        stderr.contains(&format!(
+            "{test}: column `head_rot`: curve 2 is curve 0 again (the same times and values): \
+             give each test once"
+        )),
+        "{stderr}"
+    );
+    let (ok, _, stderr) = whiplash(&[
+        "corridor",
+        test,
+        other,
+        "--channel",
+        "head_rot",
+        "--method",
+        "arc-length",
+        "--points",
+        "1000000",
+    ]);
+    assert!(!ok);
+    assert!(
+        stderr.contains("the number of arc-length points is 1000000: it must be from 2 to 10000"),
+        "{stderr}"
+    );
+}

@@ -16,11 +16,13 @@ mod chain;
 mod head_restraint;
 mod pivots;
 mod pulse;
+mod ranges;
 mod scenario;
 mod serde_errors;
 mod t1_motion;
 mod tables;
 
+pub use ranges::{check_plausible, plausible_bound};
 pub use t1_motion::{DEFAULT_T1_COLUMNS, T1Column, T1Files};
 pub use tables::piecewise_linear;
 
@@ -173,7 +175,8 @@ impl Checker<'_> {
         });
     }
 
-    /// Convert a quantity to SI; `None` (and a diagnostic) when it cannot be.
+    /// Convert a quantity to SI, within the plausible range of its dimension
+    /// ([`check_plausible`]); `None` (and a diagnostic) when it cannot be.
     fn quantity(&mut self, path: &str, quantity: &Quantity, dimension: Dimension) -> Option<f64> {
         let result = match quantity {
             Quantity::Number(value) if value.is_finite() => Ok(*value),
@@ -185,7 +188,8 @@ impl Checker<'_> {
                 if *value > 0.0 { ".inf" } else { "-.inf" }
             )),
             Quantity::Text(text) => parse_quantity(text, dimension).map_err(|e| e.to_string()),
-        };
+        }
+        .and_then(|value| check_plausible(value, dimension).map(|()| value));
         result.map_err(|message| self.error(path, message)).ok()
     }
 

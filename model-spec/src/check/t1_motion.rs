@@ -101,6 +101,14 @@ impl T1Motion {
                     k + 1
                 ));
             }
+            let implausible = column.values.iter().enumerate().find_map(|(k, &v)| {
+                super::check_plausible(v, column.dimension)
+                    .err()
+                    .map(|why| (k, why))
+            });
+            if let Some((k, why)) = implausible {
+                return Err(format!("column `{}`: sample {}: {why}", column.name, k + 1));
+            }
         }
         let from_start = |values: Vec<f64>| {
             let first = values[0];
