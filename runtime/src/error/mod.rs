@@ -168,6 +168,16 @@ pub enum SweepError {
     /// Shards do not form one complete grid, or a shard directory is unusable.
     #[error("{0}")]
     Merge(String),
+    /// A shard's `sweep.json` does not read as a sweep definition.
+    #[error("{}{}: not a sweep definition", path.display(), in_field(field))]
+    SweepFile {
+        /// The `sweep.json`.
+        path: std::path::PathBuf,
+        /// The field serde stopped at (`shard.n`); empty for the whole document.
+        field: String,
+        /// Why.
+        source: serde_json::Error,
+    },
     /// A field of a shard's `sweep.json` is out of its range or disagrees with the others.
     #[error("{}: {field}: {reason}", path.display())]
     ShardFile {
@@ -241,6 +251,15 @@ pub enum SweepError {
         /// The shard directory as given.
         shard: std::path::PathBuf,
     },
+}
+
+/// `: field` after a file's name, or nothing for the whole document.
+fn in_field(field: &str) -> String {
+    if field.is_empty() {
+        String::new()
+    } else {
+        format!(": {field}")
+    }
 }
 
 /// Why a scenario change cannot be made.

@@ -24,7 +24,8 @@ pub struct MergeReport {
     pub json: PathBuf,
 }
 
-/// `dir/sweep.json`, read and parsed.
+/// `dir/sweep.json`, read, parsed and checked: its fields must agree with each other
+/// (`check_sweep_file`).
 pub fn read_sweep_file(dir: &Path) -> Result<SweepFile, SweepError> {
     let path = dir.join(JSON_FILE);
     let text = std::fs::read_to_string(&path).map_err(|source| {
@@ -43,17 +44,10 @@ pub fn read_sweep_file(dir: &Path) -> Result<SweepFile, SweepError> {
     let mut deserializer = serde_json::Deserializer::from_str(&text);
     let file: SweepFile = serde_path_to_error::deserialize(&mut deserializer).map_err(|error| {
         let field = error.path().to_string();
-        let error = error.into_inner();
-        if field == "." {
-            SweepError::Merge(format!(
-                "{}: not a sweep definition: {error}",
-                path.display()
-            ))
-        } else {
-            SweepError::Merge(format!(
-                "{}: {field}: not a sweep definition: {error}",
-                path.display()
-            ))
+        SweepError::SweepFile {
+            path: path.clone(),
+            field: if field == "." { String::new() } else { field },
+            source: error.into_inner(),
         }
     })?;
     check_sweep_file(&path, &file)?;
