@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 
 /// Two shards of a sweep of two runs (`backset=2cm,4cm`), in `dir/s1` and `dir/s2`.
 fn shards(dir: &Path) -> [PathBuf; 2] {
-    let made = [1, 2].map(|k| {
+    [1, 2].map(|k| {
         let shard = dir.join(format!("s{k}"));
         let (ok, _, stderr) = whiplash(&[
             "sweep",
@@ -22,8 +22,7 @@ fn shards(dir: &Path) -> [PathBuf; 2] {
         ]);
         assert!(ok, "{stderr}");
         shard
-    });
-    made
+    })
 }
 
 /// `dir`'s `sweep.json` with `edit` applied to it.
