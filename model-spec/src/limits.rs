@@ -23,6 +23,111 @@ pub const MAX_NESTING: usize = 64;
 /// every channel are allocated at this length before the run.
 pub const MAX_OUTPUT_INTERVALS: f64 = 1e6;
 
+/// The most values the local sensitivities may hold (samples × parameters × (channels +
+/// states)): 250 000 000, some 2 GB of f64. Each parameter's run keeps its channels' and its
+/// state's derivatives at every sample; the default scenario of the default model holds some
+/// 10 600 000 (3001 samples against 46 parameters of 77 values), and 3.3 MHz over its 0.3 s
+/// some 3 500 000 000, 28 GB.
+pub const MAX_SENSITIVITY_VALUES: f64 = 2.5e8;
+
+/// The sizes of a run past which it is refused before it starts, bounding the memory of each
+/// kind of run: the samples of its output grid (a simulation's channels, a sweep's runs each)
+/// and the values of its local sensitivities. The command line's are
+/// [`RunLimits::COMMAND_LINE`]; `whiplash serve` has smaller ones.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RunLimits {
+    /// The most intervals of an output grid (duration × sample rate).
+    pub output_intervals: f64,
+    /// The most values of the local sensitivities (samples × parameters × (channels +
+    /// states)).
+    pub sensitivity_values: f64,
+}
+
+impl RunLimits {
+    /// The command line's (and the Python package's): [`MAX_OUTPUT_INTERVALS`] and
+    /// [`MAX_SENSITIVITY_VALUES`].
+    pub const COMMAND_LINE: RunLimits = RunLimits {
+        output_intervals: MAX_OUTPUT_INTERVALS,
+        sensitivity_values: MAX_SENSITIVITY_VALUES,
+    };
+
+    /// Whether an output grid of `duration` (s) at `sample_rate` (Hz) stays within the
+    /// limit.
+    pub fn check_grid(&self, duration: f64, sample_rate: f64) -> Result<(), LimitError> {
+        let intervals = duration * sample_rate;
+        if intervals <= self.output_intervals {
+            return Ok(());
+        }
+        Err(LimitError::Grid {
+            duration,
+            sample_rate,
+            limit: self.output_intervals,
+        })
+    }
+
+    /// Whether the local sensitivities at `samples` samples against `parameters`
+    /// parameters, each sample holding `per_sample` values (the channels and the states),
+    /// stay within the limit.
+    pub fn check_sensitivities(
+        &self,
+        samples: usize,
+        parameters: usize,
+        per_sample: usize,
+    ) -> Result<(), LimitError> {
+        let values = samples as f64 * parameters as f64 * per_sample as f64;
+        if values <= self.sensitivity_values {
+            return Ok(());
+        }
+        Err(LimitError::Sensitivities {
+            samples,
+            parameters,
+            values,
+            limit: self.sensitivity_values,
+        })
+    }
+}
+
+/// A run refused for its size, before it starts.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum LimitError {
+    /// The output grid has more samples than allowed.
+    #[error(
+        "scenario.sample_rate: {} Hz over {} s is {} output samples, more than the {} allowed \
+         (duration × sample rate at most {})",
+        format_number(*sample_rate),
+        format_number(*duration),
+        format_count((duration * sample_rate).floor() + 1.0),
+        format_count(limit + 1.0),
+        format_count(*limit)
+    )]
+    Grid {
+        /// The run's duration (s).
+        duration: f64,
+        /// Its sample rate (Hz).
+        sample_rate: f64,
+        /// The most intervals allowed.
+        limit: f64,
+    },
+    /// The local sensitivities would hold more values than allowed.
+    #[error(
+        "the local sensitivities of {samples} samples against {parameters} parameters would \
+         hold {} values, more than the {} allowed (samples × parameters × (channels + \
+         states)): lower scenario.sample_rate or name fewer parameters",
+        format_count(*values),
+        format_count(*limit)
+    )]
+    Sensitivities {
+        /// The output samples.
+        samples: usize,
+        /// The parameters differentiated against.
+        parameters: usize,
+        /// The values they would hold.
+        values: f64,
+        /// The most values allowed.
+        limit: f64,
+    },
+}
+
 /// The bytes of `reader`, of which no more than `limit` + 1 are read: `None` when it holds
 /// more than `limit` (a device that never ends, as `/dev/zero`, among them).
 pub fn read_at_most(reader: impl Read, limit: u64) -> std::io::Result<Option<Vec<u8>>> {
@@ -33,9 +138,50 @@ pub fn read_at_most(reader: impl Read, limit: u64) -> std::io::Result<Option<Vec
     Ok((bytes.len() as u64 <= limit).then_some(bytes))
 }
 
-/// The bytes of the file at `path`, as [`read_at_most`].
+/// The bytes of the file at `path`, as [`read_at_most`]; anything but a regular file (a
+/// directory, a FIFO, a device as `/dev/zero`, a socket) is refused with [`NotRegularFile`]
+/// before it is opened, so that none blocks the reader or feeds it without end.
 pub fn read_file_at_most(path: &Path, limit: u64) -> std::io::Result<Option<Vec<u8>>> {
-    read_at_most(std::fs::File::open(path)?, limit)
+    regular_file(&std::fs::metadata(path)?)?;
+    let file = std::fs::File::open(path)?;
+    // the path may have been replaced between the two looks: the file opened is checked too
+    regular_file(&file.metadata()?)?;
+    read_at_most(file, limit)
+}
+
+/// A file that is not a regular file, refused by [`read_file_at_most`]; it is the source of
+/// the `std::io::Error` (of kind `InvalidInput`) that function returns.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("{kind}, not a regular file")]
+pub struct NotRegularFile {
+    /// What it is instead: `a directory`, `a FIFO`, `a device`, `a socket`.
+    pub kind: &'static str,
+}
+
+/// `Ok` for a regular file's `metadata`, else the [`NotRegularFile`] that says what it is.
+fn regular_file(metadata: &std::fs::Metadata) -> std::io::Result<()> {
+    let kind = metadata.file_type();
+    if kind.is_file() {
+        return Ok(());
+    }
+    #[cfg(unix)]
+    let special = {
+        use std::os::unix::fs::FileTypeExt;
+        if kind.is_fifo() {
+            "a FIFO"
+        } else if kind.is_socket() {
+            "a socket"
+        } else {
+            "a device"
+        }
+    };
+    #[cfg(not(unix))]
+    let special = "a device";
+    let kind = if kind.is_dir() { "a directory" } else { special };
+    Err(std::io::Error::new(
+        std::io::ErrorKind::InvalidInput,
+        NotRegularFile { kind },
+    ))
 }
 
 /// Text read from a file that is not UTF-8, as `std::fs::read_to_string` reports it.
@@ -104,6 +250,68 @@ mod tests {
         let short = read_at_most(&b"links: []"[..], 9).unwrap();
         assert_eq!(short.as_deref(), Some(&b"links: []"[..]));
         assert_eq!(read_at_most(&b"links: []"[..], 8).unwrap(), None);
+    }
+
+    #[test]
+    fn only_a_regular_file_is_read() {
+        let dir = std::env::temp_dir().join(format!("whiplash-limits-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let kind = |path: &Path| {
+            let error = read_file_at_most(path, 1000).unwrap_err();
+            assert_eq!(error.kind(), std::io::ErrorKind::InvalidInput);
+            let inner = error.get_ref().and_then(|e| e.downcast_ref::<NotRegularFile>());
+            (inner.map(|e| e.kind), error.to_string())
+        };
+        assert_eq!(
+            kind(&dir),
+            (Some("a directory"), "a directory, not a regular file".into())
+        );
+        #[cfg(unix)]
+        {
+            // a device that never ends and one that waits for a writer are refused unopened
+            assert_eq!(kind(Path::new("/dev/zero")).0, Some("a device"));
+            let fifo = dir.join("fifo");
+            let _ = std::fs::remove_file(&fifo);
+            let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+            if made.is_ok_and(|s| s.success()) {
+                assert_eq!(kind(&fifo).0, Some("a FIFO"));
+            }
+        }
+        let file = dir.join("plain.csv");
+        std::fs::write(&file, "t [s],a [g]\n").unwrap();
+        assert_eq!(
+            read_file_at_most(&file, 1000).unwrap().as_deref(),
+            Some(&b"t [s],a [g]\n"[..])
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_run_past_its_limits_is_refused_by_its_size() {
+        let server = RunLimits {
+            output_intervals: 1e5,
+            sensitivity_values: 1e7,
+        };
+        let cli = RunLimits::COMMAND_LINE;
+        // 3.3 MHz over 0.3 s: inside the command line's grid, outside the server's
+        assert_eq!(cli.check_grid(0.3, 3.3e6), Ok(()));
+        assert_eq!(
+            server.check_grid(0.3, 3.3e6).unwrap_err().to_string(),
+            "scenario.sample_rate: 3300000 Hz over 0.3 s is 990001 output samples, more than \
+             the 100001 allowed (duration × sample rate at most 100000)"
+        );
+        // its sensitivities: a million samples against 40 parameters of 100 values each
+        assert!(cli.check_sensitivities(3001, 40, 100).is_ok());
+        assert_eq!(
+            cli.check_sensitivities(990_001, 40, 100)
+                .unwrap_err()
+                .to_string(),
+            "the local sensitivities of 990001 samples against 40 parameters would hold \
+             3960004000 values, more than the 250000000 allowed (samples × parameters × \
+             (channels + states)): lower scenario.sample_rate or name fewer parameters"
+        );
+        assert!(server.check_sensitivities(3001, 40, 100).is_err());
+        assert!(server.check_sensitivities(3001, 4, 100).is_ok());
     }
 
     #[test]

@@ -462,17 +462,34 @@ fn nesting_past_the_limit_is_one_diagnostic() {
     }
 }
 
-/// A model file is read no further than its limit: a file that never ends is refused, named
-/// with the limit, instead of being read until memory runs out.
+/// A model file is read no further than its limit: a file larger than it is refused, named
+/// with the limit, instead of being read until memory runs out; a device that never ends is
+/// refused unread, as it is no regular file.
 #[cfg(target_os = "linux")]
 #[test]
 fn a_model_file_past_the_limit_is_refused() {
-    let error = whiplash_spec::load(Path::new("/dev/zero")).unwrap_err();
+    let dir = tempfile::tempdir().unwrap();
+    let large = dir.path().join("large.yaml");
+    // sparse: its zeros take no disk
+    std::fs::File::create(&large)
+        .unwrap()
+        .set_len((64 << 20) + 1)
+        .unwrap();
+    let error = whiplash_spec::load(&large).unwrap_err();
     assert_eq!(
         error.to_string(),
-        "/dev/zero holds more than 64 MiB, the most a model file may hold"
+        format!(
+            "{} holds more than 64 MiB, the most a model file may hold",
+            large.display()
+        )
     );
     assert!(error.diagnostics().is_empty());
+    let error = whiplash_spec::load(Path::new("/dev/zero")).unwrap_err();
+    assert_eq!(error.to_string(), "cannot read /dev/zero");
+    assert_eq!(
+        std::error::Error::source(&error).unwrap().to_string(),
+        "a device, not a regular file"
+    );
 }
 
 /// A head's measuring point is read in the head's axes, round-trips through the writer, and
