@@ -70,6 +70,9 @@ pub enum CommandError {
     /// A dataset cannot be read or run through the model.
     #[error(transparent)]
     Biofidelity(#[from] BiofidelityError),
+    /// A run is larger than its limits allow (its output grid, its sensitivities).
+    #[error(transparent)]
+    Limit(#[from] whiplash_spec::limits::LimitError),
     /// A file cannot be written.
     #[error(transparent)]
     Io(#[from] std::io::Error),
@@ -182,7 +185,7 @@ impl CommandError {
     pub fn class(&self) -> Class {
         use CommandError as E;
         match self {
-            E::Json { .. } | E::Usage(_) => Class::Input,
+            E::Json { .. } | E::Usage(_) | E::Limit(_) => Class::Input,
             E::Context { source, .. } => source.class(),
             E::Request(error) => match error {
                 RequestError::Load {

@@ -13,6 +13,7 @@ use crate::solve::Method;
 use crate::study::{self, Format, RunSettings, Shard};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
+use whiplash_spec::limits::RunLimits;
 
 /// Which sensitivities a request asks for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
@@ -176,6 +177,15 @@ pub fn sensitivity(request: &SensitivityRequest) -> Result<SensitivityOutcome, C
 
 /// The exact local sensitivities of `request`'s scenario.
 pub fn local_sensitivity(request: &SensitivityRequest) -> Result<LocalOutcome, CommandError> {
+    local_sensitivity_within(request, &RunLimits::COMMAND_LINE)
+}
+
+/// [`local_sensitivity`], refused past `limits` (its output grid, the values its
+/// derivatives hold) before it runs.
+pub fn local_sensitivity_within(
+    request: &SensitivityRequest,
+    limits: &RunLimits,
+) -> Result<LocalOutcome, CommandError> {
     let global_only = [
         ("vary", !request.vary.is_empty()),
         ("samples", request.samples.is_some()),
@@ -190,8 +200,18 @@ pub fn local_sensitivity(request: &SensitivityRequest) -> Result<LocalOutcome, C
     super::refuse_pulse_names(&loaded.model, "--param", &request.params)?;
     let options = solver_options(request.solver, request.rtol, request.atol)?;
     let pool = pool(request.threads)?;
+    let scenario = &loaded.model.scenario;
+    limits.check_grid(scenario.duration, scenario.sample_rate)?;
+    let samples = (scenario.duration * scenario.sample_rate).floor() as usize + 1;
     let prepared = Prepared::new(loaded.model, true)?;
     let parameters = local::parameters(&prepared.model, &request.params)?;
+    // each parameter's run holds its channels' and its state's derivatives at every sample
+    let layout = prepared.dynamics.layout();
+    limits.check_sensitivities(
+        samples,
+        parameters.len(),
+        layout.channels.len() + 4 * layout.n(),
+    )?;
     // the equations are not shared between threads: they go to the pool and come back
     let (result, prepared) = in_pool(&pool, move || {
         let result = local::local(&prepared, &options, &request.cfc.0, parameters);

@@ -14,6 +14,7 @@ use crate::solve::Method;
 use serde::Deserialize;
 use std::path::PathBuf;
 use whiplash_spec::Model;
+use whiplash_spec::limits::RunLimits;
 
 /// One run as asked for.
 #[derive(Clone, Debug, Default, PartialEq, Deserialize)]
@@ -93,6 +94,14 @@ pub struct SimulateOutcome {
 
 /// Run the scenario of `request`, summarize it, and write what `out` and `iso_mme` ask.
 pub fn simulate(request: &SimulateRequest) -> Result<SimulateOutcome, CommandError> {
+    simulate_within(request, &RunLimits::COMMAND_LINE)
+}
+
+/// [`simulate`], its output grid refused past `limits` before the run.
+pub fn simulate_within(
+    request: &SimulateRequest,
+    limits: &RunLimits,
+) -> Result<SimulateOutcome, CommandError> {
     if request.iso_mme && request.out.is_none() {
         return Err(Usage::Needs {
             key: "iso_mme",
@@ -101,6 +110,8 @@ pub fn simulate(request: &SimulateRequest) -> Result<SimulateOutcome, CommandErr
         .into());
     }
     let loaded = request.scenario().load()?;
+    let scenario = &loaded.model.scenario;
+    limits.check_grid(scenario.duration, scenario.sample_rate)?;
     let options = solver_options(request.solver, request.rtol, request.atol)?;
     let prepared = Prepared::new(loaded.model, true)?;
     let mut notes = loaded.notes;
