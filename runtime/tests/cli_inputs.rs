@@ -7,7 +7,8 @@ mod common;
 use common::whiplash;
 use std::path::Path;
 
-/// A file that never ends is read to the model file's limit and refused, named with it.
+/// A device that never ends is refused unread, as anything that is not a regular file is; a
+/// regular file past the limit is read to the model file's limit and refused, named with it.
 #[cfg(target_os = "linux")]
 #[test]
 fn check_of_a_file_that_never_ends_stops_at_the_limit() {
@@ -15,8 +16,46 @@ fn check_of_a_file_that_never_ends_stops_at_the_limit() {
     assert!(!ok);
     assert_eq!(
         stderr,
-        "error: checking the model: /dev/zero holds more than 64 MiB, the most a model file \
-         may hold\n"
+        "error: checking the model: cannot read /dev/zero: a device, not a regular file\n"
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let (ok, _, stderr) = whiplash(&["check", dir.path().to_str().unwrap()]);
+    assert!(!ok);
+    assert_eq!(
+        stderr,
+        format!(
+            "error: checking the model: cannot read {}: a directory, not a regular file\n",
+            dir.path().display()
+        )
+    );
+    // a FIFO would block the reader until a writer came: it is refused unopened
+    let fifo = dir.path().join("fifo.csv");
+    let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+    assert!(made.unwrap().success(), "mkfifo");
+    let (ok, _, stderr) = whiplash(&["simulate", "--pulse", fifo.to_str().unwrap()]);
+    assert!(!ok);
+    assert!(
+        stderr.ends_with(&format!(
+            "cannot read {}: a FIFO, not a regular file\n",
+            fifo.display()
+        )),
+        "{stderr}"
+    );
+    // a sparse file of zeros, larger than the limit
+    let large = dir.path().join("large.yaml");
+    std::fs::File::create(&large)
+        .unwrap()
+        .set_len((64 << 20) + 1)
+        .unwrap();
+    let (ok, _, stderr) = whiplash(&["check", large.to_str().unwrap()]);
+    assert!(!ok);
+    assert_eq!(
+        stderr,
+        format!(
+            "error: checking the model: {} holds more than 64 MiB, the most a model file \
+             may hold\n",
+            large.display()
+        )
     );
 }
 
@@ -66,6 +105,39 @@ fn an_output_grid_past_the_limit_is_refused_naming_the_field() {
         "error: applying the scenario: the values make the model invalid: \
          scenario.sample_rate: 1000000000 Hz over 0.3 s is 300000001 output samples, more \
          than the 1000001 allowed (duration × sample rate at most 1000000)\n"
+    );
+    assert!(!out.exists());
+}
+
+/// Local sensitivities on a grid inside its limit but past theirs (3.3 MHz over 0.3 s
+/// against every parameter, some 28 GB) are refused before they run, naming their size.
+#[test]
+fn sensitivities_past_their_limit_are_refused_before_they_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("sens");
+    let rate = "scenario.sample_rate=3300kHz";
+    let (ok, stdout, stderr) = whiplash(&[
+        "sensitivity",
+        "--set",
+        rate,
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!ok);
+    assert_eq!(stdout, "");
+    let (samples, rest) = stderr
+        .strip_prefix("error: the local sensitivities of 990001 samples against ")
+        .and_then(|rest| rest.split_once(" parameters would hold "))
+        .unwrap_or_else(|| panic!("{stderr}"));
+    let parameters: f64 = samples.parse().unwrap();
+    let values: f64 = rest.split(' ').next().unwrap().parse().unwrap();
+    assert!(parameters > 1.0 && values > 2.5e8 * 10.0, "{stderr}");
+    assert!(
+        stderr.ends_with(
+            "more than the 250000000 allowed (samples × parameters × (channels + states)): \
+             lower scenario.sample_rate or name fewer parameters\n"
+        ),
+        "{stderr}"
     );
     assert!(!out.exists());
 }
