@@ -120,6 +120,14 @@ enum Command {
         /// The model a request runs when it names none: a compiled model's name or a YAML file.
         #[arg(long, default_value = DEFAULT_MODEL)]
         model: String,
+        /// A directory whose files (models, pulses, T1 motions) a request may name, by a path
+        /// under it; repeatable. Without it a request names only compiled models.
+        #[arg(long, value_name = "DIR")]
+        data: Vec<std::path::PathBuf>,
+        /// A name besides localhost and the address bound that the server is reached by (a
+        /// request's Host), for `--host 0.0.0.0`; repeatable.
+        #[arg(long, value_name = "NAME")]
+        allow_host: Vec<String>,
     },
     // --- end serve ---
 }
@@ -429,15 +437,26 @@ fn run() -> Result<ExitCode> {
             }
             Ok(ExitCode::SUCCESS)
         }
-        Command::Serve { port, host, model } => {
-            let server = whiplash::serve::Server::bind(&host, port, Some(&model))
+        Command::Serve {
+            port,
+            host,
+            model,
+            data,
+            allow_host,
+        } => {
+            let config = whiplash::serve::ServerConfig {
+                data,
+                allow_hosts: allow_host,
+                ..Default::default()
+            };
+            let server = whiplash::serve::Server::bind(&host, port, Some(&model), config)
                 .map_err(|e| anyhow::anyhow!(command::chain(&e)))?;
             println!(
                 "whiplash serve: {} (model {model}); Ctrl+C stops it",
                 server.url()
             );
             std::io::Write::flush(&mut std::io::stdout())?;
-            server.run(whiplash::serve::WORKERS);
+            server.run();
             Ok(ExitCode::SUCCESS)
         }
         Command::Eom { model } => {

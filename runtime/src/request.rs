@@ -98,12 +98,7 @@ pub fn use_t1_motion(model: &mut Model, spec: &str) -> Result<(), RequestError> 
 /// any acceleration unit) as `model`'s pulse; CHANNEL may be left out when the file has one
 /// curve. A `:` followed by a path separator belongs to the file name (`C:\tests\…`).
 pub fn use_measured_pulse(model: &mut Model, spec: &str) -> Result<(), RequestError> {
-    let (file, channel) = match spec.rsplit_once(':') {
-        Some((file, channel)) if !channel.contains(['/', '\\']) && !file.is_empty() => {
-            (file, Some(channel))
-        }
-        _ => (spec, None),
-    };
+    let (file, channel) = pulse_file(spec);
     let curve = measured::read_curve(Path::new(file), channel, Some(Dimension::ACCELERATION))
         .map_err(|source| RequestError::PulseFile {
             spec: spec.to_string(),
@@ -114,6 +109,17 @@ pub fn use_measured_pulse(model: &mut Model, spec: &str) -> Result<(), RequestEr
         curve: curve.source.clone(),
         source: Box::new(source),
     })
+}
+
+/// `FILE[:CHANNEL]` split into the file (always the start of `spec`) and the channel, as
+/// [`use_measured_pulse`] reads it.
+pub fn pulse_file(spec: &str) -> (&str, Option<&str>) {
+    match spec.rsplit_once(':') {
+        Some((file, channel)) if !channel.contains(['/', '\\']) && !file.is_empty() => {
+            (file, Some(channel))
+        }
+        _ => (spec, None),
+    }
 }
 
 /// What a user should know about the run of `model`, its scenario settings applied, that

@@ -2,24 +2,71 @@
 //! command line's to the last bit (`simulate --out`'s `summary.json` and `channels.csv`, its
 //! downloads the very files, its local sensitivities the command's), a bad request is
 //! answered 400 with the command's message and a body past the limit 413, the server keeps
-//! serving after them, and concurrent requests are each answered as if alone.
+//! serving after them, and concurrent requests are each answered as if alone. A request
+//! names only compiled models and files under the server's data directory, quoting none;
+//! what a page of another site could forge is refused; slow clients and panics hold no
+//! worker; runs past the server's limits are refused.
 
 mod common;
 
 use common::{temp_dir, whiplash};
 use serde_json::Value as Json;
 use std::io::{Read, Write};
-use std::net::SocketAddr;
+use std::net::{SocketAddr, TcpStream};
+use std::path::PathBuf;
 use std::sync::OnceLock;
+use std::time::{Duration, Instant};
 use whiplash::command::{self, Names};
-use whiplash::serve::{BODY_LIMIT, Running, Server, WORKERS};
+use whiplash::serve::{BODY_LIMIT, HEAD_LIMIT, Running, Server, ServerConfig, WORKERS};
 
-/// One server for every test of this file.
+/// One server for most tests of this file, its data directory [`data_dir`].
 fn server() -> SocketAddr {
     static SERVER: OnceLock<Running> = OnceLock::new();
     SERVER
-        .get_or_init(|| Server::bind("127.0.0.1", 0, None).unwrap().start(WORKERS))
+        .get_or_init(|| {
+            let config = ServerConfig {
+                data: vec![data_dir()],
+                ..ServerConfig::default()
+            };
+            Server::bind("127.0.0.1", 0, None, config).unwrap().start()
+        })
         .address()
+}
+
+/// A line of a file that no answer may quote.
+const SECRET: &str = "SECRET-LINE-7f3a";
+
+/// The server's data directory: a pulse it may read (`sled.csv`), a file that is no pulse and
+/// holds [`SECRET`] (`secret.csv`), a model that is not one (`bad.yaml`), a directory
+/// (`sub`), a FIFO (`fifo.csv`) and a symlink out of it (`out.csv`); beside it, outside,
+/// `outside.csv`.
+fn data_dir() -> PathBuf {
+    static DIR: OnceLock<PathBuf> = OnceLock::new();
+    DIR.get_or_init(|| {
+        let root = temp_dir("serve-data");
+        let data = root.join("data");
+        std::fs::create_dir_all(data.join("sub")).unwrap();
+        // a half-sine of 6 g over 100 ms, sampled at 1 kHz for 0.3 s
+        let mut csv = String::from("t [s],sled [g]\n");
+        for k in 0..=300 {
+            let t = k as f64 * 1e-3;
+            let a = if t < 0.1 { 6.0 * (std::f64::consts::PI * t / 0.1).sin() } else { 0.0 };
+            csv.push_str(&format!("{t},{a}\n"));
+        }
+        std::fs::write(data.join("sled.csv"), csv).unwrap();
+        std::fs::write(data.join("secret.csv"), format!("{SECRET},x\n{SECRET},y\n")).unwrap();
+        std::fs::write(data.join("bad.yaml"), format!("{SECRET}: [1, 2\n")).unwrap();
+        std::fs::write(root.join("outside.csv"), format!("{SECRET}\n")).unwrap();
+        #[cfg(unix)]
+        {
+            std::os::unix::fs::symlink(root.join("outside.csv"), data.join("out.csv")).unwrap();
+            let fifo = data.join("fifo.csv");
+            let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+            assert!(made.unwrap().success(), "mkfifo");
+        }
+        data
+    })
+    .clone()
 }
 
 /// An HTTP answer: status, headers (names lowercase), body.
@@ -43,21 +90,41 @@ impl Answer {
     }
 }
 
-/// `method path` with `body` and the extra header lines `extra`, over a fresh connection.
+/// `method path` with `body` and the extra header lines `extra`, over a fresh connection; a
+/// POST says its body is JSON unless `extra` gives its type.
 fn http(method: &str, path: &str, body: &[u8], extra: &str) -> Answer {
     let address = server();
-    let mut stream = std::net::TcpStream::connect(address).unwrap();
+    let typed = if method == "POST" && !extra.to_lowercase().contains("content-type:") {
+        "Content-Type: application/json\r\n"
+    } else {
+        ""
+    };
     let head = format!(
-        "{method} {path} HTTP/1.1\r\nHost: 127.0.0.1:{}\r\nContent-Length: {}\r\nConnection: close\r\n{extra}\r\n",
+        "{method} {path} HTTP/1.1\r\nHost: 127.0.0.1:{}\r\nContent-Length: {}\r\nConnection: close\r\n{typed}{extra}\r\n",
         address.port(),
         body.len()
     );
-    stream.write_all(head.as_bytes()).unwrap();
+    let mut bytes = head.into_bytes();
+    bytes.extend_from_slice(body);
+    exchange(address, &bytes)
+}
+
+/// Send `bytes` to the server at `address` and read its answer.
+fn exchange(address: SocketAddr, bytes: &[u8]) -> Answer {
+    let mut stream = TcpStream::connect(address).unwrap();
     // a server that answers before reading all of a large body may close on the rest
-    let _ = stream.write_all(body);
+    let _ = stream.write_all(bytes);
     let mut bytes = Vec::new();
-    stream.read_to_end(&mut bytes).unwrap();
-    let split = bytes.windows(4).position(|w| w == b"\r\n\r\n").unwrap();
+    let _ = stream.read_to_end(&mut bytes);
+    parse_answer(&bytes)
+}
+
+/// An answer from its bytes.
+fn parse_answer(bytes: &[u8]) -> Answer {
+    let split = bytes
+        .windows(4)
+        .position(|w| w == b"\r\n\r\n")
+        .unwrap_or_else(|| panic!("no answer: {:?}", String::from_utf8_lossy(bytes)));
     let head = String::from_utf8(bytes[..split].to_vec()).unwrap();
     let mut lines = head.lines();
     let status = lines
@@ -330,7 +397,6 @@ fn a_bad_request_is_answered_400_with_the_commands_message_and_the_server_goes_o
         r#"{"delta_v": [1]}"#,
         r#"{"set": {"scenario.duration": -1}}"#,
         r#"{"set": {"links.nowhere.mass": 1}}"#,
-        r#"{"model": "no-such-model"}"#,
         r#"{"rtol": -1}"#,
         "not json",
     ];
@@ -343,6 +409,14 @@ fn a_bad_request_is_answered_400_with_the_commands_message_and_the_server_goes_o
         // and on the next request the server answers as before
         assert_eq!(post("/api/simulate", "{}").status, 200);
     }
+    // a model that is not compiled in names the key, the compiled models and the data
+    let answer = post("/api/simulate", r#"{"model": "no-such-model"}"#);
+    assert_eq!(answer.status, 400);
+    assert_eq!(
+        answer.json()["error"],
+        "model: `no-such-model` is neither a compiled model (five-segment, four-segment-nbdl, \
+         four-segment) nor a file under the server's data directories"
+    );
     // the server writes no files
     for (body, key) in [
         (r#"{"out": "/tmp/x"}"#, "out"),
@@ -369,6 +443,16 @@ fn a_bad_request_is_answered_400_with_the_commands_message_and_the_server_goes_o
     let mut text = String::new();
     stream.read_to_string(&mut text).unwrap();
     assert!(text.starts_with("HTTP/1.1 403"), "{text}");
+    // a body that is JSON but not an object is refused as such, not by its first item
+    for body in ["[1]", "1", "\"delta_v\"", "null"] {
+        let answer = post("/api/simulate", body);
+        assert_eq!(answer.status, 400, "{body}");
+        assert_eq!(
+            answer.json()["error"],
+            "the body must be a JSON object of the request's keys",
+            "{body}"
+        );
+    }
 }
 
 #[test]
@@ -600,4 +684,371 @@ fn the_command_prints_its_url_and_serves_the_page() {
         err.starts_with(&format!("error: cannot listen on 127.0.0.1:{port}: ")),
         "{err}"
     );
+}
+
+/// The error of an answer, and that it quotes nothing of any file.
+fn error_of(answer: &Answer, what: &str) -> String {
+    let text = String::from_utf8_lossy(&answer.body).into_owned();
+    assert!(!text.contains(SECRET), "{what} quoted a file: {text}");
+    assert!(!text.contains("root:"), "{what} quoted /etc/passwd: {text}");
+    answer.json()["error"].as_str().unwrap().to_string()
+}
+
+#[test]
+fn a_request_names_only_compiled_models_and_files_under_the_data() {
+    let data = data_dir();
+    let outside = data.parent().unwrap().join("outside.csv");
+    let outside = outside.to_str().unwrap();
+    let missing = data.parent().unwrap().join("missing.csv");
+    let missing = missing.to_str().unwrap();
+    let routes = [
+        ("/api/simulate", "{}"),
+        ("/api/sensitivity", r#"{"params": ["head_restraint.backset"]}"#),
+        ("/api/tornado", "{}"),
+        ("/api/download/channels.csv", "{}"),
+        ("/api/view", "{}"),
+    ];
+    let refused = [
+        "/etc/passwd",
+        "/proc/self/environ",
+        "/dev/stdin",
+        "/dev/zero",
+        "/tmp",
+        outside,
+        missing,
+        "../outside.csv",
+        "sub/../../outside.csv",
+        "out.csv",
+    ];
+    for (route, base) in routes {
+        for key in ["model", "pulse", "t1_motion"] {
+            let mut messages = Vec::new();
+            for file in refused {
+                let mut request: Json = serde_json::from_str(base).unwrap();
+                request[key] = Json::from(file);
+                let body = if route == "/api/view" {
+                    serde_json::json!({ "request": request }).to_string()
+                } else {
+                    request.to_string()
+                };
+                let answer = post(route, &body);
+                assert_eq!(answer.status, 400, "{route} {key} {file}");
+                let message = error_of(&answer, file);
+                assert!(message.starts_with(&format!("{key}: `{file}` is ")), "{message}");
+                // one message for whatever is outside: it tells not which paths exist
+                messages.push(message.replace(file, "FILE"));
+            }
+            messages.dedup();
+            assert_eq!(messages.len(), 1, "{route} {key}: {messages:?}");
+            assert!(messages[0].ends_with("under the server's data directories"));
+        }
+    }
+    // under the data: a pulse is read, as the command line reads it
+    let dir = temp_dir("serve-pulse");
+    let pulse = data.join("sled.csv");
+    let (ok, _, err) = whiplash(&[
+        "simulate",
+        "--pulse",
+        pulse.to_str().unwrap(),
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    let file: Json =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    let answer = post("/api/simulate", r#"{"pulse": "sled.csv"}"#);
+    assert_eq!(answer.status, 200, "{}", String::from_utf8_lossy(&answer.body));
+    let served = without_wall_time(answer.json())["summary"]["criteria"].clone();
+    assert_eq!(served, without_wall_time(file)["criteria"]);
+    let _ = std::fs::remove_dir_all(&dir);
+    // under the data, but no regular file: refused before it is opened (a FIFO would block)
+    for (key, file) in [("pulse", "sub"), ("pulse", "fifo.csv"), ("model", "sub")] {
+        let answer = post("/api/simulate", &format!(r#"{{"{key}": "{file}"}}"#));
+        assert_eq!(answer.status, 400);
+        assert_eq!(
+            error_of(&answer, file),
+            format!("{key}: `{file}` is not a regular file")
+        );
+    }
+    // under the data, but not what it is named as: said so without its lines
+    for (key, file, message) in [
+        (
+            "pulse",
+            "secret.csv",
+            "pulse: `secret.csv` cannot be read as a measured pulse (the command line says \
+             why; the server quotes no file)",
+        ),
+        (
+            "t1_motion",
+            "secret.csv",
+            "t1_motion: `secret.csv` cannot be read as a T1 motion (the command line says \
+             why; the server quotes no file)",
+        ),
+        (
+            "model",
+            "bad.yaml",
+            "model: `bad.yaml` is not a valid model: 1 problem, the first at line 2, column 1 \
+             (`whiplash check` lists them; the server quotes no file)",
+        ),
+    ] {
+        let answer = post("/api/simulate", &format!(r#"{{"{key}": "{file}"}}"#));
+        assert_eq!(answer.status, 400);
+        assert_eq!(error_of(&answer, file), message);
+    }
+}
+
+/// Every status of `request`, sent raw to the shared server (`PORT` replaced by its port).
+fn raw(request: &str) -> Answer {
+    let address = server();
+    exchange(
+        address,
+        request
+            .replace("PORT", &address.port().to_string())
+            .as_bytes(),
+    )
+}
+
+#[test]
+fn what_a_page_of_another_site_could_forge_is_refused() {
+    let json = "Content-Type: application/json\r\n";
+    let cases = [
+        // a form or a script's simple POST: text, not JSON
+        (
+            "POST /api/simulate HTTP/1.1\r\nHost: 127.0.0.1:PORT\r\nContent-Type: text/plain\r\nContent-Length: 2\r\n\r\n{}".to_string(),
+            415,
+        ),
+        (
+            "POST /api/simulate HTTP/1.1\r\nHost: 127.0.0.1:PORT\r\nContent-Length: 2\r\n\r\n{}"
+                .to_string(),
+            415,
+        ),
+        (
+            format!("POST /api/simulate HTTP/1.1\r\n{json}Content-Length: 2\r\n\r\n{{}}"),
+            400,
+        ),
+        (
+            format!(
+                "POST /api/simulate HTTP/1.1\r\nHost: 127.0.0.1:PORT\r\nOrigin: http://evil.example\r\n{json}Content-Length: 2\r\n\r\n{{}}"
+            ),
+            403,
+        ),
+        (
+            format!(
+                "POST /api/simulate HTTP/1.1\r\nHost: 127.0.0.1:PORT\r\nHost: evil.example\r\n{json}Content-Length: 2\r\n\r\n{{}}"
+            ),
+            400,
+        ),
+        (
+            format!(
+                "POST /api/simulate HTTP/1.1\r\nHost: 127.0.0.1:PORT\r\n{json}Content-Length: 2\r\nContent-Length: 40\r\n\r\n{{}}"
+            ),
+            400,
+        ),
+        // the page's own origin, and the same length twice, are served
+        (
+            format!(
+                "POST /api/simulate HTTP/1.1\r\nHost: 127.0.0.1:PORT\r\nOrigin: http://localhost:PORT\r\n{json}Content-Length: 2\r\nContent-Length: 2\r\n\r\n{{}}"
+            ),
+            200,
+        ),
+        (
+            format!(
+                "GET /{} HTTP/1.1\r\nHost: 127.0.0.1:PORT\r\n\r\n",
+                "a".repeat(22_000)
+            ),
+            431,
+        ),
+        (
+            format!(
+                "GET / HTTP/1.1\r\nHost: 127.0.0.1:PORT\r\nX-Long: {}\r\n\r\n",
+                "a".repeat(HEAD_LIMIT)
+            ),
+            431,
+        ),
+    ];
+    for (request, status) in cases {
+        let answer = raw(&request);
+        let shown = &request[..request.len().min(160)];
+        assert_eq!(
+            answer.status,
+            status,
+            "{shown}: {}",
+            String::from_utf8_lossy(&answer.body)
+        );
+        if status != 200 {
+            assert!(answer.json()["error"].is_string(), "{shown}");
+        }
+    }
+}
+
+#[test]
+fn a_server_on_every_interface_checks_the_host_against_its_names() {
+    let config = ServerConfig {
+        allow_hosts: vec!["whiplash.test".into()],
+        ..ServerConfig::default()
+    };
+    let running = Server::bind("0.0.0.0", 0, None, config).unwrap().start();
+    let port = running.address().port();
+    let address: SocketAddr = format!("127.0.0.1:{port}").parse().unwrap();
+    let get = |host: &str| {
+        let request = format!("GET / HTTP/1.1\r\nHost: {host}\r\nConnection: close\r\n\r\n");
+        exchange(address, request.as_bytes()).status
+    };
+    for host in ["whiplash.test", "localhost", "127.0.0.1"] {
+        assert_eq!(get(&format!("{host}:{port}")), 200, "{host}");
+    }
+    for host in ["evil.example", "0.0.0.0", "whiplash.test.evil.example"] {
+        assert_eq!(get(&format!("{host}:{port}")), 403, "{host}");
+    }
+    assert_eq!(get(&format!("whiplash.test:{}", port.wrapping_add(1))), 403);
+}
+
+#[test]
+fn slow_clients_hold_no_worker_and_are_answered_408_at_their_deadline() {
+    // 32 clients sending their heads a byte a second: each holds only its own connection
+    let running = Server::bind("127.0.0.1", 0, None, ServerConfig::default())
+        .unwrap()
+        .start();
+    let address = running.address();
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let slow: Vec<_> = (0..32)
+        .map(|_| {
+            let stop = stop.clone();
+            std::thread::spawn(move || {
+                let mut stream = TcpStream::connect(address).unwrap();
+                let head = b"POST /api/simulate HTTP/1.1\r\nHost: 127.0.0.1\r\n";
+                for byte in head.iter().cycle().take(20) {
+                    if stop.load(std::sync::atomic::Ordering::SeqCst) {
+                        break;
+                    }
+                    if stream.write_all(&[*byte]).is_err() {
+                        break;
+                    }
+                    std::thread::sleep(Duration::from_secs(1));
+                }
+            })
+        })
+        .collect();
+    std::thread::sleep(Duration::from_secs(2));
+    let started = Instant::now();
+    let request = format!(
+        "POST /api/simulate HTTP/1.1\r\nHost: 127.0.0.1:{}\r\nContent-Type: application/json\r\nContent-Length: 2\r\n\r\n{{}}",
+        address.port()
+    );
+    let answer = exchange(address, request.as_bytes());
+    let took = started.elapsed();
+    stop.store(true, std::sync::atomic::Ordering::SeqCst);
+    assert_eq!(answer.status, 200);
+    // a functional deadline, the issue's: a normal request is answered within 5 s
+    assert!(took < Duration::from_secs(5), "answered after {took:?}");
+    for handle in slow {
+        handle.join().unwrap();
+    }
+
+    drop(running);
+
+    // the deadline is the connection's, not each read's: a byte every 100 ms is cut off
+    let config = ServerConfig {
+        head_timeout: Duration::from_millis(500),
+        request_timeout: Duration::from_millis(1000),
+        ..ServerConfig::default()
+    };
+    let running = Server::bind("127.0.0.1", 0, None, config).unwrap().start();
+    let trickle = |request: &[u8]| {
+        let mut stream = TcpStream::connect(running.address()).unwrap();
+        let mut sent = 0;
+        for byte in request {
+            if stream.write_all(&[*byte]).is_err() {
+                break;
+            }
+            sent += 1;
+            std::thread::sleep(Duration::from_millis(100));
+        }
+        let mut bytes = Vec::new();
+        let _ = stream.read_to_end(&mut bytes);
+        (parse_answer(&bytes), sent)
+    };
+    let head = format!(
+        "GET / HTTP/1.1\r\nHost: 127.0.0.1:{}\r\nX-Slow: {}\r\n\r\n",
+        running.address().port(),
+        "a".repeat(40)
+    );
+    let (answer, sent) = trickle(head.as_bytes());
+    assert_eq!(answer.status, 408);
+    assert!(sent < head.len(), "the whole head was taken");
+    assert_eq!(answer.json()["error"], "the request's head did not arrive in time");
+    // a head in time and a body that stalls: 408 at the request's deadline
+    let mut stream = TcpStream::connect(running.address()).unwrap();
+    let request = format!(
+        "POST /api/simulate HTTP/1.1\r\nHost: 127.0.0.1:{}\r\nContent-Type: application/json\r\nContent-Length: 100\r\n\r\n{{",
+        running.address().port()
+    );
+    stream.write_all(request.as_bytes()).unwrap();
+    let mut bytes = Vec::new();
+    let _ = stream.read_to_end(&mut bytes);
+    let answer = parse_answer(&bytes);
+    assert_eq!(answer.status, 408);
+    assert_eq!(answer.json()["error"], "the request's body did not arrive in time");
+}
+
+/// A fault injected into the workers: a request whose query is `?panic` panics.
+fn panic_on_query(_method: &str, path: &str) {
+    if path.ends_with("?panic") {
+        panic!("a fault injected by the test");
+    }
+}
+
+#[test]
+fn a_panic_while_answering_is_answered_500_and_the_worker_kept() {
+    let config = ServerConfig {
+        workers: 2,
+        hook: Some(panic_on_query),
+        ..ServerConfig::default()
+    };
+    let running = Server::bind("127.0.0.1", 0, None, config).unwrap().start();
+    let address = running.address();
+    let request = |path: &str| {
+        let head = format!(
+            "POST {path} HTTP/1.1\r\nHost: 127.0.0.1:{}\r\nContent-Type: application/json\r\nContent-Length: 2\r\n\r\n{{}}",
+            address.port()
+        );
+        exchange(address, head.as_bytes())
+    };
+    // more panics than workers: each answered, none lost
+    for _ in 0..5 {
+        let answer = request("/api/simulate?panic");
+        assert_eq!(answer.status, 500);
+        assert_eq!(
+            answer.json()["error"],
+            "the server failed answering this request"
+        );
+    }
+    assert_eq!(request("/api/simulate").status, 200);
+}
+
+#[test]
+fn runs_past_the_servers_limits_are_refused_before_they_start() {
+    // 3.3 MHz over 0.3 s is inside the command line's grid, past the server's
+    for route in ["/api/simulate", "/api/sensitivity", "/api/tornado"] {
+        let answer = post(route, r#"{"set": {"scenario.sample_rate": 3300000}}"#);
+        assert_eq!(answer.status, 400, "{route}");
+        assert_eq!(
+            answer.json()["error"],
+            "scenario.sample_rate: 3300000 Hz over 0.3 s is 990001 output samples, more than \
+             the 100001 allowed (duration × sample rate at most 100000)",
+            "{route}"
+        );
+    }
+    // a grid the server runs, but too many sensitivities on it
+    let answer = post("/api/sensitivity", r#"{"set": {"scenario.sample_rate": 100000}}"#);
+    assert_eq!(answer.status, 400);
+    let message = answer.json()["error"].as_str().unwrap().to_string();
+    assert!(
+        message.starts_with("the local sensitivities of 30001 samples against ")
+            && message.contains("more than the 50000000 allowed"),
+        "{message}"
+    );
+    // the same against one parameter runs
+    let one = r#"{"set": {"scenario.sample_rate": 100000}, "params": ["head_restraint.backset"]}"#;
+    assert_eq!(post("/api/sensitivity", one).status, 200);
 }

@@ -16,7 +16,7 @@ use browser::{between, chromium, headless, screenshot, unescape};
 use serde_json::Value as Json;
 use whiplash::command::simulate::{SimulateRequest, simulate};
 use whiplash::command::{self, CommandError};
-use whiplash::serve::{Server, WORKERS};
+use whiplash::serve::{Server, ServerConfig};
 
 fn run(body: &str) -> Result<whiplash::command::simulate::SimulateOutcome, CommandError> {
     simulate(&command::from_json::<SimulateRequest>(body)?)
@@ -32,9 +32,9 @@ fn the_explorer_follows_its_slider_in_chromium() {
         eprintln!("note: skipping: {message}");
         return;
     };
-    let server = Server::bind("127.0.0.1", 0, None).unwrap();
+    let server = Server::bind("127.0.0.1", 0, None, ServerConfig::default()).unwrap();
     let url = server.url();
-    let _running = server.start(WORKERS);
+    let _running = server.start();
     let dir = std::env::temp_dir().join(format!("whiplash-serve-browser-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();

@@ -2,8 +2,11 @@
 //! the command layer: `POST /api/simulate` and `POST /api/sensitivity` (the documented API),
 //! and the page's own `POST /api/view`, `/api/tornado` and `/api/download/NAME`.
 
-use crate::command::sensitivity::{SensitivityMethod, SensitivityRequest, local_sensitivity};
-use crate::command::simulate::{SimulateRequest, simulate};
+use super::access::{self, Access};
+use crate::command::sensitivity::{
+    SensitivityMethod, SensitivityRequest, local_sensitivity_within,
+};
+use crate::command::simulate::{SimulateOutcome, SimulateRequest, simulate_within};
 use crate::command::{self, CommandError, Names, flag, iso_mme};
 use crate::criteria::Summary;
 use crate::present::{files, report};
@@ -13,6 +16,7 @@ use crate::simulate::Simulation;
 use serde::Serialize;
 use serde::ser::{SerializeMap, Serializer};
 use std::time::Instant;
+use whiplash_spec::limits::RunLimits;
 
 /// An answer: its HTTP status, content type and body, and a file name to download it as.
 #[derive(Clone, Debug, PartialEq)]
@@ -53,16 +57,37 @@ impl Answer {
         }
     }
 
-    /// A bad request: 400 with the command line's message, the keys named as the JSON's.
+    /// A bad request: 400 with the command line's message, the keys named as the JSON's;
+    /// an error of reading a file the request named says so without the file's text.
     fn bad(error: &CommandError) -> Answer {
-        Answer::error(400, &error.message(Names::Keywords))
+        access::file_error(error)
+            .unwrap_or_else(|| Answer::error(400, &error.message(Names::Keywords)))
     }
 }
 
-/// The model a request runs when it names none: the server's `--model`.
+/// What the answers share: the model a request runs when it names none (the server's
+/// `--model`), the files a request may name, and the limits of its runs.
 pub struct Defaults {
     /// The server's model, a compiled name or a file.
     pub model: String,
+    /// The files a request may name.
+    pub access: Access,
+    /// The limits of a run, the server's.
+    pub limits: RunLimits,
+}
+
+/// A request of type `R` from the JSON text `body`, which must be an object of its keys.
+fn from_body<R: serde::de::DeserializeOwned>(body: &str) -> Result<R, Answer> {
+    // serde reads a struct from an array too, and would name its first item (`[0]: …`)
+    let object = body.trim_start().starts_with('{');
+    let json = serde_json::from_str::<serde_json::Value>(body).is_ok();
+    if json && !object {
+        return Err(Answer::error(
+            400,
+            "the body must be a JSON object of the request's keys",
+        ));
+    }
+    command::from_json(body).map_err(|e| Answer::bad(&e))
 }
 
 /// The keys of a command's request that the server refuses, with why: it writes no files.
@@ -82,10 +107,22 @@ fn refuse_out(out: bool, iso_mme: bool) -> Result<(), Answer> {
 
 /// A simulate request from `body`, the server's model when it names none.
 fn simulate_request(body: &str, defaults: &Defaults) -> Result<SimulateRequest, Answer> {
-    let mut request: SimulateRequest = command::from_json(body).map_err(|e| Answer::bad(&e))?;
+    let mut request: SimulateRequest = from_body(body)?;
     refuse_out(request.out.is_some(), request.iso_mme)?;
+    let SimulateRequest {
+        model,
+        pulse,
+        t1_motion,
+        ..
+    } = &mut request;
+    defaults.access.check(model, pulse, t1_motion)?;
     request.model.get_or_insert_with(|| defaults.model.clone());
     Ok(request)
+}
+
+/// The run of `request` within the server's limits.
+fn run(request: &SimulateRequest, defaults: &Defaults) -> Result<SimulateOutcome, Answer> {
+    simulate_within(request, &defaults.limits).map_err(|e| Answer::bad(&e))
 }
 
 /// A run's published channels (those of `channels.csv`, in its order) as a JSON object of
@@ -121,7 +158,7 @@ pub fn api_simulate(body: &str, defaults: &Defaults) -> Answer {
         Ok(request) => request,
         Err(answer) => return answer,
     };
-    match simulate(&request) {
+    match run(&request, defaults) {
         Ok(outcome) => Answer::json(
             200,
             &Simulated {
@@ -130,7 +167,7 @@ pub fn api_simulate(body: &str, defaults: &Defaults) -> Answer {
                 notes: &outcome.notes,
             },
         ),
-        Err(e) => Answer::bad(&e),
+        Err(answer) => answer,
     }
 }
 
@@ -209,7 +246,7 @@ fn sensitivities<'a>(local: &'a Local, notes: &'a [String]) -> Sensitivities<'a>
 /// A local sensitivity request from `body`: the global method is refused (a design of
 /// many runs is the command line's), and so are files.
 fn sensitivity_request(body: &str, defaults: &Defaults) -> Result<SensitivityRequest, Answer> {
-    let mut request: SensitivityRequest = command::from_json(body).map_err(|e| Answer::bad(&e))?;
+    let mut request: SensitivityRequest = from_body(body)?;
     refuse_out(request.out.is_some(), false)?;
     let global = request.method() == SensitivityMethod::Global
         || request.from_dir.is_some()
@@ -220,6 +257,13 @@ fn sensitivity_request(body: &str, defaults: &Defaults) -> Result<SensitivityReq
             "method: the server computes the local sensitivities only; run `whiplash sensitivity --global` for Sobol indices",
         ));
     }
+    let SensitivityRequest {
+        model,
+        pulse,
+        t1_motion,
+        ..
+    } = &mut request;
+    defaults.access.check(model, pulse, t1_motion)?;
     request.model.get_or_insert_with(|| defaults.model.clone());
     Ok(request)
 }
@@ -230,7 +274,7 @@ pub fn api_sensitivity(body: &str, defaults: &Defaults) -> Answer {
         Ok(request) => request,
         Err(answer) => return answer,
     };
-    match local_sensitivity(&request) {
+    match local_sensitivity_within(&request, &defaults.limits) {
         Ok(outcome) => Answer::json(200, &sensitivities(&outcome.local, &outcome.notes)),
         Err(e) => Answer::bad(&e),
     }
@@ -345,22 +389,22 @@ pub fn command_line(request: &SimulateRequest, model: &whiplash_spec::Model) -> 
 /// beside their thresholds, the plots with the pinned run's curves under them, the posture's
 /// frames), with its summary and its command line.
 pub fn api_view(body: &str, defaults: &Defaults) -> Answer {
-    let view: ViewRequest = match command::from_json(body) {
+    let view: ViewRequest = match from_body(body) {
         Ok(view) => view,
-        Err(e) => return Answer::bad(&e),
+        Err(answer) => return answer,
     };
-    let run = |value: &serde_json::Value| {
+    let made = |value: &serde_json::Value| {
         let request = simulate_request(&value.to_string(), defaults)?;
         let started = Instant::now();
-        let outcome = simulate(&request).map_err(|e| Answer::bad(&e))?;
+        let outcome = run(&request, defaults)?;
         Ok::<_, Answer>((request, outcome, started.elapsed().as_secs_f64() * 1e3))
     };
-    let (request, outcome, run_ms) = match run(&view.request) {
+    let (request, outcome, run_ms) = match made(&view.request) {
         Ok(done) => done,
         Err(answer) => return answer,
     };
     let pinned = match &view.pinned {
-        Some(value) => match run(value) {
+        Some(value) => match made(value) {
             Ok((_, pinned, _)) => Some(pinned),
             Err(answer) => return answer,
         },
@@ -426,7 +470,7 @@ pub fn api_tornado(body: &str, defaults: &Defaults) -> Answer {
         cfc: request.cfc.clone(),
         ..SensitivityRequest::default()
     };
-    let outcome = match local_sensitivity(&sensitivity) {
+    let outcome = match local_sensitivity_within(&sensitivity, &defaults.limits) {
         Ok(outcome) => outcome,
         Err(e) => return Answer::bad(&e),
     };
@@ -456,9 +500,9 @@ pub fn api_download(name: &str, body: &str, defaults: &Defaults) -> Answer {
         Ok(request) => request,
         Err(answer) => return answer,
     };
-    let outcome = match simulate(&request) {
+    let outcome = match run(&request, defaults) {
         Ok(outcome) => outcome,
-        Err(e) => return Answer::bad(&e),
+        Err(answer) => return answer,
     };
     let (content_type, bytes) = match name {
         "channels.csv" => (

@@ -13,6 +13,12 @@ pub enum ServeError {
         /// Why not, as the system says.
         message: String,
     },
+    /// A data directory (`--data`) cannot be used.
+    #[error("--data: {message}")]
+    Data {
+        /// Why, as the system says.
+        message: String,
+    },
     /// The model the server runs is unknown or invalid.
     #[error(transparent)]
     Model(#[from] CommandError),
