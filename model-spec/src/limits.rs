@@ -177,7 +177,11 @@ fn regular_file(metadata: &std::fs::Metadata) -> std::io::Result<()> {
     };
     #[cfg(not(unix))]
     let special = "a device";
-    let kind = if kind.is_dir() { "a directory" } else { special };
+    let kind = if kind.is_dir() {
+        "a directory"
+    } else {
+        special
+    };
     Err(std::io::Error::new(
         std::io::ErrorKind::InvalidInput,
         NotRegularFile { kind },
@@ -259,12 +263,17 @@ mod tests {
         let kind = |path: &Path| {
             let error = read_file_at_most(path, 1000).unwrap_err();
             assert_eq!(error.kind(), std::io::ErrorKind::InvalidInput);
-            let inner = error.get_ref().and_then(|e| e.downcast_ref::<NotRegularFile>());
+            let inner = error
+                .get_ref()
+                .and_then(|e| e.downcast_ref::<NotRegularFile>());
             (inner.map(|e| e.kind), error.to_string())
         };
         assert_eq!(
             kind(&dir),
-            (Some("a directory"), "a directory, not a regular file".into())
+            (
+                Some("a directory"),
+                "a directory, not a regular file".into()
+            )
         );
         #[cfg(unix)]
         {

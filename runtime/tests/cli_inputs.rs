@@ -116,13 +116,8 @@ fn sensitivities_past_their_limit_are_refused_before_they_run() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("sens");
     let rate = "scenario.sample_rate=3300kHz";
-    let (ok, stdout, stderr) = whiplash(&[
-        "sensitivity",
-        "--set",
-        rate,
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let (ok, stdout, stderr) =
+        whiplash(&["sensitivity", "--set", rate, "--out", out.to_str().unwrap()]);
     assert!(!ok);
     assert_eq!(stdout, "");
     let (samples, rest) = stderr

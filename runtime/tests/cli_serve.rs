@@ -50,7 +50,11 @@ fn data_dir() -> PathBuf {
         let mut csv = String::from("t [s],sled [g]\n");
         for k in 0..=300 {
             let t = k as f64 * 1e-3;
-            let a = if t < 0.1 { 6.0 * (std::f64::consts::PI * t / 0.1).sin() } else { 0.0 };
+            let a = if t < 0.1 {
+                6.0 * (std::f64::consts::PI * t / 0.1).sin()
+            } else {
+                0.0
+            };
             csv.push_str(&format!("{t},{a}\n"));
         }
         std::fs::write(data.join("sled.csv"), csv).unwrap();
@@ -703,7 +707,10 @@ fn a_request_names_only_compiled_models_and_files_under_the_data() {
     let missing = missing.to_str().unwrap();
     let routes = [
         ("/api/simulate", "{}"),
-        ("/api/sensitivity", r#"{"params": ["head_restraint.backset"]}"#),
+        (
+            "/api/sensitivity",
+            r#"{"params": ["head_restraint.backset"]}"#,
+        ),
         ("/api/tornado", "{}"),
         ("/api/download/channels.csv", "{}"),
         ("/api/view", "{}"),
@@ -734,7 +741,10 @@ fn a_request_names_only_compiled_models_and_files_under_the_data() {
                 let answer = post(route, &body);
                 assert_eq!(answer.status, 400, "{route} {key} {file}");
                 let message = error_of(&answer, file);
-                assert!(message.starts_with(&format!("{key}: `{file}` is ")), "{message}");
+                assert!(
+                    message.starts_with(&format!("{key}: `{file}` is ")),
+                    "{message}"
+                );
                 // one message for whatever is outside: it tells not which paths exist
                 messages.push(message.replace(file, "FILE"));
             }
@@ -757,7 +767,12 @@ fn a_request_names_only_compiled_models_and_files_under_the_data() {
     let file: Json =
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
     let answer = post("/api/simulate", r#"{"pulse": "sled.csv"}"#);
-    assert_eq!(answer.status, 200, "{}", String::from_utf8_lossy(&answer.body));
+    assert_eq!(
+        answer.status,
+        200,
+        "{}",
+        String::from_utf8_lossy(&answer.body)
+    );
     let served = without_wall_time(answer.json())["summary"]["criteria"].clone();
     assert_eq!(served, without_wall_time(file)["criteria"]);
     let _ = std::fs::remove_dir_all(&dir);
@@ -976,7 +991,10 @@ fn slow_clients_hold_no_worker_and_are_answered_408_at_their_deadline() {
     let (answer, sent) = trickle(head.as_bytes());
     assert_eq!(answer.status, 408);
     assert!(sent < head.len(), "the whole head was taken");
-    assert_eq!(answer.json()["error"], "the request's head did not arrive in time");
+    assert_eq!(
+        answer.json()["error"],
+        "the request's head did not arrive in time"
+    );
     // a head in time and a body that stalls: 408 at the request's deadline
     let mut stream = TcpStream::connect(running.address()).unwrap();
     let request = format!(
@@ -988,7 +1006,10 @@ fn slow_clients_hold_no_worker_and_are_answered_408_at_their_deadline() {
     let _ = stream.read_to_end(&mut bytes);
     let answer = parse_answer(&bytes);
     assert_eq!(answer.status, 408);
-    assert_eq!(answer.json()["error"], "the request's body did not arrive in time");
+    assert_eq!(
+        answer.json()["error"],
+        "the request's body did not arrive in time"
+    );
 }
 
 /// A fault injected into the workers: a request whose query is `?panic` panics.
@@ -1040,7 +1061,10 @@ fn runs_past_the_servers_limits_are_refused_before_they_start() {
         );
     }
     // a grid the server runs, but too many sensitivities on it
-    let answer = post("/api/sensitivity", r#"{"set": {"scenario.sample_rate": 100000}}"#);
+    let answer = post(
+        "/api/sensitivity",
+        r#"{"set": {"scenario.sample_rate": 100000}}"#,
+    );
     assert_eq!(answer.status, 400);
     let message = answer.json()["error"].as_str().unwrap().to_string();
     assert!(

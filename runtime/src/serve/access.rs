@@ -164,7 +164,11 @@ pub fn file_error(error: &CommandError) -> Option<Answer> {
         ),
         // the curve's name is its file's and its column's, a header of the file
         RequestError::Pulse { spec, source, .. } => {
-            format!("pulse: `{}`: {}", shown(spec), crate::command::chain(source))
+            format!(
+                "pulse: `{}`: {}",
+                shown(spec),
+                crate::command::chain(source)
+            )
         }
         RequestError::T1Motion { spec, .. } => format!(
             "t1_motion: `{}` cannot be read as a T1 motion (the command line says why; the \
@@ -193,8 +197,7 @@ mod tests {
         std::fs::write(data.join("sub/sled.csv"), "t [s],a [g]\n0,0\n").unwrap();
         std::fs::write(dir.path().join("outside.csv"), "secret\n").unwrap();
         #[cfg(unix)]
-        std::os::unix::fs::symlink(dir.path().join("outside.csv"), data.join("link.csv"))
-            .unwrap();
+        std::os::unix::fs::symlink(dir.path().join("outside.csv"), data.join("link.csv")).unwrap();
         let access = Access::new(std::slice::from_ref(&data), "four-segment").unwrap();
         let canonical = data.canonicalize().unwrap().join("sub/sled.csv");
         let check = |model: Option<&str>, pulse: Option<&str>| {

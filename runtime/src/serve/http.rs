@@ -142,7 +142,10 @@ pub fn read_request(stream: &mut TcpStream, deadlines: Deadlines) -> Result<Requ
         body: Vec::new(),
     };
     if request.values("host").count() > 1 {
-        return Err(Answer::error(400, "the request has more than one Host header"));
+        return Err(Answer::error(
+            400,
+            "the request has more than one Host header",
+        ));
     }
     if request.header("transfer-encoding").is_some() {
         return Err(Answer::error(
@@ -301,7 +304,13 @@ mod tests {
         for host in ["127.0.0.1:8080", "LOCALHOST:8080", "[::1]:8080"] {
             assert!(hosts.accepts(host), "{host}");
         }
-        for host in ["127.0.0.1:8081", "localhost", "evil.example:8080", "[::1]", ":8080"] {
+        for host in [
+            "127.0.0.1:8081",
+            "localhost",
+            "evil.example:8080",
+            "[::1]",
+            ":8080",
+        ] {
             assert!(!hosts.accepts(host), "{host}");
         }
         let port_80 = Hosts { port: 80, ..hosts };

@@ -225,7 +225,9 @@ impl Server {
             .collect();
         let shared = self.shared;
         let listener = self.listener;
-        handles.push(std::thread::spawn(move || accept(&shared, &listener, &jobs)));
+        handles.push(std::thread::spawn(move || {
+            accept(&shared, &listener, &jobs)
+        }));
         handles
     }
 }
