@@ -680,6 +680,19 @@ fn the_command_prints_its_url_and_serves_the_page() {
         err.starts_with("error: no compiled model named `no-such-model`"),
         "{err}"
     );
+    // a data directory that is none: an error, and no server
+    let (ok, _, err) = whiplash(&[
+        "serve",
+        "--data",
+        "/nonexistent-whiplash-data",
+        "--port",
+        "0",
+    ]);
+    assert!(!ok);
+    assert_eq!(
+        err, "error: --data /nonexistent-whiplash-data: No such file or directory (os error 2)\n",
+        "{err}"
+    );
     let taken = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
     let port = taken.local_addr().unwrap().port().to_string();
     let (ok, _, err) = whiplash(&["serve", "--port", &port]);
@@ -1010,6 +1023,50 @@ fn slow_clients_hold_no_worker_and_are_answered_408_at_their_deadline() {
         answer.json()["error"],
         "the request's body did not arrive in time"
     );
+}
+
+#[test]
+fn a_connection_past_the_most_open_is_answered_503() {
+    let config = ServerConfig {
+        connections: 2,
+        ..ServerConfig::default()
+    };
+    let running = Server::bind("127.0.0.1", 0, None, config).unwrap().start();
+    let address = running.address();
+    let get = format!(
+        "GET / HTTP/1.1\r\nHost: 127.0.0.1:{}\r\n\r\n",
+        address.port()
+    );
+    // two connections that have sent nothing yet hold the two places
+    let idle: Vec<TcpStream> = (0..2)
+        .map(|_| TcpStream::connect(address).unwrap())
+        .collect();
+    // the server counts a connection once it has accepted it: wait until it has both
+    let mut busy = None;
+    for _ in 0..50 {
+        let answer = exchange(address, get.as_bytes());
+        if answer.status == 503 {
+            busy = Some(answer);
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    let busy = busy.expect("a third connection is answered 503");
+    assert_eq!(
+        busy.json()["error"],
+        "the server has too many connections open"
+    );
+    drop(idle);
+    // the places freed, a request is answered again
+    let mut status = 0;
+    for _ in 0..50 {
+        status = exchange(address, get.as_bytes()).status;
+        if status == 200 {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    assert_eq!(status, 200);
 }
 
 /// A fault injected into the workers: a request whose query is `?panic` panics.

@@ -7,6 +7,7 @@
 //! however it fails, so that an answer does not tell which paths exist outside the data
 //! directories; the errors of reading a file allowed are answered without the file's text.
 
+use super::ServeError;
 use super::api::Answer;
 use crate::command::CommandError;
 use crate::equations::registry;
@@ -27,21 +28,25 @@ pub struct Access {
 impl Access {
     /// Requests may name files under `roots` (each canonicalised here, so a directory that
     /// does not exist is an error) and the model `own_model`.
-    pub fn new(roots: &[PathBuf], own_model: &str) -> std::io::Result<Access> {
+    pub fn new(roots: &[PathBuf], own_model: &str) -> Result<Access, ServeError> {
         let roots = roots
             .iter()
             .map(|root| {
-                let canonical = root.canonicalize()?;
+                let error = |source| ServeError::Data {
+                    dir: root.clone(),
+                    source,
+                };
+                let canonical = root.canonicalize().map_err(error)?;
                 if canonical.is_dir() {
                     Ok(canonical)
                 } else {
-                    Err(std::io::Error::new(
+                    Err(error(std::io::Error::new(
                         std::io::ErrorKind::InvalidInput,
-                        format!("{} is not a directory", root.display()),
-                    ))
+                        "not a directory",
+                    )))
                 }
             })
-            .collect::<std::io::Result<_>>()?;
+            .collect::<Result<_, _>>()?;
         Ok(Access {
             roots,
             own_model: own_model.to_string(),

@@ -14,10 +14,12 @@ pub enum ServeError {
         message: String,
     },
     /// A data directory (`--data`) cannot be used.
-    #[error("--data: {message}")]
+    #[error("--data {}", dir.display())]
     Data {
-        /// Why, as the system says.
-        message: String,
+        /// The directory as given.
+        dir: std::path::PathBuf,
+        /// Why.
+        source: std::io::Error,
     },
     /// The model the server runs is unknown or invalid.
     #[error(transparent)]

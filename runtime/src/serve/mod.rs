@@ -133,9 +133,7 @@ impl Server {
         };
         let loaded = request.scenario().load()?;
         let source = request.scenario().source().to_string();
-        let access = Access::new(&config.data, &source).map_err(|e| ServeError::Data {
-            message: e.to_string(),
-        })?;
+        let access = Access::new(&config.data, &source)?;
         let page = page::page(&loaded.model, &source);
         let bind_error = |message: String| ServeError::Bind {
             address: format!("{host}:{port}"),
