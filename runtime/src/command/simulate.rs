@@ -97,7 +97,7 @@ pub fn simulate(request: &SimulateRequest) -> Result<SimulateOutcome, CommandErr
     simulate_within(request, &RunLimits::COMMAND_LINE)
 }
 
-/// [`simulate`], its output grid refused past `limits` before the run.
+/// [`simulate()`], its output grid refused past `limits` before the run.
 pub fn simulate_within(
     request: &SimulateRequest,
     limits: &RunLimits,
