@@ -137,7 +137,8 @@ fn listed<S: AsRef<str>>(names: &[S]) -> String {
 mod tests {
     use super::*;
 
-    /// A file that never ends is read to the limit, and the error names it and the limit.
+    /// A file past the limit is read to the limit, and the error names it and the limit; a
+    /// device that never ends is refused unread, as no regular file.
     #[cfg(target_os = "linux")]
     #[test]
     fn a_file_past_the_limit_is_read_no_further() {
@@ -145,9 +146,22 @@ mod tests {
         let error = read_bytes(zero, 1 << 20).unwrap_err();
         assert_eq!(
             error.to_string(),
-            "/dev/zero: the file holds more than 1 MiB, the most a measured-data file may hold"
+            "cannot read /dev/zero: a device, not a regular file"
         );
         let dir = tempfile::tempdir().unwrap();
+        // sparse: its zeros take no disk
+        let large = dir.path().join("large.csv");
+        std::fs::File::create(&large)
+            .unwrap()
+            .set_len((1 << 20) + 1)
+            .unwrap();
+        assert_eq!(
+            read_bytes(&large, 1 << 20).unwrap_err().to_string(),
+            format!(
+                "{}: the file holds more than 1 MiB, the most a measured-data file may hold",
+                large.display()
+            )
+        );
         let small = dir.path().join("small.csv");
         std::fs::write(&small, "t,f [N]\n0,1\n").unwrap();
         assert_eq!(read_bytes(&small, 12).unwrap(), b"t,f [N]\n0,1\n");
