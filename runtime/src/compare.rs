@@ -1,15 +1,75 @@
 //! Comparing a run with a measured curve: each channel resampled with the reference onto one
 //! 10 kHz grid over their common interval and rated by ISO/TS 18571.
 
-use crate::error::CompareError;
 use crate::measured::units::Unit;
-use crate::measured::{self, Curve, IsoChannel};
+use crate::measured::{self, Curve, IsoChannel, MeasuredError};
 use crate::signal::{self, Iso18571Params, Rating};
 use crate::simulate::Simulation;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::Path;
 use whiplash_spec::Dimension;
+
+/// Why a run cannot be compared with a measured curve.
+#[derive(Debug, thiserror::Error)]
+pub enum CompareError {
+    /// Flags that change a new run were given with `--run`, which rates a recorded one.
+    #[error(
+        "--run {}: a recorded run is rated as it ran, and {flags} would change only a new run: leave them out, or leave out --run to simulate",
+        dir.display()
+    )]
+    RecordedRun {
+        /// The run's directory.
+        dir: std::path::PathBuf,
+        /// The flags given, listed (`--delta-v, --cfc`).
+        flags: String,
+    },
+    /// The model has no channel of that name.
+    #[error("the model has no channel `{channel}` (channels: {known})")]
+    NoChannel {
+        /// The name given.
+        channel: String,
+        /// The model's channels.
+        known: String,
+    },
+    /// A ground-relative reference acceleration needs the pulse, which the run lacks.
+    #[error(
+        "`{channel}` against {column} needs the run's `pulse` channel on the same samples, to add it as an accelerometer reads relative to the ground"
+    )]
+    NeedsPulse {
+        /// The model channel.
+        channel: String,
+        /// The reference's ISO code.
+        column: String,
+    },
+    /// The reference curve cannot be read.
+    #[error(transparent)]
+    Measured(#[from] MeasuredError),
+    /// The curves cannot be resampled or rated together (no common interval, too short).
+    #[error("{source_name}: {reason}")]
+    Signal {
+        /// The reference curve: file and column.
+        source_name: String,
+        /// Why.
+        reason: String,
+    },
+    /// Writing a result file failed.
+    #[error("{}", path.display())]
+    Io {
+        /// The file or directory.
+        path: std::path::PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// Drawing an overlay failed.
+    #[error("drawing {chart}: {message}")]
+    Draw {
+        /// The chart.
+        chart: String,
+        /// What went wrong.
+        message: String,
+    },
+}
 
 /// The rate both curves are resampled to before rating (Hz): the rate ISO/TS 18571 assumes.
 pub const RATING_RATE_HZ: f64 = 10_000.0;

@@ -6,13 +6,15 @@
 //! models, make the same changes in the same order and fail with the same messages.
 
 use crate::equations::registry::{self, MODELS};
-use crate::error::RequestError;
 use crate::measured;
 use crate::scenario::{self, Change, Quantity};
 use std::path::{Path, PathBuf};
 use whiplash_spec::{Dimension, Model, parse_quantity_with_unit};
 
+mod error;
+
 pub use crate::measured::{T1Reader, T1Spelling, read_t1_motion};
+pub use error::RequestError;
 
 /// A compiled model's name, or a YAML file (a name ending in `.yaml` or `.yml`, or one that
 /// exists as a path); the model, and the file's path when it is one.

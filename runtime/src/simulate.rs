@@ -454,7 +454,7 @@ fn simulate_keeping(
     let n = layout.n();
     // a checked model is within the limit; one built in code is refused here, not allocated
     whiplash_spec::limits::check_output_grid(model.scenario.duration, model.scenario.sample_rate)
-        .map_err(|message| RunError::Model(format!("scenario.sample_rate: {message}")))?;
+        .map_err(|reason| RunError::OutputGrid { reason })?;
     let t = sample_grid(model.scenario.duration, model.scenario.sample_rate);
     let y0 = initial_state(model);
     let drive = Drive::of(model);

@@ -7,13 +7,15 @@
 //! settings; a test's references are its responses' curves ([`Response::curve`]), filtered
 //! with the response's CFC class, cut to its window and converted to the channel's unit.
 
+mod error;
 pub mod rating;
+
+pub use error::BiofidelityError;
 
 pub use rating::{Biofidelity, ChannelRating, GroupRating, TestRating, rate_dataset};
 
 use crate::compare::{self, ChannelPair, Reference};
 use crate::equations::Prepared;
-use crate::error::BiofidelityError;
 use crate::fit::FitCase;
 use crate::measured::{CurveSet, Dataset, DatasetKind, Response, Test, read_t1_motion};
 use crate::scenario::{self, Change, Quantity};

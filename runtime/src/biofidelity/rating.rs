@@ -12,10 +12,10 @@
 //! states one (a z-score), else as the ratio to the mean.
 
 use super::{curve_set, filters, reference, test_model};
+use crate::biofidelity::BiofidelityError;
 use crate::compare::{self, ChannelComparison};
 use crate::criteria::summary::summarize;
 use crate::equations::Prepared;
-use crate::error::BiofidelityError;
 use crate::measured::{Curve, CurveSet, Dataset, DatasetKind, Group};
 use crate::scenario::{self, Change, Quantity};
 use crate::signal::corridor::{self, Corridor, Method};
@@ -202,7 +202,7 @@ fn run_test(
     let mut ratings = Vec::with_capacity(set.responses.len());
     for response in &set.responses {
         let Some(curve) = curves.iter().find(|c| c.name == response.channel) else {
-            return Err(crate::error::CompareError::NoChannel {
+            return Err(crate::compare::CompareError::NoChannel {
                 channel: response.channel.clone(),
                 known: curves
                     .iter()

@@ -75,7 +75,7 @@ pub fn biofidelity(request: &BiofidelityRequest) -> Result<BiofidelityOutcome, C
     }
     let dir = &request.dataset;
     let dataset = read_dataset(dir)
-        .map_err(crate::error::BiofidelityError::from)
+        .map_err(crate::biofidelity::BiofidelityError::from)
         .within(|| format!("reading the dataset {}", dir.display()))?;
     let method = corridor_method(request.corridor);
     let rated = in_pool(&pool, || rate_dataset(&model, &dataset, method, &options))

@@ -132,7 +132,7 @@ fn check_recorded_run(
     pulse: Option<&str>,
     t1_motion: Option<&str>,
     filters: &[crate::simulate::ChannelFilter],
-) -> Result<(), crate::error::CompareError> {
+) -> Result<(), crate::compare::CompareError> {
     let mut flags = settings.flags();
     if pulse.is_some() {
         flags.push("--pulse");
@@ -146,7 +146,7 @@ fn check_recorded_run(
     if flags.is_empty() {
         return Ok(());
     }
-    Err(crate::error::CompareError::RecordedRun {
+    Err(crate::compare::CompareError::RecordedRun {
         dir: dir.to_path_buf(),
         flags: flags.join(", "),
     })

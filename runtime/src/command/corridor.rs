@@ -2,9 +2,10 @@
 //! one channel of several measured tests (`docs/outputs.md`, "Corridors").
 
 use super::error::{CommandError, Usage, Within};
-use crate::error::{CorridorError, MeasuredError};
+use crate::measured::MeasuredError;
 use crate::measured::{self, Curve};
 use crate::present::corridor::{corridor_csv, corridor_svg, write_corridor};
+use crate::signal::CorridorError;
 use crate::signal::corridor::{self, Corridor, DEFAULT_ARC_POINTS, Method};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};

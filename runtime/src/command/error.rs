@@ -3,12 +3,17 @@
 //! itself, and what kind of failure each is.
 
 use super::keys::Names;
-use crate::error::{
-    BiofidelityError, CompareError, CorridorError, FitError, MeasuredError, RequestError, RunError,
-    SensitivityError, SweepError,
-};
+use crate::biofidelity::BiofidelityError;
+use crate::compare::CompareError;
+use crate::error::RunError;
+use crate::fit::FitError;
+use crate::measured::MeasuredError;
 use crate::present::figures::FigureError;
 use crate::present::report::ReportError;
+use crate::request::RequestError;
+use crate::sensitivity::SensitivityError;
+use crate::signal::CorridorError;
+use crate::study::SweepError;
 use whiplash_spec::{Diagnostic, SpecError};
 
 /// Why a command failed. Its `Display` and source chain are the command line's message
@@ -257,18 +262,7 @@ fn compare_class(error: &CompareError) -> Class {
     }
 }
 
-/// `error`'s message and its causes joined by `: `, as the command line prints them after
-/// `error: ` (anyhow's `{:#}`).
-pub fn chain(error: &(dyn std::error::Error + 'static)) -> String {
-    let mut message = error.to_string();
-    let mut source = error.source();
-    while let Some(cause) = source {
-        message.push_str(": ");
-        message.push_str(&cause.to_string());
-        source = cause.source();
-    }
-    message
-}
+pub use crate::error::chain;
 
 /// A result's error after a context, as the command line's `with_context` did.
 pub(crate) trait Within<T> {

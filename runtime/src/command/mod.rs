@@ -32,7 +32,7 @@ pub use fields::{Assignments, Axes, Filters};
 pub use keys::{Names, flag};
 
 use crate::equations::registry::DEFAULT_MODEL;
-use crate::error::RequestError;
+use crate::request::RequestError;
 use crate::request::{self, Settings, Value};
 use crate::solve::{Method, SolverOptions};
 use serde::de::DeserializeOwned;

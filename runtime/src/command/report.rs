@@ -160,7 +160,7 @@ fn rate(
     options: &SolverOptions,
 ) -> Result<crate::biofidelity::Biofidelity, CommandError> {
     let dataset = read_dataset(dir)
-        .map_err(crate::error::BiofidelityError::from)
+        .map_err(crate::biofidelity::BiofidelityError::from)
         .within(|| format!("reading the dataset {}", dir.display()))?;
     let method = corridor_method(method.unwrap_or_default());
     crate::biofidelity::rate_dataset(model, &dataset, method, options)

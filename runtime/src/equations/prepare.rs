@@ -5,8 +5,8 @@ use super::dynamics::Dynamics;
 use super::interpreted::Interpreted;
 use super::registry;
 use crate::error::RunError;
-use std::sync::OnceLock;
-use whiplash_spec::{Model, Parameter};
+use std::sync::{Arc, OnceLock};
+use whiplash_spec::{Model, Parameter, SpecError};
 
 /// A model ready to run: the validated model (with any overrides) and its equations.
 pub struct Prepared {
@@ -24,11 +24,8 @@ impl Prepared {
     /// has a T1 motion.
     pub fn new(model: Model, prefer_compiled: bool) -> Result<Prepared, RunError> {
         let driven = model.scenario.t1_motion.is_some();
-        let no_t1 = || {
-            RunError::Model(format!(
-                "model `{}` has no lower-neck pivot (C7-T1, below the head's pivot) for a T1 motion to drive",
-                model.name
-            ))
+        let no_t1 = || RunError::NoLowerNeck {
+            model: model.name.clone(),
         };
         if prefer_compiled && let Some(compiled) = registry::find(&model.name) {
             let reference = cached_compiled_model(compiled)?;
@@ -50,7 +47,7 @@ impl Prepared {
             true => Interpreted::driven(&model).ok_or_else(no_t1)?,
             false => Interpreted::new(&model),
         }
-        .map_err(|e| RunError::Model(e.to_string()))?;
+        .map_err(RunError::Equations)?;
         Ok(Prepared {
             dynamics: Box::new(dynamics),
             model,
@@ -80,13 +77,13 @@ struct CompiledReference {
 fn cached_compiled_model(
     compiled: &registry::CompiledModel,
 ) -> Result<&'static CompiledReference, RunError> {
-    static PARSED: OnceLock<Vec<Result<CompiledReference, String>>> = OnceLock::new();
+    static PARSED: OnceLock<Vec<Result<CompiledReference, Arc<SpecError>>>> = OnceLock::new();
     let parsed = PARSED.get_or_init(|| {
         registry::MODELS
             .iter()
             .map(|m| {
-                let model = whiplash_spec::parse(m.yaml, &format!("{}.yaml", m.name))
-                    .map_err(|e| e.to_string())?;
+                let model =
+                    whiplash_spec::parse(m.yaml, &format!("{}.yaml", m.name)).map_err(Arc::new)?;
                 let paths = model.parameters().into_iter().map(|p| p.path).collect();
                 Ok(CompiledReference { model, paths })
             })
@@ -95,10 +92,15 @@ fn cached_compiled_model(
     let index = registry::MODELS
         .iter()
         .position(|m| m.name == compiled.name)
-        .ok_or_else(|| RunError::Model(format!("`{}` is not compiled in", compiled.name)))?;
+        .ok_or_else(|| RunError::NotCompiled {
+            model: compiled.name.to_string(),
+        })?;
     parsed[index]
         .as_ref()
-        .map_err(|e| RunError::Model(e.clone()))
+        .map_err(|source| RunError::CompiledYaml {
+            model: compiled.name.to_string(),
+            source: Arc::clone(source),
+        })
 }
 
 /// Models with the same topology and spring laws share generated code; `parameters` are
@@ -145,9 +147,9 @@ fn parameter_values(parameters: &[Parameter], paths: &[&str]) -> Result<Vec<f64>
                     next = i + 1;
                     Ok(parameters[i].value)
                 }
-                None => Err(RunError::Model(format!(
-                    "the compiled model has parameter `{path}` that the model lacks"
-                ))),
+                None => Err(RunError::CompiledParameter {
+                    path: path.to_string(),
+                }),
             }
         })
         .collect()

@@ -115,18 +115,7 @@ pub const NECK_MOMENT: NeckLoad = NeckLoad {
 /// The three loads of a neck load cell, in the order of the ISO-MME export.
 pub const NECK_LOADS: [NeckLoad; 3] = [NECK_SHEAR, NECK_AXIAL, NECK_MOMENT];
 
-/// What a model lacks for a figure, a finding or a plot of the report.
-///
-/// It reads after "X needs": "the mid-neck pivot (C5-C6: …), but the head pivot `p2` is
-/// directly above the lower-neck pivot `p1`".
-#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
-#[error("{what}, but {reason}")]
-pub struct Missing {
-    /// What is needed, in words.
-    pub what: String,
-    /// Why the model does not have it.
-    pub reason: String,
-}
+pub use crate::error::Missing;
 
 /// The roles of one model.
 #[derive(Clone, Debug)]

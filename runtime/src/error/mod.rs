@@ -1,24 +1,85 @@
-//! The library's errors, one enum per stage: changing a scenario, preparing and running a
-//! simulation, solving, sweeping, signals, measured data, comparison, sensitivity and fitting.
+//! The errors of running a simulation: preparing and running it ([`RunError`]), solving
+//! ([`SolveError`], re-exported as `solve::SolveError`) and changing its scenario
+//! ([`ScenarioError`]).
 //!
-//! Below every stage, it imports none of them. The running stages' are here; `measured.rs`
-//! has those of measured data, `rating.rs` those of judging a model, `request.rs` the
-//! request's.
-
-mod measured;
-mod rating;
-mod request;
-
-pub use measured::*;
-pub use rating::*;
-pub use request::*;
+//! They sit below every stage because the lowest one that fails a run, preparing its
+//! equations, already returns a [`RunError`], which holds the other two. Every other stage's
+//! errors live beside it (`signal::SignalError`, `study::SweepError`, `fit::FitError`, …).
 
 /// Why a simulation could not be run.
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
-    /// The model cannot be simulated as given.
-    #[error("model: {0}")]
-    Model(String),
+    /// The model has no head body, which the criteria and the T1 drive need.
+    #[error("model: model `{model}` has no head body")]
+    NoHead {
+        /// The model's name.
+        model: String,
+    },
+    /// A T1 motion drives a model without the lower-neck pivot it would drive.
+    #[error(
+        "model: model `{model}` has no lower-neck pivot (C7-T1, below the head's pivot) for a T1 motion to drive"
+    )]
+    NoLowerNeck {
+        /// The model's name.
+        model: String,
+    },
+    /// The model lacks a pivot or body of the role a criterion reads (not a `source`: it
+    /// reads inside the message).
+    #[error("model: model `{model}` lacks {missing}, which the criteria need")]
+    Lacks {
+        /// The model's name.
+        model: String,
+        /// What it lacks and why.
+        missing: Missing,
+    },
+    /// The run has no channel of a name the criteria read.
+    #[error("model: {}no channel `{channel}`, which the criteria need", model_prefix(.model))]
+    NoChannel {
+        /// The model's name, when known.
+        model: Option<String>,
+        /// The channel.
+        channel: String,
+    },
+    /// A catalogue entry computed as the extreme of a series has none.
+    #[error("model: criterion `{criterion}` has no series")]
+    NoSeries {
+        /// The entry's key.
+        criterion: &'static str,
+    },
+    /// A compiled-in model's name is not in the registry.
+    #[error("model: `{model}` is not compiled in")]
+    NotCompiled {
+        /// The name.
+        model: String,
+    },
+    /// A compiled-in model's embedded YAML does not load.
+    #[error("model: the YAML compiled in as `{model}` does not load")]
+    CompiledYaml {
+        /// The compiled model's name.
+        model: String,
+        /// Why (shared: it is read once per process).
+        #[source]
+        source: std::sync::Arc<whiplash_spec::SpecError>,
+    },
+    /// The compiled equations have a parameter the model lacks.
+    #[error("model: the compiled model has parameter `{path}` that the model lacks")]
+    CompiledParameter {
+        /// The parameter's path.
+        path: String,
+    },
+    /// The interpreter cannot be built from the model's equations.
+    #[error("model: its equations cannot be interpreted")]
+    Equations(#[source] whiplash_codegen::error::CodegenError),
+    /// The output grid is past its limit (a model built in code, not checked).
+    #[error("model: scenario.sample_rate: {reason}")]
+    OutputGrid {
+        /// Why, with the numbers.
+        reason: String,
+    },
+    /// A worker's own preparation of a model failed, as the first preparation did (shared by
+    /// the runs of that worker).
+    #[error(transparent)]
+    Worker(std::sync::Arc<RunError>),
     /// The scenario asks for something the model cannot do (not a `source`: the message
     /// holds it, and a sweep's table shows the message alone).
     #[error("scenario: {0}")]
@@ -54,6 +115,41 @@ pub enum RunError {
         /// The first sample time where it is not finite (s).
         t: f64,
     },
+}
+
+/// `model `NAME` has ` for a message naming the model, or nothing.
+fn model_prefix(model: &Option<String>) -> String {
+    model
+        .as_ref()
+        .map(|m| format!("model `{m}` has "))
+        .unwrap_or_default()
+}
+
+/// What a model lacks for a figure, a finding, a plot of the report or a criterion.
+///
+/// It reads after "X needs": "the mid-neck pivot (C5-C6: …), but the head pivot `p2` is
+/// directly above the lower-neck pivot `p1`". The equations' roles find it
+/// (`equations::roles::Roles`); it is here for [`RunError::Lacks`].
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("{what}, but {reason}")]
+pub struct Missing {
+    /// What is needed, in words.
+    pub what: String,
+    /// Why the model does not have it.
+    pub reason: String,
+}
+
+/// `error`'s message and its causes joined by `: `, as the command line prints them after
+/// `error: ` (anyhow's `{:#}`) and a sweep's table shows a failed run.
+pub fn chain(error: &(dyn std::error::Error + 'static)) -> String {
+    let mut message = error.to_string();
+    let mut source = error.source();
+    while let Some(cause) = source {
+        message.push_str(": ");
+        message.push_str(&cause.to_string());
+        source = cause.source();
+    }
+    message
 }
 
 impl From<ScenarioError> for RunError {
@@ -124,52 +220,6 @@ pub enum SolveError {
     },
 }
 
-/// Why a sweep could not be set up, written or merged.
-#[derive(Debug, thiserror::Error)]
-pub enum SweepError {
-    /// A `--vary` specification is malformed.
-    #[error("--vary {spec}: {reason}")]
-    Vary {
-        /// The specification as given.
-        spec: String,
-        /// What is wrong.
-        reason: String,
-    },
-    /// A `--shard` specification is malformed.
-    #[error("--shard {spec}: {reason}")]
-    Shard {
-        /// The specification as given.
-        spec: String,
-        /// What is wrong.
-        reason: String,
-    },
-    /// The grid as a whole is unusable.
-    #[error("{0}")]
-    Grid(String),
-    /// The base model cannot be run at all.
-    #[error(transparent)]
-    Model(#[from] RunError),
-    /// Reading or writing a file failed.
-    #[error("{}", path.display())]
-    Io {
-        /// The file.
-        path: std::path::PathBuf,
-        /// The cause.
-        source: std::io::Error,
-    },
-    /// Writing the Parquet table failed.
-    #[error("writing {}", path.display())]
-    Parquet {
-        /// The file.
-        path: std::path::PathBuf,
-        /// The cause.
-        source: ::parquet::errors::ParquetError,
-    },
-    /// Shards do not form one complete grid, or a shard directory is unusable.
-    #[error("{0}")]
-    Merge(String),
-}
-
 /// Why a scenario change cannot be made.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum ScenarioError {
@@ -214,201 +264,14 @@ pub enum ScenarioError {
     Invalid(Vec<String>),
 }
 
-/// Why a signal function (CFC filter, resampling, ISO/TS 18571 rating) refuses its input.
-#[derive(Clone, Debug, PartialEq, thiserror::Error)]
-pub enum SignalError {
-    /// The text or number names no channel frequency class.
-    #[error("unknown channel frequency class `{0}`: expected 60, 180, 600 or 1000")]
-    UnknownClass(String),
-    /// A sample rate, time step or parameter that must be positive is not.
-    #[error("{what} is {value}: it must be a positive finite number")]
-    NotPositive {
-        /// The quantity, with its unit (`sample rate (Hz)`).
-        what: &'static str,
-        /// The value given.
-        value: f64,
-    },
-    /// The sample rate is below the filter's lowest rate, 10 × CFC.
-    #[error(
-        "a sample rate of {rate_hz} Hz is too low for CFC {cfc}: it must be at least {min_hz} Hz (10 × CFC)"
-    )]
-    SampleRateTooLow {
-        /// The sample rate given (Hz).
-        rate_hz: f64,
-        /// The channel frequency class.
-        cfc: u32,
-        /// The lowest sample rate accepted (Hz).
-        min_hz: f64,
-    },
-    /// A curve has too few samples.
-    #[error("{what} has {len} samples: it needs at least {min}")]
-    TooShort {
-        /// The curve and what needs the samples.
-        what: &'static str,
-        /// Its number of samples.
-        len: usize,
-        /// The fewest samples accepted.
-        min: usize,
-    },
-    /// Two slices that pair sample by sample differ in length.
-    #[error("{what} has {len} values where {expected} are expected")]
-    LengthMismatch {
-        /// The slice.
-        what: &'static str,
-        /// Its length.
-        len: usize,
-        /// The length of the slice it pairs with.
-        expected: usize,
-    },
-    /// A value is NaN or infinite.
-    #[error("{what} is not finite at sample {index}")]
-    NotFinite {
-        /// The slice.
-        what: &'static str,
-        /// The index of the first value that is not finite.
-        index: usize,
-    },
-    /// A time slice does not increase strictly.
-    #[error("{what} does not increase strictly at sample {index}")]
-    NotIncreasing {
-        /// The time slice.
-        what: &'static str,
-        /// The first index whose time is not greater than the one before.
-        index: usize,
-    },
-    /// Two curves have no time interval in common.
-    #[error(
-        "the curves do not overlap: one spans {a_start} s to {a_end} s, the other {b_start} s to {b_end} s"
-    )]
-    NoOverlap {
-        /// First time of the first curve (s).
-        a_start: f64,
-        /// Last time of the first curve (s).
-        a_end: f64,
-        /// First time of the second curve (s).
-        b_start: f64,
-        /// Last time of the second curve (s).
-        b_end: f64,
-    },
-    /// A grid time lies outside the curve that is resampled onto it.
-    #[error("grid time {t} s is outside the curve's span {start} s to {end} s")]
-    OutsideSpan {
-        /// The grid time (s).
-        t: f64,
-        /// First time of the curve (s).
-        start: f64,
-        /// Last time of the curve (s).
-        end: f64,
-    },
-    /// The reference of a rating is zero where a norm of it divides.
-    #[error(
-        "the reference {what} is zero everywhere it is compared, so the {what} rating is undefined"
-    )]
-    ZeroReference {
-        /// The quantity whose norm is zero (`curve`, `slope`).
-        what: &'static str,
-    },
-    /// An ISO/TS 18571 parameter is out of its range.
-    #[error("rating parameter `{name}` = {value}: {reason}")]
-    Parameter {
-        /// The field of `Iso18571Params`.
-        name: &'static str,
-        /// The value given.
-        value: f64,
-        /// The range it must lie in.
-        reason: &'static str,
-    },
-}
-
-/// Why a characteristic average and corridor cannot be made of some curves; a curve is
-/// named by its place in the list (from 0), which the caller turns into its file and column.
-#[derive(Clone, Debug, PartialEq, thiserror::Error)]
-pub enum CorridorError {
-    /// Fewer than two curves: a standard deviation needs two.
-    #[error("a corridor needs at least 2 curves, {count} given")]
-    TooFewCurves {
-        /// The curves given.
-        count: usize,
-    },
-    /// A curve is refused (too short, time not increasing, values not finite).
-    #[error("curve {index}: {source}")]
-    Curve {
-        /// Its place in the list, from 0.
-        index: usize,
-        /// Why.
-        #[source]
-        source: SignalError,
-    },
-    /// The curves (or a curve and the corridor) share no interval of time.
-    #[error(
-        "the curves share no interval of time: the latest start {start} s is not before the earliest end {end} s"
-    )]
-    NoCommonInterval {
-        /// The latest start (s).
-        start: f64,
-        /// The earliest end (s).
-        end: f64,
-    },
-    /// A parameter is out of range.
-    #[error("{what} is {value}: it must be {range}")]
-    Parameter {
-        /// The parameter, with its unit.
-        what: &'static str,
-        /// The value given.
-        value: f64,
-        /// The range it must lie in.
-        range: &'static str,
-    },
-    /// The corridor's grid would have more samples than an output may.
-    #[error(
-        "the corridor's grid would have {samples:.0} samples, more than the limit of {limit:.0}"
-    )]
-    GridTooLarge {
-        /// The samples it would have.
-        samples: f64,
-        /// The limit.
-        limit: f64,
-    },
-    /// A curve is not in the unit of the first.
-    #[error("it is in {unit}, the first curve in {first}")]
-    Units {
-        /// Its SI unit.
-        unit: String,
-        /// The first curve's SI unit.
-        first: String,
-    },
-    /// The curve compared with the corridor is refused.
-    #[error("the curve compared with the corridor: {source}")]
-    Model {
-        /// Why.
-        #[source]
-        source: SignalError,
-    },
-    /// The average cannot be resampled as asked.
-    #[error("the characteristic average: {source}")]
-    Average {
-        /// Why.
-        #[source]
-        source: SignalError,
-    },
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::compare::CompareError;
+    use crate::fit::FitError;
+    use crate::sensitivity::SensitivityError;
     use crate::study::SweepError;
     use std::error::Error;
-
-    /// The message and its causes joined by `: `, as the command line prints them.
-    fn chain(error: &dyn Error) -> String {
-        let mut text = error.to_string();
-        let mut source = error.source();
-        while let Some(cause) = source {
-            text = format!("{text}: {cause}");
-            source = cause.source();
-        }
-        text
-    }
 
     #[test]
     fn a_cause_is_said_once() {
@@ -444,6 +307,49 @@ mod tests {
             run.to_string(),
             chain(&run),
             "a sweep's table shows it whole"
+        );
+    }
+
+    /// A worker that prepares its own copy of a model fails with the first preparation's
+    /// error, said once: the message was `model: model: …` when it was re-wrapped as text.
+    #[test]
+    fn a_worker_says_the_first_error_once() {
+        let first = RunError::NoHead {
+            model: "two-link".into(),
+        };
+        let worker = RunError::Worker(std::sync::Arc::new(first));
+        assert_eq!(chain(&worker), "model: model `two-link` has no head body");
+    }
+
+    /// A failed run's message keeps its cause, which a sweep's table shows with it: a
+    /// tabulated pulse's run named the pulse and not why its integration failed.
+    #[test]
+    fn a_run_keeps_its_cause() {
+        let run = RunError::TablePulse {
+            samples: 3,
+            start: 0.0,
+            end: 0.1,
+            spacing: 0.05,
+            source: SolveError::StepSizeCollapse { t: 0.02 },
+        };
+        let text = chain(&run);
+        assert!(
+            text.ends_with(": step size collapsed at t = 0.02 s"),
+            "{text}"
+        );
+        let yaml = whiplash_spec::parse("links: [", "broken.yaml").unwrap_err();
+        let compiled = RunError::CompiledYaml {
+            model: "broken".into(),
+            source: std::sync::Arc::new(yaml),
+        };
+        assert!(
+            compiled.source().is_some(),
+            "the YAML's error is its source"
+        );
+        assert!(
+            chain(&compiled).contains("broken.yaml"),
+            "{}",
+            chain(&compiled)
         );
     }
 }

@@ -2,7 +2,7 @@
 //! and the reasons it stops, and which parameters a Jacobian can identify; independent of
 //! what the residuals are (the problem is a [`Scaled`]).
 
-use crate::error::FitError;
+use crate::fit::FitError;
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 

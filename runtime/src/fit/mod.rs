@@ -11,7 +11,7 @@
 
 use crate::compare::{self, ChannelComparison, ChannelPair, Comparison, Reference};
 use crate::equations::Prepared;
-use crate::error::{FitError, RunError};
+use crate::error::RunError;
 use crate::measured::{self, Curve};
 use crate::scenario::{self, Change, Quantity};
 use crate::sensitivity::local;
@@ -23,9 +23,13 @@ use rayon::prelude::*;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::Path;
+use std::sync::Arc;
 use whiplash_spec::Model;
 
+mod error;
 mod method;
+
+pub use error::FitError;
 
 pub use method::{
     COLUMN_TOLERANCE, CONDITION_LIMIT, DAMPING_LIMIT, GRADIENT_TOLERANCE, OBJECTIVE_FLOOR,
@@ -116,7 +120,7 @@ pub fn parse_free(text: &str, model: &Model) -> Result<Free, FitError> {
     let unit = parameter.dimension.si_unit();
     let (lower, upper, open) = if text.contains('=') {
         let axis = crate::sensitivity::parse_range(text, model).map_err(|e| match e {
-            crate::error::SensitivityError::Range { reason, .. } => error(reason),
+            crate::sensitivity::SensitivityError::Range { reason, .. } => error(reason),
             other => error(other.to_string()),
         })?;
         (axis.values[0], axis.values[1], false)
@@ -344,11 +348,11 @@ impl Problem<'_> {
                 .par_iter()
                 .map_init(
                     // the equations keep scratch space, so each worker prepares its own
-                    || Prepared::new(model.clone(), compiled),
+                    || Prepared::new(model.clone(), compiled).map_err(Arc::new),
                     |own, &j| {
                         let own = own
                             .as_ref()
-                            .map_err(|e| FitError::Run(RunError::Model(e.to_string())))?;
+                            .map_err(|e| FitError::Run(RunError::Worker(Arc::clone(e))))?;
                         let parameter = local::Parameter {
                             path: self.free[j].path.clone(),
                             value: x[j] * self.scale[j],

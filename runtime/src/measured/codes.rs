@@ -23,7 +23,7 @@ use whiplash_spec::Model;
 use super::Curve;
 use super::units::{Unit, si_unit};
 use crate::equations::roles::NECK_LOADS;
-use crate::error::MeasuredError;
+use crate::measured::MeasuredError;
 use crate::simulate::Simulation;
 
 /// The frame an ISO channel's components are taken in, with SAE J211 axes.

@@ -8,7 +8,7 @@ use whiplash_spec::limits::MAX_DATA_BYTES;
 
 use super::units::{Unit, si_unit};
 use super::{Curve, Select, listed, read_bytes};
-use crate::error::MeasuredError;
+use crate::measured::MeasuredError;
 
 /// The unit of the product channel `name` (`docs/outputs.md`), for a column without one: the
 /// unit that a compiled model's channel of that name carries.

@@ -26,7 +26,8 @@ use super::units::Unit;
 use super::{Curve, read_curve};
 use crate::criteria::catalogue::CATALOGUE;
 use crate::equations::registry;
-use crate::error::{DatasetError, MeasuredError};
+use crate::measured::DatasetError;
+use crate::measured::MeasuredError;
 use crate::scenario::Quantity;
 use crate::signal::cfc::CfcClass;
 

@@ -18,7 +18,7 @@ use super::units::{self, Unit, describe, describe_among, si_unit};
 use super::{Curve, Select, listed, read_bytes};
 use crate::base::Staged;
 use crate::base::number;
-use crate::error::MeasuredError;
+use crate::measured::MeasuredError;
 
 /// Header lines `Name :value`, the names and values trimmed, in file order.
 type Header = Vec<(String, String)>;

@@ -19,6 +19,7 @@
 mod codes;
 mod csv;
 mod dataset;
+mod error;
 mod iso_mme;
 mod t1;
 pub(crate) mod units;
@@ -27,7 +28,7 @@ use std::path::Path;
 
 use whiplash_spec::Dimension;
 
-use crate::error::MeasuredError;
+pub use error::{DatasetError, MeasuredError};
 
 pub use codes::{Frame, IsoChannel, iso_channels, simulation_curves};
 pub use dataset::{

@@ -4,10 +4,11 @@
 
 use super::overlay::overlay_svg;
 use crate::base::{Staged, with_unit};
+use crate::compare::CompareError;
 use crate::compare::Comparison;
 use crate::criteria::{CATALOGUE, PEAKS, Summary, Threshold};
 use crate::equations::ChannelInfo;
-use crate::error::{CompareError, FitError};
+use crate::fit::FitError;
 use crate::fit::FitResult;
 use crate::simulate::Simulation;
 use std::fmt::Write as _;

@@ -4,7 +4,7 @@
 use super::sobol::Index;
 use crate::base::plot::FONT;
 use crate::base::plot::{plottable, tick_label};
-use crate::error::SensitivityError;
+use crate::sensitivity::SensitivityError;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 

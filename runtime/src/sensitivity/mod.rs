@@ -11,16 +11,17 @@
 //! output ([`write()`]).
 
 mod chart;
+mod error;
 pub mod local;
 pub mod sobol;
 
 use crate::base::Staged;
 use crate::criteria::CATALOGUE;
 use crate::equations::roles::{ChannelRef, Role, Roles};
-use crate::error::SensitivityError;
 use crate::scenario::Quantity;
 use crate::solve::SolverOptions;
 use crate::study::{self, Axis, Grid, Sweep};
+pub use error::SensitivityError;
 use sobol::{Bootstrap, Design, Index, Outputs};
 use std::path::{Path, PathBuf};
 use whiplash_spec::{Dimension, Model, parse_quantity_with_unit};

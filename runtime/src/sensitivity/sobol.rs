@@ -14,7 +14,7 @@
 //!   (`new-joe-kuo-6.21201`, dimensions 1 to 32).
 //! - B. Efron, R. Tibshirani (1993), "An Introduction to the Bootstrap": percentile intervals.
 
-use crate::error::SensitivityError;
+use crate::sensitivity::SensitivityError;
 
 /// Most dimensions of the Sobol sequence here: Joe and Kuo's first 32, so at most 16
 /// parameters (A and B take d dimensions each).

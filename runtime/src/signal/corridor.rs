@@ -21,7 +21,7 @@
 //! this product's own, not the paper's nor ARCGen's. Nothing here reads or writes a file.
 
 use super::{SignalError, common_grid, resample};
-use crate::error::CorridorError;
+use crate::signal::CorridorError;
 
 /// How the average and the corridor are made.
 #[derive(Clone, Copy, Debug, PartialEq)]

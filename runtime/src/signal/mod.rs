@@ -14,11 +14,12 @@
 
 pub mod cfc;
 pub mod corridor;
+mod error;
 pub mod iso18571;
 pub mod resample;
 
-pub use crate::error::{CorridorError, SignalError};
 pub use cfc::{CfcClass, cfc_filter};
+pub use error::{CorridorError, SignalError};
 pub use iso18571::{Band, Grade, Iso18571Params, Rating, rate};
 pub use resample::{common_grid, resample};
 

@@ -1,6 +1,8 @@
 //! Merging the shards of one sweep into one table, in run order.
 
-use super::{CSV_FILE, Format, JSON_FILE, Shard, SweepError, SweepFile, io_error, sweep_json};
+use super::{
+    CSV_FILE, Format, JSON_FILE, MergeError, Shard, SweepError, SweepFile, io_error, sweep_json,
+};
 use crate::base::Staged;
 use std::path::{Path, PathBuf};
 
@@ -24,10 +26,10 @@ pub fn read_sweep_file(dir: &Path) -> Result<SweepFile, SweepError> {
     let path = dir.join(JSON_FILE);
     let text = std::fs::read_to_string(&path).map_err(|source| {
         if source.kind() == std::io::ErrorKind::NotFound {
-            SweepError::Merge(format!(
-                "{} has no {JSON_FILE}: is it a sweep directory?",
-                dir.display()
-            ))
+            MergeError::NotASweep {
+                dir: dir.to_path_buf(),
+            }
+            .into()
         } else {
             SweepError::Io {
                 path: path.clone(),
@@ -35,8 +37,7 @@ pub fn read_sweep_file(dir: &Path) -> Result<SweepFile, SweepError> {
             }
         }
     })?;
-    serde_json::from_str(&text)
-        .map_err(|e| SweepError::Merge(format!("{}: not a sweep definition: {e}", path.display())))
+    serde_json::from_str(&text).map_err(|source| MergeError::Definition { path, source }.into())
 }
 
 /// Index ranges, shortened for a message: `0-3, 7, 9-12` and a count of the rest.
@@ -81,10 +82,7 @@ impl ShardRows {
         let mut reader = csv::Reader::from_reader(file);
         let found = reader.headers().map_err(|e| csv_error(&path, e))?;
         if !found.iter().eq(header.iter().map(String::as_str)) {
-            return Err(SweepError::Merge(format!(
-                "{}: the header does not match {JSON_FILE}",
-                path.display()
-            )));
+            return Err(MergeError::Header { path }.into());
         }
         let mut rows = ShardRows {
             path,
@@ -107,18 +105,18 @@ impl ShardRows {
             .get(0)
             .and_then(|f| f.parse::<usize>().ok())
             .filter(|&i| i < runs)
-            .ok_or_else(|| {
-                SweepError::Merge(format!(
-                    "{}:{line}: not a run of this grid (0 to {})",
-                    self.path.display(),
-                    runs.saturating_sub(1)
-                ))
+            .ok_or_else(|| MergeError::NotARun {
+                path: self.path.clone(),
+                line,
+                runs,
             })?;
         if self.last.is_some_and(|last| index <= last) {
-            return Err(SweepError::Merge(format!(
-                "{}:{line}: run {index} is out of order (the rows of a shard ascend)",
-                self.path.display()
-            )));
+            return Err(MergeError::OutOfOrder {
+                path: self.path.clone(),
+                line,
+                run: index,
+            }
+            .into());
         }
         self.last = Some(index);
         self.head = Some((index, record));
@@ -126,8 +124,12 @@ impl ShardRows {
     }
 }
 
-fn csv_error(path: &Path, error: csv::Error) -> SweepError {
-    SweepError::Merge(format!("{}: {error}", path.display()))
+fn csv_error(path: &Path, source: csv::Error) -> SweepError {
+    MergeError::Csv {
+        path: path.to_path_buf(),
+        source,
+    }
+    .into()
 }
 
 /// Merge the shard directories `shards` into `out`: check that they share one grid
@@ -135,7 +137,7 @@ fn csv_error(path: &Path, error: csv::Error) -> SweepError {
 /// `out/sweep.json`. Nothing is written under those names when a check fails.
 pub fn merge(shards: &[PathBuf], out: &Path) -> Result<MergeReport, SweepError> {
     let Some(first_dir) = shards.first() else {
-        return Err(SweepError::Merge("no shard directories to merge".into()));
+        return Err(MergeError::NoShards.into());
     };
     let files = shards
         .iter()
@@ -195,10 +197,10 @@ fn check_same_sweep(
     file: &SweepFile,
 ) -> Result<(), SweepError> {
     if file.format != Format::Csv {
-        return Err(SweepError::Merge(format!(
-            "{} holds a parquet table: merge reads csv shards only (run the shards with --format csv)",
-            dir.display()
-        )));
+        return Err(MergeError::Parquet {
+            dir: dir.to_path_buf(),
+        }
+        .into());
     }
     let (a, b) = (&first.definition, &file.definition);
     let differs = [
@@ -212,11 +214,12 @@ fn check_same_sweep(
         ("designs", a.design != b.design),
     ];
     match differs.iter().find(|(_, d)| *d) {
-        Some((what, _)) => Err(SweepError::Merge(format!(
-            "{} is not a shard of the same sweep as {}: the {what} differ",
-            dir.display(),
-            first_dir.display()
-        ))),
+        Some((what, _)) => Err(MergeError::NotSameSweep {
+            dir: dir.to_path_buf(),
+            first: first_dir.to_path_buf(),
+            what: *what,
+        }
+        .into()),
         None => Ok(()),
     }
 }
@@ -272,10 +275,7 @@ fn check_shards_cover(
     if problems.is_empty() {
         Ok(())
     } else {
-        Err(SweepError::Merge(format!(
-            "the shards do not cover the grid once: {}",
-            problems.join("; ")
-        )))
+        Err(MergeError::Cover { problems }.into())
     }
 }
 
@@ -315,10 +315,11 @@ fn merge_rows<W: std::io::Write>(
             Some("ok") => ok += 1,
             Some("error") => errors += 1,
             _ => {
-                return Err(SweepError::Merge(format!(
-                    "{}: run {index} has no status",
-                    readers[r].path.display()
-                )));
+                return Err(MergeError::NoStatus {
+                    path: readers[r].path.clone(),
+                    run: index,
+                }
+                .into());
             }
         }
         writer
@@ -345,9 +346,6 @@ fn merge_rows<W: std::io::Write>(
     if problems.is_empty() {
         Ok((ok, errors))
     } else {
-        Err(SweepError::Merge(format!(
-            "the shards do not cover the grid once: {}",
-            problems.join("; ")
-        )))
+        Err(MergeError::Cover { problems }.into())
     }
 }

@@ -17,7 +17,6 @@ use crate::base::Staged;
 use crate::criteria::Summary;
 use crate::equations::Prepared;
 use crate::error::RunError;
-pub use crate::error::SweepError;
 use crate::scenario::{self, Change};
 use crate::simulate::{self, ChannelFilter};
 use crate::solve::SolverOptions;
@@ -26,6 +25,7 @@ use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use whiplash_spec::Model;
 
+mod error;
 pub mod findings;
 mod grid;
 mod merge;
@@ -33,6 +33,7 @@ mod parquet;
 mod shard;
 mod table;
 
+pub use error::{MergeError, SweepError};
 pub use grid::{
     Axis, Design, FINGERPRINT_POINTS, Grid, MAX_AXIS_VALUES, MAX_RUNS, PointSource,
     RANGE_TOLERANCE, parse_values,
@@ -312,7 +313,7 @@ impl Sweep {
         }));
         let outcome = match outcome {
             Ok(Ok(summary)) => Ok(summary),
-            Ok(Err(error)) => Err(error.to_string()),
+            Ok(Err(error)) => Err(crate::error::chain(&error)),
             Err(panic) => Err(format!(
                 "the run panicked: {}",
                 panic

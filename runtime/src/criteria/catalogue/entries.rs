@@ -126,19 +126,19 @@ fn reads_nothing(_: &Model) -> Result<Vec<String>, RunError> {
 
 /// The model's name of `channel`, which the criteria need.
 fn name_in(model: &Model, channel: ChannelRef) -> Result<String, RunError> {
-    Roles::of(model).channel(channel).map_err(|missing| {
-        RunError::Model(format!(
-            "model `{}` lacks {missing}, which the criteria need",
-            model.name
-        ))
-    })
+    Roles::of(model)
+        .channel(channel)
+        .map_err(|missing| RunError::Lacks {
+            model: model.name.clone(),
+            missing,
+        })
 }
 
 /// The columns [`s_shape`] reads: every lower-neck pivot's rotation and the head pivot's.
 fn reads_s_shape(model: &Model) -> Result<Vec<String>, RunError> {
-    let anatomy = model
-        .anatomy()
-        .ok_or_else(|| RunError::Model(format!("model `{}` has no head body", model.name)))?;
+    let anatomy = model.anatomy().ok_or_else(|| RunError::NoHead {
+        model: model.name.clone(),
+    })?;
     let mut names: Vec<String> = model.pivots[anatomy.lower_neck_pivots.clone()]
         .iter()
         .map(|pivot| format!("phi_{}", pivot.name))

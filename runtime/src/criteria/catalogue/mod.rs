@@ -428,8 +428,8 @@ impl Entry {
         match self.compute {
             Compute::Own(f, _) => f(run),
             Compute::Extreme => {
-                let series = self.series.ok_or_else(|| {
-                    RunError::Model(format!("criterion `{}` has no series", self.key))
+                let series = self.series.ok_or(RunError::NoSeries {
+                    criterion: self.key,
                 })?;
                 let values = series.values(&run.columns(series.channels)?);
                 let crossings: Vec<(usize, f64, f64)> = run
@@ -533,9 +533,9 @@ pub struct Run<'a> {
 impl<'a> Run<'a> {
     /// `simulation` of `model`; an error when the model has no head, which the criteria need.
     pub fn new(model: &'a Model, simulation: &'a Simulation) -> Result<Run<'a>, RunError> {
-        let anatomy = model
-            .anatomy()
-            .ok_or_else(|| RunError::Model(format!("model `{}` has no head body", model.name)))?;
+        let anatomy = model.anatomy().ok_or_else(|| RunError::NoHead {
+            model: model.name.clone(),
+        })?;
         Ok(Run {
             model,
             simulation,
@@ -551,22 +551,22 @@ impl<'a> Run<'a> {
 
     /// The model's name of `channel`.
     pub fn name(&self, channel: ChannelRef) -> Result<String, RunError> {
-        self.roles.channel(channel).map_err(|missing| {
-            RunError::Model(format!(
-                "model `{}` lacks {missing}, which the criteria need",
-                self.model.name
-            ))
-        })
+        self.roles
+            .channel(channel)
+            .map_err(|missing| RunError::Lacks {
+                model: self.model.name.clone(),
+                missing,
+            })
     }
 
     /// The column of the channel called `name`.
     pub fn named(&self, name: &str) -> Result<&'a [f64], RunError> {
-        self.simulation.column(name).ok_or_else(|| {
-            RunError::Model(format!(
-                "model `{}` has no channel `{name}`, which the criteria need",
-                self.model.name
-            ))
-        })
+        self.simulation
+            .column(name)
+            .ok_or_else(|| RunError::NoChannel {
+                model: Some(self.model.name.clone()),
+                channel: name.to_string(),
+            })
     }
 
     /// The column of `channel`.
@@ -615,8 +615,9 @@ pub fn crossings(
             sim.channels
                 .iter()
                 .position(|c| c.name == *n)
-                .ok_or_else(|| {
-                    RunError::Model(format!("no channel `{n}`, which the criteria need"))
+                .ok_or_else(|| RunError::NoChannel {
+                    model: None,
+                    channel: n.clone(),
                 })
         })
         .collect::<Result<Vec<_>, _>>()?;
@@ -643,7 +644,10 @@ pub fn channel_peak(sim: &Simulation, name: &str) -> Result<Peak, RunError> {
         .channels
         .iter()
         .position(|c| c.name == name)
-        .ok_or_else(|| RunError::Model(format!("no channel `{name}`")))?;
+        .ok_or_else(|| RunError::NoChannel {
+            model: None,
+            channel: name.to_string(),
+        })?;
     channel_peak_at(sim, c)
 }
 

@@ -30,7 +30,7 @@ pub enum ReportError {
     Json(#[from] serde_json::Error),
     /// A tornado chart could not be drawn.
     #[error(transparent)]
-    Sensitivity(#[from] crate::error::SensitivityError),
+    Sensitivity(#[from] crate::sensitivity::SensitivityError),
 }
 
 /// The channels plotted in the report: channel, title (`{pivot}` stands for the word of the

@@ -28,7 +28,10 @@ impl<'a> Columns<'a> {
             .iter()
             .position(|c| c.name == name)
             .map(|i| self.columns[i].as_slice())
-            .ok_or_else(|| RunError::Model(format!("no channel `{name}`, which the criteria need")))
+            .ok_or_else(|| RunError::NoChannel {
+                model: None,
+                channel: name.to_string(),
+            })
     }
 
     fn all(&self, names: &[String]) -> Result<Vec<&[f64]>, RunError> {
@@ -100,11 +103,8 @@ fn targets(run: &Run<'_>) -> Result<Vec<Target>, RunError> {
         let Some(sign) = sign(entry.envelope) else {
             continue;
         };
-        let series = entry.series.ok_or_else(|| {
-            RunError::Model(format!(
-                "criterion `{}` has no series to differentiate",
-                entry.key
-            ))
+        let series = entry.series.ok_or(RunError::NoSeries {
+            criterion: entry.key,
         })?;
         let channels = series
             .channels

@@ -25,10 +25,12 @@ use crate::criteria::CATALOGUE;
 use crate::equations::dynamics::{BaseInput, Direction};
 use crate::equations::prepare::Prepared;
 use crate::equations::roles::Roles;
-use crate::error::{RunError, SensitivityError};
+use crate::error::RunError;
+use crate::sensitivity::SensitivityError;
 use crate::simulate::{self, ChannelFilter, Simulation};
 use crate::solve::{self, Sensitivity, SolverOptions};
 use rayon::prelude::*;
+use std::sync::Arc;
 use whiplash_spec::Model;
 
 /// The relative change of a parameter within which a competing local maximum overtaking the
@@ -430,10 +432,10 @@ pub fn local(
     let runs: Vec<SensitivityRun> = parameters
         .par_iter()
         .map_init(
-            || Prepared::new(model.clone(), compiled),
+            || Prepared::new(model.clone(), compiled).map_err(Arc::new),
             |own, parameter| match own {
                 Ok(own) => sensitivity_run(own, options, &simulation, parameter, &kinks),
-                Err(e) => Err(RunError::Model(e.to_string())),
+                Err(e) => Err(RunError::Worker(Arc::clone(e))),
             },
         )
         .collect::<Result<_, RunError>>()?;

@@ -1,6 +1,7 @@
 //! The errors of a run as a user asks for it: the model, its pulse or T1 motion, the settings.
 
-use super::{MeasuredError, RunError, ScenarioError};
+use crate::error::{RunError, ScenarioError};
+use crate::measured::MeasuredError;
 
 /// Why a run as a user asks for it (model, pulse, scenario settings) cannot be set up; the
 /// messages name the command line's flags, and the Python package shows them as they are.
