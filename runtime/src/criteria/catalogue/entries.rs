@@ -98,7 +98,7 @@ fn extension_moment(run: &Run<'_>) -> Result<f64, RunError> {
 
 /// Nkm's classes and maximum at the head pivot, over the samples and the located root
 /// crossings (as [`extreme_at`] takes a peak: a class's maximum is the larger).
-fn nkm(run: &Run<'_>) -> Result<Option<Vec<f64>>, RunError> {
+fn nkm(run: &Run<'_>, _: &[&[f64]]) -> Result<Option<Vec<f64>>, RunError> {
     let (shear, moment) = (
         run.column(UPPER_NECK_SHEAR)?,
         run.column(UPPER_NECK_MOMENT)?,
@@ -165,37 +165,34 @@ pub fn channels_read(model: &Model) -> Result<std::collections::BTreeSet<String>
         if let Window::FromMinimum { channel, .. } = entry.window {
             names.insert(name_in(model, channel)?);
         }
-        if let Compute::Own(_, reads) = entry.compute {
-            names.extend(reads(model)?);
-        }
+        names.extend(entry.compute.reads(model)?);
     }
     Ok(names)
 }
 
 /// The first head restraint contact's start (ms).
-fn contact_start(run: &Run<'_>) -> Result<Option<Vec<f64>>, RunError> {
+fn contact_start(run: &Run<'_>, _: &[&[f64]]) -> Result<Option<Vec<f64>>, RunError> {
     Ok(run.simulation.contact.0.map(|s| vec![s * 1e3]))
 }
 
 /// The first head restraint contact's end (ms).
-fn contact_end(run: &Run<'_>) -> Result<Option<Vec<f64>>, RunError> {
+fn contact_end(run: &Run<'_>, _: &[&[f64]]) -> Result<Option<Vec<f64>>, RunError> {
     Ok(run.simulation.contact.1.map(|e| vec![e * 1e3]))
 }
 
-/// The S-shape, from the sum of the lower-neck pivots' rotations and the head pivot's.
-fn s_shape(run: &Run<'_>) -> Result<Option<Vec<f64>>, RunError> {
+/// The S-shape, from the sum of the lower-neck pivots' rotations and the head pivot's (the
+/// columns [`reads_s_shape`] names, the head pivot's last).
+fn s_shape(run: &Run<'_>, columns: &[&[f64]]) -> Result<Option<Vec<f64>>, RunError> {
     let t = run.t();
-    let model = run.model;
+    let (phi_head, lower_neck_pivots) = columns
+        .split_last()
+        .expect("reads_s_shape names the head pivot's rotation");
     let mut lower_neck = vec![0.0; t.len()];
-    for pivot in &model.pivots[run.anatomy.lower_neck_pivots.clone()] {
-        for (sum, v) in lower_neck
-            .iter_mut()
-            .zip(run.named(&format!("phi_{}", pivot.name))?)
-        {
+    for column in lower_neck_pivots {
+        for (sum, v) in lower_neck.iter_mut().zip(*column) {
             *sum += v;
         }
     }
-    let phi_head = run.column(ChannelRef::Pivot("phi", Role::HeadPivot))?;
     Ok(criteria::s_shape_of_sum(t, &lower_neck, phi_head).map(|s| {
         vec![
             s.start_ms,
@@ -206,33 +203,37 @@ fn s_shape(run: &Run<'_>) -> Result<Option<Vec<f64>>, RunError> {
     }))
 }
 
-/// The ramping of the head CG in the T1 frame.
-fn ramping(run: &Run<'_>) -> Result<Option<Vec<f64>>, RunError> {
-    let r = criteria::ramping(run.t(), run.column(ChannelRef::Head("head_cg_in_t1_y"))?);
+/// The ramping of the head CG in the T1 frame (the column [`reads_ramping`] names).
+fn ramping(run: &Run<'_>, columns: &[&[f64]]) -> Result<Option<Vec<f64>>, RunError> {
+    let r = criteria::ramping(run.t(), columns[0]);
     Ok(Some(vec![r.max_rise_m, r.t_ms]))
 }
+
+/// NICmax, the first entry of the catalogue: the report plots its series and charts its
+/// sensitivities by this entry, not by its key.
+pub const NIC_MAX: Entry = Entry {
+    key: "nic_max",
+    title: "NICmax",
+    place: Place::Criteria,
+    unit: "m^2/s^2",
+    fields: &[],
+    headline: None,
+    description: "NICmax: the largest NIC, 0.2·a_rel + v_rel² of T1 relative to the head CG along x, over its window",
+    window: Window::Nic,
+    series: Some(NIC),
+    envelope: Envelope::Maximum,
+    compute: Compute::Extreme,
+    limits: NIC_LIMITS,
+    studied: true,
+    nullable: false,
+};
 
 const ONE: &str = "1";
 
 /// Every criterion and kinematic measure, in the order of `summary.json`, the sweep table
 /// and `sensitivity.csv`.
 pub const CATALOGUE: &[Entry] = &[
-    Entry {
-        key: "nic_max",
-        title: "NICmax",
-        place: Place::Criteria,
-        unit: "m^2/s^2",
-        fields: &[],
-        headline: None,
-        description: "NICmax: the largest NIC, 0.2·a_rel + v_rel² of T1 relative to the head CG along x, over its window",
-        window: Window::Nic,
-        series: Some(NIC),
-        envelope: Envelope::Maximum,
-        compute: Compute::Extreme,
-        limits: NIC_LIMITS,
-        studied: true,
-        nullable: false,
-    },
+    NIC_MAX,
     Entry {
         key: "nkm",
         title: "Nkm",

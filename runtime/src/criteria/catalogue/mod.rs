@@ -23,7 +23,7 @@ mod entries;
 mod markdown;
 
 use entries::channel_words;
-pub use entries::{CATALOGUE, PEAKS, PeakStatistic, channels_read, entry};
+pub use entries::{CATALOGUE, NIC_MAX, PEAKS, PeakStatistic, channels_read, entry};
 pub use markdown::{MARKDOWN_TABLES, markdown};
 
 /// Where an entry's value sits in `summary.json`.
@@ -283,13 +283,29 @@ pub enum Compute {
     /// The extreme its [`Envelope`] names of its series over its window (NaN when the window
     /// holds no sample).
     Extreme,
-    /// A function of the run: one number per field (one for an entry without fields), or
-    /// `None` when it does not occur (`null`); then the names of the channels whose columns
-    /// it reads beyond its series', in a model ([`channels_read`]).
+    /// A function of the run and of the columns it reads beyond its series', given in the
+    /// order its [`Reads`] names them: one number per field (one for an entry without
+    /// fields), or `None` when it does not occur (`null`). The function is handed those
+    /// columns and reads no other, so the list that names them is the one place that says
+    /// what a run must keep for it ([`channels_read`]).
     Own(
-        fn(&Run<'_>) -> Result<Option<Vec<f64>>, RunError>,
-        fn(&Model) -> Result<Vec<String>, RunError>,
+        fn(&Run<'_>, &[&[f64]]) -> Result<Option<Vec<f64>>, RunError>,
+        Reads,
     ),
+}
+
+/// The channels whose columns an entry's own function reads beyond its series', in a model:
+/// their names, in the order the function is handed them.
+pub type Reads = fn(&Model) -> Result<Vec<String>, RunError>;
+
+impl Compute {
+    /// The columns an own function reads in a run of `model` (none for an extreme).
+    pub fn reads(&self, model: &Model) -> Result<Vec<String>, RunError> {
+        match self {
+            Compute::Extreme => Ok(Vec::new()),
+            Compute::Own(_, reads) => reads(model),
+        }
+    }
 }
 
 /// Which set of limits a threshold belongs to; `summary.json` lists them in this order.
@@ -426,7 +442,14 @@ impl Entry {
     /// occur.
     pub fn measure(&self, run: &Run<'_>) -> Result<Option<Vec<f64>>, RunError> {
         match self.compute {
-            Compute::Own(f, _) => f(run),
+            Compute::Own(f, reads) => {
+                let names = reads(run.model)?;
+                let columns = names
+                    .iter()
+                    .map(|name| run.named(name))
+                    .collect::<Result<Vec<_>, _>>()?;
+                f(run, &columns)
+            }
             Compute::Extreme => {
                 let series = self.series.ok_or(RunError::NoSeries {
                     criterion: self.key,
