@@ -9,7 +9,8 @@ use super::overlay::overlay_svg;
 use crate::base::Staged;
 use crate::biofidelity::Biofidelity;
 use crate::compare::Comparison;
-use crate::criteria::{CATALOGUE, Summary, catalogue};
+use crate::criteria::catalogue::{self, NIC_MAX};
+use crate::criteria::{CATALOGUE, Summary};
 use crate::equations::roles::{ChannelRef, Role, Roles};
 use crate::present::figures::{self, FigureError, LegendCorner, LinePlot, RenderedPlot, Series};
 use crate::sensitivity::local::{self, Local};
@@ -241,10 +242,7 @@ fn values_plot(
 /// NIC's series (m²/s²) at every sample of `sim` of the model of `roles`, as the catalogue
 /// defines NICmax's, from the channels it is made of; `None` when the model lacks one.
 pub fn nic_series(roles: &Roles, sim: &Simulation) -> Option<Vec<f64>> {
-    let series = CATALOGUE
-        .iter()
-        .find(|entry| entry.key == "nic_max")
-        .and_then(|entry| entry.series.as_ref())?;
+    let series = NIC_MAX.series.as_ref()?;
     let names = series
         .channels
         .iter()
@@ -592,7 +590,7 @@ fn script_json(animation: &Animation) -> Result<String, ReportError> {
 /// moment, both peaks), each an SVG in a `<figure>`.
 pub fn tornado_figures(model: &Model, local: &Local) -> Result<Vec<String>, ReportError> {
     let roles = Roles::of(model);
-    let mut names = vec!["nic_max".to_string()];
+    let mut names = vec![NIC_MAX.key.to_string()];
     if let Ok(moment) = roles.channel(ChannelRef::Pivot("moment", Role::HeadPivot)) {
         names.extend([format!("{moment}.min"), format!("{moment}.max")]);
     }
