@@ -2,6 +2,7 @@
 //! script included with the explorer's own, the model's parameters embedded; nothing is
 //! fetched but the server's own API.
 
+use super::api::DOWNLOADS;
 use crate::present::report;
 use serde::Serialize;
 use whiplash_spec::Model;
@@ -68,10 +69,7 @@ pub fn page(model: &Model, source: &str) -> String {
 <button id=\"pin\" type=\"button\">pin</button>\n\
 <button id=\"copy\" type=\"button\">copy command</button>\n\
 <button id=\"sensitivity\" type=\"button\">sensitivities</button>\n</div>\n\
-<div class=\"buttons\">download \
-<button class=\"download\" data-file=\"channels.csv\" type=\"button\">channels.csv</button>\
-<button class=\"download\" data-file=\"summary.json\" type=\"button\">summary.json</button>\
-<button class=\"download\" data-file=\"iso-mme.zip\" type=\"button\">ISO-MME</button></div>\n\
+<div class=\"buttons\">download {downloads}</div>\n\
 <pre id=\"command\"></pre>\n<p id=\"status\" class=\"note\"></p>\n<p id=\"error\" class=\"error\"></p>\n\
 </section>\n<section class=\"animation\">\n<h2>Spine and head</h2>\n\
 <svg id=\"posture\" viewBox=\"0 0 480 480\" role=\"img\" aria-label=\"spine and head posture\"></svg>\n\
@@ -91,8 +89,40 @@ grey where the peak is not differentiable.</p>\n<div class=\"plots\" id=\"tornad
 <details>\n<summary>Scenario as run</summary>\n<div id=\"scenario\"></div>\n</details>\n\
 <script type=\"application/json\" id=\"explorer-data\">{data}</script>\n\
 <script>\n{posture}</script>\n<script>\n{SCRIPT}</script>\n</body>\n</html>\n",
+        downloads = download_buttons(),
         capture = report::ERROR_CAPTURE,
         report_style = report::STYLE,
         posture = report::SCRIPT,
     )
+}
+
+/// A button for each file the API downloads ([`DOWNLOADS`]), named by the file.
+fn download_buttons() -> String {
+    DOWNLOADS
+        .iter()
+        .map(|name| {
+            format!(
+                "<button class=\"download\" data-file=\"{name}\" type=\"button\">{name}</button>"
+            )
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The page offers every download the API makes, each once, and no other.
+    #[test]
+    fn the_page_offers_each_download() {
+        let compiled = crate::equations::registry::find("four-segment").unwrap();
+        let model = crate::equations::compiled_model(compiled).unwrap();
+        let page = page(&model, "four-segment");
+        let offered: Vec<&str> = page
+            .split("class=\"download\" data-file=\"")
+            .skip(1)
+            .map(|rest| &rest[..rest.find('"').unwrap()])
+            .collect();
+        assert_eq!(offered, DOWNLOADS);
+    }
 }
