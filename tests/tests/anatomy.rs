@@ -120,7 +120,7 @@ fn a_three_link_model_reports_but_lacks_the_mid_neck_for_figures_and_findings() 
     let error = findings::validate(&model, &SolverOptions::default()).unwrap_err();
     assert_eq!(
         error.to_string(),
-        "model `chain3` cannot give the findings: the load measure `shear_c5_c6` of the trend \
+        "model `chain3` cannot give the findings: the load measure `mid_neck_shear` of the trend \
          findings (`delta_v`, `awareness`, `head_restraint`, `backset`; Figures 7-11) needs the \
          mid-neck pivot (C5-C6: the pivot next above the lower-neck pivot, below the head \
          pivot), but the head pivot `p2` is directly above the lower-neck pivot `p1`"
@@ -190,8 +190,11 @@ fn a_four_link_model_of_other_names_gives_every_figure_and_finding() {
     let summary = whiplash::criteria::summarize(&prepared.model, &sim).unwrap();
     let loads = findings::Loads::of(&model, &summary).unwrap();
     let (moment, shear) = (summary.channels["moment_p1"], summary.channels["shear_p2"]);
-    assert_eq!(loads.moment_c7_t1, moment.max.abs().max(moment.min.abs()));
-    assert_eq!(loads.shear_c5_c6, shear.max.abs().max(shear.min.abs()));
+    assert_eq!(
+        loads.lower_neck_moment,
+        moment.max.abs().max(moment.min.abs())
+    );
+    assert_eq!(loads.mid_neck_shear, shear.max.abs().max(shear.min.abs()));
     assert_eq!(validation.findings[0].facts[2].name, "max p3 flexion");
 }
 

@@ -535,7 +535,11 @@ fn validate_reports_every_finding_with_the_runs_behind_it() {
         // how each measure is judged, and the verdict from those, are tested on hand-made
         // loads in the findings' unit tests
         let measures: Vec<&str> = trend.measures.iter().map(|m| m.measure).collect();
-        assert_eq!(measures, ["moment_c7_t1", "shear_c5_c6", "nic_max"], "{id}");
+        assert_eq!(
+            measures,
+            ["lower_neck_moment", "mid_neck_shear", "nic_max"],
+            "{id}"
+        );
         // the default scenario is on every trend: its loads are those of the default run
         let at_default = if matches!(*id, "awareness" | "head_restraint") {
             0
@@ -558,9 +562,12 @@ fn validate_reports_every_finding_with_the_runs_behind_it() {
         let summary = whiplash::criteria::summarize(&prepared.model, &sim).unwrap();
         let c7 = summary.channels["moment_c7_t1"];
         let shear = summary.channels["shear_c5_c6"];
-        assert_eq!(point.loads.moment_c7_t1, c7.max.abs().max(c7.min.abs()));
         assert_eq!(
-            point.loads.shear_c5_c6,
+            point.loads.lower_neck_moment,
+            c7.max.abs().max(c7.min.abs())
+        );
+        assert_eq!(
+            point.loads.mid_neck_shear,
             shear.max.abs().max(shear.min.abs())
         );
         assert_eq!(Some(point.loads.nic_max), summary.value("nic_max"));

@@ -79,30 +79,30 @@ impl Verdict {
 /// The load measures of one run that the trend findings compare.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Loads {
-    /// Peak magnitude of the moment at the lower-neck pivot (C7-T1): `max(|max|, |min|)` of
-    /// `moment_c7_t1` (in the default model) over the whole run (N·m).
-    pub moment_c7_t1: f64,
-    /// Peak magnitude of the shear at the mid-neck pivot (C5-C6): `max(|max|, |min|)` of
-    /// `shear_c5_c6` (in the default model) over the whole run (N).
-    pub shear_c5_c6: f64,
+    /// Peak magnitude of the moment at the lower-neck pivot (C7-T1 in the default model):
+    /// `max(|max|, |min|)` of its `moment_<pivot>` channel over the whole run (N·m).
+    pub lower_neck_moment: f64,
+    /// Peak magnitude of the shear at the mid-neck pivot (C5-C6 in the default model):
+    /// `max(|max|, |min|)` of its `shear_<pivot>` channel over the whole run (N).
+    pub mid_neck_shear: f64,
     /// NICmax (m²/s²).
     pub nic_max: f64,
     /// When the lower-neck moment first reaches its peak magnitude (ms).
-    pub moment_c7_t1_t_ms: f64,
+    pub lower_neck_moment_t_ms: f64,
     /// When the mid-neck shear first reaches its peak magnitude (ms).
-    pub shear_c5_c6_t_ms: f64,
+    pub mid_neck_shear_t_ms: f64,
 }
 
-/// The load measures: name (that of [`Loads`], after the default model's channel), unit, and
-/// the channel each is the peak magnitude of (none for NICmax).
+/// The load measures: name (that of [`Loads`], after the role of the pivot it is read at),
+/// unit, and the channel each is the peak magnitude of (none for NICmax).
 const MEASURES: [(&str, &str, Option<ChannelRef>); 3] = [
     (
-        "moment_c7_t1",
+        "lower_neck_moment",
         "N*m",
         Some(ChannelRef::Pivot("moment", Role::LowerNeckPivot)),
     ),
     (
-        "shear_c5_c6",
+        "mid_neck_shear",
         "N",
         Some(ChannelRef::Pivot("shear", Role::MidNeckPivot)),
     ),
@@ -116,8 +116,8 @@ const TREND_FINDINGS: &str =
 /// One load measure that the trend findings compare.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct LoadMeasure {
-    /// Its name, as [`Loads`] and [`MeasureTrend`] call it: after the default model's
-    /// channel (`moment_c7_t1`), whatever the model.
+    /// Its name, as [`Loads`] and [`MeasureTrend`] call it: after the role of its pivot
+    /// (`lower_neck_moment`), whatever the model calls the pivot.
     pub name: &'static str,
     /// Its unit.
     pub unit: &'static str,
@@ -132,8 +132,8 @@ fn lacking(model: &Model, needs: String) -> ValidateError {
     }
 }
 
-/// The channels of the load measures in `model` (`moment_c7_t1`, `shear_c5_c6`), in the
-/// order of [`load_measures`], or which measure needs what.
+/// The channels of the load measures in `model` (`moment_c7_t1` and `shear_c5_c6` in the
+/// default model), in the order of [`load_measures`], or which measure needs what.
 fn load_channels(model: &Model) -> Result<[String; 2], ValidateError> {
     let roles = Roles::of(model);
     let channel = |(name, _, channel): (&str, &str, Option<ChannelRef>)| {
@@ -186,28 +186,28 @@ impl Loads {
                 })
         };
         let [moment, shear] = load_channels(model)?;
-        let (moment_c7_t1, moment_c7_t1_t_ms) = peak(&moment)?;
-        let (shear_c5_c6, shear_c5_c6_t_ms) = peak(&shear)?;
+        let (lower_neck_moment, lower_neck_moment_t_ms) = peak(&moment)?;
+        let (mid_neck_shear, mid_neck_shear_t_ms) = peak(&shear)?;
         Ok(Loads {
-            moment_c7_t1,
-            shear_c5_c6,
+            lower_neck_moment,
+            mid_neck_shear,
             nic_max: summary.value("nic_max").unwrap_or(f64::NAN),
-            moment_c7_t1_t_ms,
-            shear_c5_c6_t_ms,
+            lower_neck_moment_t_ms,
+            mid_neck_shear_t_ms,
         })
     }
 
     /// The measures in the order of [`load_measures`].
     pub fn values(&self) -> [f64; 3] {
-        [self.moment_c7_t1, self.shear_c5_c6, self.nic_max]
+        [self.lower_neck_moment, self.mid_neck_shear, self.nic_max]
     }
 
     /// When each measure peaks (ms), in the order of [`load_measures`]; `None` for NICmax,
     /// whose time the summary does not keep.
     pub fn times_ms(&self) -> [Option<f64>; 3] {
         [
-            Some(self.moment_c7_t1_t_ms),
-            Some(self.shear_c5_c6_t_ms),
+            Some(self.lower_neck_moment_t_ms),
+            Some(self.mid_neck_shear_t_ms),
             None,
         ]
     }
@@ -708,13 +708,13 @@ mod tests {
         }
     }
 
-    fn loads(moment_c7_t1: f64, shear_c5_c6: f64, nic_max: f64) -> Loads {
+    fn loads(lower_neck_moment: f64, mid_neck_shear: f64, nic_max: f64) -> Loads {
         Loads {
-            moment_c7_t1,
-            shear_c5_c6,
+            lower_neck_moment,
+            mid_neck_shear,
             nic_max,
-            moment_c7_t1_t_ms: 100.0,
-            shear_c5_c6_t_ms: 110.0,
+            lower_neck_moment_t_ms: 100.0,
+            mid_neck_shear_t_ms: 110.0,
         }
     }
 
@@ -760,15 +760,15 @@ mod tests {
         assert_eq!(
             judged,
             [
-                ("moment_c7_t1", Monotonic),
-                ("shear_c5_c6", NetOnly),
+                ("lower_neck_moment", Monotonic),
+                ("mid_neck_shear", NetOnly),
                 ("nic_max", Against)
             ]
         );
         assert_eq!(finding.verdict, Verdict::Partly);
         assert_eq!(
             finding.note,
-            "moment_c7_t1 monotonic, shear_c5_c6 net only, nic_max against"
+            "lower_neck_moment monotonic, mid_neck_shear net only, nic_max against"
         );
         let labels: Vec<&str> = trend.points.iter().map(|p| p.label.as_str()).collect();
         assert_eq!(labels, ["2cm", "4cm", "8cm"]);
@@ -801,7 +801,7 @@ mod tests {
         assert_eq!(finding.verdict, Verdict::Yes);
         assert_eq!(
             finding.note,
-            "moment_c7_t1 monotonic, shear_c5_c6 monotonic, nic_max monotonic"
+            "lower_neck_moment monotonic, mid_neck_shear monotonic, nic_max monotonic"
         );
     }
 }
