@@ -6,11 +6,11 @@
 //! Chromium is driven without extra crates: with `#test` in the URL the page's own script
 //! moves the slider, presses play and writes what it saw into `<pre id="test-result">`,
 //! which `--dump-dom` prints. Without Chromium the browser test fails when `CI` is set
-//! and is skipped with a note otherwise.
+//! and otherwise passes with a `SKIPPED` line in the test run's output.
 
 mod browser;
 
-use browser::{between, chromium, headless, screenshot, unescape};
+use browser::{between, chromium_for, headless, screenshot, unescape};
 use std::path::{Path, PathBuf};
 use whiplash::criteria::Summary;
 use whiplash::equations::Prepared;
@@ -156,12 +156,7 @@ fn report_is_self_contained_and_shows_the_thresholds() {
 
 #[test]
 fn report_runs_in_chromium() {
-    let Some(chromium) = chromium() else {
-        let message = "chromium is not installed (apt-get install -y chromium): the report's browser test cannot run";
-        if std::env::var_os("CI").is_some() {
-            panic!("{message}");
-        }
-        eprintln!("note: skipping: {message}");
+    let Some(chromium) = chromium_for("report_runs_in_chromium") else {
         return;
     };
     let Run { model, html, .. } = run();
@@ -261,4 +256,27 @@ fn report_runs_in_chromium() {
     );
     assert!(spine > 100, "the spine is not drawn ({spine} pixels)");
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A browser test without Chromium says so where a passing test's `eprintln!` would not be
+/// seen: the test itself is run as `cargo test` runs it, Chromium hidden, and its output holds
+/// the `SKIPPED` line.
+#[test]
+fn a_browser_test_without_chromium_says_it_was_skipped() {
+    let output = std::process::Command::new(std::env::current_exe().unwrap())
+        .args(["report_runs_in_chromium", "--exact", "--test-threads=1"])
+        .env("WHIPLASH_CHROMIUM", "")
+        .env_remove("CI")
+        .output()
+        .unwrap();
+    let (stdout, stderr) = (
+        String::from_utf8_lossy(&output.stdout),
+        String::from_utf8_lossy(&output.stderr),
+    );
+    assert!(output.status.success(), "{stdout}{stderr}");
+    assert!(stdout.contains("1 passed"), "{stdout}");
+    assert!(
+        stderr.contains("SKIPPED report_runs_in_chromium: chromium is not installed"),
+        "the skip is not shown:\n{stderr}"
+    );
 }

@@ -3,8 +3,8 @@
 //! posture and a criterion beside its threshold change to the numbers of the last position,
 //! the requests coalesced (one in flight, the latest position sent next); a pinned run is
 //! drawn under the next, a parameter added from the list is run and named in the command
-//! line, the tornado charts come on demand; its screenshot is drawn. Without Chromium the test fails when `CI` is set and is skipped with a note
-//! otherwise.
+//! line, the tornado charts come on demand; its screenshot is drawn. Without Chromium the test fails when `CI` is set and
+//! otherwise passes with a `SKIPPED` line in the test run's output.
 //!
 //! With `WHIPLASH_SERVE_SCREENSHOT=FILE` a screenshot of the page after its own test (a run
 //! pinned under the current one, a parameter set, the sensitivities drawn) is written to FILE
@@ -12,7 +12,7 @@
 
 mod browser;
 
-use browser::{between, chromium, headless, screenshot, unescape};
+use browser::{between, chromium_for, headless, screenshot, unescape};
 use serde_json::Value as Json;
 use whiplash::command::simulate::{SimulateRequest, simulate};
 use whiplash::command::{self, CommandError};
@@ -24,12 +24,7 @@ fn run(body: &str) -> Result<whiplash::command::simulate::SimulateOutcome, Comma
 
 #[test]
 fn the_explorer_follows_its_slider_in_chromium() {
-    let Some(chromium) = chromium() else {
-        let message = "chromium is not installed (apt-get install -y chromium): the explorer's browser test cannot run";
-        if std::env::var_os("CI").is_some() {
-            panic!("{message}");
-        }
-        eprintln!("note: skipping: {message}");
+    let Some(chromium) = chromium_for("the_explorer_follows_its_slider_in_chromium") else {
         return;
     };
     let server = Server::bind("127.0.0.1", 0, None).unwrap();

@@ -9,15 +9,35 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-/// The Chromium binary, if installed.
+/// The Chromium binary, if installed: `WHIPLASH_CHROMIUM` names it (empty, none), else the
+/// usual places.
 pub fn chromium() -> Option<PathBuf> {
     if let Some(path) = std::env::var_os("WHIPLASH_CHROMIUM") {
-        return Some(PathBuf::from(path));
+        return (!path.is_empty()).then(|| PathBuf::from(path));
     }
     ["/usr/bin/chromium", "/usr/bin/chromium-browser"]
         .into_iter()
         .map(PathBuf::from)
         .find(|p| p.exists())
+}
+
+/// The Chromium binary for the browser test `test`. Without one the test fails when `CI` is
+/// set; otherwise it passes untested, and says so in the test run's own output: the line
+/// `SKIPPED <test>: …` goes to the process's stderr itself, which the test harness does not
+/// capture (it holds back only what `print!` and `eprint!` write), so `cargo test` shows it
+/// beside the passing test.
+pub fn chromium_for(test: &str) -> Option<PathBuf> {
+    let found = chromium();
+    if found.is_none() {
+        let message =
+            "chromium is not installed (apt-get install -y chromium, or WHIPLASH_CHROMIUM=PATH)";
+        if std::env::var_os("CI").is_some() {
+            panic!("{test} cannot run: {message}");
+        }
+        use std::io::Write;
+        let _ = writeln!(std::io::stderr(), "SKIPPED {test}: {message}");
+    }
+    found
 }
 
 /// Run headless Chromium on `url` with `extra` arguments, in a fresh profile: its stdout,
