@@ -461,6 +461,23 @@ fn architecture_states_the_layer_order() {
     );
 }
 
+/// `lib.rs`'s map of the modules names each of them, in the layers' order.
+#[test]
+fn lib_rs_maps_the_modules_in_the_layer_order() {
+    let text = std::fs::read_to_string(runtime_src().join("lib.rs")).unwrap();
+    let docs: String = text
+        .lines()
+        .filter_map(|line| line.strip_prefix("//!"))
+        .collect::<Vec<_>>()
+        .join(" ");
+    let named: Vec<&str> = docs
+        .split("[`")
+        .skip(1)
+        .filter_map(|rest| rest.split_once("`]").map(|(name, _)| name))
+        .collect();
+    assert_eq!(named, LAYERS, "lib.rs's module docs and LAYERS differ");
+}
+
 #[test]
 fn generated_models_use_only_the_equations() {
     let module = strings(&["equations", "registry", "generated", "model"]);
