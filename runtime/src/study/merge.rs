@@ -217,7 +217,7 @@ fn check_same_sweep(
         Some((what, _)) => Err(MergeError::NotSameSweep {
             dir: dir.to_path_buf(),
             first: first_dir.to_path_buf(),
-            what: *what,
+            what,
         }
         .into()),
         None => Ok(()),

@@ -288,11 +288,11 @@ pub enum Compute {
     /// fields), or `None` when it does not occur (`null`). The function is handed those
     /// columns and reads no other, so the list that names them is the one place that says
     /// what a run must keep for it ([`channels_read`]).
-    Own(
-        fn(&Run<'_>, &[&[f64]]) -> Result<Option<Vec<f64>>, RunError>,
-        Reads,
-    ),
+    Own(Measure, Reads),
 }
+
+/// An entry's own function: its numbers in a run, given the columns its [`Reads`] names.
+pub type Measure = fn(&Run<'_>, &[&[f64]]) -> Result<Option<Vec<f64>>, RunError>;
 
 /// The channels whose columns an entry's own function reads beyond its series', in a model:
 /// their names, in the order the function is handed them.
