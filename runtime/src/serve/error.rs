@@ -13,6 +13,14 @@ pub enum ServeError {
         /// Why not, as the system says.
         message: String,
     },
+    /// A data directory (`--data`) cannot be used.
+    #[error("--data {}", dir.display())]
+    Data {
+        /// The directory as given.
+        dir: std::path::PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
     /// The model the server runs is unknown or invalid.
     #[error(transparent)]
     Model(#[from] CommandError),
