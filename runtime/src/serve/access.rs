@@ -11,7 +11,7 @@ use super::ServeError;
 use super::api::Answer;
 use crate::command::CommandError;
 use crate::equations::registry;
-use crate::error::RequestError;
+use crate::request::RequestError;
 use crate::request::{T1Spelling, pulse_file};
 use std::path::{Path, PathBuf};
 use whiplash_spec::SpecError;

@@ -1,8 +1,8 @@
 //! Merging the shards of one sweep into one table, in run order.
 
 use super::{
-    CSV_FILE, FINGERPRINT_POINTS, Fnv1a64, Format, Grid, JSON_FILE, MAX_RUNS, Shard, SweepError,
-    SweepFile, io_error, sweep_json,
+    CSV_FILE, FINGERPRINT_POINTS, Fnv1a64, Format, Grid, JSON_FILE, MAX_RUNS, MergeError, Shard,
+    SweepError, SweepFile, io_error, sweep_json,
 };
 use crate::base::Staged;
 use crate::base::format::number;
@@ -30,10 +30,10 @@ pub fn read_sweep_file(dir: &Path) -> Result<SweepFile, SweepError> {
     let path = dir.join(JSON_FILE);
     let text = std::fs::read_to_string(&path).map_err(|source| {
         if source.kind() == std::io::ErrorKind::NotFound {
-            SweepError::Merge(format!(
-                "{} has no {JSON_FILE}: is it a sweep directory?",
-                dir.display()
-            ))
+            MergeError::NotASweep {
+                dir: dir.to_path_buf(),
+            }
+            .into()
         } else {
             SweepError::Io {
                 path: path.clone(),
@@ -44,7 +44,7 @@ pub fn read_sweep_file(dir: &Path) -> Result<SweepFile, SweepError> {
     let mut deserializer = serde_json::Deserializer::from_str(&text);
     let file: SweepFile = serde_path_to_error::deserialize(&mut deserializer).map_err(|error| {
         let field = error.path().to_string();
-        SweepError::SweepFile {
+        MergeError::SweepFile {
             path: path.clone(),
             field: if field == "." { String::new() } else { field },
             source: error.into_inner(),
@@ -57,8 +57,8 @@ pub fn read_sweep_file(dir: &Path) -> Result<SweepFile, SweepError> {
 /// The fields of `file` (read from `path`) that must agree with each other: the runs with
 /// the axes, the shard's K and N, and the counts of its table. A hand-edited file is refused
 /// here, naming the field, rather than merged wrong.
-fn check_sweep_file(path: &Path, file: &SweepFile) -> Result<(), SweepError> {
-    let wrong = |field: &'static str, reason: String| SweepError::ShardFile {
+fn check_sweep_file(path: &Path, file: &SweepFile) -> Result<(), MergeError> {
+    let wrong = |field: &'static str, reason: String| MergeError::ShardFile {
         path: path.to_path_buf(),
         field,
         reason,
@@ -175,10 +175,7 @@ impl<'a> ShardRows<'a> {
         let mut reader = csv::Reader::from_reader(file);
         let found = reader.headers().map_err(|e| csv_error(&path, e))?;
         if !found.iter().eq(header.iter().map(String::as_str)) {
-            return Err(SweepError::Merge(format!(
-                "{}: the header does not match {JSON_FILE}",
-                path.display()
-            )));
+            return Err(MergeError::Header { path }.into());
         }
         let mut rows = ShardRows {
             path,
@@ -198,11 +195,12 @@ impl<'a> ShardRows<'a> {
         let Some(record) = self.records.next() else {
             self.head = None;
             if self.rows != self.table_runs {
-                return Err(SweepError::RowCount {
+                return Err(MergeError::RowCount {
                     path: self.path.clone(),
                     rows: self.rows,
                     table_runs: self.table_runs,
-                });
+                }
+                .into());
             }
             return Ok(());
         };
@@ -213,26 +211,27 @@ impl<'a> ShardRows<'a> {
             .get(0)
             .and_then(|f| f.parse::<usize>().ok())
             .filter(|&i| i < runs)
-            .ok_or_else(|| {
-                SweepError::Merge(format!(
-                    "{}:{line}: not a run of this grid (0 to {})",
-                    self.path.display(),
-                    runs.saturating_sub(1)
-                ))
+            .ok_or_else(|| MergeError::NotARun {
+                path: self.path.clone(),
+                line,
+                runs,
             })?;
         if self.last.is_some_and(|last| index <= last) {
-            return Err(SweepError::Merge(format!(
-                "{}:{line}: run {index} is out of order (the rows of a shard ascend)",
-                self.path.display()
-            )));
+            return Err(MergeError::OutOfOrder {
+                path: self.path.clone(),
+                line,
+                run: index,
+            }
+            .into());
         }
         if !self.shard.contains(index) {
-            return Err(SweepError::ForeignRun {
+            return Err(MergeError::ForeignRun {
                 path: self.path.clone(),
                 line,
                 run: index,
                 shard: self.shard.to_string(),
-            });
+            }
+            .into());
         }
         if let Some(grid) = self.grid {
             let point = grid.point(index);
@@ -240,14 +239,15 @@ impl<'a> ShardRows<'a> {
                 let expected = number(value);
                 let found = record.get(a + 1).unwrap_or_default();
                 if found != expected {
-                    return Err(SweepError::AxisValue {
+                    return Err(MergeError::AxisValue {
                         path: self.path.clone(),
                         line,
                         run: index,
                         axis: axis.name.clone(),
                         found: found.to_string(),
                         expected,
-                    });
+                    }
+                    .into());
                 }
             }
         }
@@ -257,8 +257,12 @@ impl<'a> ShardRows<'a> {
     }
 }
 
-fn csv_error(path: &Path, error: csv::Error) -> SweepError {
-    SweepError::Merge(format!("{}: {error}", path.display()))
+fn csv_error(path: &Path, source: csv::Error) -> SweepError {
+    MergeError::Csv {
+        path: path.to_path_buf(),
+        source,
+    }
+    .into()
 }
 
 /// Merge the shard directories `shards` into `out`: check that they share one grid
@@ -266,7 +270,7 @@ fn csv_error(path: &Path, error: csv::Error) -> SweepError {
 /// `out/sweep.json`. Nothing is written under those names when a check fails.
 pub fn merge(shards: &[PathBuf], out: &Path) -> Result<MergeReport, SweepError> {
     let Some(first_dir) = shards.first() else {
-        return Err(SweepError::Merge("no shard directories to merge".into()));
+        return Err(MergeError::NoShards.into());
     };
     refuse_out_among(shards, out)?;
     let files = shards
@@ -342,10 +346,11 @@ fn refuse_out_among(shards: &[PathBuf], out: &Path) -> Result<(), SweepError> {
     };
     for shard in shards {
         if std::fs::canonicalize(shard).is_ok_and(|s| s == out_canonical) {
-            return Err(SweepError::OutIsShard {
+            return Err(MergeError::OutIsShard {
                 out: out.to_path_buf(),
                 shard: shard.clone(),
-            });
+            }
+            .into());
         }
     }
     Ok(())
@@ -385,11 +390,11 @@ impl<'a> DesignCheck<'a> {
         }
     }
 
-    fn finish(self) -> Result<(), SweepError> {
+    fn finish(self) -> Result<(), MergeError> {
         if !self.unreadable && self.hash.text() == self.fingerprint {
             Ok(())
         } else {
-            Err(SweepError::DesignValues {
+            Err(MergeError::DesignValues {
                 points: self.points,
                 fingerprint: self.fingerprint.to_string(),
             })
@@ -405,10 +410,10 @@ fn check_same_sweep(
     file: &SweepFile,
 ) -> Result<(), SweepError> {
     if file.format != Format::Csv {
-        return Err(SweepError::Merge(format!(
-            "{} holds a parquet table: merge reads csv shards only (run the shards with --format csv)",
-            dir.display()
-        )));
+        return Err(MergeError::Parquet {
+            dir: dir.to_path_buf(),
+        }
+        .into());
     }
     let (a, b) = (&first.definition, &file.definition);
     let differs = [
@@ -422,11 +427,12 @@ fn check_same_sweep(
         ("designs", a.design != b.design),
     ];
     match differs.iter().find(|(_, d)| *d) {
-        Some((what, _)) => Err(SweepError::Merge(format!(
-            "{} is not a shard of the same sweep as {}: the {what} differ",
-            dir.display(),
-            first_dir.display()
-        ))),
+        Some((what, _)) => Err(MergeError::NotSameSweep {
+            dir: dir.to_path_buf(),
+            first: first_dir.to_path_buf(),
+            what,
+        }
+        .into()),
         None => Ok(()),
     }
 }
@@ -486,10 +492,7 @@ fn check_shards_cover(
     if problems.is_empty() {
         Ok(())
     } else {
-        Err(SweepError::Merge(format!(
-            "the shards do not cover the grid once: {}",
-            problems.join("; ")
-        )))
+        Err(MergeError::Cover { problems }.into())
     }
 }
 
@@ -534,10 +537,11 @@ fn merge_rows<W: std::io::Write>(
             Some("ok") => ok += 1,
             Some("error") => errors += 1,
             _ => {
-                return Err(SweepError::Merge(format!(
-                    "{}: run {index} has no status",
-                    readers[r].path.display()
-                )));
+                return Err(MergeError::NoStatus {
+                    path: readers[r].path.clone(),
+                    run: index,
+                }
+                .into());
             }
         }
         writer
@@ -564,9 +568,6 @@ fn merge_rows<W: std::io::Write>(
     if problems.is_empty() {
         Ok((ok, errors))
     } else {
-        Err(SweepError::Merge(format!(
-            "the shards do not cover the grid once: {}",
-            problems.join("; ")
-        )))
+        Err(MergeError::Cover { problems }.into())
     }
 }

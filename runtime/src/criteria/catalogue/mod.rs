@@ -23,7 +23,7 @@ mod entries;
 mod markdown;
 
 use entries::channel_words;
-pub use entries::{CATALOGUE, PEAKS, PeakStatistic, channels_read, entry};
+pub use entries::{CATALOGUE, NIC_MAX, PEAKS, PeakStatistic, channels_read, entry};
 pub use markdown::{MARKDOWN_TABLES, markdown};
 
 /// Where an entry's value sits in `summary.json`.
@@ -283,13 +283,29 @@ pub enum Compute {
     /// The extreme its [`Envelope`] names of its series over its window (NaN when the window
     /// holds no sample).
     Extreme,
-    /// A function of the run: one number per field (one for an entry without fields), or
-    /// `None` when it does not occur (`null`); then the names of the channels whose columns
-    /// it reads beyond its series', in a model ([`channels_read`]).
-    Own(
-        fn(&Run<'_>) -> Result<Option<Vec<f64>>, RunError>,
-        fn(&Model) -> Result<Vec<String>, RunError>,
-    ),
+    /// A function of the run and of the columns it reads beyond its series', given in the
+    /// order its [`Reads`] names them: one number per field (one for an entry without
+    /// fields), or `None` when it does not occur (`null`). The function is handed those
+    /// columns and reads no other, so the list that names them is the one place that says
+    /// what a run must keep for it ([`channels_read`]).
+    Own(Measure, Reads),
+}
+
+/// An entry's own function: its numbers in a run, given the columns its [`Reads`] names.
+pub type Measure = fn(&Run<'_>, &[&[f64]]) -> Result<Option<Vec<f64>>, RunError>;
+
+/// The channels whose columns an entry's own function reads beyond its series', in a model:
+/// their names, in the order the function is handed them.
+pub type Reads = fn(&Model) -> Result<Vec<String>, RunError>;
+
+impl Compute {
+    /// The columns an own function reads in a run of `model` (none for an extreme).
+    pub fn reads(&self, model: &Model) -> Result<Vec<String>, RunError> {
+        match self {
+            Compute::Extreme => Ok(Vec::new()),
+            Compute::Own(_, reads) => reads(model),
+        }
+    }
 }
 
 /// Which set of limits a threshold belongs to; `summary.json` lists them in this order.
@@ -426,10 +442,17 @@ impl Entry {
     /// occur.
     pub fn measure(&self, run: &Run<'_>) -> Result<Option<Vec<f64>>, RunError> {
         match self.compute {
-            Compute::Own(f, _) => f(run),
+            Compute::Own(f, reads) => {
+                let names = reads(run.model)?;
+                let columns = names
+                    .iter()
+                    .map(|name| run.named(name))
+                    .collect::<Result<Vec<_>, _>>()?;
+                f(run, &columns)
+            }
             Compute::Extreme => {
-                let series = self.series.ok_or_else(|| {
-                    RunError::Model(format!("criterion `{}` has no series", self.key))
+                let series = self.series.ok_or(RunError::NoSeries {
+                    criterion: self.key,
                 })?;
                 let values = series.values(&run.columns(series.channels)?);
                 let crossings: Vec<(usize, f64, f64)> = run
@@ -533,9 +556,9 @@ pub struct Run<'a> {
 impl<'a> Run<'a> {
     /// `simulation` of `model`; an error when the model has no head, which the criteria need.
     pub fn new(model: &'a Model, simulation: &'a Simulation) -> Result<Run<'a>, RunError> {
-        let anatomy = model
-            .anatomy()
-            .ok_or_else(|| RunError::Model(format!("model `{}` has no head body", model.name)))?;
+        let anatomy = model.anatomy().ok_or_else(|| RunError::NoHead {
+            model: model.name.clone(),
+        })?;
         Ok(Run {
             model,
             simulation,
@@ -551,22 +574,22 @@ impl<'a> Run<'a> {
 
     /// The model's name of `channel`.
     pub fn name(&self, channel: ChannelRef) -> Result<String, RunError> {
-        self.roles.channel(channel).map_err(|missing| {
-            RunError::Model(format!(
-                "model `{}` lacks {missing}, which the criteria need",
-                self.model.name
-            ))
-        })
+        self.roles
+            .channel(channel)
+            .map_err(|missing| RunError::Lacks {
+                model: self.model.name.clone(),
+                missing,
+            })
     }
 
     /// The column of the channel called `name`.
     pub fn named(&self, name: &str) -> Result<&'a [f64], RunError> {
-        self.simulation.column(name).ok_or_else(|| {
-            RunError::Model(format!(
-                "model `{}` has no channel `{name}`, which the criteria need",
-                self.model.name
-            ))
-        })
+        self.simulation
+            .column(name)
+            .ok_or_else(|| RunError::NoChannel {
+                model: Some(self.model.name.clone()),
+                channel: name.to_string(),
+            })
     }
 
     /// The column of `channel`.
@@ -615,8 +638,9 @@ pub fn crossings(
             sim.channels
                 .iter()
                 .position(|c| c.name == *n)
-                .ok_or_else(|| {
-                    RunError::Model(format!("no channel `{n}`, which the criteria need"))
+                .ok_or_else(|| RunError::NoChannel {
+                    model: None,
+                    channel: n.clone(),
                 })
         })
         .collect::<Result<Vec<_>, _>>()?;
@@ -643,7 +667,10 @@ pub fn channel_peak(sim: &Simulation, name: &str) -> Result<Peak, RunError> {
         .channels
         .iter()
         .position(|c| c.name == name)
-        .ok_or_else(|| RunError::Model(format!("no channel `{name}`")))?;
+        .ok_or_else(|| RunError::NoChannel {
+            model: None,
+            channel: name.to_string(),
+        })?;
     channel_peak_at(sim, c)
 }
 
