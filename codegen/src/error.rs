@@ -1,7 +1,7 @@
 //! Errors of symbolic compilation and code emission.
 
 /// An error raised while compiling an expression graph into a tape or into Rust source.
-#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[derive(Debug, thiserror::Error)]
 pub enum CodegenError {
     /// A variable is needed to compute an output but was not listed among the inputs.
     #[error("variable `{name}` is reachable but not an input of the tape")]
@@ -24,10 +24,17 @@ pub enum CodegenError {
     /// Emitted tokens are not a valid Rust file.
     #[error("generated code does not parse: {0}")]
     Syntax(String),
-    /// A model file or the output directory could not be read or written.
-    #[error("i/o error: {0}")]
-    Io(String),
-    /// A model file is not a valid model.
-    #[error("invalid model: {0}")]
-    Spec(String),
+    /// The models folder could not be listed, or a generated file could not be written.
+    #[error("cannot {action} {}", path.display())]
+    Io {
+        /// What was being done: `list`, `write`.
+        action: &'static str,
+        /// The folder or file.
+        path: std::path::PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// A model file is not a valid model (the cause names the file, line and field).
+    #[error("invalid model")]
+    Spec(#[from] whiplash_spec::SpecError),
 }

@@ -1,15 +1,20 @@
 //! Symbolic equations of motion for whiplash models and their Rust emission.
 
+mod channel_kind;
+pub mod counts;
 pub mod derive;
 pub mod emit;
 pub mod error;
 pub mod expr;
+pub mod fingerprint;
 pub mod generate;
 pub mod hoist;
 mod readable;
 pub mod tape;
 
+pub use counts::equations;
 pub use derive::{ChannelKind, Equations, derive, derive_driven};
+pub use fingerprint::fingerprint;
 pub use generate::{GeneratedModel, generate, module_name};
 
 use std::collections::BTreeSet;
@@ -36,7 +41,11 @@ pub fn compile_with(
     out_dir: &Path,
 ) -> Result<Vec<PathBuf>, error::CodegenError> {
     let mut files: Vec<PathBuf> = std::fs::read_dir(models_dir)
-        .map_err(|e| error::CodegenError::Io(format!("{}: {e}", models_dir.display())))?
+        .map_err(|source| error::CodegenError::Io {
+            action: "list",
+            path: models_dir.to_path_buf(),
+            source,
+        })?
         .filter_map(|entry| entry.ok().map(|e| e.path()))
         .filter(|p| p.extension().is_some_and(|e| e == "yaml"))
         .collect();
@@ -56,16 +65,15 @@ pub fn compile_with(
         })
         .chain(extra.iter().map(|file| (file, file.display().to_string())));
     for (file, shown) in sources {
-        let model =
-            whiplash_spec::load(file).map_err(|e| error::CodegenError::Spec(e.to_string()))?;
+        let model = whiplash_spec::load(file)?;
         let generated = generate(&model, &shown)?;
         let module = &generated.module;
         coordinates.insert(generated.n);
         coordinates.extend(generated.driven_n);
+        let compiled =
+            |module: &str| format!("crate::equations::compiled::boxed::<{module}::Equations>");
         let driven = match generated.driven_n {
-            Some(_) => format!(
-                "Some(|values| {module}::t1::Compiled::boxed(values.try_into().expect(\"one value per parameter\")))"
-            ),
+            Some(_) => format!("Some({})", compiled(&format!("{module}::t1"))),
             None => "None".to_string(),
         };
         write_if_changed(&out_dir.join(format!("{module}.rs")), &generated.source)?;
@@ -78,9 +86,9 @@ pub fn compile_with(
             name = generated.name,
         ));
         entries.push_str(&format!(
-            "    crate::equations::registry::CompiledModel {{\n        name: {module}::NAME,\n        yaml: include_str!({yaml:?}),\n        source: include_str!(concat!(env!(\"OUT_DIR\"), \"/{module}.rs\")),\n        equations: include_str!(concat!(env!(\"OUT_DIR\"), \"/{module}.eom.txt\")),\n        parameters: &{module}::PARAMETER_PATHS,\n        channels: {module}::channel_infos,
-        build: |values| {module}::Compiled::boxed(values.try_into().expect(\"one value per parameter\")),\n        driven: {driven},\n    }},\n",
+            "    crate::equations::registry::CompiledModel {{\n        name: {module}::NAME,\n        yaml: include_str!({yaml:?}),\n        source: include_str!(concat!(env!(\"OUT_DIR\"), \"/{module}.rs\")),\n        equations: include_str!(concat!(env!(\"OUT_DIR\"), \"/{module}.eom.txt\")),\n        fingerprint: {module}::FINGERPRINT,\n        parameters: &{module}::PARAMETER_PATHS,\n        channels: crate::equations::compiled::channel_infos::<{module}::Equations>,\n        build: {build},\n        driven: {driven},\n    }},\n",
             yaml = file.display().to_string(),
+            build = compiled(module),
         ));
     }
     registry.push_str(&format!(
@@ -114,13 +122,47 @@ fn write_if_changed(path: &Path, contents: &str) -> Result<(), error::CodegenErr
     if std::fs::read_to_string(path).is_ok_and(|old| old == contents) {
         return Ok(());
     }
-    std::fs::write(path, contents)
-        .map_err(|e| error::CodegenError::Io(format!("{}: {e}", path.display())))
+    std::fs::write(path, contents).map_err(|source| error::CodegenError::Io {
+        action: "write",
+        path: path.to_path_buf(),
+        source,
+    })
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::error::Error as _;
+
+    #[test]
+    fn errors_keep_their_source() {
+        let out = std::env::temp_dir().join(format!("whiplash-errors-{}", std::process::id()));
+        let missing = out.join("no-such-folder");
+        std::fs::create_dir_all(&out).unwrap();
+        let err = compile(&missing, &out).unwrap_err();
+        let io = err
+            .source()
+            .and_then(|s| s.downcast_ref::<std::io::Error>());
+        assert_eq!(
+            io.map(|e| e.kind()),
+            Some(std::io::ErrorKind::NotFound),
+            "{err}"
+        );
+        assert!(err.to_string().contains("no-such-folder"), "{err}");
+        // a model that does not check: the diagnostics are the source, naming the file
+        let models = out.join("models");
+        std::fs::create_dir_all(&models).unwrap();
+        std::fs::write(models.join("bad.yaml"), "links: 3\n").unwrap();
+        let err = compile(&models, &out).unwrap_err();
+        let spec = err
+            .source()
+            .and_then(|s| s.downcast_ref::<whiplash_spec::SpecError>());
+        std::fs::remove_dir_all(&out).unwrap();
+        assert!(
+            spec.is_some_and(|s| s.to_string().contains("bad.yaml")),
+            "{err}"
+        );
+    }
 
     #[test]
     fn extra_model_files_join_the_registry_after_the_folders() {

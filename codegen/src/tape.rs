@@ -281,19 +281,19 @@ mod tests {
         let y = g.var("y");
         let e = g.mul(x, y);
         let err = Tape::new(&g, &[x], &[e]).unwrap_err();
-        assert_eq!(err, CodegenError::UnboundVariable { name: "y".into() });
+        assert!(matches!(&err, CodegenError::UnboundVariable { name } if name == "y"));
         assert_eq!(
             err.to_string(),
             "variable `y` is reachable but not an input of the tape"
         );
-        assert_eq!(
+        assert!(matches!(
             Tape::new(&g, &[x, e], &[e]).unwrap_err(),
             CodegenError::NotAVariable { position: 1 }
-        );
-        assert_eq!(
+        ));
+        assert!(matches!(
             Tape::new(&g, &[x, y, x], &[e]).unwrap_err(),
-            CodegenError::DuplicateInput { name: "x".into() }
-        );
+            CodegenError::DuplicateInput { name } if name == "x"
+        ));
     }
 
     #[test]

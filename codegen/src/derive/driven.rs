@@ -13,7 +13,7 @@
 //! that make the prescribed links move as given (Newton–Euler of those links): from the
 //! pivot below T1 down, `τ_j = τ_{j+1} + M[j]·θ̈ − (f_j − τ_j + τ_{j+1})`.
 
-use super::{Builder, Equations, Seeds, Tangents, V2};
+use super::{Builder, Equations, Seeds, Tangents};
 use crate::expr::Id;
 use whiplash_spec::model::Model;
 
@@ -86,35 +86,7 @@ pub fn derive_driven(model: &Model) -> Option<Equations> {
         alpha: b.g.var("alpha"),
         prescribed: k,
     };
-    // the prescribed links' motion
-    let mut at_prescribed = Vec::with_capacity(3 * k);
-    for i in 0..k {
-        let angle = b.g.add(chain.initial[i], inputs.rot);
-        at_prescribed.push((chain.q[i], angle));
-        at_prescribed.push((chain.qd[i], inputs.omega));
-        at_prescribed.push((chain.qdd[i], inputs.alpha));
-    }
-    // T1's acceleration relative to the root pivot, Σ L_i·(θ̈_i·n_i − θ̇_i²·e_i) below it
-    let mut relative = b.origin();
-    for i in 0..k {
-        let turning = b.scale2(chain.qdd[i], chain.normal[i]);
-        let w2 = b.g.square(chain.qd[i]);
-        let minus_w2 = b.g.neg(w2);
-        let centripetal = b.scale2(minus_w2, chain.e[i]);
-        let sum = b.add2(turning, centripetal);
-        let step = b.scale2(chain.lengths[i], sum);
-        relative = b.add2(relative, step);
-    }
-    let root_x = b.g.sub(inputs.a_x, relative.x);
-    let root_y = b.g.sub(inputs.a_y, relative.y);
-    let root = b.g.substitute_all(&[root_x, root_y], &at_prescribed);
-    let root = V2 {
-        x: root[0],
-        y: root[1],
-    };
-    let mut map = at_prescribed;
-    map.push((chain.pulse, root.x));
-    map.push((chain.base_y.expect("set above"), root.y));
+    let map = prescribed_motion(&mut b, &chain, &inputs);
 
     // the free rows and columns, the prescribed accelerations moved to the right
     let free = k..n;
@@ -165,21 +137,7 @@ pub fn derive_driven(model: &Model) -> Option<Equations> {
     let q = chain.q[k..].to_vec();
     let qd = chain.qd[k..].to_vec();
     let qdd = chain.qdd[k..].to_vec();
-    let m_a = free_mass_times(&mut b, &mass, &qdd);
-    let mut jac_q = Vec::with_capacity(nf * nf);
-    for r in 0..nf {
-        for &qc in &q {
-            let df = b.g.diff(force[r], qc);
-            let dm = b.g.diff(m_a[r], qc);
-            jac_q.push(b.g.sub(df, dm));
-        }
-    }
-    let mut jac_qd = Vec::with_capacity(nf * nf);
-    for &fr in &force {
-        for &qdc in &qd {
-            jac_qd.push(b.g.diff(fr, qdc));
-        }
-    }
+    let (jac_q, jac_qd) = free_jacobian(&mut b, (&q, &qd, &qdd), &mass, &force);
     let tangents = driven_tangents(
         &mut b,
         model,
@@ -211,6 +169,68 @@ pub fn derive_driven(model: &Model) -> Option<Equations> {
         tangents,
         driven: Some(inputs),
     })
+}
+
+/// What the driven equations substitute: each prescribed link's angle, rate and acceleration
+/// by `θ_i(0) + rot`, `omega` and `alpha`, and the root pivot's acceleration (the pulse along
+/// x, `a_root_y` along y) by the one T1's `(a_x, a_y)` implies,
+/// `a_root = a_T1 − Σ_{i<k} L_i·(θ̈_i·n_i − θ̇_i²·e_i)` at the prescribed motion.
+fn prescribed_motion(
+    b: &mut Builder,
+    chain: &super::Chain,
+    inputs: &DrivenInputs,
+) -> Vec<(Id, Id)> {
+    let k = inputs.prescribed;
+    let mut at_prescribed = Vec::with_capacity(3 * k + 2);
+    for i in 0..k {
+        let angle = b.g.add(chain.initial[i], inputs.rot);
+        at_prescribed.push((chain.q[i], angle));
+        at_prescribed.push((chain.qd[i], inputs.omega));
+        at_prescribed.push((chain.qdd[i], inputs.alpha));
+    }
+    // T1's acceleration relative to the root pivot, Σ L_i·(θ̈_i·n_i − θ̇_i²·e_i) below it
+    let mut relative = b.origin();
+    for i in 0..k {
+        let turning = b.scale2(chain.qdd[i], chain.normal[i]);
+        let w2 = b.g.square(chain.qd[i]);
+        let minus_w2 = b.g.neg(w2);
+        let centripetal = b.scale2(minus_w2, chain.e[i]);
+        let sum = b.add2(turning, centripetal);
+        let step = b.scale2(chain.lengths[i], sum);
+        relative = b.add2(relative, step);
+    }
+    let root_x = b.g.sub(inputs.a_x, relative.x);
+    let root_y = b.g.sub(inputs.a_y, relative.y);
+    let root = b.g.substitute_all(&[root_x, root_y], &at_prescribed);
+    at_prescribed.push((chain.pulse, root[0]));
+    at_prescribed.push((chain.base_y.expect("the driven chain's"), root[1]));
+    at_prescribed
+}
+
+/// `∂f/∂q − ∂(M·q̈)/∂q` and `∂f/∂q̇` over the free coordinates.
+fn free_jacobian(
+    b: &mut Builder,
+    (q, qd, qdd): (&[Id], &[Id], &[Id]),
+    mass: &[Id],
+    force: &[Id],
+) -> (Vec<Id>, Vec<Id>) {
+    let nf = q.len();
+    let m_a = free_mass_times(b, mass, qdd);
+    let mut jac_q = Vec::with_capacity(nf * nf);
+    for r in 0..nf {
+        for &qc in q {
+            let df = b.g.diff(force[r], qc);
+            let dm = b.g.diff(m_a[r], qc);
+            jac_q.push(b.g.sub(df, dm));
+        }
+    }
+    let mut jac_qd = Vec::with_capacity(nf * nf);
+    for &fr in force {
+        for &qdc in qd {
+            jac_qd.push(b.g.diff(fr, qdc));
+        }
+    }
+    (jac_q, jac_qd)
 }
 
 /// M·q̈ over the free coordinates, row by row.

@@ -19,6 +19,7 @@ mod driven;
 mod head_restraint;
 mod pivots;
 
+pub use crate::channel_kind::ChannelKind;
 pub use driven::{DrivenInputs, derive_driven};
 
 /// One run-time parameter of a generated model.
@@ -32,70 +33,6 @@ pub struct ParamSymbol {
     pub value: f64,
     /// Its variable in the graph.
     pub id: Id,
-}
-
-/// What an output channel measures, which gives its unit; the generated code and the
-/// interpreter both carry it, so the runtime never tells a channel's kind by its name.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum ChannelKind {
-    /// An angle or a rotation, deg.
-    Angle,
-    /// An angular acceleration, rad/s².
-    AngularAcceleration,
-    /// A moment, N·m.
-    Moment,
-    /// A force, N.
-    Force,
-    /// A position or a displacement, m.
-    Length,
-    /// A linear velocity, m/s.
-    Velocity,
-    /// A linear acceleration, m/s².
-    Acceleration,
-    /// A 0/1 flag (unit 1): never filtered, never differentiated.
-    Flag,
-}
-
-impl ChannelKind {
-    /// Every kind, in the order of the enum.
-    pub const ALL: [ChannelKind; 8] = [
-        ChannelKind::Angle,
-        ChannelKind::AngularAcceleration,
-        ChannelKind::Moment,
-        ChannelKind::Force,
-        ChannelKind::Length,
-        ChannelKind::Velocity,
-        ChannelKind::Acceleration,
-        ChannelKind::Flag,
-    ];
-
-    /// The unit of a channel of this kind, as `channels.csv` writes it (`N*m`, `1`).
-    pub fn unit(self) -> &'static str {
-        match self {
-            ChannelKind::Angle => "deg",
-            ChannelKind::AngularAcceleration => "rad/s^2",
-            ChannelKind::Moment => "N*m",
-            ChannelKind::Force => "N",
-            ChannelKind::Length => "m",
-            ChannelKind::Velocity => "m/s",
-            ChannelKind::Acceleration => "m/s^2",
-            ChannelKind::Flag => "1",
-        }
-    }
-
-    /// The variant's name, as the generated code spells it (`Angle`).
-    pub fn variant(self) -> &'static str {
-        match self {
-            ChannelKind::Angle => "Angle",
-            ChannelKind::AngularAcceleration => "AngularAcceleration",
-            ChannelKind::Moment => "Moment",
-            ChannelKind::Force => "Force",
-            ChannelKind::Length => "Length",
-            ChannelKind::Velocity => "Velocity",
-            ChannelKind::Acceleration => "Acceleration",
-            ChannelKind::Flag => "Flag",
-        }
-    }
 }
 
 /// One output channel.

@@ -1,21 +1,90 @@
-//! The items of a model's module around the emitted bodies: the equations' functions with
-//! their signatures and doc comments, and the `Dynamics` glue that the runtime calls.
+//! The items of a model's module around the emitted bodies: its `Equations`, the runtime's
+//! `Generated` (`runtime/src/equations/compiled.rs`), whose functions take the trait's slices,
+//! make them the module's arrays and run the emitted maths; the runtime's one hand-written
+//! `Dynamics` of every compiled model calls them.
 
-use super::{BaseTokens, Bodies};
+use super::{Bodies, ident};
 use crate::derive::Equations;
 use proc_macro2::TokenStream;
 use quote::quote;
 
-/// The equations' functions, then the parts split off the large ones.
-pub(super) fn functions(eq: &Equations, bodies: &Bodies) -> TokenStream {
-    let BaseTokens {
-        param: base,
-        state_param: state_base,
-        tangent_param,
-        root_tangent_param,
-        lanes_param,
-        ..
-    } = BaseTokens::of(eq);
+/// How a function's preamble binds its inputs: the slices as the module's arrays, and the base
+/// input's and its tangent's names that the emitted bodies read.
+struct Preamble {
+    /// The pulse `a_v` of the seat-driven equations, from the base input `b` (the driven ones
+    /// read `b`'s fields).
+    pulse: TokenStream,
+    /// The same over lanes.
+    pulse_lanes: TokenStream,
+    /// The pulse's tangent `da_v`, or the base input's `db`, from the direction `d`.
+    tangent: TokenStream,
+    /// What `root_tangent` reads of `d`'s base input (the seat-driven roots do not read it).
+    root_tangent: TokenStream,
+}
+
+impl Preamble {
+    fn of(eq: &Equations) -> Preamble {
+        match eq.driven {
+            Some(_) => Preamble {
+                pulse: TokenStream::new(),
+                pulse_lanes: TokenStream::new(),
+                tangent: quote! { let db = &d.base; },
+                root_tangent: quote! { let db = &d.base; },
+            },
+            None => Preamble {
+                pulse: quote! { let a_v = b.a_x; },
+                pulse_lanes: quote! { let a_v = b.a_x; },
+                tangent: quote! { let da_v = d.a_v; },
+                root_tangent: TokenStream::new(),
+            },
+        }
+    }
+}
+
+/// `let name: &[element; len] = from.try_into().expect(..);`: the trait's slice as the
+/// module's array.
+fn array(name: &str, from: TokenStream, len: TokenStream, element: TokenStream) -> TokenStream {
+    let name = ident(name);
+    let what = format!("{name} of {len}");
+    quote! { let #name: &[#element; #len] = #from.try_into().expect(#what); }
+}
+
+/// `let name: &mut [f64; len] = name.try_into().expect(..);`, an output's array.
+fn array_mut(name: &str, len: TokenStream) -> TokenStream {
+    let name = ident(name);
+    let what = format!("{name} of {len}");
+    quote! { let #name: &mut [f64; #len] = #name.try_into().expect(#what); }
+}
+
+/// The state's arrays: `q`, `qd`, and `qdd` with `accelerations`.
+fn state(accelerations: bool) -> TokenStream {
+    let f64 = quote! { f64 };
+    let n = quote! { N };
+    let q = array("q", quote! { q }, n.clone(), f64.clone());
+    let qd = array("qd", quote! { qd }, n.clone(), f64.clone());
+    let qdd = accelerations.then(|| array("qdd", quote! { qdd }, n, f64));
+    quote! { #q #qd #qdd }
+}
+
+/// The direction's arrays `dq`, `dqd`, `dqdd` (with `accelerations`) and `dp`.
+fn direction(accelerations: bool) -> TokenStream {
+    let f64 = quote! { f64 };
+    let dq = array("dq", quote! { d.q }, quote! { N }, f64.clone());
+    let dqd = array("dqd", quote! { d.qd }, quote! { N }, f64.clone());
+    let dqdd = accelerations.then(|| array("dqdd", quote! { d.qdd }, quote! { N }, f64.clone()));
+    let dp = array("dp", quote! { d.params }, quote! { NP }, f64);
+    quote! { #dq #dqd #dqdd #dp }
+}
+
+/// The module's `Equations` and its `Generated` implementation: the constants, the
+/// parameters, and each function its preamble and its emitted body.
+pub(super) fn generated(eq: &Equations, bodies: &Bodies) -> TokenStream {
+    let Preamble {
+        pulse,
+        pulse_lanes,
+        tangent,
+        root_tangent: root_tangent_base,
+    } = Preamble::of(eq);
     let Bodies {
         mass_and_force,
         jacobian,
@@ -30,337 +99,117 @@ pub(super) fn functions(eq: &Equations, bodies: &Bodies) -> TokenStream {
         parts,
         ..
     } = bodies;
+    let driven = eq.driven.is_some();
+    let (state2, state3) = (state(false), state(true));
+    let (direction2, direction3) = (direction(false), direction(true));
+    let (mass, force) = (
+        array_mut("mass", quote! { N * N }),
+        array_mut("force", quote! { N }),
+    );
+    let (jac_q, jac_qd) = (
+        array_mut("jac_q", quote! { N * N }),
+        array_mut("jac_qd", quote! { N * N }),
+    );
+    let (out_n, out_nc, out_nr) = (
+        array_mut("out", quote! { N }),
+        array_mut("out", quote! { NC }),
+        array_mut("out", quote! { NR }),
+    );
+    let qdd_mut = array_mut("qdd", quote! { N });
     let sample_lanes = sample_lanes.as_ref().map(|body| {
+        let lanes = quote! { F64x4 };
+        let q = array("q", quote! { q }, quote! { N }, lanes.clone());
+        let qd = array("qd", quote! { qd }, quote! { N }, lanes.clone());
         quote! {
-            /// [`sample`] for four samples at once, one per lane, each lane bit for bit what
-            /// `sample` gives for its sample. Returns the index of a non-positive pivot of any
-            /// lane's M.
-            pub fn sample_lanes(
-                #lanes_param,
-                q: &[F64x4; N],
-                qd: &[F64x4; N],
-                p: &Params,
-                h: &Hoisted,
-                qdd: &mut [F64x4; N],
-                out: &mut [F64x4; NC],
-            ) -> Result<(), usize> {
+            fn sample_lanes(b: &BaseLanes, q: &[F64x4], qd: &[F64x4], p: &Params, h: &Hoisted, qdd: &mut [F64x4], rows: &mut [f64]) -> Result<(), usize> {
+                #pulse_lanes
+                #q #qd
+                let qdd: &mut [F64x4; N] = qdd.try_into().expect("qdd of N");
+                let mut lanes = [F64x4::default(); NC];
+                let out = &mut lanes;
                 #body
             }
         }
     });
     quote! {
-        /// Mass matrix M(q) and generalised forces f(a_v, q, q̇): `M·q̈ = f`.
-        pub fn mass_and_force(
-            #base,
-            q: &[f64; N],
-            qd: &[f64; N],
-            p: &Params,
-            h: &Hoisted,
-            mass: &mut [f64; N * N],
-            force: &mut [f64; N],
-        ) {
-            #mass_and_force
-        }
+        /// This model's equations, as the runtime's `Generated`.
+        pub struct Equations;
 
-        /// `∂f/∂q − ∂(M·q̈)/∂q` and `∂f/∂q̇`, at the accelerations `qdd`.
-        pub fn jacobian(
-            #base,
-            q: &[f64; N],
-            qd: &[f64; N],
-            qdd: &[f64; N],
-            p: &Params,
-            h: &Hoisted,
-            jac_q: &mut [f64; N * N],
-            jac_qd: &mut [f64; N * N],
-        ) {
-            #jacobian
-        }
+        impl Generated for Equations {
+            type Params = Params;
+            type Hoisted = Hoisted;
+            const NAME: &'static str = NAME;
+            const DRIVEN: bool = #driven;
+            const FINGERPRINT: u64 = FINGERPRINT;
+            const LINKS: &'static [&'static str] = &LINKS;
+            const PIVOTS: &'static [&'static str] = &PIVOTS;
+            const PARAMETER_PATHS: &'static [&'static str] = &PARAMETER_PATHS;
+            const CHANNEL_NAMES: &'static [&'static str] = &CHANNEL_NAMES;
+            const CHANNEL_UNITS: &'static [&'static str] = &CHANNEL_UNITS;
+            const CHANNEL_KINDS: &'static [ChannelKind] = &CHANNEL_KINDS;
+            const CHANNEL_AUXILIARY: &'static [bool] = &CHANNEL_AUXILIARY;
+            const ROOT_NAMES: &'static [&'static str] = &ROOT_NAMES;
 
-        /// Output channels at one instant, in the order of [`CHANNEL_NAMES`].
-        pub fn channels(
-            #base,
-            q: &[f64; N],
-            qd: &[f64; N],
-            qdd: &[f64; N],
-            p: &Params,
-            h: &Hoisted,
-            out: &mut [f64; NC],
-        ) {
-            #channels
-        }
+            fn params(values: &[f64]) -> Params {
+                Params::from_array(values.try_into().expect("one value per parameter"))
+            }
 
-        /// Root functions, in the order of [`ROOT_NAMES`].
-        pub fn roots(#state_base q: &[f64; N], qd: &[f64; N], p: &Params, h: &Hoisted, out: &mut [f64; NR]) {
-            #roots
-        }
+            fn values(p: &Params) -> Vec<f64> {
+                p.to_array().to_vec()
+            }
 
-        /// Total mechanical energy: kinetic, gravity, springs and preload (J).
-        pub fn energy(#state_base q: &[f64; N], qd: &[f64; N], p: &Params, h: &Hoisted) -> f64 {
-            #energy
-        }
+            fn hoist(p: &Params) -> Hoisted {
+                Hoisted::new(p)
+            }
 
-        /// The tangent of `f − M·q̈` at fixed `qdd` along `(da_v, dq, dqd, dp)`.
-        pub fn force_tangent(
-            #base,
-            q: &[f64; N],
-            qd: &[f64; N],
-            qdd: &[f64; N],
-            p: &Params,
-            h: &Hoisted,
-            #tangent_param,
-            dq: &[f64; N],
-            dqd: &[f64; N],
-            dp: &[f64; NP],
-            out: &mut [f64; N],
-        ) {
-            #force_tangent
-        }
+            fn mass_and_force(b: &BaseInput, q: &[f64], qd: &[f64], p: &Params, h: &Hoisted, mass: &mut [f64], force: &mut [f64]) {
+                #pulse #state2 #mass #force
+                #mass_and_force
+            }
 
-        /// The tangent of every channel along `(da_v, dq, dqd, dqdd, dp)`.
-        pub fn channel_tangent(
-            #base,
-            q: &[f64; N],
-            qd: &[f64; N],
-            qdd: &[f64; N],
-            p: &Params,
-            h: &Hoisted,
-            #tangent_param,
-            dq: &[f64; N],
-            dqd: &[f64; N],
-            dqdd: &[f64; N],
-            dp: &[f64; NP],
-            out: &mut [f64; NC],
-        ) {
-            #channel_tangent
-        }
+            fn jacobian(b: &BaseInput, q: &[f64], qd: &[f64], qdd: &[f64], p: &Params, h: &Hoisted, jac_q: &mut [f64], jac_qd: &mut [f64]) {
+                #pulse #state3 #jac_q #jac_qd
+                #jacobian
+            }
 
-        /// One sample: q̈ = M⁻¹f into `qdd` and every channel into `out`, the numbers of
-        /// `mass_and_force`, the Cholesky solve and `channels`, from one set of shared values,
-        /// its sines and cosines the runtime's polynomial (`sample_lanes`'s in every lane).
-        /// Returns the index of a non-positive pivot of M.
-        pub fn sample(
-            #base,
-            q: &[f64; N],
-            qd: &[f64; N],
-            p: &Params,
-            h: &Hoisted,
-            qdd: &mut [f64; N],
-            out: &mut [f64; NC],
-        ) -> Result<(), usize> {
-            #sample
-        }
+            fn channels(b: &BaseInput, q: &[f64], qd: &[f64], qdd: &[f64], p: &Params, h: &Hoisted, out: &mut [f64]) {
+                #pulse #state3 #out_nc
+                #channels
+            }
 
-        #sample_lanes
+            fn roots(b: &BaseInput, q: &[f64], qd: &[f64], p: &Params, h: &Hoisted, out: &mut [f64]) {
+                #state2 #out_nr
+                #roots
+            }
 
-        /// The tangent of every root function along `(dq, dqd, dp)`.
-        pub fn root_tangent(
-            #state_base
-            #root_tangent_param
-            q: &[f64; N],
-            qd: &[f64; N],
-            p: &Params,
-            h: &Hoisted,
-            dq: &[f64; N],
-            dqd: &[f64; N],
-            dp: &[f64; NP],
-            out: &mut [f64; NR],
-        ) {
-            #root_tangent
+            fn energy(b: &BaseInput, q: &[f64], qd: &[f64], p: &Params, h: &Hoisted) -> f64 {
+                #state2
+                #energy
+            }
+
+            fn force_tangent(b: &BaseInput, q: &[f64], qd: &[f64], qdd: &[f64], p: &Params, h: &Hoisted, d: &Direction<'_>, out: &mut [f64]) {
+                #pulse #tangent #state3 #direction2 #out_n
+                #force_tangent
+            }
+
+            fn channel_tangent(b: &BaseInput, q: &[f64], qd: &[f64], qdd: &[f64], p: &Params, h: &Hoisted, d: &Direction<'_>, out: &mut [f64]) {
+                #pulse #tangent #state3 #direction3 #out_nc
+                #channel_tangent
+            }
+
+            fn root_tangent(b: &BaseInput, q: &[f64], qd: &[f64], p: &Params, h: &Hoisted, d: &Direction<'_>, out: &mut [f64]) {
+                #root_tangent_base #state2 #direction2 #out_nr
+                #root_tangent
+            }
+
+            fn sample(b: &BaseInput, q: &[f64], qd: &[f64], p: &Params, h: &Hoisted, qdd: &mut [f64], out: &mut [f64]) -> Result<(), usize> {
+                #pulse #state2 #qdd_mut #out_nc
+                #sample
+            }
+
+            #sample_lanes
         }
 
         #(#parts)*
-    }
-}
-
-/// The model behind the runtime's `Dynamics` interface: the same for every model.
-pub(super) fn dynamics_glue(eq: &Equations, lanes: bool) -> TokenStream {
-    let BaseTokens {
-        from_glue: base,
-        state_from_glue: state_base,
-        tangent_from_glue: tangent,
-        root_tangent_from_glue: root_tangent_base,
-        lanes_from_glue,
-        ..
-    } = BaseTokens::of(eq);
-    let sample_lanes = lanes.then(|| {
-        quote! {
-            fn sample_lanes(&self, base: &crate::equations::lanes::BaseLanes, q: &[F64x4], qd: &[F64x4], qdd: &mut [F64x4], rows: &mut [f64]) -> Result<(), usize> {
-                let mut out = [F64x4::default(); NC];
-                sample_lanes(
-                    #lanes_from_glue,
-                    q.try_into().expect("n angles"),
-                    qd.try_into().expect("n rates"),
-                    &self.params,
-                    &self.hoisted,
-                    qdd.try_into().expect("n accelerations"),
-                    &mut out,
-                )?;
-                crate::equations::lanes::store_rows(&out, rows);
-                Ok(())
-            }
-        }
-    });
-    let driven_fn = match eq.driven {
-        Some(_) => quote! {
-            fn driven(&self) -> bool {
-                true
-            }
-        },
-        None => TokenStream::new(),
-    };
-    quote! {
-        /// Every channel's name, unit, kind and whether it is auxiliary, in column order.
-        pub fn channel_infos() -> Vec<crate::equations::dynamics::ChannelInfo> {
-            (0..NC)
-                .map(|i| crate::equations::dynamics::ChannelInfo {
-                    name: CHANNEL_NAMES[i].to_string(),
-                    unit: CHANNEL_UNITS[i].to_string(),
-                    kind: CHANNEL_KINDS[i],
-                    auxiliary: CHANNEL_AUXILIARY[i],
-                })
-                .collect()
-        }
-
-        /// This model behind the runtime's `Dynamics` interface.
-        pub struct Compiled {
-            params: Params,
-            hoisted: Hoisted,
-            layout: crate::equations::dynamics::Layout,
-        }
-
-        impl Compiled {
-            /// The model at the given parameters.
-            pub fn new(params: Params) -> Self {
-                let strings = |names: &[&str]| names.iter().map(|s| s.to_string()).collect();
-                let layout = crate::equations::dynamics::Layout {
-                    name: NAME.to_string(),
-                    links: strings(&LINKS),
-                    pivots: strings(&PIVOTS),
-                    channels: channel_infos(),
-                    roots: strings(&ROOT_NAMES),
-                    parameters: strings(&PARAMETER_PATHS),
-                };
-                Compiled { hoisted: Hoisted::new(&params), params, layout }
-            }
-
-            /// The model at parameter values in the order of [`PARAMETER_PATHS`].
-            pub fn boxed(values: &[f64; NP]) -> Box<dyn crate::equations::dynamics::Dynamics> {
-                Box::new(Compiled::new(Params::from_array(values)))
-            }
-        }
-
-        impl crate::equations::dynamics::Dynamics for Compiled {
-            fn layout(&self) -> &crate::equations::dynamics::Layout {
-                &self.layout
-            }
-            #driven_fn
-            fn mass_and_force(&self, base: &crate::equations::dynamics::BaseInput, q: &[f64], qd: &[f64], mass: &mut [f64], force: &mut [f64]) {
-                mass_and_force(
-                    #base,
-                    q.try_into().expect("n angles"),
-                    qd.try_into().expect("n rates"),
-                    &self.params,
-                    &self.hoisted,
-                    mass.try_into().expect("n*n mass matrix"),
-                    force.try_into().expect("n forces"),
-                )
-            }
-            fn jacobian(&self, base: &crate::equations::dynamics::BaseInput, q: &[f64], qd: &[f64], qdd: &[f64], jac_q: &mut [f64], jac_qd: &mut [f64]) {
-                jacobian(
-                    #base,
-                    q.try_into().expect("n angles"),
-                    qd.try_into().expect("n rates"),
-                    qdd.try_into().expect("n accelerations"),
-                    &self.params,
-                    &self.hoisted,
-                    jac_q.try_into().expect("n*n jacobian"),
-                    jac_qd.try_into().expect("n*n jacobian"),
-                )
-            }
-            fn channels(&self, base: &crate::equations::dynamics::BaseInput, q: &[f64], qd: &[f64], qdd: &[f64], out: &mut [f64]) {
-                channels(
-                    #base,
-                    q.try_into().expect("n angles"),
-                    qd.try_into().expect("n rates"),
-                    qdd.try_into().expect("n accelerations"),
-                    &self.params,
-                    &self.hoisted,
-                    out.try_into().expect("NC channels"),
-                )
-            }
-            fn roots(&self, base: &crate::equations::dynamics::BaseInput, q: &[f64], qd: &[f64], out: &mut [f64]) {
-                roots(
-                    #state_base
-                    q.try_into().expect("n angles"),
-                    qd.try_into().expect("n rates"),
-                    &self.params,
-                    &self.hoisted,
-                    out.try_into().expect("NR roots"),
-                )
-            }
-            fn energy(&self, base: &crate::equations::dynamics::BaseInput, q: &[f64], qd: &[f64]) -> f64 {
-                energy(#state_base q.try_into().expect("n angles"), qd.try_into().expect("n rates"), &self.params, &self.hoisted)
-            }
-            fn parameters(&self) -> Vec<f64> {
-                self.params.to_array().to_vec()
-            }
-            fn force_tangent(&self, base: &crate::equations::dynamics::BaseInput, q: &[f64], qd: &[f64], qdd: &[f64], direction: &crate::equations::dynamics::Direction<'_>, out: &mut [f64]) {
-                force_tangent(
-                    #base,
-                    q.try_into().expect("n angles"),
-                    qd.try_into().expect("n rates"),
-                    qdd.try_into().expect("n accelerations"),
-                    &self.params,
-                    &self.hoisted,
-                    #tangent,
-                    direction.q.try_into().expect("n angle tangents"),
-                    direction.qd.try_into().expect("n rate tangents"),
-                    direction.params.try_into().expect("NP parameter tangents"),
-                    out.try_into().expect("n residual tangents"),
-                )
-            }
-            fn channel_tangent(&self, base: &crate::equations::dynamics::BaseInput, q: &[f64], qd: &[f64], qdd: &[f64], direction: &crate::equations::dynamics::Direction<'_>, out: &mut [f64]) {
-                channel_tangent(
-                    #base,
-                    q.try_into().expect("n angles"),
-                    qd.try_into().expect("n rates"),
-                    qdd.try_into().expect("n accelerations"),
-                    &self.params,
-                    &self.hoisted,
-                    #tangent,
-                    direction.q.try_into().expect("n angle tangents"),
-                    direction.qd.try_into().expect("n rate tangents"),
-                    direction.qdd.try_into().expect("n acceleration tangents"),
-                    direction.params.try_into().expect("NP parameter tangents"),
-                    out.try_into().expect("NC channel tangents"),
-                )
-            }
-            fn sample(&self, base: &crate::equations::dynamics::BaseInput, q: &[f64], qd: &[f64], qdd: &mut [f64], out: &mut [f64]) -> Result<(), usize> {
-                sample(
-                    #base,
-                    q.try_into().expect("n angles"),
-                    qd.try_into().expect("n rates"),
-                    &self.params,
-                    &self.hoisted,
-                    qdd.try_into().expect("n accelerations"),
-                    out.try_into().expect("NC channels"),
-                )
-            }
-            #sample_lanes
-            fn root_tangent(&self, base: &crate::equations::dynamics::BaseInput, q: &[f64], qd: &[f64], direction: &crate::equations::dynamics::Direction<'_>, out: &mut [f64]) {
-                root_tangent(
-                    #state_base
-                    #root_tangent_base
-                    q.try_into().expect("n angles"),
-                    qd.try_into().expect("n rates"),
-                    &self.params,
-                    &self.hoisted,
-                    direction.q.try_into().expect("n angle tangents"),
-                    direction.qd.try_into().expect("n rate tangents"),
-                    direction.params.try_into().expect("NP parameter tangents"),
-                    out.try_into().expect("NR root tangents"),
-                )
-            }
-        }
     }
 }

@@ -1,10 +1,12 @@
 //! Rust source of a model's equations: one module per model, formatted, deterministic.
 
+pub use crate::counts::MAX_OPS_PER_FUNCTION;
+use crate::counts::{Derived, count_lines, document};
 use crate::derive::{Equations, derive, derive_driven};
 use crate::emit::{Trig, emit_block, emit_lane_phases, emit_phases, f64_literal, format_file};
 use crate::error::CodegenError;
 use crate::expr::{Id, OpCount};
-use crate::hoist::{Hoisting, hoist};
+use crate::hoist::Hoisting;
 pub use crate::readable::equations_text;
 use proc_macro2::{Ident, Span, TokenStream};
 use quote::quote;
@@ -12,10 +14,7 @@ use whiplash_spec::Model;
 
 mod items;
 
-use items::{dynamics_glue, functions};
-
-/// Largest number of operations in one generated function before it is split in parts.
-pub const MAX_OPS_PER_FUNCTION: usize = 4000;
+use items::generated;
 
 /// The generated code of one model, as strings: the generator does no I/O.
 #[derive(Clone, Debug, PartialEq)]
@@ -64,29 +63,27 @@ pub fn generate(model: &Model, source_path: &str) -> Result<GeneratedModel, Code
     // the sine and cosine of `sample` and `sample_lanes`, and the latter's lane values (the
     // solver's functions take libm's, cheaper one value at a time)
     let imports = quote! {
-        use crate::equations::lanes::{F64x4, if_nonneg, max};
+        use crate::equations::compiled::Generated;
+        use crate::equations::dynamics::{BaseInput, ChannelKind, Direction};
+        use crate::equations::lanes::{BaseLanes, F64x4, if_nonneg, max};
         use crate::equations::trig::{cos, sin, sin_cos};
     };
-    let mut eq = derive(model);
-    // the readable equations are those derived, before the parameter-only values are hoisted
-    let readable_equations = equations_text(&eq);
-    let hoisting = hoist(&mut eq);
-    let bodies = Bodies::emit(&eq, &hoisting);
-    let constants = constants(&eq);
-    let params = params_struct(model, &eq);
-    let hoisted = hoisted_struct(&eq, &hoisting);
-    let functions = functions(&eq, &bodies);
-    let glue = dynamics_glue(&eq, bodies.sample_lanes.is_some());
-    let driven = derive_driven(model).map(|mut driven| {
-        let text = equations_text(&driven);
-        let hoisting = hoist(&mut driven);
-        (driven, hoisting, text)
-    });
-    let mut driven_counts = Vec::new();
-    let mut driven_text = String::new();
-    let mut driven_n = None;
+    let fingerprint = crate::fingerprint(model);
+    let seat = Derived::new(derive(model));
+    let driven = derive_driven(model).map(Derived::new);
+    let equations = document(&seat, driven.as_ref());
+    let eq = &seat.eq;
+    let bodies = Bodies::emit(eq, &seat.hoisting);
+    let constants = constants(eq, fingerprint);
+    let params = params_struct(model, eq);
+    let hoisted = hoisted_struct(eq, &seat.hoisting);
+    let functions = generated(eq, &bodies);
     let driven_module = match &driven {
-        Some((driven, hoisting, text)) => {
+        Some(Derived {
+            eq: driven,
+            hoisting,
+            ..
+        }) => {
             assert!(
                 driven
                     .params
@@ -96,13 +93,9 @@ pub fn generate(model: &Model, source_path: &str) -> Result<GeneratedModel, Code
                 "the driven equations have the seat-driven parameters"
             );
             let bodies = Bodies::emit(driven, hoisting);
-            let constants = self::constants(driven);
+            let constants = self::constants(driven, fingerprint);
             let hoisted = hoisted_struct(driven, hoisting);
-            let functions = self::functions(driven, &bodies);
-            let glue = dynamics_glue(driven, bodies.sample_lanes.is_some());
-            driven_counts = bodies.op_counts;
-            driven_text = text.clone();
-            driven_n = Some(driven.n);
+            let functions = self::generated(driven, &bodies);
             quote! {
                 /// The equations driven at T1: the lower-neck pivot moves with a given
                 /// acceleration and the links below it turn with a given rotation; the
@@ -110,116 +103,68 @@ pub fn generate(model: &Model, source_path: &str) -> Result<GeneratedModel, Code
                 pub mod t1 {
                     pub use super::Params;
                     #imports
-                    #constants #hoisted #functions #glue
+                    #constants #hoisted #functions
                 }
             }
         }
         None => TokenStream::new(),
     };
-    let body = format_file(
-        quote! { #imports #constants #params #hoisted #functions #glue #driven_module },
-    )?;
-    let count_lines = |counts: &[(String, OpCount)], prefix: &str| -> String {
-        counts
-            .iter()
-            .map(|(function, count)| format!("//   {prefix}{function}: {count}\n"))
-            .collect()
-    };
-    let counts = count_lines(&bodies.op_counts, "");
-    let t1_counts = count_lines(&driven_counts, "t1::");
+    let body =
+        format_file(quote! { #imports #constants #params #hoisted #functions #driven_module })?;
+    let counts = count_lines(&seat.op_counts, "//   ");
+    let driven_counts = driven
+        .as_ref()
+        .map(|d| &d.op_counts[..])
+        .unwrap_or_default();
+    let t1_counts = count_lines(driven_counts, "//   t1::");
     let source = format!(
         "// @generated by whiplash-codegen from {source_path}. Do not edit: edit the YAML and rebuild.\n// Operations per call:\n{counts}{t1_counts}{body}"
     );
-    let mut equations = format!(
-        "{readable_equations}\noperations per call of the generated functions:\n{}",
-        counts.replace("//", "")
-    );
-    if driven.is_some() {
-        equations.push_str(&format!(
-            "\n\ndriven at T1 (module t1):\n\n{driven_text}\noperations per call of the generated functions:\n{}",
-            count_lines(&driven_counts, "").replace("//", "")
-        ));
-    }
-    let mut op_counts = bodies.op_counts;
+    let mut op_counts = seat.op_counts.clone();
     op_counts.extend(
         driven_counts
-            .into_iter()
-            .map(|(function, count)| (format!("t1::{function}"), count)),
+            .iter()
+            .map(|(function, count)| (format!("t1::{function}"), *count)),
     );
     Ok(GeneratedModel {
         name: eq.name.clone(),
         module: module_name(&eq.name),
         n: eq.n,
-        driven_n,
+        driven_n: driven.as_ref().map(|d| d.eq.n),
         source,
         equations,
         op_counts,
     })
 }
 
-/// How the generated functions take the equations' base input: the pulse `a_v: f64` of the
-/// seat-driven equations, or the `BaseInput` of the driven ones, which the root functions and
-/// the energy read too.
+/// How the functions split off the large ones take the equations' base input: the pulse
+/// `a_v: f64` of the seat-driven equations, or the `BaseInput` `b` of the driven ones.
 struct BaseTokens {
-    /// The parameter of the functions of the state and its rates.
+    /// The parameter of the parts of the functions of the state and its rates.
     param: TokenStream,
     /// The argument passing it on.
     arg: TokenStream,
-    /// The leading parameter of `roots`, `energy` and `root_tangent` (empty when they do
-    /// not read it).
-    state_param: TokenStream,
-    /// What the `Dynamics` glue passes from its `base: &BaseInput`.
-    from_glue: TokenStream,
-    /// What the glue passes to the functions of the state alone.
-    state_from_glue: TokenStream,
-    /// The tangent functions' parameter of the base input's tangent.
+    /// The tangent parts' parameter of the base input's tangent.
     tangent_param: TokenStream,
     /// The argument passing it on.
     tangent_arg: TokenStream,
-    /// What the glue passes for it from its `direction`.
-    tangent_from_glue: TokenStream,
-    /// The base input tangent's leading parameter of `root_tangent` (empty when it does not
-    /// read it).
-    root_tangent_param: TokenStream,
-    /// What the glue passes for it.
-    root_tangent_from_glue: TokenStream,
-    /// The parameter of `sample_lanes`, the base input of four samples.
-    lanes_param: TokenStream,
-    /// What the glue passes to it from its `base: &BaseLanes`.
-    lanes_from_glue: TokenStream,
 }
 
 impl BaseTokens {
     fn of(eq: &Equations) -> BaseTokens {
         if eq.driven.is_some() {
             BaseTokens {
-                param: quote! { b: &crate::equations::dynamics::BaseInput },
+                param: quote! { b: &BaseInput },
                 arg: quote! { b },
-                state_param: quote! { b: &crate::equations::dynamics::BaseInput, },
-                from_glue: quote! { base },
-                state_from_glue: quote! { base, },
-                tangent_param: quote! { db: &crate::equations::dynamics::BaseInput },
+                tangent_param: quote! { db: &BaseInput },
                 tangent_arg: quote! { db },
-                tangent_from_glue: quote! { &direction.base },
-                root_tangent_param: quote! { db: &crate::equations::dynamics::BaseInput, },
-                root_tangent_from_glue: quote! { &direction.base, },
-                lanes_param: quote! { b: &crate::equations::lanes::BaseLanes },
-                lanes_from_glue: quote! { base },
             }
         } else {
             BaseTokens {
                 param: quote! { a_v: f64 },
                 arg: quote! { a_v },
-                state_param: TokenStream::new(),
-                from_glue: quote! { base.a_x },
-                state_from_glue: TokenStream::new(),
                 tangent_param: quote! { da_v: f64 },
                 tangent_arg: quote! { da_v },
-                tangent_from_glue: quote! { direction.a_v },
-                root_tangent_param: TokenStream::new(),
-                root_tangent_from_glue: TokenStream::new(),
-                lanes_param: quote! { a_v: F64x4 },
-                lanes_from_glue: quote! { base.a_x },
             }
         }
     }
@@ -256,8 +201,6 @@ struct Emitter<'e> {
     hoisting: &'e Hoisting,
     /// The functions split off the large ones, in the order they were split.
     parts: Vec<TokenStream>,
-    /// Operations per call of each split function, its parts together.
-    split_counts: Vec<(String, OpCount)>,
 }
 
 impl Emitter<'_> {
@@ -286,22 +229,15 @@ impl Emitter<'_> {
         outputs: &[Id],
         assign: Store,
     ) -> TokenStream {
-        let graph = &self.eq.graph;
-        if graph.count_ops(outputs).total() <= MAX_OPS_PER_FUNCTION {
+        let ranges = crate::counts::parts(&self.eq.graph, outputs);
+        if ranges.len() == 1 {
             return self.block(outputs, 0, assign);
         }
         let mut calls = TokenStream::new();
-        let mut total = OpCount::default();
-        let mut start = 0;
-        while start < outputs.len() {
-            let mut end = start + 1;
-            while end < outputs.len()
-                && graph.count_ops(&outputs[start..=end]).total() <= MAX_OPS_PER_FUNCTION
-            {
-                end += 1;
-            }
+        for range in ranges {
+            let (start, end) = (range.start, range.end);
             let part = ident(&format!("{name}_part{}", self.parts.len()));
-            let body = self.block(&outputs[start..end], start, assign);
+            let body = self.block(&outputs[range], start, assign);
             let doc = format!("Outputs {start} to {} of `{name}`.", end - 1);
             self.parts.push(quote! {
                 #[doc = #doc]
@@ -309,10 +245,7 @@ impl Emitter<'_> {
                 fn #part(#signature) { #body }
             });
             calls.extend(quote! { #part(#arguments); });
-            total = total + graph.count_ops(&outputs[start..end]);
-            start = end;
         }
-        self.split_counts.push((name.to_string(), total));
         calls
     }
 }
@@ -323,7 +256,6 @@ impl Emitter<'_> {
     /// large for one function ([`MAX_OPS_PER_FUNCTION`]) calls the three functions instead.
     fn sample(&self, mass_force: &[Id], channels: &[Id]) -> TokenStream {
         let graph = &self.eq.graph;
-        let arg = BaseTokens::of(self.eq).arg;
         let all: Vec<Id> = mass_force.iter().chain(channels).copied().collect();
         let solve = quote! {
             crate::equations::cholesky::factor_and_solve(&mut mass, &mut force)?;
@@ -332,9 +264,9 @@ impl Emitter<'_> {
         if graph.count_ops(&all).total() > MAX_OPS_PER_FUNCTION {
             return quote! {
                 let (mut mass, mut force) = ([0.0; N * N], [0.0; N]);
-                mass_and_force(#arg, q, qd, p, h, &mut mass, &mut force);
+                Self::mass_and_force(b, q, qd, p, h, &mut mass, &mut force);
                 #solve
-                channels(#arg, q, qd, qdd, p, h, out);
+                Self::channels(b, q, qd, &*qdd, p, h, out);
                 Ok(())
             };
         }
@@ -396,6 +328,7 @@ impl Emitter<'_> {
             *qdd = force;
             #lets2
             #(out[#out_index] = #out;)*
+            crate::equations::lanes::store_rows(out, rows);
             Ok(())
         })
     }
@@ -426,8 +359,6 @@ struct Bodies {
     sample_lanes: Option<TokenStream>,
     /// The functions split off the large ones.
     parts: Vec<TokenStream>,
-    /// Operations per call of each function.
-    op_counts: Vec<(String, OpCount)>,
 }
 
 impl Bodies {
@@ -446,7 +377,6 @@ impl Bodies {
             eq,
             hoisting,
             parts: Vec::new(),
-            split_counts: Vec::new(),
         };
         let mass_force_outputs: Vec<Id> = eq.mass.iter().chain(&eq.force).copied().collect();
         let mass_and_force = emitter.function(
@@ -493,39 +423,6 @@ impl Bodies {
         let sample = emitter.sample(&mass_force_outputs, &channel_outputs);
         let sample_lanes = emitter.sample_lanes(&mass_force_outputs, &channel_outputs);
 
-        // What each function computes per call: the parts of a split function recompute some
-        // shared subexpressions, so their counts add up to more than the unsplit graph's.
-        let counted = |name: &str, outputs: &[Id]| -> (String, OpCount) {
-            emitter
-                .split_counts
-                .iter()
-                .find(|(n, _)| n == name)
-                .cloned()
-                .unwrap_or_else(|| (name.to_string(), eq.graph.count_ops(outputs)))
-        };
-        let op_counts = vec![
-            counted("mass_and_force", &mass_force_outputs),
-            counted("jacobian", &jac_outputs),
-            counted("channels", &channel_outputs),
-            ("roots".to_string(), eq.graph.count_ops(&root_outputs)),
-            ("energy".to_string(), eq.graph.count_ops(&[eq.energy])),
-            counted("force_tangent", &eq.tangents.residual),
-            counted("channel_tangent", &eq.tangents.channels),
-            (
-                "root_tangent".to_string(),
-                eq.graph.count_ops(&eq.tangents.roots),
-            ),
-            (
-                "sample (M, f and the channels; the Cholesky solve besides)".to_string(),
-                eq.graph.count_ops(
-                    &mass_force_outputs
-                        .iter()
-                        .chain(&channel_outputs)
-                        .copied()
-                        .collect::<Vec<_>>(),
-                ),
-            ),
-        ];
         Bodies {
             mass_and_force,
             jacobian,
@@ -538,13 +435,15 @@ impl Bodies {
             sample,
             sample_lanes,
             parts: emitter.parts,
-            op_counts,
         }
     }
 }
 
-/// The constants of the module: sizes and names.
-fn constants(eq: &Equations) -> TokenStream {
+/// The constants of the module: sizes, names and the model's structural fingerprint.
+fn constants(eq: &Equations, fingerprint: u64) -> TokenStream {
+    let fingerprint: TokenStream = format!("0x{fingerprint:016x}")
+        .parse()
+        .expect("a hexadecimal literal");
     let name = &eq.name;
     let n = eq.n;
     let np = eq.params.len();
@@ -561,13 +460,16 @@ fn constants(eq: &Equations) -> TokenStream {
         .iter()
         .map(|c| {
             let variant = ident(c.kind.variant());
-            quote! { crate::equations::dynamics::ChannelKind::#variant }
+            quote! { ChannelKind::#variant }
         })
         .collect();
     let root_names: Vec<&str> = eq.roots.iter().map(|r| r.0.as_str()).collect();
     quote! {
         /// Model name: the YAML file's stem.
         pub const NAME: &str = #name;
+        /// The structural fingerprint of the model (`whiplash_codegen::fingerprint`): a model
+        /// runs these equations only if it has the same.
+        pub const FINGERPRINT: u64 = #fingerprint;
         /// Number of coordinates (link angles).
         pub const N: usize = #n;
         /// Number of run-time parameters.
@@ -589,7 +491,7 @@ fn constants(eq: &Equations) -> TokenStream {
         /// Whether each channel is auxiliary (for the criteria, not published).
         pub const CHANNEL_AUXILIARY: [bool; NC] = [#(#channel_aux),*];
         /// What each channel measures.
-        pub const CHANNEL_KINDS: [crate::equations::dynamics::ChannelKind; NC] = [#(#channel_kinds),*];
+        pub const CHANNEL_KINDS: [ChannelKind; NC] = [#(#channel_kinds),*];
         /// Names of the root functions (kinks of the right-hand side).
         pub const ROOT_NAMES: [&str; NR] = [#(#root_names),*];
     }

@@ -25,27 +25,9 @@ pub struct Layout {
     pub parameters: Vec<String>,
 }
 
-/// What a channel measures, as codegen derives it (`whiplash_codegen::ChannelKind`, whose
-/// unit it has): the runtime tells a channel's kind by this, never by its name.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum ChannelKind {
-    /// An angle or a rotation (deg).
-    Angle,
-    /// An angular acceleration (rad/s²).
-    AngularAcceleration,
-    /// A moment (N·m).
-    Moment,
-    /// A force (N).
-    Force,
-    /// A position or a displacement (m).
-    Length,
-    /// A linear velocity (m/s).
-    Velocity,
-    /// A linear acceleration (m/s²).
-    Acceleration,
-    /// A 0/1 flag (1): never filtered, never differentiated.
-    Flag,
-}
+/// What a channel measures, as codegen derives it (and gives its unit): the runtime tells a
+/// channel's kind by this, never by its name; the one list is codegen's.
+pub use whiplash_codegen::ChannelKind;
 
 /// One output channel.
 #[derive(Clone, Debug, PartialEq)]
@@ -165,20 +147,10 @@ pub trait Dynamics: Send {
         qdd: &mut [F64x4],
         rows: &mut [f64],
     ) -> Result<(), usize> {
-        let n = q.len();
         let nc = self.layout().channels.len();
-        let (mut q1, mut qd1, mut qdd1) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-        for lane in 0..LANES {
-            for i in 0..n {
-                (q1[i], qd1[i]) = (q[i].0[lane], qd[i].0[lane]);
-            }
-            let row = &mut rows[lane * nc..(lane + 1) * nc];
-            self.sample(&base.lane(lane), &q1, &qd1, &mut qdd1, row)?;
-            for (value, lanes) in qdd1.iter().zip(qdd.iter_mut()) {
-                lanes.0[lane] = *value;
-            }
-        }
-        Ok(())
+        sample_each_lane(nc, base, q, qd, qdd, rows, |b, q, qd, qdd, row| {
+            self.sample(b, q, qd, qdd, row)
+        })
     }
 
     /// Root functions: their sign changes mark kinks of the right-hand side.
@@ -222,6 +194,32 @@ pub trait Dynamics: Send {
         direction: &Direction<'_>,
         out: &mut [f64],
     );
+}
+
+/// [`Dynamics::sample_lanes`] one lane after the other through `sample`, a one-sample function
+/// of `nc` channels: the default of the models that do not compute the lanes together.
+pub fn sample_each_lane(
+    nc: usize,
+    base: &BaseLanes,
+    q: &[F64x4],
+    qd: &[F64x4],
+    qdd: &mut [F64x4],
+    rows: &mut [f64],
+    mut sample: impl FnMut(&BaseInput, &[f64], &[f64], &mut [f64], &mut [f64]) -> Result<(), usize>,
+) -> Result<(), usize> {
+    let n = q.len();
+    let (mut q1, mut qd1, mut qdd1) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    for lane in 0..LANES {
+        for i in 0..n {
+            (q1[i], qd1[i]) = (q[i].0[lane], qd[i].0[lane]);
+        }
+        let row = &mut rows[lane * nc..(lane + 1) * nc];
+        sample(&base.lane(lane), &q1, &qd1, &mut qdd1, row)?;
+        for (value, lanes) in qdd1.iter().zip(qdd.iter_mut()) {
+            lanes.0[lane] = *value;
+        }
+    }
+    Ok(())
 }
 
 /// What moves the base of the chain at one instant: the equations' inputs besides the state

@@ -1,29 +1,12 @@
 //! A model evaluated by the tape interpreter: any YAML file, no rebuild, slower.
 
-use crate::equations::dynamics::{
-    BaseInput, ChannelInfo, ChannelKind, Direction, Dynamics, Layout,
-};
+use crate::equations::dynamics::{BaseInput, ChannelInfo, Direction, Dynamics, Layout};
 use std::cell::RefCell;
 use whiplash_codegen::error::CodegenError;
 use whiplash_codegen::expr::Id;
 use whiplash_codegen::tape::Tape;
 use whiplash_codegen::{Equations, derive, derive_driven};
 use whiplash_spec::Model;
-
-/// The runtime's name of a channel kind codegen derived.
-fn kind(kind: whiplash_codegen::ChannelKind) -> ChannelKind {
-    use whiplash_codegen::ChannelKind as K;
-    match kind {
-        K::Angle => ChannelKind::Angle,
-        K::AngularAcceleration => ChannelKind::AngularAcceleration,
-        K::Moment => ChannelKind::Moment,
-        K::Force => ChannelKind::Force,
-        K::Length => ChannelKind::Length,
-        K::Velocity => ChannelKind::Velocity,
-        K::Acceleration => ChannelKind::Acceleration,
-        K::Flag => ChannelKind::Flag,
-    }
-}
 
 /// A model's equations as tapes, evaluated by the interpreter.
 pub struct Interpreted {
@@ -74,7 +57,7 @@ impl Interpreted {
                 .map(|c| ChannelInfo {
                     name: c.name.clone(),
                     unit: c.unit.to_string(),
-                    kind: kind(c.kind),
+                    kind: c.kind,
                     auxiliary: c.auxiliary,
                 })
                 .collect(),

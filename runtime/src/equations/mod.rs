@@ -2,6 +2,7 @@
 //! interpreted from any YAML.
 
 pub mod cholesky;
+pub mod compiled;
 pub mod dynamics;
 pub mod interpreted;
 pub mod lanes;

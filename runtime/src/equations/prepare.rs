@@ -1,5 +1,5 @@
-//! Preparing a run: the compiled equations when a compiled model has the model's structure,
-//! otherwise the interpreter.
+//! Preparing a run: the compiled equations when a compiled model has the model's name and
+//! structural fingerprint (`whiplash_codegen::fingerprint`), otherwise the interpreter.
 
 use super::dynamics::Dynamics;
 use super::interpreted::Interpreted;
@@ -20,8 +20,8 @@ pub struct Prepared {
 
 impl Prepared {
     /// Build the equations of `model`: the compiled ones if a compiled model has its
-    /// name and structure, otherwise the interpreter; those driven at T1 when its scenario
-    /// has a T1 motion.
+    /// name and structural fingerprint, otherwise the interpreter; those driven at T1 when
+    /// its scenario has a T1 motion.
     pub fn new(model: Model, prefer_compiled: bool) -> Result<Prepared, RunError> {
         let driven = model.scenario.t1_motion.is_some();
         let no_t1 = || {
@@ -30,21 +30,20 @@ impl Prepared {
                 model.name
             ))
         };
-        if prefer_compiled && let Some(compiled) = registry::find(&model.name) {
-            let reference = cached_compiled_model(compiled)?;
-            let parameters = model.parameters();
-            if same_structure(reference, &model, &parameters) {
-                let values = parameter_values(&parameters, compiled.parameters)?;
-                let build = match driven {
-                    true => compiled.driven.ok_or_else(no_t1)?,
-                    false => compiled.build,
-                };
-                return Ok(Prepared {
-                    dynamics: build(&values),
-                    model,
-                    interpreted: false,
-                });
-            }
+        if prefer_compiled
+            && let Some(compiled) = registry::find(&model.name)
+            && whiplash_codegen::fingerprint(&model) == compiled.fingerprint
+        {
+            let values = parameter_values(&model.parameters(), compiled.parameters)?;
+            let build = match driven {
+                true => compiled.driven.ok_or_else(no_t1)?,
+                false => compiled.build,
+            };
+            return Ok(Prepared {
+                dynamics: build(&values),
+                model,
+                interpreted: false,
+            });
         }
         let dynamics = match driven {
             true => Interpreted::driven(&model).ok_or_else(no_t1)?,
@@ -66,29 +65,18 @@ impl Prepared {
 
 /// The validated model of a compiled-in model.
 pub fn compiled_model(compiled: &registry::CompiledModel) -> Result<Model, RunError> {
-    cached_compiled_model(compiled).map(|c| c.model.clone())
-}
-
-/// A compiled-in model as parsed from its embedded YAML, and its parameter paths.
-struct CompiledReference {
-    model: Model,
-    paths: Vec<String>,
+    cached_compiled_model(compiled).cloned()
 }
 
 /// The compiled-in model, parsed once per process: parsing the YAML costs more than all
 /// the rest of preparing a run, and a sweep prepares one run per grid point.
-fn cached_compiled_model(
-    compiled: &registry::CompiledModel,
-) -> Result<&'static CompiledReference, RunError> {
-    static PARSED: OnceLock<Vec<Result<CompiledReference, String>>> = OnceLock::new();
+fn cached_compiled_model(compiled: &registry::CompiledModel) -> Result<&'static Model, RunError> {
+    static PARSED: OnceLock<Vec<Result<Model, String>>> = OnceLock::new();
     let parsed = PARSED.get_or_init(|| {
         registry::MODELS
             .iter()
             .map(|m| {
-                let model = whiplash_spec::parse(m.yaml, &format!("{}.yaml", m.name))
-                    .map_err(|e| e.to_string())?;
-                let paths = model.parameters().into_iter().map(|p| p.path).collect();
-                Ok(CompiledReference { model, paths })
+                whiplash_spec::parse(m.yaml, &format!("{}.yaml", m.name)).map_err(|e| e.to_string())
             })
             .collect()
     });
@@ -99,31 +87,6 @@ fn cached_compiled_model(
     parsed[index]
         .as_ref()
         .map_err(|e| RunError::Model(e.clone()))
-}
-
-/// Models with the same topology and spring laws share generated code; `parameters` are
-/// those of `b`. The pulse and the sampling do not enter the generated equations, so a
-/// tabulated pulse in place of the half-sine keeps the compiled code.
-fn same_structure(a: &CompiledReference, b: &Model, parameters: &[Parameter]) -> bool {
-    let a_model = &a.model;
-    let in_equations = |path: &&str| !whiplash_codegen::derive::is_runtime_only(path);
-    a.paths
-        .iter()
-        .map(String::as_str)
-        .filter(in_equations)
-        .eq(parameters
-            .iter()
-            .map(|p| p.path.as_str())
-            .filter(in_equations))
-        && a_model.posture == b.posture
-        && a_model.head_restraint.is_some() == b.head_restraint.is_some()
-        && a_model
-            .bodies
-            .iter()
-            .map(|b| b.link)
-            .eq(b.bodies.iter().map(|b| b.link))
-        && a_model.head_restraint.as_ref().map(|h| h.body)
-            == b.head_restraint.as_ref().map(|h| h.body)
 }
 
 /// The values of `parameters` (a model's) in the order of a generated parameter vector, which
@@ -151,4 +114,68 @@ fn parameter_values(parameters: &[Parameter], paths: &[&str]) -> Result<Vec<f64>
             }
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::equations::registry::DEFAULT_MODEL;
+
+    /// The default model's YAML with `from` replaced by `to` (once), prepared.
+    fn prepared_with(from: &str, to: &str) -> Prepared {
+        let yaml = registry::find(DEFAULT_MODEL).unwrap().yaml;
+        assert_eq!(yaml.matches(from).count(), 1, "`{from}` once in the YAML");
+        let edited = yaml.replacen(from, to, 1);
+        let model = whiplash_spec::parse(&edited, &format!("{DEFAULT_MODEL}.yaml")).unwrap();
+        Prepared::new(model, true).unwrap()
+    }
+
+    #[test]
+    fn a_structural_edit_runs_the_interpreter() {
+        let edits = [
+            // a spring law: a table of three points where the pivot was bilinear
+            (
+                "spring: { flexion: 40 N*m/rad, extension: 80 N*m/rad }",
+                "spring: { table: [[-1 rad, -80 N*m], [0 rad, 0 N*m], [1 rad, 40 N*m]] }",
+            ),
+            ("posture: equilibrium", "posture: none"),
+            // a neutral rotation given where the initial one was
+            (
+                "damping: 2.0 N*m*s/rad",
+                "damping: 2.0 N*m*s/rad\n    neutral: 0 deg",
+            ),
+        ];
+        for (from, to) in edits {
+            let prepared = prepared_with(from, to);
+            assert!(prepared.interpreted, "`{to}` runs the interpreter");
+        }
+    }
+
+    #[test]
+    fn a_value_edit_keeps_the_compiled_equations() {
+        let edits = [
+            ("mass: 8.14 kg", "mass: 9 kg"),
+            ("backset: 8 cm", "backset: 3 cm"),
+            ("gravity: 9.81 m/s^2", "gravity: 0 m/s^2"),
+            // the pulse is the runtime's: another kind keeps the equations
+            (
+                "  half_sine:\n    delta_v: 20 km/h           # seed paper, section 3\n    duration: 100 ms\n",
+                "  table: { points: [[0 ms, 0 m/s^2], [50 ms, 50 m/s^2], [100 ms, 0 m/s^2]] }\n",
+            ),
+        ];
+        for (from, to) in edits {
+            let prepared = prepared_with(from, to);
+            assert!(!prepared.interpreted, "`{to}` keeps the compiled equations");
+            // and the equations run at the edited values
+            let values = prepared.dynamics.parameters();
+            let expected: Vec<f64> = prepared
+                .model
+                .parameters()
+                .into_iter()
+                .filter(|p| !whiplash_codegen::derive::is_runtime_only(&p.path))
+                .map(|p| p.value)
+                .collect();
+            assert_eq!(values, expected);
+        }
+    }
 }

@@ -15,6 +15,9 @@ pub struct CompiledModel {
     pub source: &'static str,
     /// The equations in readable form.
     pub equations: &'static str,
+    /// The structural fingerprint of the model (`whiplash_codegen::fingerprint`): a model with
+    /// its name runs these equations when it has the same.
+    pub fingerprint: u64,
     /// Parameter paths of the generated parameter vector.
     pub parameters: &'static [&'static str],
     /// Its channels, in column order (as its `Dynamics::layout` has them).

@@ -1,0 +1,132 @@
+//! What each generated function computes per call: the parts a large function is split into
+//! and the operation counts of every function, found from the graph alone, so the equations'
+//! text (`whiplash eom`) has them without emitting any code.
+
+use crate::derive::Equations;
+use crate::expr::{Graph, Id, OpCount};
+use crate::hoist::{Hoisting, hoist};
+use std::ops::Range;
+
+/// Largest number of operations in one generated function before it is split in parts.
+pub const MAX_OPS_PER_FUNCTION: usize = 4000;
+
+/// The outputs each part of a function computes: all of them when they take at most
+/// [`MAX_OPS_PER_FUNCTION`] operations, else consecutive ranges of at most that many each
+/// (a single output above it alone), each with its own shared subexpressions.
+pub fn parts(graph: &Graph, outputs: &[Id]) -> Vec<Range<usize>> {
+    if graph.count_ops(outputs).total() <= MAX_OPS_PER_FUNCTION {
+        return vec![0..outputs.len()];
+    }
+    let mut ranges = Vec::new();
+    let mut start = 0;
+    while start < outputs.len() {
+        let mut end = start + 1;
+        while end < outputs.len()
+            && graph.count_ops(&outputs[start..=end]).total() <= MAX_OPS_PER_FUNCTION
+        {
+            end += 1;
+        }
+        ranges.push(start..end);
+        start = end;
+    }
+    ranges
+}
+
+/// Operations per call of a function computing `outputs`: the parts of a split function
+/// recompute some shared subexpressions, so their counts add up to more than the whole's.
+fn per_call(graph: &Graph, outputs: &[Id]) -> OpCount {
+    parts(graph, outputs)
+        .into_iter()
+        .fold(OpCount::default(), |total, r| {
+            total + graph.count_ops(&outputs[r])
+        })
+}
+
+/// A model's equations as the generated functions compute them: hoisted, with their readable
+/// text (taken before hoisting) and the operation counts of each function.
+pub struct Derived {
+    /// The equations, the parameter-only values hoisted.
+    pub eq: Equations,
+    /// The hoisted values.
+    pub hoisting: Hoisting,
+    /// The readable equations.
+    pub text: String,
+    /// Operations per call of each generated function, in the module's order.
+    pub op_counts: Vec<(String, OpCount)>,
+}
+
+impl Derived {
+    /// `eq` hoisted, its text and its counts.
+    pub fn new(mut eq: Equations) -> Derived {
+        let text = crate::readable::equations_text(&eq);
+        let hoisting = hoist(&mut eq);
+        let op_counts = op_counts(&eq);
+        Derived {
+            eq,
+            hoisting,
+            text,
+            op_counts,
+        }
+    }
+}
+
+/// Operations per call of each generated function of `eq`.
+fn op_counts(eq: &Equations) -> Vec<(String, OpCount)> {
+    let g = &eq.graph;
+    let mass_force: Vec<Id> = eq.mass.iter().chain(&eq.force).copied().collect();
+    let jacobian: Vec<Id> = eq.jac_q.iter().chain(&eq.jac_qd).copied().collect();
+    let channels: Vec<Id> = eq.channels.iter().map(|c| c.expr).collect();
+    let roots: Vec<Id> = eq.roots.iter().map(|r| r.1).collect();
+    let sample: Vec<Id> = mass_force.iter().chain(&channels).copied().collect();
+    [
+        ("mass_and_force", per_call(g, &mass_force)),
+        ("jacobian", per_call(g, &jacobian)),
+        ("channels", per_call(g, &channels)),
+        ("roots", g.count_ops(&roots)),
+        ("energy", g.count_ops(&[eq.energy])),
+        ("force_tangent", per_call(g, &eq.tangents.residual)),
+        ("channel_tangent", per_call(g, &eq.tangents.channels)),
+        ("root_tangent", g.count_ops(&eq.tangents.roots)),
+        (
+            "sample (M, f and the channels; the Cholesky solve besides)",
+            g.count_ops(&sample),
+        ),
+    ]
+    .into_iter()
+    .map(|(name, count)| (name.to_string(), count))
+    .collect()
+}
+
+/// The count lines of `counts`, each `{prefix}{function}: {count}`.
+pub fn count_lines(counts: &[(String, OpCount)], prefix: &str) -> String {
+    counts
+        .iter()
+        .map(|(function, count)| format!("{prefix}{function}: {count}\n"))
+        .collect()
+}
+
+/// The equations as `whiplash eom` prints them: the readable equations and the operation
+/// counts, then those driven at T1 the same way.
+pub fn document(seat: &Derived, driven: Option<&Derived>) -> String {
+    let mut equations = format!(
+        "{}\noperations per call of the generated functions:\n{}",
+        seat.text,
+        count_lines(&seat.op_counts, "   ")
+    );
+    if let Some(driven) = driven {
+        equations.push_str(&format!(
+            "\n\ndriven at T1 (module t1):\n\n{}\noperations per call of the generated functions:\n{}",
+            driven.text,
+            count_lines(&driven.op_counts, "   ")
+        ));
+    }
+    equations
+}
+
+/// The equations of `model` as `whiplash eom` prints them (the generated module's
+/// `equations`, without generating it).
+pub fn equations(model: &whiplash_spec::Model) -> String {
+    let seat = Derived::new(crate::derive(model));
+    let driven = crate::derive_driven(model).map(Derived::new);
+    document(&seat, driven.as_ref())
+}

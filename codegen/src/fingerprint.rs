@@ -1,0 +1,210 @@
+//! A model's structure, the part of it the generated code bakes in, and its fingerprint.
+//!
+//! The generated code of a model depends on its structure and takes its values at run time:
+//! - **Structure**, here: the model's name; every link's name, in chain order; every pivot's
+//!   name, its spring law (bilinear, or a table and its number of points: the code has one
+//!   segment per pair) and whether its neutral rotation is given or the initial one; every
+//!   body's name and the link it sits on, in order; whether there is a head restraint and the
+//!   body that touches it; the posture (equilibrium or none); and the parameter paths of the
+//!   generated `Params`, in order, which the rest implies.
+//! - **Values**: every numeric value of the model (`Model::parameters`: what `Params` holds and
+//!   `--set` changes, the head restraint's `enabled` flag among them).
+//! - **Neither**: what the runtime uses itself and the equations do not read (the pulse, of
+//!   whatever kind, the scenario's duration, sample rate and T1 motion, which picks the
+//!   equations driven at T1, compiled for every model whose anatomy has the lower-neck pivot)
+//!   and the description.
+//!
+//! [`structure`] destructures every type of the model without `..`, so a field added to the
+//! model does not compile here until it is sorted into one of the three.
+//! The fingerprint is the 64-bit FNV-1a hash of that text: the same on every machine and
+//! from one build to the next.
+
+use crate::derive::is_runtime_only;
+use std::fmt::Write as _;
+use whiplash_spec::model::{Body, HeadRestraint, Link, Model, Pivot, Posture, Scenario, Spring};
+
+/// The structure of `model`, every value blanked, as text: one line per element, in the
+/// model's order (the module's doc says what is structure).
+pub fn structure(model: &Model) -> String {
+    let Model {
+        name,
+        description: _,
+        gravity: _,
+        links,
+        pivots,
+        bodies,
+        head_restraint,
+        pulse: _,
+        posture,
+        scenario,
+    } = model;
+    let Scenario {
+        duration: _,
+        sample_rate: _,
+        awareness: _,
+        t1_motion: _,
+    } = scenario;
+    let mut out = format!("model {name:?}\n");
+    for link in links {
+        let Link {
+            name,
+            mass: _,
+            length: _,
+            cg: _,
+            inertia: _,
+            angle: _,
+        } = link;
+        let _ = writeln!(out, "link {name:?}");
+    }
+    for pivot in pivots {
+        let Pivot {
+            name,
+            spring,
+            damping: _,
+            neutral,
+        } = pivot;
+        let law = match spring {
+            Spring::Bilinear {
+                flexion: _,
+                extension: _,
+            } => "bilinear".to_string(),
+            Spring::Table { points } => format!("table of {} points", points.len()),
+        };
+        let neutral = match neutral {
+            Some(_) => "given",
+            None => "initial",
+        };
+        let _ = writeln!(out, "pivot {name:?} spring {law} neutral {neutral}");
+    }
+    for body in bodies {
+        let Body {
+            name,
+            link,
+            mass: _,
+            inertia: _,
+            offset_along: _,
+            offset_normal: _,
+            measuring_point: _,
+        } = body;
+        let _ = writeln!(out, "body {name:?} on link {link}");
+    }
+    match head_restraint {
+        Some(HeadRestraint {
+            enabled: _,
+            body,
+            head_radius: _,
+            backset: _,
+            stiffness: _,
+            damping: _,
+        }) => {
+            let _ = writeln!(out, "head restraint on body {body}");
+        }
+        None => out.push_str("no head restraint\n"),
+    }
+    let posture = match posture {
+        Posture::Equilibrium => "equilibrium",
+        Posture::None => "none",
+    };
+    let _ = writeln!(out, "posture {posture}");
+    for parameter in model.parameters() {
+        if !is_runtime_only(&parameter.path) {
+            let _ = writeln!(out, "parameter {:?}", parameter.path);
+        }
+    }
+    out
+}
+
+/// The fingerprint of `model`'s structure: two models with the same fingerprint have the same
+/// generated code but for `Params`' default values.
+pub fn fingerprint(model: &Model) -> u64 {
+    fnv1a(structure(model).as_bytes())
+}
+
+/// The 64-bit FNV-1a hash of `bytes`.
+fn fnv1a(bytes: &[u8]) -> u64 {
+    const OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
+    const PRIME: u64 = 0x0000_0100_0000_01b3;
+    bytes
+        .iter()
+        .fold(OFFSET, |hash, &b| (hash ^ u64::from(b)).wrapping_mul(PRIME))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn default_model() -> Model {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../model-spec/models/four-segment.yaml");
+        whiplash_spec::load(&path).unwrap()
+    }
+
+    #[test]
+    fn fnv1a_is_the_published_hash() {
+        // the reference vectors of the FNV specification (draft-eastlake-fnv)
+        assert_eq!(fnv1a(b""), 0xcbf2_9ce4_8422_2325);
+        assert_eq!(fnv1a(b"a"), 0xaf63_dc4c_8601_ec8c);
+        assert_eq!(fnv1a(b"foobar"), 0x8594_4171_f739_67e8);
+    }
+
+    #[test]
+    fn values_and_the_runtimes_inputs_leave_the_fingerprint() {
+        let model = default_model();
+        let mut changed = model.clone();
+        for p in model.parameters() {
+            let value = if p.flag {
+                1.0 - p.value
+            } else {
+                p.value * 1.25 + 0.01
+            };
+            changed.set_parameter(&p.path, value).unwrap();
+        }
+        changed.pulse = whiplash_spec::model::Pulse::Table {
+            points: vec![(0.0, 0.0), (0.1, 50.0)],
+            csv: None,
+        };
+        changed.description = Some("another".into());
+        assert_eq!(fingerprint(&changed), fingerprint(&model));
+    }
+
+    #[test]
+    fn each_structural_detail_moves_the_fingerprint() {
+        let model = default_model();
+        let edits: [(&str, fn(&mut Model)); 8] = [
+            ("a link's name", |m| m.links[1].name = "other".into()),
+            ("a spring law", |m| {
+                m.pivots[0].spring = Spring::Table {
+                    points: vec![(-1.0, -10.0), (0.0, 0.0), (1.0, 10.0)],
+                }
+            }),
+            ("a neutral given", |m| m.pivots[2].neutral = Some(0.0)),
+            ("a body's link", |m| m.bodies[0].link = 2),
+            ("a body's name", |m| m.bodies[0].name = "skull".into()),
+            ("the head restraint", |m| m.head_restraint = None),
+            ("the posture", |m| m.posture = Posture::None),
+            ("the name", |m| m.name = "four-segment-copy".into()),
+        ];
+        let mut seen = vec![fingerprint(&model)];
+        for (what, edit) in edits {
+            let mut changed = model.clone();
+            edit(&mut changed);
+            let f = fingerprint(&changed);
+            assert!(!seen.contains(&f), "{what}: the fingerprint stayed");
+            seen.push(f);
+        }
+        // a table spring's number of points is structure, its values are not
+        let table = |points: &[(f64, f64)]| {
+            let mut m = model.clone();
+            m.pivots[0].spring = Spring::Table {
+                points: points.to_vec(),
+            };
+            fingerprint(&m)
+        };
+        let three = table(&[(-1.0, -10.0), (0.0, 0.0), (1.0, 10.0)]);
+        assert_eq!(three, table(&[(-2.0, -5.0), (0.0, 0.0), (3.0, 12.0)]));
+        assert_ne!(
+            three,
+            table(&[(-1.0, -10.0), (0.0, 0.0), (0.5, 4.0), (1.0, 10.0)])
+        );
+    }
+}
