@@ -98,10 +98,10 @@ pub(crate) fn check_document(
     };
     let model = checker.model(raw, name);
     let mut diagnostics = checker.diagnostics;
-    if diagnostics.is_empty() {
-        if let Some(model) = model {
-            return Ok(model);
-        }
+    if diagnostics.is_empty()
+        && let Some(model) = model
+    {
+        return Ok(model);
     }
     diagnostics.sort_by_key(|d| (d.line, d.column));
     diagnostics.dedup();

@@ -26,19 +26,19 @@ impl Checker<'_> {
             Sign::Positive,
             "duration",
         );
-        if let (Some(motion), Some(duration)) = (&t1_motion, duration) {
-            if duration > motion.end() {
-                self.error(
-                    "scenario.duration",
-                    format!(
-                        "the run of {duration} s is longer than the T1 motion {}, which ends at \
-                         {} s",
-                        motion.source,
-                        motion.end()
-                    ),
-                );
-                return None;
-            }
+        if let (Some(motion), Some(duration)) = (&t1_motion, duration)
+            && duration > motion.end()
+        {
+            self.error(
+                "scenario.duration",
+                format!(
+                    "the run of {duration} s is longer than the T1 motion {}, which ends at \
+                     {} s",
+                    motion.source,
+                    motion.end()
+                ),
+            );
+            return None;
         }
         let sample_rate = self.signed_optional(
             "scenario.sample_rate",
