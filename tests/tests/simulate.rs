@@ -23,28 +23,32 @@ fn run(model: Model, options: &SolverOptions) -> (Simulation, Summary) {
     (sim, summary)
 }
 
-/// Round every number to 4 significant digits, after snapping to a 1e-6 absolute grid so
-/// values that are zero up to rounding print as 0; drop what depends on the machine.
-fn rounded(mut value: Value) -> Value {
+/// The relative tolerance a simulated number is compared with against its snapshot, beside
+/// an absolute one of [`ABSOLUTE_TOLERANCE`] for values that are zero up to rounding: a
+/// peak moves by about the solver's tolerance (rtol 1e-6) when the solver or the equations'
+/// floating-point order change, and by far more when the physics does.
+const RELATIVE_TOLERANCE: f64 = 1e-4;
+/// The absolute tolerance beside [`RELATIVE_TOLERANCE`], in the value's own unit (SI).
+const ABSOLUTE_TOLERANCE: f64 = 1e-6;
+
+/// The summary as its snapshot holds it: every number to 6 significant digits (so the file
+/// reads as the values, and rounding is 50 times finer than the tolerance), what depends on
+/// the machine (the solver's counts and time) dropped.
+fn displayed(summary: &Summary) -> Value {
     fn walk(v: &mut Value) {
         match v {
             Value::Number(n) => {
                 let x = n.as_f64().unwrap();
-                let x = (x / 1e-6).round() * 1e-6;
-                let r = if x == 0.0 {
-                    0.0
-                } else {
-                    let digits = 3 - x.abs().log10().floor() as i32;
-                    let scale = 10f64.powi(digits);
-                    (x * scale).round() / scale
-                };
-                *v = serde_json::json!(r);
+                let x: f64 = format!("{x:.5e}").parse().unwrap();
+                // -0 prints as 0
+                *v = serde_json::json!(if x == 0.0 { 0.0 } else { x });
             }
             Value::Array(a) => a.iter_mut().for_each(walk),
             Value::Object(o) => o.values_mut().for_each(walk),
             _ => {}
         }
     }
+    let mut value = serde_json::to_value(summary).unwrap();
     if let Value::Object(o) = &mut value {
         // Counts and wall time depend on the machine and the solver's tuning, not the physics.
         o.remove("solver");
@@ -53,9 +57,66 @@ fn rounded(mut value: Value) -> Value {
     value
 }
 
+/// The text of a snapshot: the value as pretty JSON.
+fn pretty(value: &Value) -> String {
+    serde_json::to_string_pretty(value).unwrap()
+}
+
+/// Where `a` and `b` differ: their paths, a number further than the tolerances from the
+/// other, or anything else unequal.
+fn differences(a: &Value, b: &Value, path: &str, out: &mut Vec<String>) {
+    match (a, b) {
+        (Value::Number(x), Value::Number(y)) => {
+            let (x, y) = (x.as_f64().unwrap(), y.as_f64().unwrap());
+            if (x - y).abs() > RELATIVE_TOLERANCE * x.abs().max(y.abs()) + ABSOLUTE_TOLERANCE {
+                out.push(format!("{path}: {x} against {y}"));
+            }
+        }
+        (Value::Array(x), Value::Array(y)) if x.len() == y.len() => {
+            for (i, (x, y)) in x.iter().zip(y).enumerate() {
+                differences(x, y, &format!("{path}[{i}]"), out);
+            }
+        }
+        (Value::Object(x), Value::Object(y)) if x.keys().eq(y.keys()) => {
+            for (key, x) in x {
+                differences(x, &y[key], &format!("{path}.{key}"), out);
+            }
+        }
+        _ if a == b => {}
+        _ => out.push(format!("{path}: {a} against {b}")),
+    }
+}
+
+/// The summary against its snapshot `name` (in `insta::glob!`, the model's), number by number
+/// within the tolerances: a snapshot within them is asserted as stored, so it stays as it is;
+/// one outside them (or none) is asserted as the new values, which fails and writes them beside
+/// it for review (`cargo insta review`).
 fn snapshot(name: &str, summary: &Summary) {
-    let value = rounded(serde_json::to_value(summary).unwrap());
-    insta::assert_yaml_snapshot!(name, value);
+    let value = displayed(summary);
+    let settings = insta::Settings::clone_current();
+    let suffix = settings.snapshot_suffix().map(|s| format!("@{s}"));
+    let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(format!(
+        "tests/snapshots/simulate__{name}{}.snap",
+        suffix.unwrap_or_default()
+    ));
+    let stored: Option<Value> = std::fs::read_to_string(&file)
+        .ok()
+        .and_then(|text| Some(text.splitn(3, "---\n").nth(2)?.to_string()))
+        .and_then(|json| serde_json::from_str(&json).ok());
+    let mut found = Vec::new();
+    match &stored {
+        Some(stored) => differences(&value, stored, "", &mut found),
+        None => found.push(format!("no snapshot {}", file.display())),
+    }
+    if found.is_empty() {
+        insta::assert_snapshot!(name, pretty(&stored.unwrap()));
+    } else {
+        eprintln!(
+            "{name}: beyond the tolerances of the snapshot:\n{}",
+            found.join("\n")
+        );
+        insta::assert_snapshot!(name, pretty(&value));
+    }
 }
 
 #[test]
