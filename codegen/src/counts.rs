@@ -15,7 +15,7 @@ pub const MAX_OPS_PER_FUNCTION: usize = 4000;
 /// (a single output above it alone), each with its own shared subexpressions.
 pub fn parts(graph: &Graph, outputs: &[Id]) -> Vec<Range<usize>> {
     if graph.count_ops(outputs).total() <= MAX_OPS_PER_FUNCTION {
-        return vec![0..outputs.len()];
+        return std::iter::once(0..outputs.len()).collect();
     }
     let mut ranges = Vec::new();
     let mut start = 0;

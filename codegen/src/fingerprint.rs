@@ -170,7 +170,8 @@ mod tests {
     #[test]
     fn each_structural_detail_moves_the_fingerprint() {
         let model = default_model();
-        let edits: [(&str, fn(&mut Model)); 8] = [
+        type Edit = (&'static str, fn(&mut Model));
+        let edits: [Edit; 8] = [
             ("a link's name", |m| m.links[1].name = "other".into()),
             ("a spring law", |m| {
                 m.pivots[0].spring = Spring::Table {

@@ -161,10 +161,10 @@ impl Builder<'_> {
                 };
                 above = self.add2(above, inertial);
             }
-            if let Some(contact) = contact {
-                if self.model.bodies[contact.body].link == j {
-                    above.x = self.g.sub(above.x, contact.force);
-                }
+            if let Some(contact) = contact
+                && self.model.bodies[contact.body].link == j
+            {
+                above.x = self.g.sub(above.x, contact.force);
             }
             pivot_forces[j] = above;
         }

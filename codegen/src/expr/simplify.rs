@@ -78,10 +78,10 @@ impl Graph {
     /// `a + b`.
     pub fn add(&mut self, a: Id, b: Id) -> Id {
         let (ca, cb) = (self.as_const(a), self.as_const(b));
-        if let (Some(x), Some(y)) = (ca, cb) {
-            if let Some(r) = self.fold(x + y) {
-                return r;
-            }
+        if let (Some(x), Some(y)) = (ca, cb)
+            && let Some(r) = self.fold(x + y)
+        {
+            return r;
         }
         if ca == Some(0.0) {
             return b;
@@ -92,25 +92,26 @@ impl Graph {
         // Like terms: c1*x + c2*x -> (c1 + c2)*x.
         let (k1, x1) = self.split_coeff(a);
         let (k2, x2) = self.split_coeff(b);
-        if x1 == x2 && self.as_const(x1).is_none() {
-            if let Some(k) = self.fold(k1 + k2) {
-                return self.mul(k, x1);
-            }
+        if x1 == x2
+            && self.as_const(x1).is_none()
+            && let Some(k) = self.fold(k1 + k2)
+        {
+            return self.mul(k, x1);
         }
         // Constants outwards: c1 + (c2 + x) -> (c1 + c2) + x, (c + x) + y -> c + (x + y).
         match (ca, cb) {
             (Some(c1), None) => {
-                if let Some((c2, x)) = self.const_term(b) {
-                    if let Some(k) = self.fold(c1 + c2) {
-                        return self.add(k, x);
-                    }
+                if let Some((c2, x)) = self.const_term(b)
+                    && let Some(k) = self.fold(c1 + c2)
+                {
+                    return self.add(k, x);
                 }
             }
             (None, Some(c1)) => {
-                if let Some((c2, x)) = self.const_term(a) {
-                    if let Some(k) = self.fold(c1 + c2) {
-                        return self.add(k, x);
-                    }
+                if let Some((c2, x)) = self.const_term(a)
+                    && let Some(k) = self.fold(c1 + c2)
+                {
+                    return self.add(k, x);
                 }
             }
             (None, None) => {
@@ -140,10 +141,10 @@ impl Graph {
     /// `a * b`.
     pub fn mul(&mut self, a: Id, b: Id) -> Id {
         let (ca, cb) = (self.as_const(a), self.as_const(b));
-        if let (Some(x), Some(y)) = (ca, cb) {
-            if let Some(r) = self.fold(x * y) {
-                return r;
-            }
+        if let (Some(x), Some(y)) = (ca, cb)
+            && let Some(r) = self.fold(x * y)
+        {
+            return r;
         }
         if ca == Some(0.0) || cb == Some(0.0) {
             return self.zero();
@@ -176,17 +177,17 @@ impl Graph {
         // Constant coefficients outwards: c1*(c2*x) -> (c1 c2)*x, (c*x)*y -> c*(x*y).
         match (ca, cb) {
             (Some(c1), None) => {
-                if let Some((c2, x)) = self.const_factor(b) {
-                    if let Some(k) = self.fold(c1 * c2) {
-                        return self.mul(k, x);
-                    }
+                if let Some((c2, x)) = self.const_factor(b)
+                    && let Some(k) = self.fold(c1 * c2)
+                {
+                    return self.mul(k, x);
                 }
             }
             (None, Some(c1)) => {
-                if let Some((c2, x)) = self.const_factor(a) {
-                    if let Some(k) = self.fold(c1 * c2) {
-                        return self.mul(k, x);
-                    }
+                if let Some((c2, x)) = self.const_factor(a)
+                    && let Some(k) = self.fold(c1 * c2)
+                {
+                    return self.mul(k, x);
                 }
             }
             (None, None) => {
@@ -203,10 +204,12 @@ impl Graph {
                 // Powers of the same base: x^m * x^n -> x^(m+n) for positive m, n.
                 let (x1, n1) = self.split_pow(a);
                 let (x2, n2) = self.split_pow(b);
-                if x1 == x2 && n1 > 0 && n2 > 0 {
-                    if let Some(n) = n1.checked_add(n2) {
-                        return self.powi(x1, n);
-                    }
+                if x1 == x2
+                    && n1 > 0
+                    && n2 > 0
+                    && let Some(n) = n1.checked_add(n2)
+                {
+                    return self.powi(x1, n);
                 }
             }
             (Some(_), Some(_)) => {}
@@ -218,10 +221,10 @@ impl Graph {
     /// `a / b`.
     pub fn div(&mut self, a: Id, b: Id) -> Id {
         let (ca, cb) = (self.as_const(a), self.as_const(b));
-        if let (Some(x), Some(y)) = (ca, cb) {
-            if let Some(r) = self.fold(x / y) {
-                return r;
-            }
+        if let (Some(x), Some(y)) = (ca, cb)
+            && let Some(r) = self.fold(x / y)
+        {
+            return r;
         }
         if cb == Some(1.0) {
             return a;
@@ -307,10 +310,10 @@ impl Graph {
 
     /// `sqrt(a)`.
     pub fn sqrt(&mut self, a: Id) -> Id {
-        if let Some(v) = self.as_const(a) {
-            if let Some(r) = self.fold(v.sqrt()) {
-                return r;
-            }
+        if let Some(v) = self.as_const(a)
+            && let Some(r) = self.fold(v.sqrt())
+        {
+            return r;
         }
         self.intern(Node::Sqrt(a))
     }
