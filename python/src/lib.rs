@@ -197,7 +197,7 @@ fn sweep_rows<'py>(
             rhs_evals.push(row.rhs_evals);
             seen += 1;
             // Ctrl-C in Python stops a long sweep between runs.
-            if seen % 64 == 0 {
+            if seen.is_multiple_of(64) {
                 Python::attach(|py| py.check_signals())?;
             }
             Ok::<(), PyErr>(())
