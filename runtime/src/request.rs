@@ -1,12 +1,15 @@
-//! A run as a user asks for it: the model by name or file, its measured pulse or T1 motion
-//! and the scenario settings, turned into a model and the [`Change`]s of [`scenario`].
+//! A run as a user asks for it: the model by name or file, its measured pulse or T1 motion,
+//! the values as a user gives them ([`Value`]) and the parameters set by path, turned into a
+//! model and the [`Change`]s of [`scenario`].
 //!
-//! The command line's `--model`, `--pulse`, `--t1-motion`, `--delta-v` … `--set` and the
-//! Python package's keyword arguments both come through here, so they resolve the same
-//! models, make the same changes in the same order and fail with the same messages.
+//! The scenario's keys (`model`, `pulse`, `t1_motion`, `delta_v` … `set`) are defined once,
+//! in `command::scenario`, which every front end reads and which comes through here, so the
+//! command line, the Python package and the server resolve the same models, make the same
+//! changes in the same order and fail with the same messages, each naming the keys in its
+//! own words ([`Key`]).
 
 use crate::equations::registry::{self, MODELS};
-use crate::error::RequestError;
+use crate::error::{Key, RequestError};
 use crate::measured;
 use crate::scenario::{self, Change, Quantity};
 use std::path::{Path, PathBuf};
@@ -118,7 +121,7 @@ pub fn use_measured_pulse(model: &mut Model, spec: &str) -> Result<(), RequestEr
 
 /// What a user should know about the run of `model`, its scenario settings applied, that
 /// does not stop it: the [`scenario::pulse_warnings`], each named by where the pulse came
-/// from (`--pulse FILE[:CHANNEL]` when `pulse` is given, else the model's `pulse`). The
+/// from (the key `pulse` and `FILE[:CHANNEL]` when `pulse` is given, else the model's `pulse`). The
 /// command line prints them after `warning: `; the Python package raises them as
 /// `UserWarning`s. A run driven by a T1 motion has none: its pulse is unused.
 pub fn warnings(model: &Model, pulse: Option<&str>) -> Vec<String> {
@@ -127,7 +130,7 @@ pub fn warnings(model: &Model, pulse: Option<&str>) -> Vec<String> {
         return Vec::new();
     }
     let origin = match pulse {
-        Some(spec) => format!("--pulse {spec}"),
+        Some(spec) => format!("{} {spec}", Key("pulse")),
         None => "pulse".to_string(),
     };
     scenario::pulse_warnings(model)
@@ -148,7 +151,7 @@ pub enum Value {
 
 impl Value {
     /// The value in SI for `dimension`.
-    fn si(&self, dimension: Dimension) -> Result<f64, whiplash_spec::UnitError> {
+    pub fn si(&self, dimension: Dimension) -> Result<f64, whiplash_spec::UnitError> {
         match self {
             Value::Text(text) => parse_quantity_with_unit(text, dimension),
             Value::Si(value) => Ok(*value),
@@ -191,30 +194,7 @@ impl std::fmt::Display for Value {
     }
 }
 
-/// The scenario settings of one run, each absent when not given.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Settings {
-    /// The half-sine pulse's Δv.
-    pub delta_v: Option<Value>,
-    /// The half-sine pulse's duration.
-    pub pulse_duration: Option<Value>,
-    /// The head restraint's backset.
-    pub backset: Option<Value>,
-    /// The awareness factor (1 unaware).
-    pub awareness: Option<Value>,
-    /// The head restraint on (`true`) or off (`false`).
-    pub head_restraint: Option<bool>,
-    /// Parameters set by path (`links.thoracic.mass`), in order.
-    pub set: Vec<(String, Value)>,
-}
-
-/// Whether a parameter path, sweep axis or scenario quantity names the pulse (`delta_v`,
-/// `pulse_duration`, `pulse.…`), which a run driven by a T1 motion does not have.
-pub fn is_pulse_path(path: &str) -> bool {
-    matches!(path, "delta_v" | "pulse_duration") || path.starts_with("pulse.")
-}
-
-/// One `--set PATH=VALUE` as a path and its value; an error without `=`.
+/// One `set` entry `PATH=VALUE` as a path and its value; an error without `=`.
 pub fn split_assignment(assignment: &str) -> Result<(String, Value), RequestError> {
     let (path, value) = assignment
         .split_once('=')
@@ -224,94 +204,22 @@ pub fn split_assignment(assignment: &str) -> Result<(String, Value), RequestErro
     Ok((path.to_string(), Value::Text(value.to_string())))
 }
 
-impl Settings {
-    /// The command line's flags of the settings given, in the order they are applied
-    /// (`--delta-v`, `--set`); empty when none is.
-    pub fn flags(&self) -> Vec<&'static str> {
-        let given = [
-            ("--delta-v", self.delta_v.is_some()),
-            ("--pulse-duration", self.pulse_duration.is_some()),
-            ("--backset", self.backset.is_some()),
-            ("--awareness", self.awareness.is_some()),
-            ("--no-head-restraint", self.head_restraint.is_some()),
-            ("--set", !self.set.is_empty()),
-        ];
-        given
-            .into_iter()
-            .filter(|(_, given)| *given)
-            .map(|(flag, _)| flag)
-            .collect()
-    }
-
-    /// The first setting of the pulse given, as the command line names it (`--delta-v`,
-    /// `--set pulse.half_sine.delta_v=…`): a run driven by a T1 motion has no pulse to set.
-    pub fn pulse_setting(&self) -> Option<String> {
-        if self.delta_v.is_some() {
-            return Some("--delta-v".to_string());
-        }
-        if self.pulse_duration.is_some() {
-            return Some("--pulse-duration".to_string());
-        }
-        self.set
-            .iter()
-            .find(|(path, _)| is_pulse_path(path))
-            .map(|(path, value)| format!("--set {path}={value}"))
-    }
-
-    /// The changes these settings ask of `model`, in the order they are applied: Δv, pulse
-    /// duration, backset, awareness, the head restraint, then each parameter in order. A
-    /// head restraint switched off on a model without one changes nothing.
-    pub fn changes(&self, model: &Model) -> Result<Vec<Change>, RequestError> {
-        let mut changes = Vec::new();
-        let named = [
-            ("delta_v", &self.delta_v),
-            ("pulse_duration", &self.pulse_duration),
-            ("backset", &self.backset),
-            ("awareness", &self.awareness),
-        ];
-        for (name, value) in named {
-            let Some(value) = value else { continue };
-            let flag = |source| RequestError::Setting {
-                name: name.to_string(),
-                source,
-            };
-            let (quantity, dimension) = Quantity::parse(name, model).map_err(flag)?;
-            let value = value.si(dimension).map_err(|source| RequestError::Unit {
-                name: name.to_string(),
-                source,
+/// The change of the parameter `path` of `model` to `value`: an error naming the assignment
+/// for a path the model does not have or a value not of its dimension.
+pub fn parameter_change(model: &Model, path: &str, value: &Value) -> Result<Change, RequestError> {
+    let assignment = format!("{path}={value}");
+    let dimension =
+        model
+            .parameter_dimension(path)
+            .ok_or_else(|| RequestError::UnknownParameter {
+                assignment: assignment.clone(),
+                path: path.to_string(),
+                model: model.name.clone(),
             })?;
-            changes.push(Change::new(quantity, value));
-        }
-        match self.head_restraint {
-            Some(on) if model.head_restraint.is_some() => changes.push(Change::new(
-                Quantity::HeadRestraint,
-                if on { 1.0 } else { 0.0 },
-            )),
-            _ => {}
-        }
-        for (path, value) in &self.set {
-            let assignment = format!("{path}={value}");
-            let dimension =
-                model
-                    .parameter_dimension(path)
-                    .ok_or_else(|| RequestError::UnknownParameter {
-                        assignment: assignment.clone(),
-                        path: path.clone(),
-                        model: model.name.clone(),
-                    })?;
-            let value = value
-                .si(dimension)
-                .map_err(|source| RequestError::SetValue { assignment, source })?;
-            changes.push(Change::new(Quantity::Parameter(path.clone()), value));
-        }
-        Ok(changes)
-    }
-
-    /// `model` with these settings applied through [`scenario::apply`] and re-checked.
-    pub fn apply(&self, model: &mut Model) -> Result<(), RequestError> {
-        let changes = self.changes(model)?;
-        scenario::apply(model, &changes).map_err(RequestError::Apply)
-    }
+    let value = value
+        .si(dimension)
+        .map_err(|source| RequestError::SetValue { assignment, source })?;
+    Ok(Change::new(Quantity::Parameter(path.to_string()), value))
 }
 
 #[cfg(test)]
@@ -342,24 +250,21 @@ mod tests {
         let error = load(name, Some("m.csv:x"), None).unwrap_err();
         assert_eq!(
             error.to_string(),
-            "--pulse m.csv:x cannot be used with model `driven`: its scenario.t1_motion (m.csv) \
+            "pulse m.csv:x cannot be used with model `driven`: its scenario.t1_motion (m.csv) \
              drives the neck instead of a pulse"
         );
         let error = load("four-segment", Some("m.csv:x"), Some("m.csv")).unwrap_err();
         assert_eq!(
             error.to_string(),
-            "--pulse m.csv:x cannot be used with --t1-motion m.csv: a T1 motion drives the neck \
+            "pulse m.csv:x cannot be used with t1_motion m.csv: a T1 motion drives the neck \
              instead of a pulse"
         );
         // the flag's motion ends the run; a duration set after may shorten it, not lengthen
         let spec = dir.path().join("m.csv").display().to_string();
         let (model, _) = load("four-segment", None, Some(&spec)).unwrap();
         assert_eq!(model.scenario.duration, 0.1);
-        let longer = Settings {
-            set: vec![("scenario.duration".into(), Value::Text("120 ms".into()))],
-            ..Settings::default()
-        };
-        let error = longer.apply(&mut model.clone()).unwrap_err();
+        let longer = parameter_change(&model, "scenario.duration", &Value::Text("120 ms".into()));
+        let error = scenario::apply(&mut model.clone(), &[longer.unwrap()]).unwrap_err();
         let message = crate::command::chain(&error);
         assert!(
             message.ends_with(&format!(

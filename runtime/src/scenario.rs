@@ -21,6 +21,76 @@ pub const SCENARIO_NAMES: [&str; 5] = [
     "head_restraint",
 ];
 
+/// Whether a scenario name or parameter path names the pulse (`delta_v`, `pulse_duration`,
+/// `pulse.…`), which a run driven by a T1 motion does not have.
+pub fn names_pulse(name: &str) -> bool {
+    matches!(name, "delta_v" | "pulse_duration") || name.starts_with("pulse.")
+}
+
+/// Whether the neck's muscles act: `passive` is a subject without active muscle force, as a
+/// post-mortem subject is modelled. No model has muscle elements yet, so both run alike.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Muscles {
+    /// The muscles develop active force (a volunteer).
+    #[default]
+    Active,
+    /// No active muscle force (a post-mortem subject).
+    Passive,
+}
+
+impl crate::base::Choice for Muscles {
+    const WHAT: &'static str = "muscle state";
+    const CHOICES: &'static [crate::base::choice::Named<Muscles>] = &[
+        crate::base::choice::Named {
+            name: "active",
+            value: Muscles::Active,
+            help: "the muscles develop active force (a volunteer)",
+        },
+        crate::base::choice::Named {
+            name: "passive",
+            value: Muscles::Passive,
+            help: "no active muscle force (a post-mortem subject)",
+        },
+    ];
+}
+
+impl std::str::FromStr for Muscles {
+    type Err = crate::base::choice::Unknown;
+
+    fn from_str(name: &str) -> Result<Muscles, Self::Err> {
+        <Muscles as crate::base::Choice>::parse(name)
+    }
+}
+
+/// A half-sine pulse's values as a run's summary gives them (SI), each absent when the pulse
+/// is not a half-sine or a T1 motion drives the run.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct HalfSineSummary {
+    /// Velocity change of the struck vehicle (m/s).
+    pub delta_v: Option<f64>,
+    /// Pulse duration (s).
+    #[serde(rename = "pulse_duration")]
+    pub duration: Option<f64>,
+    /// Peak pulse acceleration (m/s²).
+    #[serde(rename = "pulse_peak")]
+    pub peak: Option<f64>,
+}
+
+impl HalfSineSummary {
+    /// The half-sine of `model`, unless a T1 motion drives it.
+    pub fn of(model: &Model) -> HalfSineSummary {
+        let half_sine = model
+            .pulse
+            .half_sine()
+            .filter(|_| model.scenario.t1_motion.is_none());
+        HalfSineSummary {
+            delta_v: half_sine.map(|h| h.0),
+            duration: half_sine.map(|h| h.1),
+            peak: half_sine.map(|(dv, t)| std::f64::consts::PI * dv / (2.0 * t)),
+        }
+    }
+}
+
 /// A quantity of a model that a scenario changes.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]

@@ -79,7 +79,7 @@ fn the_explorer_follows_its_slider_in_chromium() {
     assert_eq!(after["nic_max"].as_f64(), nic(&moved.summary));
     assert_eq!(
         after["delta_v"].as_f64().map(f64::to_bits),
-        moved.summary.scenario.delta_v.map(f64::to_bits)
+        moved.summary.scenario.pulse.delta_v.map(f64::to_bits)
     );
     assert_ne!(before["nic_max"], after["nic_max"]);
     // a criterion beside its threshold, a plot's curve and the posture changed on the page

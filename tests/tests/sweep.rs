@@ -360,7 +360,8 @@ fn sweep_rows_match_single_runs_and_shards_merge_back() {
         .unwrap_err()
         .to_string();
     assert!(
-        error.contains("is not a shard of the same sweep") && error.contains("--vary axes"),
+        error.contains("is not a shard of the same sweep")
+            && error.contains("the varied axes differ"),
         "{error}"
     );
     assert!(!failed.join("sweep.csv").exists());

@@ -3,9 +3,11 @@
 //!
 //! It sits below every other module of the crate and imports none of them.
 
+pub mod choice;
 pub mod files;
 pub mod format;
 pub mod plot;
 
+pub use choice::Choice;
 pub use files::Staged;
 pub use format::{number, with_unit};

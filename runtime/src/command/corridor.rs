@@ -2,6 +2,8 @@
 //! one channel of several measured tests (`docs/outputs.md`, "Corridors").
 
 use super::error::{CommandError, Usage, Within};
+use crate::base::Choice;
+use crate::base::choice::Named;
 use crate::error::{CorridorError, MeasuredError};
 use crate::measured::{self, Curve};
 use crate::present::corridor::{corridor_csv, corridor_svg, write_corridor};
@@ -11,14 +13,37 @@ use std::path::{Path, PathBuf};
 use whiplash_spec::Dimension;
 
 /// How the average is made, as a request names it.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "kebab-case")]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum CorridorMethod {
     /// The mean and standard deviation at each time of a common grid.
     #[default]
     Pointwise,
     /// By normalised arc length, registered when `warp_points` > 0.
     ArcLength,
+}
+
+impl Choice for CorridorMethod {
+    const WHAT: &'static str = "corridor method";
+    const CHOICES: &'static [Named<CorridorMethod>] = &[
+        Named {
+            name: "pointwise",
+            value: CorridorMethod::Pointwise,
+            help: "mean and standard deviation at each time of the grid all curves cover",
+        },
+        Named {
+            name: "arc-length",
+            value: CorridorMethod::ArcLength,
+            help: "mean and standard deviations in time and value at points of normalised arc length",
+        },
+    ];
+}
+
+impl<'de> Deserialize<'de> for CorridorMethod {
+    /// By its name in [`Choice::CHOICES`].
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        let name = String::deserialize(deserializer)?;
+        CorridorMethod::parse(&name).map_err(serde::de::Error::custom)
+    }
 }
 
 /// Interior control points of each curve's warp by arc length when none are asked for.

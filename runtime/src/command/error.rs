@@ -11,9 +11,9 @@ use crate::present::figures::FigureError;
 use crate::present::report::ReportError;
 use whiplash_spec::{Diagnostic, SpecError};
 
-/// Why a command failed. Its `Display` and source chain are the command line's message
-/// (`error: ` and the chain joined by `: `); [`CommandError::message`] names the keys as
-/// the Python package's keywords instead.
+/// Why a command failed. Its `Display` and source chain are the message (`error: ` and the
+/// chain joined by `: `), the keys named as keywords; [`CommandError::message`] names them
+/// as a front end asks, flags for the command line.
 #[derive(Debug, thiserror::Error)]
 pub enum CommandError {
     /// The request's JSON is malformed or a value has the wrong type.
@@ -75,9 +75,10 @@ pub enum CommandError {
     Io(#[from] std::io::Error),
 }
 
-/// A request whose keys do not go together, or whose value is out of range, named by key.
+/// A request whose keys do not go together, or whose value is out of range, named by key
+/// (each an `error::Key`, named as the front end showing it asks).
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("{}", self.describe(Names::Flags))]
+#[error("{}", self.describe())]
 pub enum Usage {
     /// A value is out of its range (`--rtol: must be a positive number`).
     Invalid {
@@ -118,26 +119,25 @@ pub enum Usage {
 }
 
 impl Usage {
-    /// The message, the keys named as `names` writes them.
-    pub fn describe(&self, names: Names) -> String {
+    /// The message.
+    fn describe(&self) -> String {
+        use crate::error::Key;
         match self {
-            Usage::Invalid { key, reason } => format!("{}: {reason}", names.of(key)),
+            Usage::Invalid { key, reason } => format!("{}: {reason}", Key(key)),
             Usage::GlobalOnly { key } => format!(
                 "{} belongs to the global study: add {}",
-                names.of(key),
-                names.of("method")
+                Key(key),
+                Key("method")
             ),
             Usage::LocalOnly { key } => format!(
                 "{} belongs to the local sensitivities, not to {}",
-                names.of(key),
-                names.of("method")
+                Key(key),
+                Key("method")
             ),
-            Usage::Missing { key } => format!("{} is required", names.of(key)),
-            Usage::Needs { key, needed } => {
-                format!("{} needs {}", names.of(key), names.of(needed))
-            }
+            Usage::Missing { key } => format!("{} is required", Key(key)),
+            Usage::Needs { key, needed } => format!("{} needs {}", Key(key), Key(needed)),
             Usage::Conflicts { key, with } => {
-                format!("{} cannot be used with {}", names.of(key), names.of(with))
+                format!("{} cannot be used with {}", Key(key), Key(with))
             }
         }
     }
@@ -167,15 +167,9 @@ impl CommandError {
     }
 
     /// The message and its causes joined by `: `, as the command line prints it after
-    /// `error: `, but with the request's keys named as `names` writes them.
+    /// `error: `, with the request's keys named as `names` writes them.
     pub fn message(&self, names: Names) -> String {
-        match self {
-            CommandError::Usage(usage) => usage.describe(names),
-            CommandError::Context { context, source } => {
-                format!("{context}: {}", source.message(names))
-            }
-            other => chain(other),
-        }
+        names.show(|| chain(self))
     }
 
     /// What kind of failure this is.

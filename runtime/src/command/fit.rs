@@ -2,92 +2,56 @@
 //! match measured curves.
 
 use super::error::{CommandError, Usage, Within};
-use super::fields::{Assignments, Filters, each_from_text, from_text};
-use super::{ScenarioKeys, solver_options};
+use super::fields::{Filters, each_from_text, from_text};
+use super::solver_options;
 use crate::biofidelity;
 use crate::compare::ChannelPair;
 use crate::error::BiofidelityError;
 use crate::fit::{self, FitResult, FitSettings, Objective};
 use crate::present::files;
-use crate::request::Value;
 use crate::solve::Method;
-use serde::Deserialize;
 use std::path::PathBuf;
 
 /// The most Levenberg–Marquardt iterations when a request gives none.
 pub const MAX_ITERATIONS: usize = 50;
 
-/// A fit as asked for.
-#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct FitRequest {
-    /// The measured curves: a CSV file (units in brackets) or an ISO-MME test; or `dataset`.
-    #[serde(default)]
-    pub reference: Option<PathBuf>,
-    /// A dataset folder (`data/nbdl-15g-frontal`): every test fitted at once, each driven by its
-    /// own T1 motion, its responses the references; instead of `reference`.
-    #[serde(default)]
-    pub dataset: Option<PathBuf>,
-    /// Each model channel and the reference column or ISO code it matches, `NAME[=COLUMN]`;
-    /// with a dataset, the responses fitted (every response when empty).
-    #[serde(default, deserialize_with = "each_from_text")]
-    pub channels: Vec<ChannelPair>,
-    /// With a dataset: also fit once without each test and rate the fit on the test left out.
-    #[serde(default)]
-    pub leave_one_out: bool,
-    /// Each parameter to fit, `PATH[=LO:HI]` with units.
-    pub free: Vec<String>,
-    /// A compiled model's name or a YAML file; the default model when absent.
-    pub model: Option<String>,
-    /// A measured sled acceleration as the crash pulse, `FILE[:CHANNEL]`.
-    pub pulse: Option<String>,
-    /// A measured motion of T1 that drives the neck instead of the pulse, `FILE[:X,Z,ROT][@t1]`.
-    pub t1_motion: Option<String>,
-    /// The half-sine pulse's Δv (m/s).
-    pub delta_v: Option<Value>,
-    /// The half-sine pulse's duration (s).
-    pub pulse_duration: Option<Value>,
-    /// The head restraint's backset (m).
-    pub backset: Option<Value>,
-    /// The awareness factor.
-    pub awareness: Option<Value>,
-    /// The head restraint on or off.
-    pub head_restraint: Option<bool>,
-    /// Parameters set by path, in order, before the fit.
-    #[serde(default)]
-    pub set: Assignments,
-    /// The integration method of every run.
-    #[serde(default, deserialize_with = "from_text")]
-    pub solver: Option<Method>,
-    /// The relative tolerance of every run.
-    pub rtol: Option<f64>,
-    /// The absolute tolerance of every run.
-    pub atol: Option<f64>,
-    /// CFC filters of every run's channels.
-    #[serde(default)]
-    pub cfc: Filters,
-    /// The objective minimised; least squares when absent.
-    #[serde(default, deserialize_with = "from_text")]
-    pub objective: Option<Objective>,
-    /// The most Levenberg–Marquardt iterations; [`MAX_ITERATIONS`] when absent.
-    pub max_iterations: Option<usize>,
-    /// The directory to write `fit.json`, `fitted.yaml` and the overlays into.
-    pub out: Option<PathBuf>,
-}
-
-impl FitRequest {
-    pub(crate) fn scenario(&self) -> ScenarioKeys<'_> {
-        ScenarioKeys {
-            model: &self.model,
-            pulse: &self.pulse,
-            t1_motion: &self.t1_motion,
-            delta_v: &self.delta_v,
-            pulse_duration: &self.pulse_duration,
-            backset: &self.backset,
-            awareness: &self.awareness,
-            head_restraint: self.head_restraint,
-            set: &self.set,
-        }
+super::scenario::request_type! {
+    /// A fit as asked for.
+    #[derive(Clone, Debug, Default, PartialEq)]
+    pub struct FitRequest {
+        /// The measured curves: a CSV file (units in brackets) or an ISO-MME test; or `dataset`.
+        #[serde(default)]
+        pub reference: Option<PathBuf>,
+        /// A dataset folder (`data/nbdl-15g-frontal`): every test fitted at once, each driven by its
+        /// own T1 motion, its responses the references; instead of `reference`.
+        #[serde(default)]
+        pub dataset: Option<PathBuf>,
+        /// Each model channel and the reference column or ISO code it matches, `NAME[=COLUMN]`;
+        /// with a dataset, the responses fitted (every response when empty).
+        #[serde(default, deserialize_with = "each_from_text")]
+        pub channels: Vec<ChannelPair>,
+        /// With a dataset: also fit once without each test and rate the fit on the test left out.
+        #[serde(default)]
+        pub leave_one_out: bool,
+        /// Each parameter to fit, `PATH[=LO:HI]` with units.
+        pub free: Vec<String>,
+        /// The integration method of every run.
+        #[serde(default, deserialize_with = "from_text")]
+        pub solver: Option<Method>,
+        /// The relative tolerance of every run.
+        pub rtol: Option<f64>,
+        /// The absolute tolerance of every run.
+        pub atol: Option<f64>,
+        /// CFC filters of every run's channels.
+        #[serde(default)]
+        pub cfc: Filters,
+        /// The objective minimised; least squares when absent.
+        #[serde(default, deserialize_with = "from_text")]
+        pub objective: Option<Objective>,
+        /// The most Levenberg–Marquardt iterations; [`MAX_ITERATIONS`] when absent.
+        pub max_iterations: Option<usize>,
+        /// The directory to write `fit.json`, `fitted.yaml` and the overlays into.
+        pub out: Option<PathBuf>,
     }
 }
 
@@ -122,7 +86,7 @@ pub fn fit(request: &FitRequest) -> Result<FitOutcome, CommandError> {
     }
     let loaded = request.scenario().load()?;
     let model = &loaded.model;
-    super::refuse_pulse_names(model, "--free", &request.free)?;
+    super::refuse_pulse_names(model, "free", &request.free)?;
     let free = request
         .free
         .iter()
@@ -159,8 +123,8 @@ fn fit_dataset(request: &FitRequest) -> Result<FitOutcome, CommandError> {
     let dir = request.dataset.as_ref().expect("a dataset");
     for (given, key) in [
         (request.reference.is_some(), "reference"),
-        (request.t1_motion.is_some(), "t1_motion"),
-        (request.pulse.is_some(), "pulse"),
+        (request.scenario.t1_motion.is_some(), "t1_motion"),
+        (request.scenario.pulse.is_some(), "pulse"),
     ] {
         if given {
             return Err(Usage::Conflicts {

@@ -8,9 +8,13 @@
 //! with a unit or numbers in SI ([`Value`]); an unknown key is an error. Every file is
 //! written through `base::Staged` by the stage that owns it.
 //!
+//! The scenario's keys, which six of the requests share, are defined once in [`scenario`];
+//! a message names a key as [`Names`] asks, flags for the command line and keywords for
+//! Python and the server.
+//!
 //! One file per command: [`simulate`] (with the [`iso_mme`] export), [`sweep`] and its
-//! [`merge`], [`compare`], [`fit`], [`sensitivity`] (local and global), [`report`] and
-//! [`figures`].
+//! [`merge`], [`compare`], [`fit`], [`sensitivity`] (local and global), [`report`],
+//! [`figures`], [`corridor`] and [`biofidelity`].
 
 pub mod biofidelity;
 pub mod compare;
@@ -23,6 +27,7 @@ pub mod iso_mme;
 pub mod keys;
 pub mod merge;
 pub mod report;
+pub mod scenario;
 pub mod sensitivity;
 pub mod simulate;
 pub mod sweep;
@@ -30,13 +35,11 @@ pub mod sweep;
 pub use error::{Class, CommandError, Usage, chain};
 pub use fields::{Assignments, Axes, Filters};
 pub use keys::{Names, flag};
+pub use scenario::Scenario;
 
-use crate::equations::registry::DEFAULT_MODEL;
 use crate::error::RequestError;
-use crate::request::{self, Settings, Value};
 use crate::solve::{Method, SolverOptions};
 use serde::de::DeserializeOwned;
-use std::path::PathBuf;
 use whiplash_spec::Model;
 
 /// A request from its JSON text, an object whose keys are the Python keywords; a value of
@@ -59,119 +62,22 @@ pub fn from_json<R: DeserializeOwned>(text: &str) -> Result<R, CommandError> {
     Ok(request)
 }
 
-/// The model and scenario keys that `simulate`, `sweep`, `compare`, `fit`, `sensitivity` and
-/// `report` share, borrowed from their request.
-pub(crate) struct ScenarioKeys<'a> {
-    pub model: &'a Option<String>,
-    pub pulse: &'a Option<String>,
-    pub t1_motion: &'a Option<String>,
-    pub delta_v: &'a Option<Value>,
-    pub pulse_duration: &'a Option<Value>,
-    pub backset: &'a Option<Value>,
-    pub awareness: &'a Option<Value>,
-    pub head_restraint: Option<bool>,
-    pub set: &'a Assignments,
-}
-
 /// The start of a note that is a warning: the command line prints it as `warning: …`, the
 /// Python package raises it as a `UserWarning`.
 pub const WARNING: &str = "warning: ";
-
-/// A request's model with its pulse and scenario applied.
-pub(crate) struct Loaded {
-    /// The model.
-    pub model: Model,
-    /// The model's file, when it is one.
-    pub file: Option<PathBuf>,
-    /// The model as named (a compiled name or a file), the default's name when not given.
-    pub source: String,
-    /// What the command line prints as `note: …`.
-    pub notes: Vec<String>,
-}
-
-impl ScenarioKeys<'_> {
-    /// The model as named: a compiled name or a file, the default model when not given.
-    pub fn source(&self) -> &str {
-        self.model.as_deref().unwrap_or(DEFAULT_MODEL)
-    }
-
-    /// The scenario keys given, in order, beyond the model.
-    pub fn given(&self) -> Vec<&'static str> {
-        [
-            ("pulse", self.pulse.is_some()),
-            ("t1_motion", self.t1_motion.is_some()),
-            ("delta_v", self.delta_v.is_some()),
-            ("pulse_duration", self.pulse_duration.is_some()),
-            ("backset", self.backset.is_some()),
-            ("awareness", self.awareness.is_some()),
-            ("head_restraint", self.head_restraint.is_some()),
-            ("set", !self.set.is_empty()),
-        ]
-        .into_iter()
-        .filter_map(|(key, given)| given.then_some(key))
-        .collect()
-    }
-
-    /// The scenario settings of the keys.
-    pub fn settings(&self) -> Result<Settings, CommandError> {
-        Ok(Settings {
-            delta_v: self.delta_v.clone(),
-            pulse_duration: self.pulse_duration.clone(),
-            backset: self.backset.clone(),
-            awareness: self.awareness.clone(),
-            head_restraint: self.head_restraint,
-            set: self.set.pairs()?,
-        })
-    }
-
-    /// The model resolved and driven by the pulse or the T1 motion, with the scenario
-    /// settings applied; a setting of the pulse for a run driven by a T1 motion is refused.
-    pub fn load(&self) -> Result<Loaded, CommandError> {
-        let source = self.source().to_string();
-        let (mut model, file) =
-            request::load(&source, self.pulse.as_deref(), self.t1_motion.as_deref())?;
-        let mut notes = Vec::new();
-        if self.head_restraint == Some(false) && model.head_restraint.is_none() {
-            notes.push(format!("model `{}` has no head restraint", model.name));
-        }
-        let settings = self.settings()?;
-        if let (Some(motion), Some(setting)) = (&model.scenario.t1_motion, settings.pulse_setting())
-        {
-            return Err(RequestError::PulseSettingOnT1Motion {
-                setting,
-                motion: motion.source.clone(),
-            }
-            .into());
-        }
-        settings.apply(&mut model)?;
-        // the pulse's warnings (a run that ends before it, times that look like ms), marked
-        // so that each front end says them as warnings rather than notes
-        notes.extend(
-            request::warnings(&model, self.pulse.as_deref())
-                .into_iter()
-                .map(|w| format!("{WARNING}{w}")),
-        );
-        Ok(Loaded {
-            model,
-            file,
-            source,
-            notes,
-        })
-    }
-}
 
 /// `specs`, the `NAME=VALUES` of a sweep's axes or a global study's ranges, for `model`: an
 /// axis over the pulse (`delta_v`, `pulse_duration`, `pulse.…`) is refused when a T1 motion
 /// drives the model, which then has no pulse to vary.
 pub(crate) fn refuse_pulse_axes(model: &Model, specs: &[String]) -> Result<(), CommandError> {
-    refuse_pulse_names(model, "--vary", specs)
+    refuse_pulse_names(model, "vary", specs)
 }
 
-/// `specs`, each `NAME` or `NAME=…` after the flag `flag` (`--vary`, `--param`, `--free`),
-/// for `model`: one that names the pulse is refused when a T1 motion drives the model.
+/// `specs`, each `NAME` or `NAME=…` of the key `key` (`vary`, `params`, `free`), for
+/// `model`: one that names the pulse is refused when a T1 motion drives the model.
 pub(crate) fn refuse_pulse_names(
     model: &Model,
-    flag: &str,
+    key: &str,
     specs: &[String],
 ) -> Result<(), CommandError> {
     let Some(motion) = &model.scenario.t1_motion else {
@@ -179,11 +85,12 @@ pub(crate) fn refuse_pulse_names(
     };
     let named = specs.iter().find(|spec| {
         let name = spec.split_once('=').map_or(spec.as_str(), |(name, _)| name);
-        request::is_pulse_path(name.trim())
+        crate::scenario::names_pulse(name.trim())
     });
     match named {
         Some(spec) => Err(RequestError::PulseSettingOnT1Motion {
-            setting: format!("{flag} {spec}"),
+            key: key.to_string(),
+            value: Some(spec.clone()),
             motion: motion.source.clone(),
         }
         .into()),
@@ -259,6 +166,7 @@ pub(crate) fn interpreter_note(
 mod tests {
     use super::*;
     use crate::command::simulate::SimulateRequest;
+    use crate::request::Value;
 
     #[test]
     fn a_request_reads_from_the_python_keywords() {
@@ -267,10 +175,13 @@ mod tests {
                 "cfc": {"all": 60, "phi_oc": "180"}, "solver": "esdirk34"}"#,
         )
         .unwrap();
-        assert_eq!(request.delta_v, Some(Value::Text("15 km/h".into())));
-        assert_eq!(request.backset, Some(Value::Si(0.04)));
+        assert_eq!(
+            request.scenario.delta_v,
+            Some(Value::Text("15 km/h".into()))
+        );
+        assert_eq!(request.scenario.backset, Some(Value::Si(0.04)));
         // in the order given, not sorted
-        let pairs = request.set.pairs().unwrap();
+        let pairs = request.scenario.set.pairs().unwrap();
         assert_eq!(pairs[0], ("b.x".into(), Value::Text("2 kg".into())));
         assert_eq!(pairs[1], ("a.y".into(), Value::Si(1.0)));
         let filters: Vec<String> = request.cfc.0.iter().map(ToString::to_string).collect();
@@ -320,7 +231,7 @@ mod tests {
         ] {
             let text = format!(r#"{{"delta_v": {}}}"#, serde_json::to_string(&x).unwrap());
             let request: SimulateRequest = from_json(&text).unwrap();
-            assert_eq!(request.delta_v, Some(Value::Si(x)), "{text}");
+            assert_eq!(request.scenario.delta_v, Some(Value::Si(x)), "{text}");
         }
     }
 }

@@ -1,76 +1,39 @@
 //! `whiplash report` and `whiplash.report`: a run as a self-contained HTML page, with its
 //! local sensitivities and, given a reference, its ratings.
 
-use super::ScenarioKeys;
 use super::biofidelity::corridor_method;
 use super::corridor::CorridorMethod;
 use super::error::{CommandError, Usage, Within};
-use super::fields::{Assignments, Filters, each_from_text};
+use super::fields::{Filters, each_from_text};
 use crate::compare::{self, ChannelPair};
 use crate::criteria;
 use crate::equations::Prepared;
 use crate::measured::{self, read_dataset};
 use crate::present::report;
-use crate::request::Value;
 use crate::sensitivity::local;
 use crate::simulate;
 use crate::solve::SolverOptions;
-use serde::Deserialize;
 use std::path::PathBuf;
 
-/// A report as asked for. The runs use the default solver options.
-#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ReportRequest {
-    /// The directory to write `report.html` into.
-    pub out: PathBuf,
-    /// Measured curves to rate channels against (a CSV file or an ISO-MME test).
-    pub reference: Option<PathBuf>,
-    /// Each channel to rate against the reference, `NAME[=COLUMN]`.
-    #[serde(default, deserialize_with = "each_from_text")]
-    pub channels: Vec<ChannelPair>,
-    /// A compiled model's name or a YAML file; the default model when absent.
-    pub model: Option<String>,
-    /// A measured sled acceleration as the crash pulse, `FILE[:CHANNEL]`.
-    pub pulse: Option<String>,
-    /// A measured motion of T1 that drives the neck instead of the pulse, `FILE[:X,Z,ROT][@t1]`.
-    pub t1_motion: Option<String>,
-    /// The half-sine pulse's Δv (m/s).
-    pub delta_v: Option<Value>,
-    /// The half-sine pulse's duration (s).
-    pub pulse_duration: Option<Value>,
-    /// The head restraint's backset (m).
-    pub backset: Option<Value>,
-    /// The awareness factor.
-    pub awareness: Option<Value>,
-    /// The head restraint on or off.
-    pub head_restraint: Option<bool>,
-    /// Parameters set by path, in order.
-    #[serde(default)]
-    pub set: Assignments,
-    /// CFC filters of the run's channels.
-    #[serde(default)]
-    pub cfc: Filters,
-    /// A dataset of volunteers' tests (a folder with its `manifest.yaml`) to rate the model
-    /// against, in a section of its own.
-    pub dataset: Option<PathBuf>,
-    /// How the dataset's averages and corridors are made; point-wise when absent.
-    pub corridor: Option<CorridorMethod>,
-}
-
-impl ReportRequest {
-    pub(crate) fn scenario(&self) -> ScenarioKeys<'_> {
-        ScenarioKeys {
-            model: &self.model,
-            pulse: &self.pulse,
-            t1_motion: &self.t1_motion,
-            delta_v: &self.delta_v,
-            pulse_duration: &self.pulse_duration,
-            backset: &self.backset,
-            awareness: &self.awareness,
-            head_restraint: self.head_restraint,
-            set: &self.set,
-        }
+super::scenario::request_type! {
+    /// A report as asked for. The runs use the default solver options.
+    #[derive(Clone, Debug, Default, PartialEq)]
+    pub struct ReportRequest {
+        /// The directory to write `report.html` into.
+        pub out: PathBuf,
+        /// Measured curves to rate channels against (a CSV file or an ISO-MME test).
+        pub reference: Option<PathBuf>,
+        /// Each channel to rate against the reference, `NAME[=COLUMN]`.
+        #[serde(default, deserialize_with = "each_from_text")]
+        pub channels: Vec<ChannelPair>,
+        /// CFC filters of the run's channels.
+        #[serde(default)]
+        pub cfc: Filters,
+        /// A dataset of volunteers' tests (a folder with its `manifest.yaml`) to rate the model
+        /// against, in a section of its own.
+        pub dataset: Option<PathBuf>,
+        /// How the dataset's averages and corridors are made; point-wise when absent.
+        pub corridor: Option<CorridorMethod>,
     }
 }
 

@@ -2,10 +2,10 @@
 //! scenario, or Sobol indices over ranges (`--global`, `method="global"`) at a scenario.
 
 use super::error::{CommandError, Usage, Within};
-use super::fields::{Assignments, Axes, Filters, from_text};
-use super::{ScenarioKeys, in_pool, pool, solver_options};
+use super::fields::{Axes, Filters, from_text};
+use super::{in_pool, pool, solver_options};
 use crate::equations::Prepared;
-use crate::request::{self, Value};
+use crate::request;
 use crate::sensitivity::local::{self, Local};
 use crate::sensitivity::sobol::Bootstrap;
 use crate::sensitivity::{self, OutputIndices, Study};
@@ -24,83 +24,65 @@ pub enum SensitivityMethod {
     Global,
 }
 
-/// A sensitivity study as asked for.
-#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SensitivityRequest {
-    /// Local or global; global when `vary` is given, else local.
-    pub method: Option<SensitivityMethod>,
-    /// Local: the parameters to differentiate against (paths of `whiplash params`); every
-    /// differentiable one when empty.
-    #[serde(default)]
-    pub params: Vec<String>,
-    /// Global: each parameter and its range, `NAME=LO:HI` with units.
-    #[serde(default)]
-    pub vary: Axes,
-    /// Global: N, the base samples; the study runs N·(d + 2) simulations for d parameters.
-    pub samples: Option<usize>,
-    /// Global: bootstrap resamples of the confidence intervals; 1000 when absent.
-    pub resamples: Option<usize>,
-    /// Global: run only part K of N of the design, and write only its table.
-    #[serde(default, deserialize_with = "from_text")]
-    pub shard: Option<Shard>,
-    /// Global: compute the indices from the complete (merged) table of a study there.
-    pub from_dir: Option<PathBuf>,
-    /// A compiled model's name or a YAML file; the default model when absent.
-    pub model: Option<String>,
-    /// A measured sled acceleration as the crash pulse, `FILE[:CHANNEL]`.
-    pub pulse: Option<String>,
-    /// A measured motion of T1 that drives the neck instead of the pulse, `FILE[:X,Z,ROT][@t1]`.
-    pub t1_motion: Option<String>,
-    /// The scenario's Δv (m/s).
-    pub delta_v: Option<Value>,
-    /// The scenario's pulse duration (s).
-    pub pulse_duration: Option<Value>,
-    /// The scenario's backset (m).
-    pub backset: Option<Value>,
-    /// The scenario's awareness factor.
-    pub awareness: Option<Value>,
-    /// The scenario's head restraint on or off.
-    pub head_restraint: Option<bool>,
-    /// Parameters set by path, in order.
-    #[serde(default)]
-    pub set: Assignments,
-    /// The integration method of every run.
-    #[serde(default, deserialize_with = "from_text")]
-    pub solver: Option<Method>,
-    /// The relative tolerance of every run.
-    pub rtol: Option<f64>,
-    /// The absolute tolerance of every run.
-    pub atol: Option<f64>,
-    /// CFC filters of every run's channels.
-    #[serde(default)]
-    pub cfc: Filters,
-    /// Local: `sensitivity.csv` and the tornado charts go there. Global: the design's
-    /// `sweep.csv` and `sweep.json`, `sobol.csv` and the charts; a temporary directory,
-    /// removed after, when absent.
-    pub out: Option<PathBuf>,
-    /// The threads to run on; every core when absent.
-    pub threads: Option<usize>,
-    /// Global: draw a progress bar on stderr.
-    #[serde(default)]
-    pub progress: bool,
+super::scenario::request_type! {
+    /// A sensitivity study as asked for.
+    #[derive(Clone, Debug, Default, PartialEq)]
+    pub struct SensitivityRequest {
+        /// Local or global; global when `vary` is given, else local.
+        pub method: Option<SensitivityMethod>,
+        /// Local: the parameters to differentiate against (paths of `whiplash params`); every
+        /// differentiable one when empty.
+        #[serde(default)]
+        pub params: Vec<String>,
+        /// Global: each parameter and its range, `NAME=LO:HI` with units.
+        #[serde(default)]
+        pub vary: Axes,
+        /// Global: N, the base samples; the study runs N·(d + 2) simulations for d parameters.
+        pub samples: Option<usize>,
+        /// Global: bootstrap resamples of the confidence intervals; 1000 when absent.
+        pub resamples: Option<usize>,
+        /// Global: run only part K of N of the design, and write only its table.
+        #[serde(default, deserialize_with = "from_text")]
+        pub shard: Option<Shard>,
+        /// Global: compute the indices from the complete (merged) table of a study there.
+        pub from_dir: Option<PathBuf>,
+        /// The integration method of every run.
+        #[serde(default, deserialize_with = "from_text")]
+        pub solver: Option<Method>,
+        /// The relative tolerance of every run.
+        pub rtol: Option<f64>,
+        /// The absolute tolerance of every run.
+        pub atol: Option<f64>,
+        /// CFC filters of every run's channels.
+        #[serde(default)]
+        pub cfc: Filters,
+        /// Local: `sensitivity.csv` and the tornado charts go there. Global: the design's
+        /// `sweep.csv` and `sweep.json`, `sobol.csv` and the charts; a temporary directory,
+        /// removed after, when absent.
+        pub out: Option<PathBuf>,
+        /// The threads to run on; every core when absent.
+        pub threads: Option<usize>,
+        /// Global: draw a progress bar on stderr.
+        #[serde(default)]
+        pub progress: bool,
+    }
+}
+
+impl From<&super::simulate::SimulateRequest> for SensitivityRequest {
+    /// The local sensitivities at the run `request` asks for: its scenario, solver options
+    /// and filters, every differentiable parameter.
+    fn from(request: &super::simulate::SimulateRequest) -> SensitivityRequest {
+        SensitivityRequest {
+            solver: request.solver,
+            rtol: request.rtol,
+            atol: request.atol,
+            cfc: request.cfc.clone(),
+            ..SensitivityRequest::from(request.scenario.clone())
+        }
+    }
 }
 
 impl SensitivityRequest {
-    pub(crate) fn scenario(&self) -> ScenarioKeys<'_> {
-        ScenarioKeys {
-            model: &self.model,
-            pulse: &self.pulse,
-            t1_motion: &self.t1_motion,
-            delta_v: &self.delta_v,
-            pulse_duration: &self.pulse_duration,
-            backset: &self.backset,
-            awareness: &self.awareness,
-            head_restraint: self.head_restraint,
-            set: &self.set,
-        }
-    }
-
     /// The method asked for: global when `vary` is given, else local.
     pub fn method(&self) -> SensitivityMethod {
         self.method.unwrap_or(if self.vary.is_empty() {
@@ -187,7 +169,7 @@ pub fn local_sensitivity(request: &SensitivityRequest) -> Result<LocalOutcome, C
         return Err(Usage::GlobalOnly { key }.into());
     }
     let loaded = request.scenario().load()?;
-    super::refuse_pulse_names(&loaded.model, "--param", &request.params)?;
+    super::refuse_pulse_names(&loaded.model, "params", &request.params)?;
     let options = solver_options(request.solver, request.rtol, request.atol)?;
     let pool = pool(request.threads)?;
     let prepared = Prepared::new(loaded.model, true)?;
@@ -331,7 +313,7 @@ fn from_table(
     let given = design_keys
         .iter()
         .filter_map(|(key, given)| given.then_some(*key))
-        .chain(request.scenario().given());
+        .chain(request.scenario.keys_given());
     if let Some(key) = given.into_iter().next() {
         return Err(Usage::Conflicts {
             key,

@@ -2,73 +2,36 @@
 //! `channels.csv`, `summary.json` and, with `iso_mme`, the ISO-MME test.
 
 use super::error::{CommandError, Usage, Within};
-use super::fields::{Assignments, Filters, from_text};
+use super::fields::{Filters, from_text};
 use super::iso_mme::{self, IsoMmeOutcome};
-use super::{ScenarioKeys, interpreter_note, solver_options};
+use super::{interpreter_note, solver_options};
 use crate::criteria::{self, Summary};
 use crate::equations::Prepared;
 use crate::present::files;
-use crate::request::Value;
 use crate::simulate::{self, Simulation};
 use crate::solve::Method;
-use serde::Deserialize;
 use std::path::PathBuf;
 use whiplash_spec::Model;
 
-/// One run as asked for.
-#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SimulateRequest {
-    /// A compiled model's name or a YAML file (run by the interpreter if not compiled in);
-    /// the default model when absent.
-    pub model: Option<String>,
-    /// A measured sled acceleration as the crash pulse, `FILE[:CHANNEL]`.
-    pub pulse: Option<String>,
-    /// A measured motion of T1 that drives the neck instead of the pulse, `FILE[:X,Z,ROT][@t1]`.
-    pub t1_motion: Option<String>,
-    /// The half-sine pulse's velocity change (m/s).
-    pub delta_v: Option<Value>,
-    /// The half-sine pulse's duration (s).
-    pub pulse_duration: Option<Value>,
-    /// The head restraint's backset (m).
-    pub backset: Option<Value>,
-    /// The factor on every pivot stiffness and damping (1 unaware).
-    pub awareness: Option<Value>,
-    /// The head restraint on (`true`) or off (`false`).
-    pub head_restraint: Option<bool>,
-    /// Parameters set by path, in order.
-    #[serde(default)]
-    pub set: Assignments,
-    /// The integration method; BDF when absent.
-    #[serde(default, deserialize_with = "from_text")]
-    pub solver: Option<Method>,
-    /// The relative tolerance of the integration.
-    pub rtol: Option<f64>,
-    /// The absolute tolerance of the integration.
-    pub atol: Option<f64>,
-    /// CFC filters of the channels before the criteria.
-    #[serde(default)]
-    pub cfc: Filters,
-    /// The directory to write `channels.csv` and `summary.json` into.
-    pub out: Option<PathBuf>,
-    /// Also write the run as an ISO-MME test into `out`.
-    #[serde(default)]
-    pub iso_mme: bool,
-}
-
-impl SimulateRequest {
-    pub(crate) fn scenario(&self) -> ScenarioKeys<'_> {
-        ScenarioKeys {
-            model: &self.model,
-            pulse: &self.pulse,
-            t1_motion: &self.t1_motion,
-            delta_v: &self.delta_v,
-            pulse_duration: &self.pulse_duration,
-            backset: &self.backset,
-            awareness: &self.awareness,
-            head_restraint: self.head_restraint,
-            set: &self.set,
-        }
+super::scenario::request_type! {
+    /// One run as asked for.
+    #[derive(Clone, Debug, Default, PartialEq)]
+    pub struct SimulateRequest {
+        /// The integration method; BDF when absent.
+        #[serde(default, deserialize_with = "from_text")]
+        pub solver: Option<Method>,
+        /// The relative tolerance of the integration.
+        pub rtol: Option<f64>,
+        /// The absolute tolerance of the integration.
+        pub atol: Option<f64>,
+        /// CFC filters of the channels before the criteria.
+        #[serde(default)]
+        pub cfc: Filters,
+        /// The directory to write `channels.csv` and `summary.json` into.
+        pub out: Option<PathBuf>,
+        /// Also write the run as an ISO-MME test into `out`.
+        #[serde(default)]
+        pub iso_mme: bool,
     }
 }
 

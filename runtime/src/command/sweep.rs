@@ -2,78 +2,42 @@
 //! written to `out` or its rows handed over in run order.
 
 use super::error::{CommandError, Usage, Within};
-use super::fields::{Assignments, Axes, Filters, from_text};
-use super::{ScenarioKeys, in_pool, interpreter_note, pool, solver_options};
+use super::fields::{Axes, Filters, from_text};
+use super::{in_pool, interpreter_note, pool, solver_options};
 use crate::equations::registry;
-use crate::request::Value;
 use crate::solve::Method;
 use crate::study::{Format, Row, RunSettings, Shard, Sweep};
-use serde::Deserialize;
 use std::path::PathBuf;
 
-/// A sweep as asked for: the axes over a base scenario.
-#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SweepRequest {
-    /// The varied quantities in grid order, the last varying fastest.
-    pub vary: Axes,
-    /// A compiled model's name or a YAML file; the default model when absent.
-    pub model: Option<String>,
-    /// A measured sled acceleration as the crash pulse, `FILE[:CHANNEL]`.
-    pub pulse: Option<String>,
-    /// A measured motion of T1 that drives the neck instead of the pulse, `FILE[:X,Z,ROT][@t1]`.
-    pub t1_motion: Option<String>,
-    /// The base scenario's Δv (m/s).
-    pub delta_v: Option<Value>,
-    /// The base scenario's pulse duration (s).
-    pub pulse_duration: Option<Value>,
-    /// The base scenario's backset (m).
-    pub backset: Option<Value>,
-    /// The base scenario's awareness factor.
-    pub awareness: Option<Value>,
-    /// The base scenario's head restraint on or off.
-    pub head_restraint: Option<bool>,
-    /// Parameters set in the base model, in order.
-    #[serde(default)]
-    pub set: Assignments,
-    /// The integration method of every run.
-    #[serde(default, deserialize_with = "from_text")]
-    pub solver: Option<Method>,
-    /// The relative tolerance of every run.
-    pub rtol: Option<f64>,
-    /// The absolute tolerance of every run.
-    pub atol: Option<f64>,
-    /// CFC filters of every run's channels before its criteria.
-    #[serde(default)]
-    pub cfc: Filters,
-    /// The table's format; CSV when absent.
-    #[serde(default, deserialize_with = "from_text")]
-    pub format: Option<Format>,
-    /// Run only part K of N of the grid.
-    #[serde(default, deserialize_with = "from_text")]
-    pub shard: Option<Shard>,
-    /// The directory to write the table and `sweep.json` into.
-    pub out: Option<PathBuf>,
-    /// The threads to run on; every core when absent.
-    pub threads: Option<usize>,
-    /// Draw a progress bar on stderr.
-    #[serde(default)]
-    pub progress: bool,
-}
-
-impl SweepRequest {
-    pub(crate) fn scenario(&self) -> ScenarioKeys<'_> {
-        ScenarioKeys {
-            model: &self.model,
-            pulse: &self.pulse,
-            t1_motion: &self.t1_motion,
-            delta_v: &self.delta_v,
-            pulse_duration: &self.pulse_duration,
-            backset: &self.backset,
-            awareness: &self.awareness,
-            head_restraint: self.head_restraint,
-            set: &self.set,
-        }
+super::scenario::request_type! {
+    /// A sweep as asked for: the axes over a base scenario.
+    #[derive(Clone, Debug, Default, PartialEq)]
+    pub struct SweepRequest {
+        /// The varied quantities in grid order, the last varying fastest.
+        pub vary: Axes,
+        /// The integration method of every run.
+        #[serde(default, deserialize_with = "from_text")]
+        pub solver: Option<Method>,
+        /// The relative tolerance of every run.
+        pub rtol: Option<f64>,
+        /// The absolute tolerance of every run.
+        pub atol: Option<f64>,
+        /// CFC filters of every run's channels before its criteria.
+        #[serde(default)]
+        pub cfc: Filters,
+        /// The table's format; CSV when absent.
+        #[serde(default, deserialize_with = "from_text")]
+        pub format: Option<Format>,
+        /// Run only part K of N of the grid.
+        #[serde(default, deserialize_with = "from_text")]
+        pub shard: Option<Shard>,
+        /// The directory to write the table and `sweep.json` into.
+        pub out: Option<PathBuf>,
+        /// The threads to run on; every core when absent.
+        pub threads: Option<usize>,
+        /// Draw a progress bar on stderr.
+        #[serde(default)]
+        pub progress: bool,
     }
 }
 

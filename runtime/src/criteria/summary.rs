@@ -4,6 +4,7 @@
 use super::catalogue::{self, PEAKS, Run, Values};
 use super::{Peak, Threshold};
 use crate::error::RunError;
+use crate::scenario::HalfSineSummary;
 use crate::simulate::Simulation;
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -12,12 +13,9 @@ use whiplash_spec::Model;
 /// The scenario values of a run, SI.
 #[derive(Clone, Debug, Serialize)]
 pub struct ScenarioSummary {
-    /// Velocity change of the struck vehicle (m/s), when the pulse is a half-sine.
-    pub delta_v: Option<f64>,
-    /// Pulse duration (s), when the pulse is a half-sine.
-    pub pulse_duration: Option<f64>,
-    /// Peak pulse acceleration (m/s²), when the pulse is a half-sine.
-    pub pulse_peak: Option<f64>,
+    /// The half-sine pulse's Δv, duration and peak, when the pulse is a half-sine.
+    #[serde(flatten)]
+    pub pulse: HalfSineSummary,
     /// Backset (m), when the model has a head restraint.
     pub backset: Option<f64>,
     /// Whether the head restraint acts.
@@ -33,7 +31,7 @@ pub struct ScenarioSummary {
     /// Output sample rate (Hz).
     pub sample_rate: f64,
     /// Where the T1 motion that drove the run came from (its file, as given), when one did:
-    /// then there is no pulse, and `delta_v`, `pulse_duration` and `pulse_peak` are absent.
+    /// then there is no pulse, and the half-sine's values are absent.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub t1_motion: Option<String>,
 }
@@ -106,12 +104,9 @@ impl Summary {
 /// The scenario of a model.
 pub fn scenario_summary(model: &Model) -> ScenarioSummary {
     let t1_motion = model.scenario.t1_motion.as_ref().map(|m| m.source.clone());
-    // a run driven by a T1 motion does not use its pulse
-    let half_sine = model.pulse.half_sine().filter(|_| t1_motion.is_none());
     ScenarioSummary {
-        delta_v: half_sine.map(|h| h.0),
-        pulse_duration: half_sine.map(|h| h.1),
-        pulse_peak: half_sine.map(|(dv, t)| std::f64::consts::PI * dv / (2.0 * t)),
+        // a run driven by a T1 motion does not use its pulse
+        pulse: HalfSineSummary::of(model),
         backset: model.head_restraint.as_ref().map(|h| h.backset),
         head_restraint: model.head_restraint.as_ref().is_some_and(|h| h.enabled),
         awareness: model.scenario.awareness,

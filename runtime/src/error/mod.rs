@@ -5,10 +5,12 @@
 //! has those of measured data, `rating.rs` those of judging a model, `request.rs` the
 //! request's.
 
+pub mod key;
 mod measured;
 mod rating;
 mod request;
 
+pub use key::Key;
 pub use measured::*;
 pub use rating::*;
 pub use request::*;
@@ -44,7 +46,7 @@ pub enum RunError {
         source: SolveError,
     },
     /// A channel cannot be filtered as asked.
-    #[error("--cfc: {0}")]
+    #[error("{}: {}", Key("cfc"), .0)]
     Filter(String),
     /// A channel is NaN or infinite.
     #[error("channel `{channel}` is not finite at t = {t} s")]
@@ -128,7 +130,7 @@ pub enum SolveError {
 #[derive(Debug, thiserror::Error)]
 pub enum SweepError {
     /// A `--vary` specification is malformed.
-    #[error("--vary {spec}: {reason}")]
+    #[error("{} {spec}: {reason}", Key("vary"))]
     Vary {
         /// The specification as given.
         spec: String,
@@ -136,7 +138,7 @@ pub enum SweepError {
         reason: String,
     },
     /// A `--shard` specification is malformed.
-    #[error("--shard {spec}: {reason}")]
+    #[error("{} {spec}: {reason}", Key("shard"))]
     Shard {
         /// The specification as given.
         spec: String,

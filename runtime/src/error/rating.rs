@@ -1,7 +1,8 @@
 //! The errors of judging a model against data: comparison, sensitivity, fitting and biofidelity.
 
 use super::{
-    CorridorError, DatasetError, MeasuredError, RunError, ScenarioError, SignalError, SweepError,
+    CorridorError, DatasetError, Key, MeasuredError, RunError, ScenarioError, SignalError,
+    SweepError,
 };
 
 /// Why a model cannot be run against a dataset of volunteers' tests.
@@ -92,16 +93,19 @@ pub enum BiofidelityError {
 /// Why a run cannot be compared with a measured curve.
 #[derive(Debug, thiserror::Error)]
 pub enum CompareError {
-    /// Flags that change a new run were given with `--run`, which rates a recorded one.
+    /// Keys that change a new run were given with `run`, which rates a recorded one.
     #[error(
-        "--run {}: a recorded run is rated as it ran, and {flags} would change only a new run: leave them out, or leave out --run to simulate",
-        dir.display()
+        "{} {}: a recorded run is rated as it ran, and {} would change only a new run: leave them out, or leave out {} to simulate",
+        Key("run"),
+        dir.display(),
+        super::key::list(keys),
+        Key("run")
     )]
     RecordedRun {
         /// The run's directory.
         dir: std::path::PathBuf,
-        /// The flags given, listed (`--delta-v, --cfc`).
-        flags: String,
+        /// The keys given (`delta_v`, `cfc`).
+        keys: Vec<String>,
     },
     /// The model has no channel of that name.
     #[error("the model has no channel `{channel}` (channels: {known})")]
@@ -153,8 +157,8 @@ pub enum CompareError {
 /// Why a global sensitivity study cannot be set up, run or analysed.
 #[derive(Debug, thiserror::Error)]
 pub enum SensitivityError {
-    /// A `--vary NAME=LO:HI` range is malformed.
-    #[error("--vary {spec}: {reason}")]
+    /// A `vary` range `NAME=LO:HI` is malformed.
+    #[error("{} {spec}: {reason}", Key("vary"))]
     Range {
         /// The specification as given.
         spec: String,
@@ -191,9 +195,10 @@ pub enum SensitivityError {
         /// What went wrong.
         message: String,
     },
-    /// A `--param` path is not a parameter of the model.
+    /// A `params` path is not a parameter of the model.
     #[error(
-        "--param {path}: model `{model}` has no such parameter (see `whiplash params {model}`)"
+        "{} {path}: model `{model}` has no such parameter (see `whiplash params {model}`)",
+        Key("params")
     )]
     UnknownParameter {
         /// The path as given.
@@ -201,14 +206,17 @@ pub enum SensitivityError {
         /// The model's name.
         model: String,
     },
-    /// A `--param` is given more than once.
-    #[error("--param {path} is given twice: each parameter is one row of the tables")]
+    /// A `params` path is given more than once.
+    #[error(
+        "{} {path} is given twice: each parameter is one row of the tables",
+        Key("params")
+    )]
     RepeatedParameter {
         /// The path.
         path: String,
     },
-    /// A `--param` cannot be differentiated against.
-    #[error("--param {path}: not differentiable: {reason}")]
+    /// A `params` path cannot be differentiated against.
+    #[error("{} {path}: not differentiable: {reason}", Key("params"))]
     NotDifferentiable {
         /// The path.
         path: String,
@@ -223,8 +231,8 @@ pub enum SensitivityError {
 /// Why a fit (`whiplash fit`) cannot be set up, run or written.
 #[derive(Debug, thiserror::Error)]
 pub enum FitError {
-    /// A `--free PATH[=LO:HI]` is malformed, out of its range or repeated.
-    #[error("--free {spec}: {reason}")]
+    /// A `free` parameter `PATH[=LO:HI]` is malformed, out of its range or repeated.
+    #[error("{} {spec}: {reason}", Key("free"))]
     Free {
         /// The specification as given.
         spec: String,
@@ -240,7 +248,7 @@ pub enum FitError {
         model: String,
     },
     /// Nothing is free.
-    #[error("no free parameter: give at least one --free PATH")]
+    #[error("no free parameter: give at least one in {}", Key("free"))]
     NoFree,
     /// A measured channel is zero throughout, so it gives no scale to the residuals.
     #[error("{reference} is zero throughout: it gives no scale to the residuals")]

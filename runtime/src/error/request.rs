@@ -1,9 +1,9 @@
 //! The errors of a run as a user asks for it: the model, its pulse or T1 motion, the settings.
 
-use super::{MeasuredError, RunError, ScenarioError};
+use super::{Key, MeasuredError, RunError, ScenarioError};
 
 /// Why a run as a user asks for it (model, pulse, scenario settings) cannot be set up; the
-/// messages name the command line's flags, and the Python package shows them as they are.
+/// messages name the request's keys ([`Key`]), each front end in its own words.
 #[derive(Debug, thiserror::Error)]
 pub enum RequestError {
     /// A model file cannot be read or is invalid (with every diagnostic).
@@ -27,7 +27,7 @@ pub enum RequestError {
     #[error(transparent)]
     Compiled(#[from] RunError),
     /// The measured pulse cannot be read.
-    #[error("--pulse {spec}")]
+    #[error("{} {spec}", Key("pulse"))]
     PulseFile {
         /// `FILE[:CHANNEL]` as given.
         spec: String,
@@ -36,7 +36,7 @@ pub enum RequestError {
         source: Box<MeasuredError>,
     },
     /// The measured pulse cannot drive the model.
-    #[error("--pulse {spec}: {curve}")]
+    #[error("{} {spec}: {curve}", Key("pulse"))]
     Pulse {
         /// `FILE[:CHANNEL]` as given.
         spec: String,
@@ -47,7 +47,7 @@ pub enum RequestError {
         source: Box<ScenarioError>,
     },
     /// The T1 motion cannot be read or used.
-    #[error("--t1-motion {spec}: {reason}")]
+    #[error("{} {spec}: {reason}", Key("t1_motion"))]
     T1Motion {
         /// `FILE[:X,Z,ROT][@t1]` as given.
         spec: String,
@@ -55,7 +55,7 @@ pub enum RequestError {
         reason: String,
     },
     /// The T1 motion makes the model unusable (an output grid past its limit).
-    #[error("--t1-motion {spec}")]
+    #[error("{} {spec}", Key("t1_motion"))]
     T1MotionScenario {
         /// `FILE[:X,Z,ROT][@t1]` as given.
         spec: String,
@@ -65,7 +65,9 @@ pub enum RequestError {
     },
     /// A measured pulse and a T1 motion were both given: a T1 motion replaces the pulse.
     #[error(
-        "--pulse {pulse} cannot be used with --t1-motion {t1_motion}: a T1 motion drives the neck instead of a pulse"
+        "{} {pulse} cannot be used with {} {t1_motion}: a T1 motion drives the neck instead of a pulse",
+        Key("pulse"),
+        Key("t1_motion")
     )]
     PulseAndT1Motion {
         /// The pulse as given.
@@ -75,7 +77,8 @@ pub enum RequestError {
     },
     /// A measured pulse was given for a model whose scenario has a T1 motion.
     #[error(
-        "--pulse {spec} cannot be used with model `{model}`: its scenario.t1_motion ({motion}) drives the neck instead of a pulse"
+        "{} {spec} cannot be used with model `{model}`: its scenario.t1_motion ({motion}) drives the neck instead of a pulse",
+        Key("pulse")
     )]
     PulseOnT1Motion {
         /// The pulse as given.
@@ -87,16 +90,20 @@ pub enum RequestError {
     },
     /// A setting of the pulse was given for a run driven by a T1 motion, which has none.
     #[error(
-        "{setting} cannot be used with a T1 motion ({motion}): a T1 motion drives the neck instead of the pulse"
+        "{}{} cannot be used with a T1 motion ({motion}): a T1 motion drives the neck instead of the pulse",
+        Key(key),
+        value.as_ref().map_or(String::new(), |v| format!(" {v}"))
     )]
     PulseSettingOnT1Motion {
-        /// The setting as the command line names it (`--delta-v`, `--set pulse.half_sine.delta_v=…`).
-        setting: String,
+        /// The key that sets it (`delta_v`, `set`, `vary`).
+        key: String,
+        /// What the key gave, when more than the key says (`pulse.half_sine.delta_v=…`).
+        value: Option<String>,
         /// Where the T1 motion came from.
         motion: String,
     },
     /// The model cannot take a scenario setting (`delta_v` on a tabulated pulse).
-    #[error("--{}", name.replace('_', "-"))]
+    #[error("{}", Key(name))]
     Setting {
         /// The setting (`delta_v`).
         name: String,
@@ -105,7 +112,7 @@ pub enum RequestError {
         source: ScenarioError,
     },
     /// A scenario setting's text is not a quantity of its dimension.
-    #[error("{name}")]
+    #[error("{}", Key(name))]
     Unit {
         /// The setting (`delta_v`).
         name: String,
@@ -113,14 +120,17 @@ pub enum RequestError {
         #[source]
         source: whiplash_spec::UnitError,
     },
-    /// A `--set` lacks its `=`.
-    #[error("--set {assignment}: expected PATH=VALUE")]
+    /// A `set` lacks its `=`.
+    #[error("{} {assignment}: expected PATH=VALUE", Key("set"))]
     SetSyntax {
         /// The assignment as given.
         assignment: String,
     },
-    /// A `--set` names no parameter of the model.
-    #[error("--set {assignment}: no parameter `{path}` (see `whiplash params {model}`)")]
+    /// A `set` names no parameter of the model.
+    #[error(
+        "{} {assignment}: no parameter `{path}` (see `whiplash params {model}`)",
+        Key("set")
+    )]
     UnknownParameter {
         /// The assignment as given.
         assignment: String,
@@ -129,8 +139,8 @@ pub enum RequestError {
         /// The model's name.
         model: String,
     },
-    /// A `--set` value is not a quantity of the parameter's dimension.
-    #[error("--set {assignment}")]
+    /// A `set` value is not a quantity of the parameter's dimension.
+    #[error("{} {assignment}", Key("set"))]
     SetValue {
         /// The assignment as given.
         assignment: String,

@@ -38,37 +38,40 @@ use method::{Minimum, Scaled, half_square, levenberg_marquardt};
 pub const FD_STEP: f64 = 1e-4;
 
 /// The objective minimised.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Objective {
     /// Residuals (model − measured)/scale on each channel's 10 kHz grid, the scale the
     /// measured channel's largest absolute value, each channel's divided by the square root
     /// of its sample count so channels weigh equally (`"least-squares"`).
     #[default]
-    #[value(name = "least-squares")]
     LeastSquares,
     /// One residual per channel, 1 − its ISO/TS 18571 overall rating (`"iso18571"`); the
     /// rating is not smooth, so this is a heuristic for a start close to the answer.
-    #[value(name = "iso18571")]
     Iso18571,
 }
 
-impl std::str::FromStr for Objective {
-    type Err = String;
+impl crate::base::Choice for Objective {
+    const WHAT: &'static str = "objective";
+    const CHOICES: &'static [crate::base::choice::Named<Objective>] = &[
+        crate::base::choice::Named {
+            name: "least-squares",
+            value: Objective::LeastSquares,
+            help: "residuals on each channel's grid, each channel weighed equally",
+        },
+        crate::base::choice::Named {
+            name: "iso18571",
+            value: Objective::Iso18571,
+            help: "1 - each channel's ISO/TS 18571 rating (a heuristic near the answer)",
+        },
+    ];
+}
 
-    /// The objective by its command-line name (`least-squares`, `iso18571`).
-    fn from_str(name: &str) -> Result<Self, String> {
-        use clap::ValueEnum;
-        <Self as ValueEnum>::from_str(name, false).map_err(|_| {
-            let names: Vec<String> = Self::value_variants()
-                .iter()
-                .filter_map(|o| o.to_possible_value())
-                .map(|v| v.get_name().to_string())
-                .collect();
-            format!(
-                "unknown objective `{name}` (expected {})",
-                names.join(" or ")
-            )
-        })
+impl std::str::FromStr for Objective {
+    type Err = crate::base::choice::Unknown;
+
+    /// The objective by its name (`least-squares`, `iso18571`).
+    fn from_str(name: &str) -> Result<Self, Self::Err> {
+        <Self as crate::base::Choice>::parse(name)
     }
 }
 
@@ -809,8 +812,8 @@ mod tests {
         assert_eq!("least-squares".parse(), Ok(Objective::LeastSquares));
         assert_eq!("iso18571".parse(), Ok(Objective::Iso18571));
         assert_eq!(
-            "l2".parse::<Objective>(),
-            Err("unknown objective `l2` (expected least-squares or iso18571)".to_string())
+            "l2".parse::<Objective>().unwrap_err().to_string(),
+            "unknown objective `l2` (expected least-squares or iso18571)"
         );
     }
 
@@ -847,17 +850,17 @@ mod tests {
         for (spec, message) in [
             (
                 "scenario.sample_rate",
-                "--free scenario.sample_rate: it sets the sample grid, not the model, so it \
+                "free scenario.sample_rate: it sets the sample grid, not the model, so it \
                  cannot be fitted",
             ),
             (
                 "scenario.duration=100ms:200ms",
-                "--free scenario.duration=100ms:200ms: it sets the sample grid, not the model, \
+                "free scenario.duration=100ms:200ms: it sets the sample grid, not the model, \
                  so it cannot be fitted",
             ),
             (
                 "head_restraint.enabled",
-                "--free head_restraint.enabled: it is a flag (0 or 1), so it cannot be fitted",
+                "free head_restraint.enabled: it is a flag (0 or 1), so it cannot be fitted",
             ),
         ] {
             assert_eq!(parse_free(spec, &model).unwrap_err().to_string(), message);
@@ -869,7 +872,7 @@ mod tests {
             parse_free("pulse.table.points.1.acceleration", &model)
                 .unwrap_err()
                 .to_string(),
-            "--free pulse.table.points.1.acceleration: a tabulated pulse's points are data, \
+            "free pulse.table.points.1.acceleration: a tabulated pulse's points are data, \
              not parameters, so it cannot be fitted"
         );
     }

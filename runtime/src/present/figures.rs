@@ -753,7 +753,7 @@ pub const POSTURE_TIMES: [f64; 7] = [0.0, 0.025, 0.05, 0.075, 0.1, 0.125, 0.15];
 fn scenario_words(model: &Model) -> String {
     let s = crate::criteria::scenario_summary(model);
     let mut words = Vec::new();
-    if let Some(dv) = s.delta_v {
+    if let Some(dv) = s.pulse.delta_v {
         words.push(format!("{:.0} km/h", dv * 3.6));
     }
     match (s.head_restraint, s.backset) {

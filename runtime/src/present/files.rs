@@ -20,7 +20,7 @@ pub fn summary_table(summary: &Summary, channels: &[ChannelInfo]) -> String {
     let s = &summary.scenario;
     let _ = writeln!(out, "model {}", summary.model);
     let mut scenario = Vec::new();
-    if let (Some(dv), Some(t)) = (s.delta_v, s.pulse_duration) {
+    if let (Some(dv), Some(t)) = (s.pulse.delta_v, s.pulse.duration) {
         scenario.push(format!(
             "half-sine pulse {:.4} km/h over {:.4} ms",
             dv * 3.6,

@@ -7,7 +7,6 @@ use crate::command::simulate::{SimulateRequest, simulate};
 use crate::command::{self, CommandError, Names, flag, iso_mme};
 use crate::criteria::Summary;
 use crate::present::{files, report};
-use crate::request::Value;
 use crate::sensitivity::local::Local;
 use crate::simulate::Simulation;
 use serde::Serialize;
@@ -84,7 +83,10 @@ fn refuse_out(out: bool, iso_mme: bool) -> Result<(), Answer> {
 fn simulate_request(body: &str, defaults: &Defaults) -> Result<SimulateRequest, Answer> {
     let mut request: SimulateRequest = command::from_json(body).map_err(|e| Answer::bad(&e))?;
     refuse_out(request.out.is_some(), request.iso_mme)?;
-    request.model.get_or_insert_with(|| defaults.model.clone());
+    request
+        .scenario
+        .model
+        .get_or_insert_with(|| defaults.model.clone());
     Ok(request)
 }
 
@@ -220,7 +222,10 @@ fn sensitivity_request(body: &str, defaults: &Defaults) -> Result<SensitivityReq
             "method: the server computes the local sensitivities only; run `whiplash sensitivity --global` for Sobol indices",
         ));
     }
-    request.model.get_or_insert_with(|| defaults.model.clone());
+    request
+        .scenario
+        .model
+        .get_or_insert_with(|| defaults.model.clone());
     Ok(request)
 }
 
@@ -280,63 +285,32 @@ fn shell_word(text: &str) -> String {
 /// their shortest round-trip form with the SI unit (a parameter's from `model`), so the
 /// command makes the very same run.
 pub fn command_line(request: &SimulateRequest, model: &whiplash_spec::Model) -> String {
-    let parameters = model.parameters();
-    let unit = |path: &str| {
-        parameters
-            .iter()
-            .find(|p| p.path == path)
-            .map(|p| p.dimension.to_string())
-            .filter(|unit| unit != "1")
-            .unwrap_or_default()
-    };
     let mut words = vec!["whiplash".to_string(), "simulate".to_string()];
-    let mut push = |key: &str, value: String| {
-        words.push(flag(key));
-        words.push(shell_word(&value));
+    let (flags, switches): (Vec<_>, Vec<_>) = request
+        .scenario
+        .flags(model)
+        .into_iter()
+        .partition(|(_, value)| value.is_some());
+    let mut push = |flag: String, value: Option<String>| {
+        words.push(flag);
+        words.extend(value.map(|v| shell_word(&v)));
     };
-    if let Some(model) = &request.model {
-        push("model", model.clone());
-    }
-    for (key, value) in [("pulse", &request.pulse), ("t1_motion", &request.t1_motion)] {
-        if let Some(value) = value {
-            push(key, value.clone());
-        }
-    }
-    let quantities = [
-        ("delta_v", &request.delta_v, "m/s"),
-        ("pulse_duration", &request.pulse_duration, "s"),
-        ("backset", &request.backset, "m"),
-        ("awareness", &request.awareness, ""),
-    ];
-    for (key, value, unit) in quantities {
-        match value {
-            Some(Value::Text(text)) => push(key, text.clone()),
-            Some(Value::Si(x)) => push(key, format!("{x}{unit}")),
-            None => {}
-        }
-    }
-    if let Ok(pairs) = request.set.pairs() {
-        for (path, value) in pairs {
-            let value = match value {
-                Value::Text(text) => text,
-                Value::Si(x) => format!("{x}{}", unit(&path)),
-            };
-            push("set", format!("{path}={value}"));
-        }
+    for (scenario_flag, value) in flags {
+        push(scenario_flag, value);
     }
     if let Some(solver) = request.solver {
-        push("solver", solver.to_string());
+        push(flag("solver"), Some(solver.to_string()));
     }
     for (key, value) in [("rtol", request.rtol), ("atol", request.atol)] {
         if let Some(x) = value {
-            push(key, x.to_string());
+            push(flag(key), Some(x.to_string()));
         }
     }
     for filter in &request.cfc.0 {
-        push("cfc", filter.to_string());
+        push(flag("cfc"), Some(filter.to_string()));
     }
-    if request.head_restraint == Some(false) {
-        words.push(flag("head_restraint"));
+    for (switch, _) in switches {
+        push(switch, None);
     }
     words.join(" ")
 }
@@ -410,22 +384,7 @@ pub fn api_tornado(body: &str, defaults: &Defaults) -> Answer {
         Ok(request) => request,
         Err(answer) => return answer,
     };
-    let sensitivity = SensitivityRequest {
-        model: request.model.clone(),
-        pulse: request.pulse.clone(),
-        t1_motion: request.t1_motion.clone(),
-        delta_v: request.delta_v.clone(),
-        pulse_duration: request.pulse_duration.clone(),
-        backset: request.backset.clone(),
-        awareness: request.awareness.clone(),
-        head_restraint: request.head_restraint,
-        set: request.set.clone(),
-        solver: request.solver,
-        rtol: request.rtol,
-        atol: request.atol,
-        cfc: request.cfc.clone(),
-        ..SensitivityRequest::default()
-    };
+    let sensitivity = SensitivityRequest::from(&request);
     let outcome = match local_sensitivity(&sensitivity) {
         Ok(outcome) => outcome,
         Err(e) => return Answer::bad(&e),

@@ -61,10 +61,10 @@ impl Server {
     /// a file, the default model when `None`), which is loaded once here so that a bad one
     /// fails before the server starts.
     pub fn bind(host: &str, port: u16, model: Option<&str>) -> Result<Server, ServeError> {
-        let request = SimulateRequest {
+        let request = SimulateRequest::from(crate::command::Scenario {
             model: model.map(str::to_string),
-            ..SimulateRequest::default()
-        };
+            ..Default::default()
+        });
         let loaded = request.scenario().load()?;
         let source = request.scenario().source().to_string();
         let page = page::page(&loaded.model, &source);

@@ -4,27 +4,50 @@
 use std::fmt;
 use std::str::FromStr;
 
+use crate::base::choice::{Choice, Named};
 use serde::Serialize;
 
 /// An implicit integration method.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Method {
     /// Variable-order (1–5) BDF in NDF form, as in `ode15s`, written for these equations: its
     /// Newton systems are solved through their n×n Schur complement (`"bdf"`).
     #[default]
-    #[value(name = "bdf")]
     Bdf,
     /// diffsol's variable-order (1–5) BDF, the same method in a generic implementation
     /// (`"diffsol-bdf"`).
-    #[value(name = "diffsol-bdf")]
     DiffsolBdf,
     /// diffsol's ESDIRK3(4): a 4-stage, third-order singly diagonally implicit Runge–Kutta
     /// method with an embedded error estimate (`"esdirk34"`).
-    #[value(name = "esdirk34")]
     Esdirk34,
     /// diffsol's TR-BDF2: a second-order, L-stable one-step method (`"tr-bdf2"`).
-    #[value(name = "tr-bdf2")]
     TrBdf2,
+}
+
+impl Choice for Method {
+    const WHAT: &'static str = "solver method";
+    const CHOICES: &'static [Named<Method>] = &[
+        Named {
+            name: "bdf",
+            value: Method::Bdf,
+            help: "variable-order BDF written for these equations (the default)",
+        },
+        Named {
+            name: "diffsol-bdf",
+            value: Method::DiffsolBdf,
+            help: "diffsol's variable-order BDF",
+        },
+        Named {
+            name: "esdirk34",
+            value: Method::Esdirk34,
+            help: "diffsol's third-order ESDIRK3(4)",
+        },
+        Named {
+            name: "tr-bdf2",
+            value: Method::TrBdf2,
+            help: "diffsol's second-order TR-BDF2",
+        },
+    ];
 }
 
 impl Method {
@@ -37,14 +60,9 @@ impl Method {
     ];
 
     /// The method's name as parsed by [`FromStr`] (`bdf`, `diffsol-bdf`, `esdirk34`,
-    /// `tr-bdf2`).
+    /// `tr-bdf2`), from [`Choice::CHOICES`].
     pub fn name(self) -> &'static str {
-        match self {
-            Method::Bdf => "bdf",
-            Method::DiffsolBdf => "diffsol-bdf",
-            Method::Esdirk34 => "esdirk34",
-            Method::TrBdf2 => "tr-bdf2",
-        }
+        Choice::name(self)
     }
 }
 
@@ -56,21 +74,13 @@ impl fmt::Display for Method {
 
 /// The name given to [`Method::from_str`] is none of `bdf`, `diffsol-bdf`, `esdirk34`,
 /// `tr-bdf2`.
-#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
-#[error("unknown solver method `{0}` (expected bdf, diffsol-bdf, esdirk34 or tr-bdf2)")]
-pub struct UnknownMethod(pub String);
+pub type UnknownMethod = crate::base::choice::Unknown;
 
 impl FromStr for Method {
     type Err = UnknownMethod;
 
     fn from_str(s: &str) -> Result<Self, Self::Err> {
-        match s {
-            "bdf" => Ok(Method::Bdf),
-            "diffsol-bdf" => Ok(Method::DiffsolBdf),
-            "esdirk34" => Ok(Method::Esdirk34),
-            "tr-bdf2" => Ok(Method::TrBdf2),
-            other => Err(UnknownMethod(other.to_string())),
-        }
+        Method::parse(s)
     }
 }
 

@@ -199,7 +199,10 @@ impl Grid {
     /// The grid of `axes`: at least one, no name twice, at most [`MAX_RUNS`] runs.
     pub fn new(axes: Vec<Axis>) -> Result<Grid, SweepError> {
         if axes.is_empty() {
-            return Err(SweepError::Grid("a sweep needs at least one --vary".into()));
+            return Err(SweepError::Grid(format!(
+                "a sweep needs at least one axis in {}",
+                crate::error::Key("vary")
+            )));
         }
         for (i, axis) in axes.iter().enumerate() {
             if axes[..i]

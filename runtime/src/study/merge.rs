@@ -196,8 +196,9 @@ fn check_same_sweep(
 ) -> Result<(), SweepError> {
     if file.format != Format::Csv {
         return Err(SweepError::Merge(format!(
-            "{} holds a parquet table: merge reads csv shards only (run the shards with --format csv)",
-            dir.display()
+            "{} holds a parquet table: merge reads csv shards only (run the shards with {} csv)",
+            dir.display(),
+            crate::error::Key("format")
         )));
     }
     let (a, b) = (&first.definition, &file.definition);
@@ -205,7 +206,7 @@ fn check_same_sweep(
         ("whiplash version", a.whiplash != b.whiplash),
         ("model", a.model != b.model),
         ("solver settings", a.solver != b.solver),
-        ("--vary axes", a.vary != b.vary),
+        ("varied axes", a.vary != b.vary),
         ("number of runs", a.runs != b.runs),
         ("columns", a.columns != b.columns),
         ("CFC filters", a.cfc != b.cfc),

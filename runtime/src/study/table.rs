@@ -176,7 +176,7 @@ fn one_line(text: &str) -> String {
 }
 
 /// The table's file format.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Format {
     /// `sweep.csv`.
@@ -186,17 +186,27 @@ pub enum Format {
     Parquet,
 }
 
-impl FromStr for Format {
-    type Err = String;
+impl crate::base::Choice for Format {
+    const WHAT: &'static str = "format";
+    const CHOICES: &'static [crate::base::choice::Named<Format>] = &[
+        crate::base::choice::Named {
+            name: "csv",
+            value: Format::Csv,
+            help: "sweep.csv",
+        },
+        crate::base::choice::Named {
+            name: "parquet",
+            value: Format::Parquet,
+            help: "sweep.parquet, Snappy-compressed, in row groups of 1024 rows",
+        },
+    ];
+}
 
-    fn from_str(s: &str) -> Result<Format, String> {
-        match s {
-            "csv" => Ok(Format::Csv),
-            "parquet" => Ok(Format::Parquet),
-            other => Err(format!(
-                "unknown format `{other}` (expected csv or parquet)"
-            )),
-        }
+impl FromStr for Format {
+    type Err = crate::base::choice::Unknown;
+
+    fn from_str(s: &str) -> Result<Format, Self::Err> {
+        <Format as crate::base::Choice>::parse(s)
     }
 }
 

@@ -286,7 +286,7 @@ fn scenario_rows(model: &Model, summary: &Summary) -> Vec<(String, String)> {
     if let Some(d) = &model.description {
         rows.push(("description".into(), d.clone()));
     }
-    match (s.delta_v, s.pulse_duration, s.pulse_peak) {
+    match (s.pulse.delta_v, s.pulse.duration, s.pulse.peak) {
         (Some(dv), Some(t), Some(peak)) => {
             rows.push(("pulse".into(), "half-sine".into()));
             rows.push(("Δv".into(), format!("{:.2} km/h ({dv:.3} m/s)", dv * 3.6)));
