@@ -308,6 +308,27 @@ fn biofidelity(py: Python<'_>, request: &str) -> PyResult<String> {
 static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
 /// The extension module `whiplash._whiplash`.
+/// The scenario's keys as the library defines them (`command::Scenario::KEYS`), each
+/// (keyword, kind, documentation), the kind `text`, `quantity`, `switch`, `choice` or
+/// `assignments`: the package's functions take these keywords and document them from here.
+fn scenario_keys() -> Vec<(&'static str, &'static str, String)> {
+    use whiplash::command::scenario::{Kind, Scenario};
+    Scenario::KEYS
+        .iter()
+        .map(|key| {
+            let kind = match key.kind {
+                Kind::Text(_) => "text",
+                Kind::Quantity(_) => "quantity",
+                Kind::Switch => "switch",
+                Kind::Choice(_) => "choice",
+                Kind::Assignments => "assignments",
+            };
+            let doc = key.doc.split_whitespace().collect::<Vec<_>>().join(" ");
+            (key.name, kind, doc)
+        })
+        .collect()
+}
+
 #[pymodule]
 fn _whiplash(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
@@ -315,6 +336,7 @@ fn _whiplash(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("SimulationError", py.get_type::<SimulationError>())?;
     m.add("DEFAULT_MODEL", DEFAULT_MODEL)?;
     m.add("VERSION", env!("CARGO_PKG_VERSION"))?;
+    m.add("SCENARIO_KEYS", scenario_keys())?;
     m.add_class::<Diagnostic>()?;
     m.add_function(wrap_pyfunction!(models, m)?)?;
     m.add_function(wrap_pyfunction!(corridor, m)?)?;

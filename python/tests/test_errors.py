@@ -54,9 +54,9 @@ def test_a_missing_file_is_an_os_error():
         ({"backset": "-2cm"}, "applying the scenario: `backset` = -0.02 m: the head would start inside the head restraint"),
         ({"awareness": 0}, "applying the scenario: `awareness` = 0: must be positive"),
         ({"awareness": [1]}, "awareness: invalid type: sequence, expected a quantity"),
-        ({"set": {"links.femur.mass": "1kg"}}, "--set links.femur.mass=1kg: no parameter `links.femur.mass` (see `whiplash params four-segment`)"),
-        ({"set": ["links.thoracic.mass"]}, "--set links.thoracic.mass: expected PATH=VALUE"),
-        ({"set": ["links.thoracic.mass=8"]}, "--set links.thoracic.mass=8: `8` has no unit, expected a mass (kg)"),
+        ({"set": {"links.femur.mass": "1kg"}}, "set links.femur.mass=1kg: no parameter `links.femur.mass` (see `whiplash params four-segment`)"),
+        ({"set": ["links.thoracic.mass"]}, "set links.thoracic.mass: expected PATH=VALUE"),
+        ({"set": ["links.thoracic.mass=8"]}, "set links.thoracic.mass=8: `8` has no unit, expected a mass (kg)"),
         ({"solver": "rk4"}, "solver: "),
         ({"rtol": -1.0}, "rtol: must be a positive number"),
         ({"cfc": {"all": 7}}, "cfc: all=7: unknown channel frequency class `7`"),
@@ -70,7 +70,20 @@ def test_a_bad_value_is_a_value_error_naming_the_field(kwargs, message):
     assert not isinstance(caught.value, whiplash.ModelError)
 
 
-def test_the_messages_are_the_command_lines(cli):
+def as_flags(message: str) -> str:
+    """`message` with its keys named as the command line's flags, where messages name a key:
+    at their start, after a context's `: ` and after `with `."""
+    import re
+
+    flags = {"set": "--set", "pulse": "--pulse", "t1_motion": "--t1-motion", "delta_v": "--delta-v"}
+    return re.sub(
+        r"(^|: |with )(set|pulse|t1_motion|delta_v)\b",
+        lambda m: m.group(1) + flags[m.group(2)],
+        message,
+    )
+
+
+def test_the_messages_are_the_command_lines_naming_flags_for_keywords(cli):
     for flags, kwargs in [
         (["--set", "links.femur.mass=1kg"], {"set": ["links.femur.mass=1kg"]}),
         (["--backset=-2cm"], {"backset": "-2cm"}),
@@ -80,7 +93,8 @@ def test_the_messages_are_the_command_lines(cli):
         kwargs = dict(kwargs)
         with pytest.raises(ValueError) as caught:
             whiplash.simulate(kwargs.pop("model", "four-segment"), **kwargs)
-        assert stderr == f"error: {caught.value}"
+        assert stderr == f"error: {as_flags(str(caught.value))}"
+        assert "--" not in str(caught.value)
 
 
 def test_a_bad_t1_motion_is_a_value_error_with_the_command_lines_words(tmp_path, cli):
@@ -103,7 +117,8 @@ def test_a_bad_t1_motion_is_a_value_error_with_the_command_lines_words(tmp_path,
         with pytest.raises(ValueError) as caught:
             whiplash.simulate(out=out, **kwargs)
         stderr = cli("simulate", *flags, "--out", str(out), check=False).stderr.strip()
-        assert stderr == f"error: {caught.value}"
+        assert stderr == f"error: {as_flags(str(caught.value))}"
+        assert "--" not in str(caught.value)
         assert str(motion) in str(caught.value)
         assert not out.exists()
     run = whiplash.simulate(t1_motion=f"{motion}:ax,az,ry")
@@ -111,7 +126,7 @@ def test_a_bad_t1_motion_is_a_value_error_with_the_command_lines_words(tmp_path,
 
 
 def test_a_bad_sweep_axis_is_a_value_error():
-    with pytest.raises(ValueError, match="--vary"):
+    with pytest.raises(ValueError, match="^vary no_such_thing=1,2: unknown name"):
         whiplash.sweep({"no_such_thing": "1,2"})
     with pytest.raises(ValueError, match="threads"):
         whiplash.sweep({"awareness": "1,2"}, threads=0)
@@ -120,7 +135,7 @@ def test_a_bad_sweep_axis_is_a_value_error():
 def test_a_bad_sensitivity_method_or_range_is_a_value_error():
     with pytest.raises(ValueError, match="method"):
         whiplash.sensitivity({"backset": "2cm:12cm"}, method="local-ish", samples=4)
-    with pytest.raises(ValueError, match="--vary"):
+    with pytest.raises(ValueError, match="^vary backset=2cm: "):
         whiplash.sensitivity({"backset": "2cm"}, samples=4)
 
 
@@ -130,7 +145,7 @@ def test_a_free_parameter_that_is_no_property_of_the_model_is_a_value_error(tmp_
         with pytest.raises(ValueError) as caught:
             whiplash.fit(tmp_path / "none.csv", ["phi_oc"], [path])
         assert str(caught.value) == (
-            f"--free {path}: it sets the sample grid, not the model, so it cannot be fitted"
+            f"free {path}: it sets the sample grid, not the model, so it cannot be fitted"
         )
 
 
@@ -160,7 +175,11 @@ def test_a_pulse_warning_is_a_user_warning_with_the_command_lines_words(tmp_path
     messages = [str(w.message) for w in record if issubclass(w.category, UserWarning)]
     assert "in ms" in messages[0], messages
     stderr = cli("simulate", "--pulse", str(pulse)).stderr.splitlines()
-    assert messages == [line[len("warning: "):] for line in stderr if line.startswith("warning: ")]
+    # the command line's words, the key named as its keyword
+    assert [as_flags(m) for m in messages] == [
+        line[len("warning: "):] for line in stderr if line.startswith("warning: ")
+    ]
+    assert all(m.startswith(f"pulse {pulse}: ") for m in messages), messages
     # raised at the caller's line, not inside the package
     assert all(w.filename == __file__ for w in record), [w.filename for w in record]
     with pytest.raises(ValueError, match='params belongs to the local sensitivities, not to method="global"'):

@@ -22,12 +22,17 @@ from __future__ import annotations
 import io
 import json
 import os
-from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple, Union
+from typing import TYPE_CHECKING, Any, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
 from . import _whiplash
 from ._whiplash import DEFAULT_MODEL, Diagnostic, ModelError, SimulationError
+
+if TYPE_CHECKING:
+    from typing_extensions import Unpack
+
+    from ._whiplash import Scenario
 
 __version__: str = _whiplash.VERSION
 
@@ -36,6 +41,7 @@ __all__ = [
     "Diagnostic",
     "ModelError",
     "Run",
+    "SCENARIO_KEYS",
     "SimulationError",
     "biofidelity",
     "check",
@@ -83,6 +89,30 @@ def _value(value: Any) -> Any:
     if isinstance(value, Iterable) and not isinstance(value, (str, bytes)):
         return list(value)
     raise TypeError(f"{type(value).__name__} is not a request value")
+
+
+SCENARIO_KEYS: List[str] = [name for name, _, _ in _whiplash.SCENARIO_KEYS]
+"""The scenario's keywords, as the library defines them (``model`` first): ``simulate``,
+``sweep``, ``compare``, ``fit``, ``sensitivity`` and ``report`` each take them, as the
+command line's flags take them (``delta_v`` is ``--delta-v``)."""
+
+
+def _scenario(function: str, keywords: Mapping[str, Any]) -> Dict[str, Any]:
+    """The scenario keywords given to ``function``, or the ``TypeError`` Python raises for
+    a keyword it does not take."""
+    for name in keywords:
+        if name not in SCENARIO_KEYS or name == "model":
+            raise TypeError(f"{function}() got an unexpected keyword argument {name!r}")
+    return dict(keywords)
+
+
+def _scenario_doc() -> str:
+    """The scenario keywords' documentation, from the library's definition."""
+    lines = ["", "    Scenario keywords (``SCENARIO_KEYS``; each ``None`` or absent when not given):"]
+    for name, kind, doc in _whiplash.SCENARIO_KEYS:
+        if name != "model":
+            lines.append(f"        {name} ({kind}): {doc}")
+    return "\n".join(lines) + "\n"
 
 
 def _request(**keywords: Any) -> str:
@@ -164,43 +194,23 @@ def check(path: PathLike) -> str:
 def simulate(
     model: PathLike = DEFAULT_MODEL,
     *,
-    delta_v: Optional[Quantity] = None,
-    pulse_duration: Optional[Quantity] = None,
-    backset: Optional[Quantity] = None,
-    awareness: Optional[Quantity] = None,
-    head_restraint: Optional[bool] = None,
-    set: Assignments = None,
     solver: Optional[str] = None,
     rtol: Optional[float] = None,
     atol: Optional[float] = None,
     cfc: Filters = None,
-    pulse: Optional[str] = None,
-    t1_motion: Optional[str] = None,
     out: Optional[PathLike] = None,
     iso_mme: bool = False,
+    **scenario: Unpack[Scenario],
 ) -> Run:
     """Simulate one scenario, as ``whiplash simulate`` does.
 
     Args:
         model: a compiled model's name or a YAML file (run by the interpreter if not
             compiled in).
-        delta_v: the half-sine pulse's velocity change (``"20 km/h"`` or m/s).
-        pulse_duration: the half-sine pulse's duration (``"100 ms"`` or s).
-        backset: the head restraint's backset (``"8 cm"`` or m).
-        awareness: the factor on every pivot stiffness and damping (1.0 unaware).
-        head_restraint: ``False`` removes the head restraint force (``--no-head-restraint``),
-            ``True`` keeps it on.
-        set: parameters by path (see ``params``), values with units or SI.
         solver: ``"bdf"`` (default), ``"diffsol-bdf"``, ``"esdirk34"`` or ``"tr-bdf2"``.
         rtol: the relative tolerance (the command line's default when None).
         atol: the absolute tolerance (the command line's default when None).
         cfc: CFC filters applied before the criteria (``{"all": 60}``); none by default.
-        pulse: a measured sled acceleration, ``FILE[:CHANNEL]`` (CSV or ISO-MME).
-        t1_motion: a measured motion of T1 that drives the neck instead of the pulse,
-            ``FILE[:X,Z,ROT][@t1]`` as ``--t1-motion`` spells it (CSV or ISO-MME; the columns
-            of T1's motion along x and z, a length or an acceleration by its unit, and of its
-            rotation; ``@t1`` for T1's own axes); the run ends at its last sample unless
-            ``set={"scenario.duration": ...}`` ends it earlier. Not with ``pulse``.
         out: also write ``channels.csv`` and ``summary.json`` there.
         iso_mme: with ``out``, also write the run there as an ISO-MME test.
 
@@ -211,10 +221,8 @@ def simulate(
     """
     t, channels, summary, interpreted, files = _whiplash.simulate(
         _request(
-            model=model, pulse=pulse,
-            t1_motion=t1_motion, delta_v=delta_v, pulse_duration=pulse_duration,
-            backset=backset, awareness=awareness, head_restraint=head_restraint, set=set,
-            solver=solver, rtol=rtol, atol=atol, cfc=cfc, out=out, iso_mme=iso_mme,
+            model=model, solver=solver, rtol=rtol, atol=atol, cfc=cfc, out=out, iso_mme=iso_mme,
+            **_scenario("simulate", scenario),
         )
     )
     summary = json.loads(summary)
@@ -240,35 +248,27 @@ def sweep(
     vary: Mapping[str, Values],
     *,
     model: PathLike = DEFAULT_MODEL,
-    delta_v: Optional[Quantity] = None,
-    pulse_duration: Optional[Quantity] = None,
-    backset: Optional[Quantity] = None,
-    awareness: Optional[Quantity] = None,
-    head_restraint: Optional[bool] = None,
-    set: Assignments = None,
     solver: Optional[str] = None,
     rtol: Optional[float] = None,
     atol: Optional[float] = None,
     cfc: Filters = None,
-    pulse: Optional[str] = None,
-    t1_motion: Optional[str] = None,
     shard: Optional[str] = None,
     format: Optional[str] = None,
     out: Optional[PathLike] = None,
     threads: Optional[int] = None,
     progress: bool = False,
+    **scenario: Unpack[Scenario],
 ) -> "Any":
     """Run a grid of scenarios in parallel, as ``whiplash sweep`` does, and return its
     table as a pandas DataFrame with the columns of ``sweep.csv`` (units in brackets).
 
     Args:
-        vary: the axes in grid order, the last varying fastest: ``delta_v``,
-            ``pulse_duration``, ``backset``, ``awareness``, ``head_restraint`` or any
+        vary: the axes in grid order, the last varying fastest: a scenario quantity (as
+            ``--vary`` takes it: ``SCENARIO_KEYS``' quantities, ``head_restraint``) or any
             parameter path, each to its values.
         model: a compiled model's name or a YAML file.
-        delta_v, pulse_duration, backset, awareness, head_restraint, set: the base
-            scenario, as for ``simulate``.
-        solver, rtol, atol, cfc, pulse, t1_motion: as for ``simulate``, for every run.
+        solver, rtol, atol, cfc: as for ``simulate``, for every run; the scenario
+            keywords the base scenario.
         shard: ``"K/N"``, only part K of N of the grid (the runs i with i % N == K - 1).
         format: with ``out``, ``"csv"`` (default) or ``"parquet"``.
         out: write ``sweep.csv`` (or ``sweep.parquet``) and ``sweep.json`` there, as the
@@ -283,11 +283,9 @@ def sweep(
     import pandas as pd
 
     request = _request(
-        vary=vary, model=model, pulse=pulse,
-        t1_motion=t1_motion, delta_v=delta_v, pulse_duration=pulse_duration,
-        backset=backset, awareness=awareness, head_restraint=head_restraint, set=set,
-        solver=solver, rtol=rtol, atol=atol, cfc=cfc, shard=shard, format=format, out=out,
+        vary=vary, model=model, solver=solver, rtol=rtol, atol=atol, cfc=cfc, shard=shard, format=format, out=out,
         threads=threads, progress=progress,
+        **_scenario("sweep", scenario),
     )
     if out is not None:
         table = _whiplash.sweep(request)
@@ -319,17 +317,10 @@ def compare(
     channels: Iterable[str],
     *,
     model: PathLike = DEFAULT_MODEL,
-    delta_v: Optional[Quantity] = None,
-    pulse_duration: Optional[Quantity] = None,
-    backset: Optional[Quantity] = None,
-    awareness: Optional[Quantity] = None,
-    head_restraint: Optional[bool] = None,
-    set: Assignments = None,
     cfc: Filters = None,
-    pulse: Optional[str] = None,
-    t1_motion: Optional[str] = None,
     run: Optional[PathLike] = None,
     out: Optional[PathLike] = None,
+    **scenario: Unpack[Scenario],
 ) -> Dict[str, Any]:
     """Rate model channels against measured curves with ISO/TS 18571, as
     ``whiplash compare`` does; the result as ``compare.json`` holds it.
@@ -338,17 +329,16 @@ def compare(
         reference: the measured curves, a CSV file (units in brackets) or an ISO-MME test.
         channels: ``NAME`` or ``NAME=COLUMN`` (a reference column or ISO code) each.
         run: rate an earlier run (a directory with ``channels.csv``) instead of simulating;
-            the scenario arguments, ``pulse``, ``t1_motion`` and ``cfc`` are then a
-            ``ValueError``, since they could change only a new run.
+            the scenario keywords (but ``model``) and ``cfc`` are then a ``ValueError``,
+            since they could change only a new run.
         out: also write ``compare.json`` and one overlay SVG per channel there.
         The scenario arguments are those of ``simulate``.
     """
     text = _whiplash.compare(
         _request(
-            reference=reference, channels=channels, model=model, pulse=pulse, t1_motion=t1_motion,
-            delta_v=delta_v, pulse_duration=pulse_duration, backset=backset,
-            awareness=awareness, head_restraint=head_restraint, set=set, cfc=cfc, run=run,
+            reference=reference, channels=channels, model=model, cfc=cfc, run=run,
             out=out,
+            **_scenario("compare", scenario),
         )
     )
     return json.loads(text)
@@ -362,21 +352,14 @@ def fit(
     dataset: Optional[PathLike] = None,
     leave_one_out: bool = False,
     model: PathLike = DEFAULT_MODEL,
-    delta_v: Optional[Quantity] = None,
-    pulse_duration: Optional[Quantity] = None,
-    backset: Optional[Quantity] = None,
-    awareness: Optional[Quantity] = None,
-    head_restraint: Optional[bool] = None,
-    set: Assignments = None,
     solver: Optional[str] = None,
     rtol: Optional[float] = None,
     atol: Optional[float] = None,
     cfc: Filters = None,
-    pulse: Optional[str] = None,
-    t1_motion: Optional[str] = None,
     objective: Optional[str] = None,
     max_iterations: Optional[int] = None,
     out: Optional[PathLike] = None,
+    **scenario: Unpack[Scenario],
 ) -> Dict[str, Any]:
     """Fit free parameters so the channels match measured curves, as ``whiplash fit`` does
     (bounded Levenberg-Marquardt); the result as ``fit.json`` holds it, with why it stopped
@@ -397,12 +380,10 @@ def fit(
     text = _whiplash.fit(
         _request(
             reference=reference, dataset=dataset, channels=channels, free=free,
-            leave_one_out=leave_one_out or None, model=model, pulse=pulse,
-            t1_motion=t1_motion,
-            delta_v=delta_v, pulse_duration=pulse_duration, backset=backset,
-            awareness=awareness, head_restraint=head_restraint, set=set, solver=solver,
+            leave_one_out=leave_one_out or None, model=model, solver=solver,
             rtol=rtol, atol=atol, cfc=cfc, objective=objective,
             max_iterations=max_iterations, out=out,
+            **_scenario("fit", scenario),
         )
     )
     return json.loads(text)
@@ -425,24 +406,17 @@ def sensitivity(
     params: Optional[Sequence[str]] = None,
     samples: Optional[int] = None,
     model: PathLike = DEFAULT_MODEL,
-    delta_v: Optional[Quantity] = None,
-    pulse_duration: Optional[Quantity] = None,
-    backset: Optional[Quantity] = None,
-    awareness: Optional[Quantity] = None,
-    head_restraint: Optional[bool] = None,
-    set: Assignments = None,
     solver: Optional[str] = None,
     rtol: Optional[float] = None,
     atol: Optional[float] = None,
     cfc: Filters = None,
-    pulse: Optional[str] = None,
-    t1_motion: Optional[str] = None,
     shard: Optional[str] = None,
     resamples: Optional[int] = None,
     out: Optional[PathLike] = None,
     from_dir: Optional[PathLike] = None,
     threads: Optional[int] = None,
     progress: bool = False,
+    **scenario: Unpack[Scenario],
 ) -> "Any":
     """Sensitivity of the injury outputs to parameters, as ``whiplash sensitivity``, at the
     scenario the scenario keywords give (those of ``simulate``).
@@ -465,11 +439,9 @@ def sensitivity(
     text = _whiplash.sensitivity(
         _request(
             method=method, params=params, vary=vary, samples=samples, resamples=resamples,
-            shard=shard, from_dir=from_dir, model=model, pulse=pulse,
-            t1_motion=t1_motion, delta_v=delta_v,
-            pulse_duration=pulse_duration, backset=backset, awareness=awareness,
-            head_restraint=head_restraint, set=set, solver=solver, rtol=rtol, atol=atol,
+            shard=shard, from_dir=from_dir, model=model, solver=solver, rtol=rtol, atol=atol,
             cfc=cfc, out=out, threads=threads, progress=progress,
+            **_scenario("sensitivity", scenario),
         )
     )
     return None if text is None else _read_csv(io.StringIO(text))
@@ -481,17 +453,10 @@ def report(
     reference: Optional[PathLike] = None,
     channels: Optional[Iterable[str]] = None,
     model: PathLike = DEFAULT_MODEL,
-    delta_v: Optional[Quantity] = None,
-    pulse_duration: Optional[Quantity] = None,
-    backset: Optional[Quantity] = None,
-    awareness: Optional[Quantity] = None,
-    head_restraint: Optional[bool] = None,
-    set: Assignments = None,
     cfc: Filters = None,
-    pulse: Optional[str] = None,
-    t1_motion: Optional[str] = None,
     dataset: Optional[PathLike] = None,
     corridor: Optional[str] = None,
+    **scenario: Unpack[Scenario],
 ) -> str:
     """Simulate a scenario and write a self-contained HTML report, ``out/report.html``, as
     ``whiplash report`` does (with the local sensitivities, the ratings against
@@ -500,11 +465,9 @@ def report(
     arguments are those of ``simulate``."""
     return _whiplash.report(
         _request(
-            out=out, reference=reference, channels=channels, model=model, pulse=pulse,
-            t1_motion=t1_motion,
-            delta_v=delta_v, pulse_duration=pulse_duration, backset=backset,
-            awareness=awareness, head_restraint=head_restraint, set=set, cfc=cfc,
+            out=out, reference=reference, channels=channels, model=model, cfc=cfc,
             dataset=dataset, corridor=corridor,
+            **_scenario("report", scenario),
         )
     )
 
@@ -583,3 +546,7 @@ def biofidelity(
     )
     return json.loads(text)
 # --- end biofidelity ---
+
+
+for _function in (simulate, sweep, compare, fit, sensitivity, report):
+    _function.__doc__ = (_function.__doc__ or "") + _scenario_doc()

@@ -2,10 +2,27 @@
 documented API is ``whiplash`` itself, which wraps these functions. Each command takes its
 request as JSON text, an object whose keys are the keywords of the ``whiplash`` function."""
 
-from typing import Any, List, Optional, Tuple
+from typing import Any, List, Literal, Mapping, Optional, Sequence, Tuple, TypedDict, Union
 
 DEFAULT_MODEL: str
 VERSION: str
+SCENARIO_KEYS: List[Tuple[str, str, str]]
+"""The scenario's keys as the library defines them: (keyword, kind, documentation)."""
+
+class Scenario(TypedDict, total=False):
+    """The scenario's keywords (``SCENARIO_KEYS`` but ``model``), which ``simulate``,
+    ``sweep``, ``compare``, ``fit``, ``sensitivity`` and ``report`` take; a test checks
+    these against the library's definition."""
+
+    pulse: str
+    t1_motion: str
+    delta_v: Union[str, float]
+    pulse_duration: Union[str, float]
+    backset: Union[str, float]
+    awareness: Union[str, float]
+    head_restraint: bool
+    muscles: Literal["active", "passive"]
+    set: Union[Mapping[str, Union[str, float]], Sequence[str]]
 
 class ModelError(ValueError):
     """A model file or name cannot be used; ``diagnostics`` lists every problem."""

@@ -164,8 +164,9 @@ fn check(name: &str) {
 }
 
 /// The cases tested below, one test each.
-const TESTED: [&str; 13] = [
+const TESTED: [&str; 14] = [
     "simulate with the ISO-MME export",
+    "simulate a passive subject",
     "simulate driven by a T1 motion",
     "sweep over a base scenario",
     "sweep merge",
@@ -210,6 +211,11 @@ fn every_case_has_its_test() {
 #[test]
 fn simulate_with_the_iso_mme_export() {
     check(TESTED[0]);
+}
+
+#[test]
+fn simulate_a_passive_subject() {
+    check("simulate a passive subject");
 }
 
 #[test]

@@ -109,7 +109,8 @@ fn imports() -> BTreeMap<String, BTreeMap<String, BTreeSet<String>>> {
         let relative = path.strip_prefix(&root).unwrap();
         let top = relative.components().next().unwrap().as_os_str();
         let top = top.to_string_lossy().trim_end_matches(".rs").to_string();
-        if top == "lib" || top == "main" {
+        // the binary (`main.rs` and its own modules in `cli/`) is no layer of the library
+        if top == "lib" || top == "main" || top == "cli" {
             continue;
         }
         let text = std::fs::read_to_string(&path).unwrap();

@@ -40,8 +40,8 @@ enum SweepAction {
 
 #[derive(clap::Args)]
 struct SweepArgs {
-    /// A varied quantity, NAME=a,b,c or NAME=start:end:step with units: delta_v,
-    /// pulse_duration, backset, awareness, head_restraint (on,off) or any `--set` path.
+    /// A varied quantity, NAME=a,b,c or NAME=start:end:step with units: a scenario quantity
+    /// (delta_v, backset, …, as its flag's name), head_restraint (on,off) or any `--set` path.
     /// Repeat for a grid; the last varies fastest.
     #[arg(long = "vary", value_name = "NAME=VALUES", required = true)]
     vary: Vec<String>,

@@ -67,7 +67,7 @@ pub fn from_json<R: DeserializeOwned>(text: &str) -> Result<R, CommandError> {
 pub const WARNING: &str = "warning: ";
 
 /// `specs`, the `NAME=VALUES` of a sweep's axes or a global study's ranges, for `model`: an
-/// axis over the pulse (`delta_v`, `pulse_duration`, `pulse.…`) is refused when a T1 motion
+/// axis over the pulse (one `scenario::names_pulse` names) is refused when a T1 motion
 /// drives the model, which then has no pulse to vary.
 pub(crate) fn refuse_pulse_axes(model: &Model, specs: &[String]) -> Result<(), CommandError> {
     refuse_pulse_names(model, "vary", specs)

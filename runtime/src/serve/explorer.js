@@ -5,23 +5,44 @@
   var byPath = {};
   start.parameters.forEach(function (p) { byPath[p.path] = p; });
 
-  // The scenario's sliders: each a request key, the parameter it starts from, and the unit
-  // it is shown and sent in (text with a unit, read by the server as the command line reads
-  // a flag). A key is sent only once its slider has been moved, so the first run is the
-  // model's own.
-  var SLIDERS = [
-    { key: "delta_v", path: "pulse.half_sine.delta_v", label: "Δv", unit: "km/h", factor: 3.6, min: 2, max: 40, step: 0.5 },
-    { key: "pulse_duration", path: "pulse.half_sine.duration", label: "pulse duration", unit: "ms", factor: 1e3, min: 40, max: 200, step: 1 },
-    { key: "backset", path: "head_restraint.backset", label: "backset", unit: "cm", factor: 100, min: 0, max: 20, step: 0.5 },
-    { key: "awareness", path: "scenario.awareness", label: "awareness", unit: "", factor: 1, min: 0.2, max: 3, step: 0.05 }
-  ];
+  // The scenario's controls, one per key of the list the page embeds (the library's
+  // definition of the scenario): a quantity is a slider, shown as SLIDER says (the parameter
+  // it starts from, and the unit it is shown and sent in: text with a unit, read by the
+  // server as the command line reads a flag); a choice is a menu of its names. A key is sent
+  // only once its control has been moved, so the first run is the model's own.
+  var SLIDER = {
+    delta_v: { path: "pulse.half_sine.delta_v", label: "Δv", unit: "km/h", factor: 3.6, min: 2, max: 40, step: 0.5 },
+    pulse_duration: { path: "pulse.half_sine.duration", label: "pulse duration", unit: "ms", factor: 1e3, min: 40, max: 200, step: 1 },
+    backset: { path: "head_restraint.backset", label: "backset", unit: "cm", factor: 100, min: 0, max: 20, step: 0.5 },
+    awareness: { path: "scenario.awareness", label: "awareness", unit: "", factor: 1, min: 0.2, max: 3, step: 0.05 }
+  };
   var touched = {};
   var sliders = {};
-  SLIDERS.forEach(function (s) {
+  var choices = {};
+  start.scenario.forEach(function (control) {
+    var row = document.createElement("label");
+    if (control.kind === "choice") {
+      row.className = "slider";
+      row.innerHTML = "<span></span><select></select>";
+      row.firstChild.textContent = control.key.replace(/_/g, " ");
+      var select = row.childNodes[1];
+      select.id = "choice-" + control.key;
+      control.choices.forEach(function (name) {
+        var option = document.createElement("option");
+        option.value = name; option.textContent = name;
+        select.appendChild(option);
+      });
+      select.addEventListener("change", function () { touched[control.key] = true; update(); });
+      choices[control.key] = select;
+      $("sliders").appendChild(row);
+      return;
+    }
+    var s = SLIDER[control.key];
+    if (control.kind !== "quantity" || !s) { return; }
+    s.key = control.key;
     var p = byPath[s.path];
     if (!p) { return; }
     var value = +(p.value * s.factor).toPrecision(6);
-    var row = document.createElement("label");
     row.className = "slider";
     row.innerHTML = "<span></span><input type=\"range\"><output></output>";
     row.firstChild.textContent = s.label;
@@ -81,6 +102,9 @@
       if (!touched[key]) { return; }
       var s = sliders[key];
       r[key] = s.spec.unit ? s.input.value + " " + s.spec.unit : +s.input.value;
+    });
+    Object.keys(choices).forEach(function (key) {
+      if (touched[key]) { r[key] = choices[key].value; }
     });
     if (touched.head_restraint) { r.head_restraint = hr.checked; }
     if (set.length) {

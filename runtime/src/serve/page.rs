@@ -11,6 +11,7 @@ const STYLE: &str = include_str!("explorer.css");
 
 /// The explorer's controls: the request built from them, sent to `/api/view` at most one at a
 /// time (the latest position waits while one is answered), the answer put into the page.
+/// Its controls are the scenario's keys the page embeds ([`controls`]).
 /// With `#test` in the URL it moves the Δv slider through the real input events and writes
 /// what it saw into `<pre id="test-result">`.
 const SCRIPT: &str = include_str!("explorer.js");
@@ -24,11 +25,50 @@ struct Listed {
     flag: bool,
 }
 
+/// A scenario key as the page offers it: the library's list (`Scenario::KEYS`), so a key
+/// added there is a control here; its kind says which (`quantity`: a slider, `choice`: a
+/// menu of its names, `switch`: a check box).
+#[derive(Serialize)]
+struct Control {
+    key: &'static str,
+    kind: &'static str,
+    /// The SI unit of a quantity.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    unit: Option<String>,
+    /// The names of a choice.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    choices: Vec<&'static str>,
+}
+
+/// The scenario's keys the page offers controls for (its quantities, choices and
+/// switches; the model, its files and `set` are the page's own).
+fn controls() -> Vec<Control> {
+    use crate::command::scenario::{Kind, Scenario};
+    Scenario::KEYS
+        .iter()
+        .filter_map(|key| {
+            let (kind, unit, choices) = match key.kind {
+                Kind::Quantity(dimension) => ("quantity", Some(dimension.si_unit()), Vec::new()),
+                Kind::Choice(names) => ("choice", None, names().into_iter().map(|n| n.0).collect()),
+                Kind::Switch => ("switch", None, Vec::new()),
+                Kind::Text(_) | Kind::Assignments => return None,
+            };
+            Some(Control {
+                key: key.name,
+                kind,
+                unit,
+                choices,
+            })
+        })
+        .collect()
+}
+
 /// What the page's script starts from.
 #[derive(Serialize)]
 struct Start<'a> {
     model: &'a str,
     parameters: Vec<Listed>,
+    scenario: Vec<Control>,
 }
 
 /// The page for `model`, named `source` (its compiled name or file).
@@ -46,6 +86,7 @@ pub fn page(model: &Model, source: &str) -> String {
     let start = Start {
         model: source,
         parameters,
+        scenario: controls(),
     };
     // JSON inside <script>: a "</" would end the element
     let data = serde_json::to_string(&start)
@@ -95,4 +136,31 @@ grey where the peak is not differentiable.</p>\n<div class=\"plots\" id=\"tornad
         report_style = report::STYLE,
         posture = report::SCRIPT,
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_scenario_quantity_has_its_slider_and_every_choice_its_menu() {
+        let controls = controls();
+        let kinds: Vec<(&str, &str)> = controls.iter().map(|c| (c.key, c.kind)).collect();
+        assert!(kinds.contains(&("muscles", "choice")), "{kinds:?}");
+        assert!(kinds.contains(&("head_restraint", "switch")), "{kinds:?}");
+        // the script's presentation of each quantity (its range and unit shown)
+        for control in controls.iter().filter(|c| c.kind == "quantity") {
+            assert!(
+                SCRIPT.contains(&format!("{}: {{", control.key)),
+                "explorer.js shows no slider for `{}`",
+                control.key
+            );
+        }
+        let model = crate::equations::compiled_model(
+            crate::equations::registry::find("four-segment").unwrap(),
+        )
+        .unwrap();
+        let html = page(&model, "four-segment");
+        assert!(html.contains(r#""key":"muscles","kind":"choice","choices":["active","passive"]"#));
+    }
 }
