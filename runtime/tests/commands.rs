@@ -166,7 +166,6 @@ fn check(name: &str) {
 /// The cases tested below, one test each.
 const TESTED: [&str; 14] = [
     "simulate with the ISO-MME export",
-    "simulate a passive subject",
     "simulate driven by a T1 motion",
     "sweep over a base scenario",
     "sweep merge",
@@ -179,6 +178,7 @@ const TESTED: [&str; 14] = [
     "figures",
     "corridor by arc length of three runs",
     "biofidelity of the NBDL set by arc length",
+    "simulate a passive subject",
 ];
 
 #[test]
@@ -215,7 +215,7 @@ fn simulate_with_the_iso_mme_export() {
 
 #[test]
 fn simulate_a_passive_subject() {
-    check("simulate a passive subject");
+    check(TESTED[13]);
 }
 
 #[test]
