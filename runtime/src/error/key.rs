@@ -10,8 +10,11 @@
 use std::cell::Cell;
 use std::fmt;
 
+/// How a front end names a key (`delta_v` → `--delta-v`).
+pub type Namer = fn(&str) -> String;
+
 thread_local! {
-    static NAMER: Cell<Option<fn(&str) -> String>> = const { Cell::new(None) };
+    static NAMER: Cell<Option<Namer>> = const { Cell::new(None) };
 }
 
 /// A request's key in a message, written as the front end showing it names keys.
@@ -36,8 +39,8 @@ pub fn list(keys: &[String]) -> String {
 }
 
 /// `show()`, with every [`Key`] it writes on this thread named by `name`.
-pub fn naming<T>(name: fn(&str) -> String, show: impl FnOnce() -> T) -> T {
-    struct Restore(Option<fn(&str) -> String>);
+pub fn naming<T>(name: Namer, show: impl FnOnce() -> T) -> T {
+    struct Restore(Option<Namer>);
     impl Drop for Restore {
         fn drop(&mut self) {
             NAMER.with(|n| n.set(self.0));
