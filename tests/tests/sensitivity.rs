@@ -422,11 +422,11 @@ fn parameters_that_cannot_be_differentiated_are_refused() {
     let error = local::parameters(&model, &["head_restraint.enabled".to_string()]).unwrap_err();
     assert_eq!(
         error.to_string(),
-        "--param head_restraint.enabled: not differentiable: it is a flag (0 or 1)"
+        "params head_restraint.enabled: not differentiable: it is a flag (0 or 1)"
     );
     let error = local::parameters(&model, &["links.neck.mass".to_string()]).unwrap_err();
     assert_eq!(
         error.to_string(),
-        "--param links.neck.mass: model `four-segment` has no such parameter (see `whiplash params four-segment`)"
+        "params links.neck.mass: model `four-segment` has no such parameter (see `whiplash params four-segment`)"
     );
 }

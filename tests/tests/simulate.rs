@@ -450,7 +450,7 @@ fn cfc_filters_channels_before_the_criteria() {
     assert!(
         error
             .to_string()
-            .starts_with("--cfc: no channel `nope` to filter")
+            .starts_with("cfc: no channel `nope` to filter")
     );
 }
 

@@ -146,7 +146,7 @@ fn bad_vary_specs_are_refused_clearly() {
     for (spec, expected) in cases {
         let error = Axis::parse(spec, &model).unwrap_err().to_string();
         assert!(
-            error.starts_with(&format!("--vary {spec}: ")) && error.contains(expected),
+            error.starts_with(&format!("vary {spec}: ")) && error.contains(expected),
             "{spec}: {error}"
         );
     }
