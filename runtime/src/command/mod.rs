@@ -5,7 +5,7 @@
 //! messages.
 //!
 //! A request's keys are the Python keywords (`delta_v`, `set`, `out`); quantities are text
-//! with a unit or numbers in SI ([`Value`]); an unknown key is an error. Every file is
+//! with a unit or numbers in SI ([`crate::request::Value`]); an unknown key is an error. Every file is
 //! written through `base::Staged` by the stage that owns it.
 //!
 //! The scenario's keys, which six of the requests share, are defined once in [`scenario`];

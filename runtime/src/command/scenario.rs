@@ -2,14 +2,14 @@
 //! measured pulse or T1 motion, and the settings (`delta_v` … `set`) that `simulate`,
 //! `sweep`, `compare`, `fit`, `sensitivity` and `report` share.
 //!
-//! The one list is [`scenario_keys!`]: each key's name, type, documentation and [`Kind`].
+//! The one list is `scenario_keys!`: each key's name, type, documentation and [`Kind`].
 //! Everything else is made from it:
 //! - [`Scenario`], the keys as one value, and [`Scenario::KEYS`], the list a front end reads:
 //!   the command line builds its flags from it (`cli/scenario.rs`, clap's builder over the
 //!   list, the values read back through `Scenario`'s serde form), `whiplash serve`'s page
 //!   its controls, the Python package its keywords (`SCENARIO_KEYS`, checked against the
 //!   `.pyi` by a test);
-//! - every command's request, written by [`request_type!`]: the request embeds the scenario as
+//! - every command's request, written by `request_type!`: the request embeds the scenario as
 //!   its field `scenario`, and reads from JSON through a private twin whose fields are the
 //!   request's own and the scenario's side by side. serde's `flatten` cannot serve here: it
 //!   ignores `deny_unknown_fields` and loses the key path of a bad value
@@ -226,7 +226,7 @@ macro_rules! request_type {
     };
 }
 
-/// [`request_type!`] with the scenario's keys.
+/// `request_type!` with the scenario's keys.
 macro_rules! request_with_keys {
     (
         {
