@@ -1,6 +1,7 @@
 //! Comparing a run with a measured curve: each channel resampled with the reference onto one
 //! 10 kHz grid over their common interval and rated by ISO/TS 18571.
 
+use crate::error::Key;
 use crate::measured::units::Unit;
 use crate::measured::{self, Curve, IsoChannel, MeasuredError};
 use crate::signal::{self, Iso18571Params, Rating};
@@ -13,16 +14,19 @@ use whiplash_spec::Dimension;
 /// Why a run cannot be compared with a measured curve.
 #[derive(Debug, thiserror::Error)]
 pub enum CompareError {
-    /// Flags that change a new run were given with `--run`, which rates a recorded one.
+    /// Keys that change a new run were given with `run`, which rates a recorded one.
     #[error(
-        "--run {}: a recorded run is rated as it ran, and {flags} would change only a new run: leave them out, or leave out --run to simulate",
-        dir.display()
+        "{} {}: a recorded run is rated as it ran, and {} would change only a new run: leave them out, or leave out {} to simulate",
+        Key("run"),
+        dir.display(),
+        crate::error::key::list(keys),
+        Key("run")
     )]
     RecordedRun {
         /// The run's directory.
         dir: std::path::PathBuf,
-        /// The flags given, listed (`--delta-v, --cfc`).
-        flags: String,
+        /// The keys given (`delta_v`, `cfc`).
+        keys: Vec<String>,
     },
     /// The model has no channel of that name.
     #[error("the model has no channel `{channel}` (channels: {known})")]

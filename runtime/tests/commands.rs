@@ -164,7 +164,7 @@ fn check(name: &str) {
 }
 
 /// The cases tested below, one test each.
-const TESTED: [&str; 13] = [
+const TESTED: [&str; 14] = [
     "simulate with the ISO-MME export",
     "simulate driven by a T1 motion",
     "sweep over a base scenario",
@@ -178,6 +178,7 @@ const TESTED: [&str; 13] = [
     "figures",
     "corridor by arc length of three runs",
     "biofidelity of the NBDL set by arc length",
+    "simulate a passive subject",
 ];
 
 #[test]
@@ -210,6 +211,11 @@ fn every_case_has_its_test() {
 #[test]
 fn simulate_with_the_iso_mme_export() {
     check(TESTED[0]);
+}
+
+#[test]
+fn simulate_a_passive_subject() {
+    check(TESTED[13]);
 }
 
 #[test]

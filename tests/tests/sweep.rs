@@ -146,7 +146,7 @@ fn bad_vary_specs_are_refused_clearly() {
     for (spec, expected) in cases {
         let error = Axis::parse(spec, &model).unwrap_err().to_string();
         assert!(
-            error.starts_with(&format!("--vary {spec}: ")) && error.contains(expected),
+            error.starts_with(&format!("vary {spec}: ")) && error.contains(expected),
             "{spec}: {error}"
         );
     }
@@ -360,7 +360,8 @@ fn sweep_rows_match_single_runs_and_shards_merge_back() {
         .unwrap_err()
         .to_string();
     assert!(
-        error.contains("is not a shard of the same sweep") && error.contains("--vary axes"),
+        error.contains("is not a shard of the same sweep")
+            && error.contains("the varied axes differ"),
         "{error}"
     );
     assert!(!failed.join("sweep.csv").exists());

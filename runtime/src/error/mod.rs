@@ -6,6 +6,10 @@
 //! equations, already returns a [`RunError`], which holds the other two. Every other stage's
 //! errors live beside it (`signal::SignalError`, `study::SweepError`, `fit::FitError`, …).
 
+pub mod key;
+
+pub use key::Key;
+
 /// Why a simulation could not be run.
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
@@ -105,7 +109,7 @@ pub enum RunError {
         source: SolveError,
     },
     /// A channel cannot be filtered as asked.
-    #[error("--cfc: {0}")]
+    #[error("{}: {}", Key("cfc"), .0)]
     Filter(String),
     /// A channel is NaN or infinite.
     #[error("channel `{channel}` is not finite at t = {t} s")]

@@ -1,13 +1,14 @@
 //! The errors of a fit.
 
 use crate::compare::CompareError;
+use crate::error::Key;
 use crate::error::RunError;
 
 /// Why a fit (`whiplash fit`) cannot be set up, run or written.
 #[derive(Debug, thiserror::Error)]
 pub enum FitError {
-    /// A `--free PATH[=LO:HI]` is malformed, out of its range or repeated.
-    #[error("--free {spec}: {reason}")]
+    /// A `free` parameter `PATH[=LO:HI]` is malformed, out of its range or repeated.
+    #[error("{} {spec}: {reason}", Key("free"))]
     Free {
         /// The specification as given.
         spec: String,
@@ -23,7 +24,7 @@ pub enum FitError {
         model: String,
     },
     /// Nothing is free.
-    #[error("no free parameter: give at least one --free PATH")]
+    #[error("no free parameter: give at least one in {}", Key("free"))]
     NoFree,
     /// Leave-one-out asked of fewer than two tests: without one, none is left to fit to.
     #[error(

@@ -1,13 +1,14 @@
 //! The errors of a sensitivity study.
 
+use crate::error::Key;
 use crate::error::RunError;
 use crate::study::SweepError;
 
 /// Why a global sensitivity study cannot be set up, run or analysed.
 #[derive(Debug, thiserror::Error)]
 pub enum SensitivityError {
-    /// A `--vary NAME=LO:HI` range is malformed.
-    #[error("--vary {spec}: {reason}")]
+    /// A `vary` range `NAME=LO:HI` is malformed.
+    #[error("{} {spec}: {reason}", Key("vary"))]
     Range {
         /// The specification as given.
         spec: String,
@@ -44,9 +45,10 @@ pub enum SensitivityError {
         /// What went wrong.
         message: String,
     },
-    /// A `--param` path is not a parameter of the model.
+    /// A `params` path is not a parameter of the model.
     #[error(
-        "--param {path}: model `{model}` has no such parameter (see `whiplash params {model}`)"
+        "{} {path}: model `{model}` has no such parameter (see `whiplash params {model}`)",
+        Key("params")
     )]
     UnknownParameter {
         /// The path as given.
@@ -54,14 +56,17 @@ pub enum SensitivityError {
         /// The model's name.
         model: String,
     },
-    /// A `--param` is given more than once.
-    #[error("--param {path} is given twice: each parameter is one row of the tables")]
+    /// A `params` path is given more than once.
+    #[error(
+        "{} {path} is given twice: each parameter is one row of the tables",
+        Key("params")
+    )]
     RepeatedParameter {
         /// The path.
         path: String,
     },
-    /// A `--param` cannot be differentiated against.
-    #[error("--param {path}: not differentiable: {reason}")]
+    /// A `params` path cannot be differentiated against.
+    #[error("{} {path}: not differentiable: {reason}", Key("params"))]
     NotDifferentiable {
         /// The path.
         path: String,

@@ -127,10 +127,10 @@ impl Server {
         model: Option<&str>,
         config: ServerConfig,
     ) -> Result<Server, ServeError> {
-        let request = SimulateRequest {
+        let request = SimulateRequest::from(crate::command::Scenario {
             model: model.map(str::to_string),
-            ..SimulateRequest::default()
-        };
+            ..Default::default()
+        });
         let loaded = request.scenario().load()?;
         let source = request.scenario().source().to_string();
         let access = Access::new(&config.data, &source)?;

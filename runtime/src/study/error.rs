@@ -1,6 +1,7 @@
 //! The errors of a sweep.
 
 use super::JSON_FILE;
+use crate::error::Key;
 use crate::error::RunError;
 use std::path::PathBuf;
 
@@ -8,7 +9,7 @@ use std::path::PathBuf;
 #[derive(Debug, thiserror::Error)]
 pub enum SweepError {
     /// A `--vary` specification is malformed.
-    #[error("--vary {spec}: {reason}")]
+    #[error("{} {spec}: {reason}", Key("vary"))]
     Vary {
         /// The specification as given.
         spec: String,
@@ -16,7 +17,7 @@ pub enum SweepError {
         reason: String,
     },
     /// A `--shard` specification is malformed.
-    #[error("--shard {spec}: {reason}")]
+    #[error("{} {spec}: {reason}", Key("shard"))]
     Shard {
         /// The specification as given.
         spec: String,
@@ -64,8 +65,9 @@ pub enum MergeError {
     },
     /// A shard holds a Parquet table, which merge does not read.
     #[error(
-        "{} holds a parquet table: merge reads csv shards only (run the shards with --format csv)",
-        dir.display()
+        "{} holds a parquet table: merge reads csv shards only (run the shards with {} csv)",
+        dir.display(),
+        Key("format")
     )]
     Parquet {
         /// The shard's directory.

@@ -420,7 +420,7 @@ fn check_same_sweep(
         ("whiplash version", a.whiplash != b.whiplash),
         ("model", a.model != b.model),
         ("solver settings", a.solver != b.solver),
-        ("--vary axes", a.vary != b.vary),
+        ("varied axes", a.vary != b.vary),
         ("number of runs", a.runs != b.runs),
         ("columns", a.columns != b.columns),
         ("CFC filters", a.cfc != b.cfc),
