@@ -21,11 +21,17 @@
 
 use crate::derive::is_runtime_only;
 use std::fmt::Write as _;
+use whiplash_spec::Parameter;
 use whiplash_spec::model::{Body, HeadRestraint, Link, Model, Pivot, Posture, Scenario, Spring};
 
 /// The structure of `model`, every value blanked, as text: one line per element, in the
 /// model's order (the module's doc says what is structure).
 pub fn structure(model: &Model) -> String {
+    structure_with(model, &model.parameters())
+}
+
+/// [`structure`], with `model`'s parameters (`Model::parameters`) as the caller has them.
+fn structure_with(model: &Model, parameters: &[Parameter]) -> String {
     let Model {
         name,
         description: _,
@@ -106,7 +112,7 @@ pub fn structure(model: &Model) -> String {
         Posture::None => "none",
     };
     let _ = writeln!(out, "posture {posture}");
-    for parameter in model.parameters() {
+    for parameter in parameters {
         if !is_runtime_only(&parameter.path) {
             let _ = writeln!(out, "parameter {:?}", parameter.path);
         }
@@ -117,7 +123,13 @@ pub fn structure(model: &Model) -> String {
 /// The fingerprint of `model`'s structure: two models with the same fingerprint have the same
 /// generated code but for `Params`' default values.
 pub fn fingerprint(model: &Model) -> u64 {
-    fnv1a(structure(model).as_bytes())
+    fingerprint_with(model, &model.parameters())
+}
+
+/// [`fingerprint`], with `model`'s parameters (`Model::parameters`) as the caller has them:
+/// the runtime needs them for the compiled equations' values too, once per run of a sweep.
+pub fn fingerprint_with(model: &Model, parameters: &[Parameter]) -> u64 {
+    fnv1a(structure_with(model, parameters).as_bytes())
 }
 
 /// The 64-bit FNV-1a hash of `bytes`.

@@ -27,20 +27,20 @@ impl Prepared {
         let no_t1 = || RunError::NoLowerNeck {
             model: model.name.clone(),
         };
-        if prefer_compiled
-            && let Some(compiled) = registry::find(&model.name)
-            && whiplash_codegen::fingerprint(&model) == compiled.fingerprint
-        {
-            let values = parameter_values(&model.parameters(), compiled.parameters)?;
-            let build = match driven {
-                true => compiled.driven.ok_or_else(no_t1)?,
-                false => compiled.build,
-            };
-            return Ok(Prepared {
-                dynamics: build(&values),
-                model,
-                interpreted: false,
-            });
+        if prefer_compiled && let Some(compiled) = registry::find(&model.name) {
+            let parameters = model.parameters();
+            if whiplash_codegen::fingerprint_with(&model, &parameters) == compiled.fingerprint {
+                let values = parameter_values(&parameters, compiled.parameters)?;
+                let build = match driven {
+                    true => compiled.driven.ok_or_else(no_t1)?,
+                    false => compiled.build,
+                };
+                return Ok(Prepared {
+                    dynamics: build(&values),
+                    model,
+                    interpreted: false,
+                });
+            }
         }
         let dynamics = match driven {
             true => Interpreted::driven(&model).ok_or_else(no_t1)?,
