@@ -48,7 +48,7 @@ pub enum Kind {
 
 /// One key of the scenario.
 #[derive(Clone, Copy, Debug)]
-pub struct Key {
+pub struct ScenarioKey {
     /// The key, as JSON and Python name it (`delta_v`).
     pub name: &'static str,
     /// What it sets, one paragraph.
@@ -178,8 +178,8 @@ macro_rules! define_scenario {
 
         impl Scenario {
             /// Every key, in the order their changes apply.
-            pub const KEYS: &'static [Key] = &[
-                $(Key {
+            pub const KEYS: &'static [ScenarioKey] = &[
+                $(ScenarioKey {
                     name: stringify!($key),
                     doc: concat!($($doc, "\n"),*),
                     kind: $kind,
@@ -187,7 +187,7 @@ macro_rules! define_scenario {
             ];
 
             /// Each key given, with its value, in the order of [`Scenario::KEYS`].
-            pub fn given(&self) -> Vec<(&'static Key, Setting<'_>)> {
+            pub fn given(&self) -> Vec<(&'static ScenarioKey, Setting<'_>)> {
                 let settings = [$(Given::setting(&self.$key)),*];
                 Scenario::KEYS
                     .iter()
