@@ -158,6 +158,8 @@ pub fn derive_driven(model: &Model) -> Option<Equations> {
         q,
         qd,
         qdd,
+        states: Vec::new(),
+        time: b.time,
         params: b.params,
         mass,
         force,

@@ -50,6 +50,20 @@ pub struct Channel {
     pub auxiliary: bool,
 }
 
+/// One first-order state z_i of a model (a muscle's activation, a reflex's lag), beside the
+/// link angles and their rates: the state is y = (q, q̇, z).
+#[derive(Clone, Debug, PartialEq)]
+pub struct FirstOrderState {
+    /// Snake-case name (`activation_extensor`).
+    pub name: String,
+    /// Its variable z_i in the graph.
+    pub var: Id,
+    /// Its initial value, an expression of the parameters only.
+    pub initial: Id,
+    /// Its rate ż_i, an expression of the time, the base input, q, q̇, z and the parameters.
+    pub rate: Id,
+}
+
 /// The derived equations of one model, all in one shared expression graph.
 #[derive(Debug)]
 pub struct Equations {
@@ -71,6 +85,11 @@ pub struct Equations {
     pub qd: Vec<Id>,
     /// Angular accelerations θ̈ (rad/s²), inputs of the Jacobian and the channels.
     pub qdd: Vec<Id>,
+    /// The first-order states z, in the order of the state vector after q and q̇; none for a
+    /// model without muscles.
+    pub states: Vec<FirstOrderState>,
+    /// The time t (s), a variable only when something reads it (an excitation's table).
+    pub time: Option<Id>,
     /// The run-time parameters.
     pub params: Vec<ParamSymbol>,
     /// Mass matrix, row-major n×n.
@@ -177,6 +196,8 @@ struct Builder<'m> {
     g: Graph,
     model: &'m Model,
     params: Vec<ParamSymbol>,
+    /// The time's variable, made on first use.
+    time: Option<Id>,
 }
 
 impl<'m> Builder<'m> {
@@ -187,6 +208,7 @@ impl<'m> Builder<'m> {
             g: Graph::new(),
             model,
             params: Vec::new(),
+            time: None,
         };
         for parameter in model.parameters() {
             if !is_runtime_only(&parameter.path) {
@@ -219,6 +241,20 @@ impl Builder<'_> {
             id,
         });
         id
+    }
+
+    /// The time t (s), a variable made when first read, so that a model whose equations do
+    /// not read time keeps the nodes (and the generated code) it had.
+    #[allow(dead_code)] // read by the muscles' excitation tables, which come next
+    fn time(&mut self) -> Id {
+        match self.time {
+            Some(t) => t,
+            None => {
+                let t = self.g.var("t");
+                self.time = Some(t);
+                t
+            }
+        }
     }
 
     /// The zero vector, the root pivot's place.
@@ -373,6 +409,8 @@ pub fn derive(model: &Model) -> Equations {
         q: chain.q,
         qd: chain.qd,
         qdd: chain.qdd,
+        states: Vec::new(),
+        time: b.time,
         params: b.params,
         mass,
         force,
