@@ -5,10 +5,14 @@
 //!   name, its spring law (bilinear, or a table and its number of points: the code has one
 //!   segment per pair) and whether its neutral rotation is given or the initial one; every
 //!   body's name and the link it sits on, in order; whether there is a head restraint and the
-//!   body that touches it; the posture (equilibrium or none); and the parameter paths of the
-//!   generated `Params`, in order, which the rest implies.
+//!   body that touches it; the posture (equilibrium or none); every muscle's name, what each
+//!   point of its path is fixed on (the seat, a link or a body, by index) and what drives it
+//!   (a constant, a table and its number of points, feedback and the channel it reads, or a
+//!   group by index); every muscle group's name and excitation, the same way; and the
+//!   parameter paths of the generated `Params`, in order, which the rest implies.
 //! - **Values**: every numeric value of the model (`Model::parameters`: what `Params` holds and
-//!   `--set` changes, the head restraint's `enabled` flag among them).
+//!   `--set` changes, the head restraint's `enabled` flag and the flag `muscles.active`, the
+//!   scenario's muscle state, among them).
 //! - **Neither**: what the runtime uses itself and the equations do not read (the pulse, of
 //!   whatever kind, the scenario's duration, sample rate and T1 motion, which picks the
 //!   equations driven at T1, compiled for every model whose anatomy has the lower-neck pivot)
@@ -22,7 +26,11 @@
 use crate::derive::is_runtime_only;
 use std::fmt::Write as _;
 use whiplash_spec::Parameter;
-use whiplash_spec::model::{Body, HeadRestraint, Link, Model, Pivot, Posture, Scenario, Spring};
+use whiplash_spec::model::{
+    Body, Excitation, Feedback, FeedbackChannel, HeadRestraint, Link, Model, Muscle,
+    MuscleExcitation, MuscleGroup, MusclePoint, MuscleProperties, Pivot, PointFrame, Posture,
+    Scenario, Spring,
+};
 
 /// The structure of `model`, every value blanked, as text: one line per element, in the
 /// model's order (the module's doc says what is structure).
@@ -42,6 +50,8 @@ fn structure_with(model: &Model, parameters: &[Parameter]) -> String {
         head_restraint,
         pulse: _,
         posture,
+        muscles,
+        muscle_groups,
         scenario,
     } = model;
     let Scenario {
@@ -49,6 +59,7 @@ fn structure_with(model: &Model, parameters: &[Parameter]) -> String {
         sample_rate: _,
         awareness: _,
         t1_motion: _,
+        muscles_active: _,
     } = scenario;
     let mut out = format!("model {name:?}\n");
     for link in links {
@@ -112,12 +123,87 @@ fn structure_with(model: &Model, parameters: &[Parameter]) -> String {
         Posture::None => "none",
     };
     let _ = writeln!(out, "posture {posture}");
+    for muscle in muscles {
+        let Muscle {
+            name,
+            origin,
+            via,
+            insertion,
+            properties,
+            excitation,
+        } = muscle;
+        let MuscleProperties {
+            max_isometric_force: _,
+            optimal_fiber_length: _,
+            tendon_slack_length: _,
+            pennation_angle_at_optimal: _,
+            max_contraction_velocity: _,
+            passive_fiber_strain_at_one_norm_force: _,
+            active_force_width_scale: _,
+            fiber_damping: _,
+            default_activation: _,
+            activation_time_constant: _,
+            deactivation_time_constant: _,
+            activation_dynamics_smoothing: _,
+        } = properties;
+        let path: Vec<String> = std::iter::once(origin)
+            .chain(via)
+            .chain(std::iter::once(insertion))
+            .map(point)
+            .collect();
+        let drive = match excitation {
+            MuscleExcitation::Own(e) => drive(e),
+            MuscleExcitation::Group(g) => format!("group {g}"),
+        };
+        let _ = writeln!(
+            out,
+            "muscle {name:?} path {} excitation {drive}",
+            path.join(" ")
+        );
+    }
+    for group in muscle_groups {
+        let MuscleGroup { name, excitation } = group;
+        let _ = writeln!(
+            out,
+            "muscle group {name:?} excitation {}",
+            drive(excitation)
+        );
+    }
     for parameter in parameters {
         if !is_runtime_only(&parameter.path) {
             let _ = writeln!(out, "parameter {:?}", parameter.path);
         }
     }
     out
+}
+
+/// What a muscle's point is fixed on, its coordinates blanked.
+fn point(point: &MusclePoint) -> String {
+    let MusclePoint { frame, a: _, b: _ } = point;
+    match frame {
+        PointFrame::Seat => "seat".to_string(),
+        PointFrame::Link(i) => format!("link {i}"),
+        PointFrame::Body(i) => format!("body {i}"),
+    }
+}
+
+/// The kind of an excitation, its values blanked.
+fn drive(excitation: &Excitation) -> String {
+    match excitation {
+        Excitation::Constant(_) => "constant".to_string(),
+        Excitation::Table(points) => format!("table of {} points", points.len()),
+        Excitation::Feedback(Feedback {
+            channel,
+            target: _,
+            gain: _,
+            rate_gain: _,
+            baseline: _,
+            delay: _,
+        }) => match channel {
+            FeedbackChannel::HeadRotation => "feedback on head rotation".to_string(),
+            FeedbackChannel::Pivot(j) => format!("feedback on pivot {j}"),
+        },
+    }
 }
 
 /// The fingerprint of `model`'s structure: two models with the same fingerprint have the same

@@ -28,6 +28,7 @@ pub mod error;
 pub mod examples;
 pub mod limits;
 pub mod model;
+pub mod muscles;
 pub mod raw;
 pub mod source_map;
 pub mod units;

@@ -2,6 +2,11 @@
 
 use crate::units::Dimension;
 
+pub use crate::muscles::{
+    Excitation, Feedback, FeedbackChannel, Muscle, MuscleExcitation, MuscleGroup, MusclePoint,
+    MuscleProperties, PointFrame,
+};
+
 /// A validated planar neck model: a serial chain of links rooted at the seat.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Model {
@@ -23,6 +28,10 @@ pub struct Model {
     pub pulse: Pulse,
     /// How the initial posture is held.
     pub posture: Posture,
+    /// The muscles, in the file's order.
+    pub muscles: Vec<Muscle>,
+    /// The groups of muscles sharing an excitation, in the file's order.
+    pub muscle_groups: Vec<MuscleGroup>,
     /// Scenario defaults.
     pub scenario: Scenario,
 }
@@ -163,6 +172,9 @@ pub struct Scenario {
     pub awareness: f64,
     /// A measured motion of T1 that drives the neck instead of the pulse, if one is given.
     pub t1_motion: Option<T1Motion>,
+    /// Whether the muscles are active (true, the default) or passive, activation held at zero
+    /// (the parameter `muscles.active`, a flag, of a model with muscles).
+    pub muscles_active: bool,
 }
 
 /// A prescribed motion of T1, which drives the neck instead of a pulse: the pivot the anatomy
@@ -420,9 +432,31 @@ impl Visitor<'_> {
     }
 }
 
+/// An excitation's numbers, under `at` (`muscles.extensor.excitation`).
+fn visit_excitation(visit: &mut Visitor<'_>, at: &str, excitation: &mut Excitation) {
+    use Dimension as D;
+    match excitation {
+        Excitation::Constant(value) => visit.value(format!("{at}.constant"), value, D::NONE),
+        Excitation::Table(points) => {
+            for (i, (t, e)) in points.iter_mut().enumerate() {
+                visit.value(format!("{at}.table.{i}.time"), t, D::TIME);
+                visit.value(format!("{at}.table.{i}.value"), e, D::NONE);
+            }
+        }
+        Excitation::Feedback(f) => {
+            let at = |field: &str| format!("{at}.feedback.{field}");
+            visit.value(at("target"), &mut f.target, D::ANGLE);
+            visit.value(at("gain"), &mut f.gain, D::PER_ANGLE);
+            visit.value(at("rate_gain"), &mut f.rate_gain, D::TIME_PER_ANGLE);
+            visit.value(at("baseline"), &mut f.baseline, D::NONE);
+            visit.value(at("delay"), &mut f.delay, D::TIME);
+        }
+    }
+}
+
 impl Model {
     /// Every numeric value of the model, in a fixed order: gravity, links, pivots, bodies,
-    /// head restraint, pulse, scenario.
+    /// head restraint, muscles, pulse, scenario.
     pub fn parameters(&self) -> Vec<Parameter> {
         let mut out = Vec::new();
         self.clone()
@@ -538,6 +572,7 @@ impl Model {
             visit.flag("head_restraint.enabled".into(), &mut enabled);
             hr.enabled = enabled != 0.0;
         }
+        self.visit_muscle_parameters(&mut visit);
         match &mut self.pulse {
             Pulse::HalfSine { delta_v, duration } => {
                 visit.value("pulse.half_sine.delta_v".into(), delta_v, D::SPEED);
@@ -581,6 +616,98 @@ impl Model {
             D::FREQUENCY,
         );
         visit.value("scenario.awareness".into(), &mut s.awareness, D::NONE);
+    }
+
+    /// The muscles' parameters: `muscles.<name>.<property>` under OpenSim's names, the path's
+    /// points (`muscles.<name>.origin.x`, `.via.0.along`), the excitation's numbers
+    /// (`muscles.<name>.excitation.table.2.value`, `muscle_groups.<group>.excitation.feedback.gain`)
+    /// and the flag `muscles.active`; none for a model without muscles.
+    fn visit_muscle_parameters(&mut self, visit: &mut Visitor<'_>) {
+        use Dimension as D;
+        if self.muscles.is_empty() {
+            return;
+        }
+        for muscle in &mut self.muscles {
+            let at = |field: &str| format!("muscles.{}.{field}", muscle.name);
+            let mut points: Vec<(String, &mut MusclePoint)> =
+                vec![("origin".into(), &mut muscle.origin)];
+            for (i, via) in muscle.via.iter_mut().enumerate() {
+                points.push((format!("via.{i}"), via));
+            }
+            points.push(("insertion".into(), &mut muscle.insertion));
+            for (name, point) in points {
+                let (a, b) = match point.frame {
+                    PointFrame::Seat => ("x", "y"),
+                    PointFrame::Link(_) | PointFrame::Body(_) => ("along", "normal"),
+                };
+                visit.value(at(&format!("{name}.{a}")), &mut point.a, D::LENGTH);
+                visit.value(at(&format!("{name}.{b}")), &mut point.b, D::LENGTH);
+            }
+            let p = &mut muscle.properties;
+            visit.value(
+                at("max_isometric_force"),
+                &mut p.max_isometric_force,
+                D::FORCE,
+            );
+            visit.value(
+                at("optimal_fiber_length"),
+                &mut p.optimal_fiber_length,
+                D::LENGTH,
+            );
+            visit.value(
+                at("tendon_slack_length"),
+                &mut p.tendon_slack_length,
+                D::LENGTH,
+            );
+            visit.value(
+                at("pennation_angle_at_optimal"),
+                &mut p.pennation_angle_at_optimal,
+                D::ANGLE,
+            );
+            visit.value(
+                at("max_contraction_velocity"),
+                &mut p.max_contraction_velocity,
+                D::FREQUENCY,
+            );
+            visit.value(
+                at("passive_fiber_strain_at_one_norm_force"),
+                &mut p.passive_fiber_strain_at_one_norm_force,
+                D::NONE,
+            );
+            visit.value(
+                at("active_force_width_scale"),
+                &mut p.active_force_width_scale,
+                D::NONE,
+            );
+            visit.value(at("fiber_damping"), &mut p.fiber_damping, D::NONE);
+            visit.value(at("default_activation"), &mut p.default_activation, D::NONE);
+            visit.value(
+                at("activation_time_constant"),
+                &mut p.activation_time_constant,
+                D::TIME,
+            );
+            visit.value(
+                at("deactivation_time_constant"),
+                &mut p.deactivation_time_constant,
+                D::TIME,
+            );
+            visit.value(
+                at("activation_dynamics_smoothing"),
+                &mut p.activation_dynamics_smoothing,
+                D::NONE,
+            );
+            if let MuscleExcitation::Own(excitation) = &mut muscle.excitation {
+                visit_excitation(visit, &at("excitation"), excitation);
+            }
+        }
+        for group in &mut self.muscle_groups {
+            let at = format!("muscle_groups.{}.excitation", group.name);
+            visit_excitation(visit, &at, &mut group.excitation);
+        }
+        // A flag in the model, a 1/0 factor on every excitation and initial activation.
+        let mut active = f64::from(u8::from(self.scenario.muscles_active));
+        visit.flag("muscles.active".into(), &mut active);
+        self.scenario.muscles_active = active != 0.0;
     }
 
     /// The index of the head body: the head restraint's body, or else the body named `head`.

@@ -85,6 +85,12 @@ pub struct ModelFile {
     /// How the initial posture is held.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub posture: Option<Posture>,
+    /// Muscles (DeGrooteFregly2016, rigid tendon), each a path from an origin to an insertion.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub muscles: Vec<Muscle>,
+    /// Named groups of muscles that share one excitation.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub muscle_groups: Vec<MuscleGroup>,
     /// Default scenario values.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub scenario: Option<Scenario>,
@@ -260,6 +266,149 @@ pub struct Scenario {
     /// A measured motion of T1 that drives the neck instead of the pulse.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub t1_motion: Option<T1Motion>,
+    /// Whether the muscles are active or passive (a post-mortem subject); `active` when not
+    /// given. Only a model with muscles may say.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub muscles: Option<MuscleState>,
+}
+
+/// The state of a model's muscles in a scenario.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum MuscleState {
+    /// Excitation and activation as the model gives them.
+    Active,
+    /// Activation held at zero: passive fibre force only.
+    Passive,
+}
+
+/// A muscle: OpenSim 4.6's `DeGrooteFregly2016Muscle` with a rigid tendon, its properties
+/// named as OpenSim names them and, when not given, at OpenSim's defaults.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Muscle {
+    /// Unique snake_case name.
+    pub name: String,
+    /// Where the path starts.
+    pub origin: MusclePoint,
+    /// Points the path passes through, in order from the origin (none by default).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub via: Vec<MusclePoint>,
+    /// Where the path ends.
+    pub insertion: MusclePoint,
+    /// Maximum isometric force (N, default 1000 N).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_isometric_force: Option<Quantity>,
+    /// Optimal fibre length (m, default 0.1 m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub optimal_fiber_length: Option<Quantity>,
+    /// Tendon slack length (m, default 0.2 m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tendon_slack_length: Option<Quantity>,
+    /// Pennation angle at the optimal fibre length (rad, default 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pennation_angle_at_optimal: Option<Quantity>,
+    /// Maximum contraction velocity, in optimal fibre lengths per second (1/s, default 10).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_contraction_velocity: Option<Quantity>,
+    /// Fibre strain at which the passive fibre force is the maximum isometric force (default 0.6).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub passive_fiber_strain_at_one_norm_force: Option<Quantity>,
+    /// Scale factor on the width of the active force–length curve (default 1, at least 1).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub active_force_width_scale: Option<Quantity>,
+    /// Fibre damping, times the normalised fibre velocity and the maximum isometric force
+    /// (default 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fiber_damping: Option<Quantity>,
+    /// Activation at t = 0 (default 0.5, in (0, 1]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub default_activation: Option<Quantity>,
+    /// Activation time constant (s, default 0.015 s).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub activation_time_constant: Option<Quantity>,
+    /// Deactivation time constant (s, default 0.060 s).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub deactivation_time_constant: Option<Quantity>,
+    /// Steepness of the tanh that switches between activation and deactivation (default 0.1).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub activation_dynamics_smoothing: Option<Quantity>,
+    /// The muscle's own excitation; give this or `group`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub excitation: Option<Excitation>,
+    /// The group whose excitation the muscle takes; give this or `excitation`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub group: Option<String>,
+}
+
+/// A point of a muscle's path, fixed on a link, on a body or on the seat.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MusclePoint {
+    /// What it is fixed on: a link's name, a body's name or `seat`.
+    pub on: String,
+    /// On a link: distance along it from its lower pivot; on a body: from its CG along its
+    /// link's axis (m, default 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub along: Option<Quantity>,
+    /// On a link or a body: distance along the link's anterior normal, forward positive at an
+    /// upright link (m, default 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub normal: Option<Quantity>,
+    /// On the seat: forward of the root pivot (m, default 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub x: Option<Quantity>,
+    /// On the seat: above the root pivot (m, default 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub y: Option<Quantity>,
+}
+
+/// A muscle's (or a group's) excitation: exactly one of a constant, a time table or feedback.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Excitation {
+    /// A constant excitation, in [0, 1].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub constant: Option<Quantity>,
+    /// Pairs `[time, excitation]`, times strictly increasing, linear between them and held at
+    /// the end values outside.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub table: Option<Vec<(Quantity, Quantity)>>,
+    /// PD feedback on a channel of the model's own state, through a reflex delay.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub feedback: Option<Feedback>,
+}
+
+/// PD feedback: `e = clamp(baseline + gain·(x_d − target) + rate_gain·ẋ_d, 0, 1)`, with `x_d`
+/// the channel through a first-order lag of time constant `delay`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Feedback {
+    /// The channel fed back: `head_rotation` or `phi_<pivot>`.
+    pub channel: String,
+    /// The channel's target (rad, default 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub target: Option<Quantity>,
+    /// Excitation per radian of the error `x_d − target` (1/rad).
+    pub gain: Quantity,
+    /// Excitation per radian per second of the lagged channel's rate (s/rad, default 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rate_gain: Option<Quantity>,
+    /// Excitation at zero error (default 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub baseline: Option<Quantity>,
+    /// The reflex delay, the time constant of the lag (s, positive).
+    pub delay: Quantity,
+}
+
+/// A named group of muscles with one excitation.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MuscleGroup {
+    /// Unique snake_case name, apart from every muscle's.
+    pub name: String,
+    /// The excitation every muscle of the group takes.
+    pub excitation: Excitation,
 }
 
 /// A motion of T1: from a file (`file`, with the columns `x`, `z`, `rot` to read), or

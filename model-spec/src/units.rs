@@ -69,6 +69,10 @@ impl Dimension {
     pub const STIFFNESS: Dimension = Dimension::new(1, 0, -2, 0);
     /// Hunt–Crossley damping, N·s/m².
     pub const HUNT_CROSSLEY_DAMPING: Dimension = Dimension::new(1, -1, -1, 0);
+    /// A gain per angle, 1/rad (a feedback law's excitation per radian).
+    pub const PER_ANGLE: Dimension = Dimension::new(0, 0, 0, -1);
+    /// A gain per angular rate, s/rad (a feedback law's excitation per rad/s).
+    pub const TIME_PER_ANGLE: Dimension = Dimension::new(0, 0, 1, -1);
 
     /// The SI unit of this dimension, written as the YAML accepts it.
     pub fn si_unit(self) -> String {

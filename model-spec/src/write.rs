@@ -36,6 +36,97 @@ fn t1_motion(motion: &model::T1Motion) -> raw::T1Motion {
     }
 }
 
+/// A muscle's point as written: `on` its link, body or the seat, with its two coordinates.
+fn muscle_point(model: &Model, point: &model::MusclePoint) -> raw::MusclePoint {
+    let (a, b) = (Some(q(point.a)), Some(q(point.b)));
+    let on = |on: String| raw::MusclePoint {
+        on,
+        along: None,
+        normal: None,
+        x: None,
+        y: None,
+    };
+    match point.frame {
+        model::PointFrame::Seat => raw::MusclePoint {
+            x: a,
+            y: b,
+            ..on("seat".to_string())
+        },
+        model::PointFrame::Link(i) => raw::MusclePoint {
+            along: a,
+            normal: b,
+            ..on(model.links[i].name.clone())
+        },
+        model::PointFrame::Body(i) => raw::MusclePoint {
+            along: a,
+            normal: b,
+            ..on(model.bodies[i].name.clone())
+        },
+    }
+}
+
+/// An excitation as written, in SI.
+fn excitation(model: &Model, excitation: &model::Excitation) -> raw::Excitation {
+    let none = raw::Excitation {
+        constant: None,
+        table: None,
+        feedback: None,
+    };
+    match excitation {
+        model::Excitation::Constant(c) => raw::Excitation {
+            constant: Some(q(*c)),
+            ..none
+        },
+        model::Excitation::Table(points) => raw::Excitation {
+            table: Some(pairs(points)),
+            ..none
+        },
+        model::Excitation::Feedback(f) => raw::Excitation {
+            feedback: Some(raw::Feedback {
+                channel: match f.channel {
+                    model::FeedbackChannel::HeadRotation => "head_rotation".to_string(),
+                    model::FeedbackChannel::Pivot(j) => format!("phi_{}", model.pivots[j].name),
+                },
+                target: Some(q(f.target)),
+                gain: q(f.gain),
+                rate_gain: Some(q(f.rate_gain)),
+                baseline: Some(q(f.baseline)),
+                delay: q(f.delay),
+            }),
+            ..none
+        },
+    }
+}
+
+/// A muscle as written, every property given.
+fn muscle(model: &Model, m: &model::Muscle) -> raw::Muscle {
+    let p = &m.properties;
+    let (own, group) = match &m.excitation {
+        model::MuscleExcitation::Own(e) => (Some(excitation(model, e)), None),
+        model::MuscleExcitation::Group(g) => (None, Some(model.muscle_groups[*g].name.clone())),
+    };
+    raw::Muscle {
+        name: m.name.clone(),
+        origin: muscle_point(model, &m.origin),
+        via: m.via.iter().map(|v| muscle_point(model, v)).collect(),
+        insertion: muscle_point(model, &m.insertion),
+        max_isometric_force: Some(q(p.max_isometric_force)),
+        optimal_fiber_length: Some(q(p.optimal_fiber_length)),
+        tendon_slack_length: Some(q(p.tendon_slack_length)),
+        pennation_angle_at_optimal: Some(q(p.pennation_angle_at_optimal)),
+        max_contraction_velocity: Some(q(p.max_contraction_velocity)),
+        passive_fiber_strain_at_one_norm_force: Some(q(p.passive_fiber_strain_at_one_norm_force)),
+        active_force_width_scale: Some(q(p.active_force_width_scale)),
+        fiber_damping: Some(q(p.fiber_damping)),
+        default_activation: Some(q(p.default_activation)),
+        activation_time_constant: Some(q(p.activation_time_constant)),
+        deactivation_time_constant: Some(q(p.deactivation_time_constant)),
+        activation_dynamics_smoothing: Some(q(p.activation_dynamics_smoothing)),
+        excitation: own,
+        group,
+    }
+}
+
 /// A translational signal's SI unit and samples.
 fn signal(signal: &model::T1Signal) -> (&'static str, &[f64]) {
     match signal {
@@ -167,6 +258,15 @@ impl Model {
                     csv: None,
                 },
             },
+            muscles: self.muscles.iter().map(|m| muscle(self, m)).collect(),
+            muscle_groups: self
+                .muscle_groups
+                .iter()
+                .map(|g| raw::MuscleGroup {
+                    name: g.name.clone(),
+                    excitation: excitation(self, &g.excitation),
+                })
+                .collect(),
             posture: Some(match self.posture {
                 model::Posture::Equilibrium => raw::Posture::Equilibrium,
                 model::Posture::None => raw::Posture::None,
@@ -176,6 +276,12 @@ impl Model {
                 sample_rate: Some(q(self.scenario.sample_rate)),
                 awareness: Some(q(self.scenario.awareness)),
                 t1_motion: self.scenario.t1_motion.as_ref().map(t1_motion),
+                // Only a model with muscles says, as only it may.
+                muscles: (!self.muscles.is_empty()).then_some(if self.scenario.muscles_active {
+                    raw::MuscleState::Active
+                } else {
+                    raw::MuscleState::Passive
+                }),
             }),
         }
     }

@@ -14,6 +14,7 @@ use std::path::Path;
 
 mod chain;
 mod head_restraint;
+mod muscles;
 mod pivots;
 mod pulse;
 mod ranges;
@@ -300,6 +301,8 @@ impl Checker<'_> {
             .head_restraint
             .as_ref()
             .map(|hr| self.head_restraint(hr, &raw.bodies));
+        let (muscles, muscle_groups) = self.muscles(raw, order.as_deref());
+        let muscles_active = self.muscle_state(raw);
         let pulse = self.pulse(&raw.pulse);
         let scenario = self.scenario(raw.scenario.as_ref());
         let posture = match raw.posture.unwrap_or(raw::Posture::Equilibrium) {
@@ -318,6 +321,13 @@ impl Checker<'_> {
             .map(|&(_, pivot)| pivots[pivot].clone())
             .collect::<Option<_>>()?;
         let bodies: Vec<model::Body> = bodies.into_iter().collect::<Option<_>>()?;
+        let muscles: Vec<model::Muscle> = muscles.into_iter().collect::<Option<_>>()?;
+        let muscle_groups: Vec<model::MuscleGroup> =
+            muscle_groups.into_iter().collect::<Option<_>>()?;
+        let scenario = model::Scenario {
+            muscles_active: muscles_active?,
+            ..scenario?
+        };
         let model = Model {
             name: name.to_string(),
             description: raw.description.clone(),
@@ -331,9 +341,12 @@ impl Checker<'_> {
             },
             pulse: pulse?,
             posture,
-            scenario: scenario?,
+            muscles,
+            muscle_groups,
+            scenario,
         };
         self.massless_ends(&model, &order);
+        self.muscle_paths(&model, raw);
         Some(model)
     }
 }

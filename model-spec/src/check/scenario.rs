@@ -72,6 +72,8 @@ impl Checker<'_> {
             sample_rate,
             awareness: awareness?,
             t1_motion,
+            // set from `scenario.muscles` by the caller, which knows the muscles
+            muscles_active: true,
         })
     }
 }
