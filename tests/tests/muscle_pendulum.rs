@@ -1,0 +1,307 @@
+//! The muscle-pendulum (`model-spec/tests/muscle-pendulum.yaml`) against an independent
+//! evaluation written here, in plain f64 and not through the product's expression graph: the
+//! scalar ODE of the one-link system, the DeGroote–Fregly curves coded from their formulas
+//! (OpenSim 4.6's `DeGrooteFregly2016Muscle`, as `model-spec/README.md` gives them), integrated
+//! by a fixed-step RK4 whose own convergence is shown by halving its step.
+
+/// The independent evaluation: the rod's angle θ from the vertical (positive forward), its
+/// rate ω and the extensor's activation a.
+mod oracle {
+    /// Gravity (m/s²).
+    pub const G: f64 = 9.81;
+    /// The rod: mass (kg), CG from the pivot (m), inertia about the CG (kg·m²).
+    pub const MASS: f64 = 4.0;
+    pub const CG: f64 = 0.10;
+    pub const INERTIA: f64 = 0.02;
+    /// The pivot: stiffness both ways (N·m/rad), damping (N·m·s/rad).
+    pub const STIFFNESS: f64 = 20.0;
+    pub const DAMPING: f64 = 0.1;
+    /// The muscle: origin on the seat, insertion up the rod (m).
+    pub const ORIGIN: (f64, f64) = (-0.05, 0.0);
+    pub const INSERTION: f64 = 0.15;
+    /// F_max (N), l_opt (m), l_ts (m), v_max (l_opt/s), e₀, a(0).
+    pub const MAX_FORCE: f64 = 200.0;
+    pub const OPTIMAL_LENGTH: f64 = 0.12;
+    pub const SLACK_LENGTH: f64 = 0.05;
+    pub const MAX_VELOCITY: f64 = 10.0;
+    pub const PASSIVE_STRAIN: f64 = 0.6;
+    pub const DEFAULT_ACTIVATION: f64 = 0.01;
+    /// τ_a, τ_d (s), the tanh's smoothing b.
+    pub const TAU_A: f64 = 0.015;
+    pub const TAU_D: f64 = 0.060;
+    pub const SMOOTHING: f64 = 0.1;
+
+    /// The active force–length curve's (b1, b2, b3, b4) per Gaussian-like term.
+    const B: [(f64, f64, f64, f64); 3] = [
+        (
+            0.8150671134243542,
+            1.055033428970575,
+            0.162384573599574,
+            0.063303448465465,
+        ),
+        (
+            0.433004984392647,
+            0.716775413397760,
+            -0.029947116970696,
+            0.200356847296188,
+        ),
+        (0.1, 1.0, 0.353553390593274, 0.0),
+    ];
+    /// The force–velocity curve's d1 … d4.
+    const D: [f64; 4] = [-0.3211346127989808, -8.149, -0.374, 0.8825327733249912];
+
+    /// f_L at the normalised fibre length, width scale 1.
+    pub fn active_force_length(l: f64) -> f64 {
+        B.iter()
+            .map(|&(b1, b2, b3, b4)| {
+                let width = b3 + b4 * l;
+                b1 * (-0.5 * (l - b2) * (l - b2) / (width * width)).exp()
+            })
+            .sum()
+    }
+
+    /// f_V at the normalised fibre velocity (negative shortening).
+    pub fn force_velocity(v: f64) -> f64 {
+        let [d1, d2, d3, d4] = D;
+        let u = d2 * v + d3;
+        d1 * (u + (u * u + 1.0).sqrt()).ln() + d4
+    }
+
+    /// f_PE at the normalised fibre length: zero at 0.2, one at 1 + e₀.
+    pub fn passive_force_length(l: f64) -> f64 {
+        let kpe = 4.0;
+        let offset = (kpe * (0.2 - 1.0) / PASSIVE_STRAIN).exp();
+        ((kpe * (l - 1.0) / PASSIVE_STRAIN).exp() - offset) / (kpe.exp() - offset)
+    }
+
+    /// The path's length and dl/dθ, by hand: l² = |P − O|² with P = 0.15·(sin θ, cos θ),
+    /// O = (−0.05, 0), so l² = 0.15² + 0.05² + 2·0.15·0.05·sin θ.
+    pub fn path(theta: f64) -> (f64, f64) {
+        let (r, (ox, oy)) = (INSERTION, ORIGIN);
+        let squared = r * r + ox * ox + oy * oy - 2.0 * r * (ox * theta.sin() + oy * theta.cos());
+        let length = squared.sqrt();
+        let rate = -r * (ox * theta.cos() - oy * theta.sin()) / length;
+        (length, rate)
+    }
+
+    /// The tendon force along the path (N) at angle θ, rate ω and activation a.
+    pub fn muscle_force(theta: f64, omega: f64, a: f64) -> f64 {
+        let (length, dl) = path(theta);
+        let fibre = (length - SLACK_LENGTH) / OPTIMAL_LENGTH;
+        let velocity = dl * omega / (MAX_VELOCITY * OPTIMAL_LENGTH);
+        MAX_FORCE
+            * (a * active_force_length(fibre) * force_velocity(velocity)
+                + passive_force_length(fibre))
+    }
+
+    /// ȧ at excitation e and activation a (OpenSim's activation dynamics).
+    pub fn activation_rate(e: f64, a: f64) -> f64 {
+        let f = 0.5 * (SMOOTHING * (e - a)).tanh();
+        let z = 0.5 + 1.5 * a;
+        ((f + 0.5) / (TAU_A * z) + (0.5 - f) * z / TAU_D) * (e - a)
+    }
+
+    /// The excitation: 0.01 until 20 ms, linear to 1 at 30 ms, 1 after.
+    pub fn excitation(t: f64) -> f64 {
+        if t <= 0.02 {
+            0.01
+        } else if t >= 0.03 {
+            1.0
+        } else {
+            0.01 + 0.99 * (t - 0.02) / 0.01
+        }
+    }
+
+    /// The rod's angular acceleration: gravity tips it, the spring and damper hold it, the
+    /// muscle's tension times its moment arm −dl/dθ pulls it back.
+    pub fn acceleration(theta: f64, omega: f64, force: f64) -> f64 {
+        let (_, dl) = path(theta);
+        let about_pivot = INERTIA + MASS * CG * CG;
+        (MASS * G * CG * theta.sin() - STIFFNESS * theta - DAMPING * omega - force * dl)
+            / about_pivot
+    }
+
+    /// The state (θ, ω, a).
+    pub type State = [f64; 3];
+
+    /// The right-hand side; `muscle` false leaves the spring-damper alone.
+    pub fn rhs(t: f64, y: State, muscle: bool) -> State {
+        let [theta, omega, a] = y;
+        let force = if muscle {
+            muscle_force(theta, omega, a)
+        } else {
+            0.0
+        };
+        [
+            omega,
+            acceleration(theta, omega, force),
+            activation_rate(excitation(t), a),
+        ]
+    }
+
+    /// Fixed-step RK4 from `y` over `steps` steps of `h`, the state after each step. The
+    /// excitation's kinks (20 ms, 30 ms) fall on steps for every h used here.
+    pub fn rk4(mut y: State, h: f64, steps: usize, muscle: bool) -> Vec<State> {
+        let mut out = Vec::with_capacity(steps);
+        let axpy = |y: State, k: State, s: f64| [y[0] + s * k[0], y[1] + s * k[1], y[2] + s * k[2]];
+        for step in 0..steps {
+            let t = step as f64 * h;
+            let k1 = rhs(t, y, muscle);
+            let k2 = rhs(t + h / 2.0, axpy(y, k1, h / 2.0), muscle);
+            let k3 = rhs(t + h / 2.0, axpy(y, k2, h / 2.0), muscle);
+            let k4 = rhs(t + h, axpy(y, k3, h), muscle);
+            for i in 0..3 {
+                y[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+            }
+            out.push(y);
+        }
+        out
+    }
+
+    /// The muscle-pendulum's run from rest, upright, over `duration` at step `h`.
+    pub fn run(h: f64, duration: f64) -> Vec<State> {
+        let steps = (duration / h).round() as usize;
+        rk4([0.0, 0.0, DEFAULT_ACTIVATION], h, steps, true)
+    }
+}
+
+/// OpenSim's curves pass through their key points (the header's: f_L(1) = 1, f_V through
+/// (−1, 0) and (0, 1), f_PE zero at 0.2 and one at 1 + e₀), as coded here.
+#[test]
+fn the_curves_pass_through_their_key_points() {
+    use oracle::*;
+    assert!((active_force_length(1.0) - 1.0).abs() < 1e-12);
+    assert!((force_velocity(0.0) - 1.0).abs() < 1e-12);
+    assert!(force_velocity(-1.0).abs() < 1e-12);
+    assert!(passive_force_length(0.2).abs() < 1e-15);
+    assert!((passive_force_length(1.6) - 1.0).abs() < 1e-12);
+    // the rigid tendon's fibre at the upright posture: l = √0.025, l̃ = (l − 0.05)/0.12 ≈ 0.90
+    let (length, _) = path(0.0);
+    assert!((length - 0.025f64.sqrt()).abs() < 1e-15);
+    // dl/dθ by hand against a central difference
+    for theta in [-0.6, -0.2, 0.0, 0.3] {
+        let h = 1e-6;
+        let fd = (path(theta + h).0 - path(theta - h).0) / (2.0 * h);
+        assert!((path(theta).1 - fd).abs() < 1e-9, "{theta}");
+    }
+}
+
+/// The oracle's RK4 converges at fourth order: halving the step divides the difference of
+/// successive runs by about 16, and at 10 µs it is well within 1e-9 rad.
+#[test]
+fn the_oracle_converges_when_its_step_is_halved() {
+    let at = |h: f64| {
+        let run = oracle::run(h, 0.3);
+        let k = (0.2 / h).round() as usize - 1;
+        (run[k][0], run.last().unwrap()[0])
+    };
+    let (a, b, c) = (at(1e-4), at(5e-5), at(2.5e-5));
+    for (first, second, what) in [
+        ((a.0 - b.0).abs(), (b.0 - c.0).abs(), "200 ms"),
+        ((a.1 - b.1).abs(), (b.1 - c.1).abs(), "300 ms"),
+    ] {
+        let ratio = first / second;
+        assert!((12.0..20.0).contains(&ratio), "{what}: ratio {ratio}");
+    }
+    let (fine, finer) = (at(1e-5), at(5e-6));
+    assert!((fine.0 - finer.0).abs() < 1e-9, "{fine:?} {finer:?}");
+}
+
+/// The figure: the rod extends by about 30° within 200 ms. The oracle gives −30.4° at
+/// 200 ms, the most −31.4° at 230 ms, activation 0.998 at 200 ms (printed; the bounds are the
+/// issue's "about", not fitted to the oracle).
+#[test]
+fn the_rod_extends_by_about_30_degrees_within_200_ms() {
+    let h = 1e-5;
+    let run = oracle::run(h, 0.3);
+    let at = |t: f64| run[(t / h).round() as usize - 1];
+    let theta_200 = at(0.2)[0].to_degrees();
+    let (most, when) = run
+        .iter()
+        .enumerate()
+        .map(|(k, y)| (y[0].to_degrees(), (k + 1) as f64 * h))
+        .fold((0.0, 0.0), |m, x| if x.0 < m.0 { x } else { m });
+    eprintln!(
+        "oracle: θ(200 ms) = {theta_200:.3}°, most extended {most:.3}° at {:.1} ms, a(200 ms) = {:.4}",
+        when * 1e3,
+        at(0.2)[2]
+    );
+    assert!((-35.0..-25.0).contains(&theta_200), "{theta_200}");
+    assert!((-35.0..-25.0).contains(&most), "{most}");
+    // before the excitation rises, the activation holds at 0.01 and the rod barely moves
+    assert!((at(0.02)[2] - 0.01).abs() < 1e-12);
+    assert!(at(0.02)[0].to_degrees().abs() < 0.1);
+}
+
+/// With the muscle left out the spring-damper loses exactly its damping's work: the energy
+/// ½Jω² + m·g·c·cos θ + ½kθ² plus ∫c·ω² dt stays at its start, from a push.
+#[test]
+fn the_passive_spring_damper_keeps_its_energy() {
+    use oracle::*;
+    let energy = |y: oracle::State| {
+        let about_pivot = INERTIA + MASS * CG * CG;
+        0.5 * about_pivot * y[1] * y[1] + MASS * G * CG * y[0].cos() + 0.5 * STIFFNESS * y[0] * y[0]
+    };
+    let h = 1e-5;
+    let start = [0.0, 3.0, 0.0];
+    let run = rk4(start, h, 30_000, false);
+    let mut dissipated = 0.0;
+    let mut previous = start;
+    let mut worst = 0.0f64;
+    for y in &run {
+        // the trapezoid rule on c·ω², accurate to h² = 1e-10
+        dissipated += 0.5 * h * DAMPING * (previous[1].powi(2) + y[1].powi(2));
+        previous = *y;
+        worst = worst.max((energy(*y) + dissipated - energy(start)).abs());
+    }
+    assert!(dissipated > 0.01, "the damper did work: {dissipated}");
+    assert!(worst < 1e-8, "energy drifts by {worst} J");
+}
+
+/// The reflex delay is a first-order lag: integrated here against a sinusoid, its gain and
+/// phase are 1/√(1 + (ωτ)²) and −atan(ωτ), and its error against a true delay is the
+/// README's table, |1/(1 + iωτ) − e^(−iωτ)| per unit input.
+#[test]
+fn a_reflex_lag_against_a_true_delay() {
+    let tau = 0.02;
+    let table = [
+        (1.0, 0.992, 0.008),
+        (2.0, 0.970, 0.031),
+        (5.0, 0.847, 0.165),
+        (10.0, 0.623, 0.471),
+        (20.0, 0.370, 0.977),
+    ];
+    for (hz, gain, error) in table {
+        let omega = 2.0 * std::f64::consts::PI * hz;
+        // RK4 on ẋ_d = (sin ωt − x_d)/τ from rest, five time constants past the transient
+        let h = 1e-5;
+        let rate = |t: f64, x: f64| ((omega * t).sin() - x) / tau;
+        let mut x = 0.0;
+        let settle = 10.0 * tau + 2.0 / hz;
+        let steps = (settle / h) as usize;
+        let (mut worst_lag, mut worst_delay, mut peak) = (0.0f64, 0.0f64, 0.0f64);
+        let wt = omega * tau;
+        let (g, phase) = (1.0 / (1.0 + wt * wt).sqrt(), -wt.atan());
+        for k in 0..steps {
+            let t = k as f64 * h;
+            let k1 = rate(t, x);
+            let k2 = rate(t + h / 2.0, x + h / 2.0 * k1);
+            let k3 = rate(t + h / 2.0, x + h / 2.0 * k2);
+            let k4 = rate(t + h, x + h * k3);
+            x += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+            let t = t + h;
+            if t > 10.0 * tau {
+                worst_lag = worst_lag.max((x - g * (omega * t + phase).sin()).abs());
+                worst_delay = worst_delay.max((x - (omega * (t - tau)).sin()).abs());
+                peak = peak.max(x.abs());
+            }
+        }
+        // the lag is the closed form (within its transient's e^−10), the table's gain and error
+        assert!(worst_lag < 1e-4, "{hz} Hz: {worst_lag}");
+        assert!((peak - gain).abs() < 2e-3, "{hz} Hz: gain {peak} vs {gain}");
+        assert!(
+            (worst_delay - error).abs() < 2e-3,
+            "{hz} Hz: {worst_delay} vs {error}"
+        );
+    }
+}
