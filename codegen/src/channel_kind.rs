@@ -22,11 +22,14 @@ pub enum ChannelKind {
     Acceleration,
     /// A 0/1 flag (unit 1): never filtered, never differentiated.
     Flag,
+    /// A fraction in [0, 1] (unit 1), such as a muscle's activation or excitation: filtered
+    /// and differentiated as any quantity.
+    Fraction,
 }
 
 impl ChannelKind {
     /// Every kind, in the order of the enum.
-    pub const ALL: [ChannelKind; 8] = [
+    pub const ALL: [ChannelKind; 9] = [
         ChannelKind::Angle,
         ChannelKind::AngularAcceleration,
         ChannelKind::Moment,
@@ -35,6 +38,7 @@ impl ChannelKind {
         ChannelKind::Velocity,
         ChannelKind::Acceleration,
         ChannelKind::Flag,
+        ChannelKind::Fraction,
     ];
 
     /// The unit of a channel of this kind, as `channels.csv` writes it (`N*m`, `1`).
@@ -48,6 +52,7 @@ impl ChannelKind {
             ChannelKind::Velocity => "m/s",
             ChannelKind::Acceleration => "m/s^2",
             ChannelKind::Flag => "1",
+            ChannelKind::Fraction => "1",
         }
     }
 
@@ -62,6 +67,7 @@ impl ChannelKind {
             ChannelKind::Velocity => "Velocity",
             ChannelKind::Acceleration => "Acceleration",
             ChannelKind::Flag => "Flag",
+            ChannelKind::Fraction => "Fraction",
         }
     }
 }

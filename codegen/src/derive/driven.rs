@@ -50,6 +50,8 @@ pub fn derive_driven(model: &Model) -> Option<Equations> {
     let mut pivots = b.pivot_torques(&chain, &mut roots);
     let tau = b.preload(&chain, &mut loads, &mut pivots);
     let contact = b.head_restraint(&chain, &mut loads.force_terms, &mut roots);
+    let mut states = Vec::new();
+    let muscles = b.muscles(&chain, &mut loads.force_terms, &mut states, &mut roots);
     let force_full: Vec<Id> = loads
         .force_terms
         .iter()
@@ -64,13 +66,15 @@ pub fn derive_driven(model: &Model) -> Option<Equations> {
         residuals = b.g.add(residuals, r);
         tau_required[j] = b.g.add(tau[j], residuals);
     }
-    let channels = b.channels(
+    let mut channels = b.channels(
         &chain,
         &loads.velocity_product,
         &pivots.phi,
         &tau_required,
         contact,
     );
+    channels.extend(muscles);
+    pivots.potential.append(&mut b.elastic);
     let energy = b.energy(
         &chain,
         &mass_full,
@@ -117,6 +121,8 @@ pub fn derive_driven(model: &Model) -> Option<Equations> {
     outputs.extend(channels.iter().map(|c| c.expr));
     outputs.extend(roots.iter().map(|r| r.1));
     outputs.push(energy);
+    // the states' rates read the prescribed links too (a path on T1, a feedback on a level)
+    outputs.extend(states.iter().map(|s| s.rate));
     let substituted = b.g.substitute_all(&outputs, &map);
     let mut at = substituted.into_iter();
     let mass: Vec<Id> = at.by_ref().take(nf * nf).collect();
@@ -133,6 +139,13 @@ pub fn derive_driven(model: &Model) -> Option<Equations> {
         .map(|(name, _)| (name, at.next().expect("one per root")))
         .collect();
     let energy = at.next().expect("the energy");
+    let states: Vec<_> = states
+        .into_iter()
+        .map(|mut s| {
+            s.rate = at.next().expect("one per state");
+            s
+        })
+        .collect();
 
     let q = chain.q[k..].to_vec();
     let qd = chain.qd[k..].to_vec();
@@ -158,7 +171,7 @@ pub fn derive_driven(model: &Model) -> Option<Equations> {
         q,
         qd,
         qdd,
-        states: Vec::new(),
+        states,
         time: b.time,
         params: b.params,
         mass,

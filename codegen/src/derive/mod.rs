@@ -17,6 +17,7 @@ use whiplash_spec::model::Model;
 mod channels;
 mod driven;
 mod head_restraint;
+mod muscles;
 mod pivots;
 
 pub use crate::channel_kind::ChannelKind;
@@ -198,6 +199,9 @@ struct Builder<'m> {
     params: Vec<ParamSymbol>,
     /// The time's variable, made on first use.
     time: Option<Id>,
+    /// Potential energies of elastic elements beside the pivots' springs: the muscles'
+    /// passive fibres.
+    elastic: Vec<Id>,
 }
 
 impl<'m> Builder<'m> {
@@ -209,6 +213,7 @@ impl<'m> Builder<'m> {
             model,
             params: Vec::new(),
             time: None,
+            elastic: Vec::new(),
         };
         for parameter in model.parameters() {
             if !is_runtime_only(&parameter.path) {
@@ -245,7 +250,6 @@ impl Builder<'_> {
 
     /// The time t (s), a variable made when first read, so that a model whose equations do
     /// not read time keeps the nodes (and the generated code) it had.
-    #[allow(dead_code)] // read by the muscles' excitation tables, which come next
     fn time(&mut self) -> Id {
         match self.time {
             Some(t) => t,
@@ -394,10 +398,14 @@ pub fn derive(model: &Model) -> Equations {
     let mut pivots = b.pivot_torques(&chain, &mut roots);
     let tau = b.preload(&chain, &mut loads, &mut pivots);
     let contact = b.head_restraint(&chain, &mut loads.force_terms, &mut roots);
+    let mut states = Vec::new();
+    let muscles = b.muscles(&chain, &mut loads.force_terms, &mut states, &mut roots);
     let force: Vec<Id> = loads.force_terms.into_iter().map(|t| b.g.sum(t)).collect();
     let (jac_q, jac_qd) = b.jacobian_parts(&chain, &mass, &force);
+    pivots.potential.append(&mut b.elastic);
     let energy = b.energy(&chain, &mass, loads.gravity_potential, pivots.potential);
-    let channels = b.channels(&chain, &loads.velocity_product, &pivots.phi, &tau, contact);
+    let mut channels = b.channels(&chain, &loads.velocity_product, &pivots.phi, &tau, contact);
+    channels.extend(muscles);
     let tangents = b.tangents(&chain, &mass, &force, &channels, &roots);
     Equations {
         name: model.name.clone(),
@@ -409,7 +417,7 @@ pub fn derive(model: &Model) -> Equations {
         q: chain.q,
         qd: chain.qd,
         qdd: chain.qdd,
-        states: Vec::new(),
+        states,
         time: b.time,
         params: b.params,
         mass,
