@@ -316,9 +316,22 @@ impl Emitter<'_> {
                 let x = self.operand(a, Ctx::Typed);
                 quote! { cos(#x) }
             }
+            // f64's methods, and over lanes F64x4's, which apply them lane by lane
             Node::Sqrt(a) => {
                 let x = recv(a);
                 quote! { #x.sqrt() }
+            }
+            Node::Exp(a) => {
+                let x = recv(a);
+                quote! { #x.exp() }
+            }
+            Node::Ln(a) => {
+                let x = recv(a);
+                quote! { #x.ln() }
+            }
+            Node::Tanh(a) => {
+                let x = recv(a);
+                quote! { #x.tanh() }
             }
             Node::Powi(a, 2) => {
                 let c = ctx2(a, a);
@@ -528,6 +541,9 @@ mod tests {
                         Val::Pair(s, c)
                     }
                     ("sqrt", []) => Val::F(recv.sqrt()),
+                    ("exp", []) => Val::F(recv.exp()),
+                    ("ln", []) => Val::F(recv.ln()),
+                    ("tanh", []) => Val::F(recv.tanh()),
                     ("powi", [n]) => Val::F(recv.powi(*n as i32)),
                     ("max", [y]) => Val::F(recv.max(*y)),
                     (name, _) => panic!("unexpected method {name}"),

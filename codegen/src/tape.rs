@@ -22,6 +22,9 @@ enum Instr {
     Sin(Reg, Reg),
     Cos(Reg, Reg),
     Sqrt(Reg, Reg),
+    Exp(Reg, Reg),
+    Ln(Reg, Reg),
+    Tanh(Reg, Reg),
     Powi(Reg, Reg, i32),
     Select(Reg, Reg, Reg, Reg),
     Max(Reg, Reg, Reg),
@@ -137,6 +140,9 @@ impl Tape {
                 Node::Sin(a) => Instr::Sin(dst, r(a)),
                 Node::Cos(a) => Instr::Cos(dst, r(a)),
                 Node::Sqrt(a) => Instr::Sqrt(dst, r(a)),
+                Node::Exp(a) => Instr::Exp(dst, r(a)),
+                Node::Ln(a) => Instr::Ln(dst, r(a)),
+                Node::Tanh(a) => Instr::Tanh(dst, r(a)),
                 Node::Powi(a, k) => Instr::Powi(dst, r(a), k),
                 Node::Select { cond, nonneg, neg } => {
                     Instr::Select(dst, r(cond), r(nonneg), r(neg))
@@ -209,6 +215,9 @@ impl Tape {
                 Instr::Sin(d, a) => (d, s[a as usize].sin()),
                 Instr::Cos(d, a) => (d, s[a as usize].cos()),
                 Instr::Sqrt(d, a) => (d, s[a as usize].sqrt()),
+                Instr::Exp(d, a) => (d, s[a as usize].exp()),
+                Instr::Ln(d, a) => (d, s[a as usize].ln()),
+                Instr::Tanh(d, a) => (d, s[a as usize].tanh()),
                 Instr::Powi(d, a, k) => (d, powi_f64(s[a as usize], k)),
                 Instr::Select(d, c, a, b) => {
                     let v = if s[c as usize] >= 0.0 {

@@ -107,6 +107,24 @@ impl Graph {
                 let den = self.mul(two, n);
                 self.div(da, den)
             }
+            Node::Exp(a) => {
+                // d exp(a) = exp(a) da, the node itself
+                let da = d(self, a);
+                self.mul(n, da)
+            }
+            Node::Ln(a) => {
+                // d ln(a) = da / a
+                let da = d(self, a);
+                self.div(da, a)
+            }
+            Node::Tanh(a) => {
+                // d tanh(a) = (1 - tanh(a)^2) da, the node itself squared
+                let da = d(self, a);
+                let one = self.one();
+                let t2 = self.square(n);
+                let slope = self.sub(one, t2);
+                self.mul(slope, da)
+            }
             Node::Powi(a, k) => {
                 let da = d(self, a);
                 let kc = self.constant(f64::from(k));
@@ -225,6 +243,64 @@ mod tests {
         assert!(nonzero > 100, "only {nonzero} non-zero tangents checked");
     }
 
+    /// exp, ln and tanh of composite arguments: their derivatives by the graph against the
+    /// closed forms written out in f64, and against finite differences.
+    #[test]
+    fn exp_ln_tanh_derivatives_match_closed_forms() {
+        let mut g = Graph::new();
+        let x = g.var("x");
+        let y = g.var("y");
+        let vars = [x, y];
+        // exp(y sin x), ln(1 + x^2 y^2), tanh(x y) + sqrt(1 + x^2)
+        let s = g.sin(x);
+        let ys = g.mul(y, s);
+        let f1 = g.exp(ys);
+        let xy = g.mul(x, y);
+        let xy2 = g.square(xy);
+        let one = g.one();
+        let arg = g.add(one, xy2);
+        let f2 = g.ln(arg);
+        let t = g.tanh(xy);
+        let x2 = g.square(x);
+        let r_arg = g.add(one, x2);
+        let r = g.sqrt(r_arg);
+        let f3 = g.add(t, r);
+        let closed: [fn(f64, f64) -> [f64; 2]; 3] = [
+            |x, y| {
+                let e = (y * x.sin()).exp();
+                [e * y * x.cos(), e * x.sin()]
+            },
+            |x, y| {
+                let d = 1.0 + (x * y).powi(2);
+                [2.0 * x * y * y / d, 2.0 * x * x * y / d]
+            },
+            |x, y| {
+                let sech2 = 1.0 - (x * y).tanh().powi(2);
+                [sech2 * y + x / (1.0 + x * x).sqrt(), sech2 * x]
+            },
+        ];
+        let mut rng = Rng(23);
+        for (f, closed) in [f1, f2, f3].into_iter().zip(closed) {
+            let grad = [g.diff(f, x), g.diff(f, y)];
+            for _ in 0..50 {
+                let p = [rng.uniform(-2.0, 2.0), rng.uniform(-2.0, 2.0)];
+                let exact = g.eval(&grad, &|v| if v == x { p[0] } else { p[1] });
+                let want = closed(p[0], p[1]);
+                for k in 0..2 {
+                    assert!(
+                        close(exact[k], want[k], 1e-13),
+                        "d/d{k} of {} at {p:?}: {} vs {}",
+                        g.display(f),
+                        exact[k],
+                        want[k]
+                    );
+                    let approx = fd(&g, f, &vars, &p, k).expect("smooth");
+                    assert!(close(exact[k], approx, 1e-8), "{} vs {approx}", exact[k]);
+                }
+            }
+        }
+    }
+
     #[test]
     fn derivative_rules_exact() {
         let mut g = Graph::new();
@@ -265,6 +341,20 @@ mod tests {
         let fy = |xv: f64, yv: f64| g.eval(&[dmy], &|v| if v == x { xv } else { yv })[0];
         assert_eq!(fy(2.0, 1.0), 0.0);
         assert_eq!(fy(0.5, 1.0), 1.0);
+        // exp is its own derivative, ln's is 1/x, tanh's 1 - tanh^2 of the same node
+        let ex = g.exp(x);
+        assert_eq!(g.diff(ex, x), ex);
+        let lx = g.ln(x);
+        assert_eq!(g.diff(lx, x), g.div(one, x));
+        let tx = g.tanh(x);
+        let tx2 = g.square(tx);
+        let want = g.sub(one, tx2);
+        assert_eq!(g.diff(tx, x), want);
+        assert_eq!(g.diff(ex, y), zero);
+        // the chain rule through them
+        let two_x_exp = g.exp(two_x);
+        let want = g.mul(two, two_x_exp);
+        assert_eq!(g.diff(two_x_exp, x), want);
         // sqrt and quotient at a point
         let r = g.sqrt(x2);
         let q = g.div(r, y);

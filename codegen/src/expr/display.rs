@@ -107,6 +107,9 @@ impl Graph {
             Node::Sin(a) => (format!("sin({})", self.fmt_expr(a).0), PREC_ATOM),
             Node::Cos(a) => (format!("cos({})", self.fmt_expr(a).0), PREC_ATOM),
             Node::Sqrt(a) => (format!("sqrt({})", self.fmt_expr(a).0), PREC_ATOM),
+            Node::Exp(a) => (format!("exp({})", self.fmt_expr(a).0), PREC_ATOM),
+            Node::Ln(a) => (format!("ln({})", self.fmt_expr(a).0), PREC_ATOM),
+            Node::Tanh(a) => (format!("tanh({})", self.fmt_expr(a).0), PREC_ATOM),
             Node::Select { cond, nonneg, neg } => (
                 format!(
                     "({} >= 0 ? {} : {})",
@@ -162,6 +165,12 @@ mod tests {
         let r = g.sqrt(s);
         let k = g.sub(r, two);
         assert_eq!(g.display(k), "sqrt(q0 + q1) - 2");
+        let ex = g.exp(dq);
+        let lx = g.ln(l2);
+        let tx = g.tanh(q0);
+        let p = g.mul(ex, lx);
+        let f = g.sub(p, tx);
+        assert_eq!(g.display(f), "exp(q0 - q1)*ln(l1^2) - tanh(q0)");
         // deterministic
         assert_eq!(g.display(e), g.display(e));
     }

@@ -60,6 +60,12 @@ pub enum Node {
     Cos(Id),
     /// Square root.
     Sqrt(Id),
+    /// Exponential `e^a`.
+    Exp(Id),
+    /// Natural logarithm.
+    Ln(Id),
+    /// Hyperbolic tangent.
+    Tanh(Id),
     /// Integer power.
     Powi(Id, i32),
     /// `if cond >= 0 { nonneg } else { neg }`.
@@ -80,9 +86,14 @@ impl Node {
     pub fn children(self) -> impl Iterator<Item = Id> {
         let arr: [Option<Id>; 3] = match self {
             Node::Const(_) | Node::Var(_) => [None, None, None],
-            Node::Neg(a) | Node::Sin(a) | Node::Cos(a) | Node::Sqrt(a) | Node::Powi(a, _) => {
-                [Some(a), None, None]
-            }
+            Node::Neg(a)
+            | Node::Sin(a)
+            | Node::Cos(a)
+            | Node::Sqrt(a)
+            | Node::Exp(a)
+            | Node::Ln(a)
+            | Node::Tanh(a)
+            | Node::Powi(a, _) => [Some(a), None, None],
             Node::Add(a, b) | Node::Mul(a, b) | Node::Div(a, b) | Node::Max(a, b) => {
                 [Some(a), Some(b), None]
             }
@@ -102,6 +113,9 @@ impl Node {
             Node::Sin(a) => Node::Sin(f(a)),
             Node::Cos(a) => Node::Cos(f(a)),
             Node::Sqrt(a) => Node::Sqrt(f(a)),
+            Node::Exp(a) => Node::Exp(f(a)),
+            Node::Ln(a) => Node::Ln(f(a)),
+            Node::Tanh(a) => Node::Tanh(f(a)),
             Node::Powi(a, n) => Node::Powi(f(a), n),
             Node::Select { cond, nonneg, neg } => Node::Select {
                 cond: f(cond),
@@ -132,6 +146,9 @@ pub(crate) fn apply(node: Node, v: impl Fn(Id) -> f64) -> f64 {
         Node::Sin(a) => v(a).sin(),
         Node::Cos(a) => v(a).cos(),
         Node::Sqrt(a) => v(a).sqrt(),
+        Node::Exp(a) => v(a).exp(),
+        Node::Ln(a) => v(a).ln(),
+        Node::Tanh(a) => v(a).tanh(),
         Node::Powi(a, n) => powi_f64(v(a), n),
         Node::Select { cond, nonneg, neg } => {
             if v(cond) >= 0.0 {

@@ -15,6 +15,8 @@ pub struct OpCount {
     pub divs: usize,
     /// Sines and cosines.
     pub trig: usize,
+    /// Exponentials, natural logarithms and hyperbolic tangents.
+    pub exp_ln_tanh: usize,
     /// Square roots, integer powers and negations.
     pub other: usize,
     /// Selections and maxima.
@@ -24,7 +26,13 @@ pub struct OpCount {
 impl OpCount {
     /// Total number of operations.
     pub fn total(&self) -> usize {
-        self.adds + self.muls + self.divs + self.trig + self.other + self.branches
+        self.adds
+            + self.muls
+            + self.divs
+            + self.trig
+            + self.exp_ln_tanh
+            + self.other
+            + self.branches
     }
 }
 
@@ -36,19 +44,27 @@ impl std::ops::Add for OpCount {
             muls: self.muls + other.muls,
             divs: self.divs + other.divs,
             trig: self.trig + other.trig,
+            exp_ln_tanh: self.exp_ln_tanh + other.exp_ln_tanh,
             other: self.other + other.other,
             branches: self.branches + other.branches,
         }
     }
 }
 
+/// `2 add, 3 mul, 0 div, 1 trig, 1 other, 0 branch`; the exponentials, logarithms and
+/// hyperbolic tangents after the trig, `1 exp/ln/tanh`, only when there are some, so the
+/// counts of equations without any read as they did before these existed.
 impl fmt::Display for OpCount {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(
             f,
-            "{} add, {} mul, {} div, {} trig, {} other, {} branch",
-            self.adds, self.muls, self.divs, self.trig, self.other, self.branches
-        )
+            "{} add, {} mul, {} div, {} trig, ",
+            self.adds, self.muls, self.divs, self.trig
+        )?;
+        if self.exp_ln_tanh > 0 {
+            write!(f, "{} exp/ln/tanh, ", self.exp_ln_tanh)?;
+        }
+        write!(f, "{} other, {} branch", self.other, self.branches)
     }
 }
 
@@ -66,6 +82,7 @@ impl Graph {
                 Node::Mul(..) => c.muls += 1,
                 Node::Div(..) => c.divs += 1,
                 Node::Sin(_) | Node::Cos(_) => c.trig += 1,
+                Node::Exp(_) | Node::Ln(_) | Node::Tanh(_) => c.exp_ln_tanh += 1,
                 Node::Sqrt(_) | Node::Powi(..) | Node::Neg(_) => c.other += 1,
                 Node::Select { .. } | Node::Max(..) => c.branches += 1,
             }
@@ -99,6 +116,7 @@ mod tests {
                 muls: 2,
                 divs: 0,
                 trig: 2,
+                exp_ln_tanh: 0,
                 other: 1,
                 branches: 1
             }
@@ -108,6 +126,19 @@ mod tests {
             "2 add, 2 mul, 0 div, 2 trig, 1 other, 1 branch"
         );
         assert_eq!(c.total(), 8);
+        // exponentials, logarithms and hyperbolic tangents: their own class, shown when present
+        let e = g.exp(x);
+        let l = g.ln(e);
+        let t = g.tanh(l);
+        let u = g.mul(t, r);
+        let c = g.count_ops(&[u]);
+        assert_eq!(c.exp_ln_tanh, 3);
+        assert_eq!(c.trig, 2);
+        assert_eq!(
+            c.to_string(),
+            "2 add, 3 mul, 0 div, 2 trig, 3 exp/ln/tanh, 1 other, 0 branch"
+        );
+        assert_eq!(c.total(), 11);
         // an output negation is counted
         let nq = g.neg(q);
         assert_eq!(g.count_ops(&[nq]).other, 1);

@@ -69,6 +69,9 @@ impl Graph {
             Node::Sin(a) => self.sin(a),
             Node::Cos(a) => self.cos(a),
             Node::Sqrt(a) => self.sqrt(a),
+            Node::Exp(a) => self.exp(a),
+            Node::Ln(a) => self.ln(a),
+            Node::Tanh(a) => self.tanh(a),
             Node::Powi(a, n) => self.powi(a, n),
             Node::Select { cond, nonneg, neg } => self.select_nonneg(cond, nonneg, neg),
             Node::Max(a, b) => self.max(a, b),
@@ -318,6 +321,45 @@ impl Graph {
         self.intern(Node::Sqrt(a))
     }
 
+    /// `exp(a)`; folded for a constant `a` when finite (`exp(0) = 1`).
+    pub fn exp(&mut self, a: Id) -> Id {
+        if let Some(v) = self.as_const(a)
+            && let Some(r) = self.fold(v.exp())
+        {
+            return r;
+        }
+        self.intern(Node::Exp(a))
+    }
+
+    /// `ln(a)`, the natural logarithm; folded for a constant `a` when finite (`ln(1) = 0`,
+    /// while `ln(0)` and the logarithm of a negative constant stay nodes).
+    pub fn ln(&mut self, a: Id) -> Id {
+        if let Some(v) = self.as_const(a)
+            && let Some(r) = self.fold(v.ln())
+        {
+            return r;
+        }
+        self.intern(Node::Ln(a))
+    }
+
+    /// `tanh(a)`; folded for a constant `a` (`tanh(0) = 0`), and `tanh(-x) = -tanh(x)`, which
+    /// libm's `tanh` keeps bit for bit (it works on `|x|` and copies the sign).
+    pub fn tanh(&mut self, a: Id) -> Id {
+        match self.node(a) {
+            Node::Const(bits) => {
+                if let Some(r) = self.fold(f64::from_bits(bits).tanh()) {
+                    return r;
+                }
+            }
+            Node::Neg(x) => {
+                let t = self.tanh(x);
+                return self.neg(t);
+            }
+            _ => {}
+        }
+        self.intern(Node::Tanh(a))
+    }
+
     /// `a^n` for an integer `n`.
     pub fn powi(&mut self, a: Id, n: i32) -> Id {
         if n == 0 {
@@ -512,6 +554,56 @@ mod tests {
         assert_eq!(g.max(x, x), x);
         assert_eq!(g.as_const(three), Some(3.0));
         assert_eq!(g.as_const(x), None);
+    }
+
+    #[test]
+    fn exponentials_logarithms_and_tanh_fold_only_to_finite_values() {
+        let mut g = Graph::new();
+        let x = g.var("x");
+        let (zero, one) = (g.zero(), g.one());
+        assert_eq!(g.exp(zero), one);
+        assert_eq!(g.ln(one), zero);
+        assert_eq!(g.tanh(zero), zero);
+        let two = g.constant(2.0);
+        assert_eq!(g.exp(two), g.constant(2.0f64.exp()));
+        assert_eq!(g.ln(two), g.constant(std::f64::consts::LN_2));
+        assert_eq!(g.tanh(two), g.constant(2.0f64.tanh()));
+        let m1 = g.constant(-1.0);
+        assert_eq!(g.tanh(m1), g.constant(-(1.0f64.tanh())));
+        // exp overflowing, ln(0) = -inf and ln of a negative number stay nodes
+        let big = g.constant(710.0);
+        let e = g.exp(big);
+        assert_eq!(g.node(e), Node::Exp(big));
+        let l0 = g.ln(zero);
+        assert_eq!(g.node(l0), Node::Ln(zero));
+        let lm = g.ln(m1);
+        assert_eq!(g.node(lm), Node::Ln(m1));
+        // tanh is odd; exp and ln are left as they are
+        let nx = g.neg(x);
+        let t = g.tanh(x);
+        assert_eq!(g.node(t), Node::Tanh(x));
+        assert_eq!(g.tanh(nx), g.neg(t));
+        let en = g.exp(nx);
+        assert_eq!(g.node(en), Node::Exp(nx));
+        let ex = g.exp(x);
+        let lx = g.ln(x);
+        assert_eq!(g.node(ex), Node::Exp(x));
+        assert_eq!(g.node(lx), Node::Ln(x));
+        // rebuilding goes through the same constructors
+        assert_eq!(g.build(Node::Tanh(nx)), g.neg(t));
+        assert_eq!(g.build(Node::Exp(zero)), one);
+        assert_eq!(g.substitute(lx, &[(x, one)]), zero);
+    }
+
+    /// `tanh(-x) = -tanh(x)` is a rewrite only if libm's tanh is odd bit for bit.
+    #[test]
+    fn tanh_is_odd_bit_for_bit() {
+        let mut rng = Rng(17);
+        for k in 0..100_000 {
+            let scale = [1e-8, 1e-3, 0.1, 1.0, 5.0, 25.0][k % 6];
+            let x = rng.uniform(0.0, scale);
+            assert_eq!((-x).tanh().to_bits(), (-(x.tanh())).to_bits(), "{x}");
+        }
     }
 
     #[test]

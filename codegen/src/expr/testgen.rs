@@ -34,6 +34,9 @@ pub(crate) enum T {
     Sin(Rc<T>),
     Cos(Rc<T>),
     Sqrt(Rc<T>),
+    Exp(Rc<T>),
+    Ln(Rc<T>),
+    Tanh(Rc<T>),
     Powi(Rc<T>, i32),
     Select(Rc<T>, Rc<T>, Rc<T>),
     Max(Rc<T>, Rc<T>),
@@ -52,6 +55,9 @@ impl T {
             T::Sin(a) => a.eval(x).sin(),
             T::Cos(a) => a.eval(x).cos(),
             T::Sqrt(a) => a.eval(x).sqrt(),
+            T::Exp(a) => a.eval(x).exp(),
+            T::Ln(a) => a.eval(x).ln(),
+            T::Tanh(a) => a.eval(x).tanh(),
             T::Powi(a, n) => a.eval(x).powi(*n),
             T::Select(c, a, b) => {
                 if c.eval(x) >= 0.0 {
@@ -100,6 +106,18 @@ impl T {
                 let a = a.build(g, vars);
                 g.sqrt(a)
             }
+            T::Exp(a) => {
+                let a = a.build(g, vars);
+                g.exp(a)
+            }
+            T::Ln(a) => {
+                let a = a.build(g, vars);
+                g.ln(a)
+            }
+            T::Tanh(a) => {
+                let a = a.build(g, vars);
+                g.tanh(a)
+            }
             T::Powi(a, n) => {
                 let a = a.build(g, vars);
                 g.powi(a, *n)
@@ -121,8 +139,15 @@ fn positive(a: Rc<T>, c: f64) -> Rc<T> {
     Rc::new(T::Add(Rc::new(T::Powi(a, 2)), Rc::new(T::Const(c))))
 }
 
+/// `2a/(a^2 + 1)`, within [-1, 1].
+fn bounded(a: Rc<T>) -> Rc<T> {
+    let ratio = Rc::new(T::Div(a.clone(), positive(a, 1.0)));
+    Rc::new(T::Mul(Rc::new(T::Const(2.0)), ratio))
+}
+
 /// Random expression over `n_vars` variables using every node kind, with sharing
-/// through `pool`.  Divisions, square roots and negative powers get positive arguments.
+/// through `pool`.  Divisions, square roots, logarithms and negative powers get positive
+/// arguments, exponentials bounded ones (so none overflows).
 pub(crate) fn random_tree(
     rng: &mut Rng,
     depth: u32,
@@ -143,7 +168,7 @@ pub(crate) fn random_tree(
         }
     } else {
         let mut sub = |rng: &mut Rng| random_tree(rng, depth - 1, n_vars, pool);
-        match rng.below(14) {
+        match rng.below(17) {
             0 => T::Add(sub(rng), sub(rng)),
             1 => T::Sub(sub(rng), sub(rng)),
             2 | 3 => T::Mul(sub(rng), sub(rng)),
@@ -162,6 +187,9 @@ pub(crate) fn random_tree(
             }
             11 => T::Powi(sub(rng), 2),
             12 => T::Select(sub(rng), sub(rng), sub(rng)),
+            13 => T::Exp(bounded(sub(rng))),
+            14 => T::Ln(positive(sub(rng), 0.25)),
+            15 => T::Tanh(sub(rng)),
             _ => T::Max(sub(rng), sub(rng)),
         }
     };
@@ -191,4 +219,44 @@ pub(crate) fn random_exprs(
 /// Whether `a` and `b` agree to the relative tolerance `rel` (absolute near zero).
 pub(crate) fn close(a: f64, b: f64, rel: f64) -> bool {
     (a - b).abs() <= rel * (1.0 + a.abs().max(b.abs()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::random_exprs;
+    use crate::expr::{Graph, Node};
+    use std::collections::BTreeSet;
+
+    /// The property tests over random expressions (the graph against the plain tree, the
+    /// derivatives and tangents against finite differences, the tape and the emitted code
+    /// against the graph) cover every node kind with the seeds and sizes they use.
+    #[test]
+    fn random_expressions_hold_every_node_kind() {
+        for (seed, n) in [(3, 40), (7, 60), (11, 60), (13, 60), (21, 30)] {
+            let mut g = Graph::new();
+            let (_, ids, _) = random_exprs(&mut g, seed, n, 5, 3);
+            let kinds: BTreeSet<&str> = g
+                .reachable(&ids)
+                .into_iter()
+                .map(|id| match g.node(id) {
+                    Node::Const(_) => "const",
+                    Node::Var(_) => "var",
+                    Node::Add(..) => "add",
+                    Node::Mul(..) => "mul",
+                    Node::Neg(_) => "neg",
+                    Node::Div(..) => "div",
+                    Node::Sin(_) => "sin",
+                    Node::Cos(_) => "cos",
+                    Node::Sqrt(_) => "sqrt",
+                    Node::Exp(_) => "exp",
+                    Node::Ln(_) => "ln",
+                    Node::Tanh(_) => "tanh",
+                    Node::Powi(..) => "powi",
+                    Node::Select { .. } => "select",
+                    Node::Max(..) => "max",
+                })
+                .collect();
+            assert_eq!(kinds.len(), 15, "seed {seed}: only {kinds:?}");
+        }
+    }
 }

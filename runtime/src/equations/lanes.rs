@@ -43,6 +43,24 @@ impl F64x4 {
         self.map(f64::sqrt)
     }
 
+    /// `e` to the power of every lane (`f64::exp`).
+    #[inline(always)]
+    pub fn exp(self) -> Self {
+        self.map(f64::exp)
+    }
+
+    /// The natural logarithm of every lane (`f64::ln`).
+    #[inline(always)]
+    pub fn ln(self) -> Self {
+        self.map(f64::ln)
+    }
+
+    /// The hyperbolic tangent of every lane (`f64::tanh`).
+    #[inline(always)]
+    pub fn tanh(self) -> Self {
+        self.map(f64::tanh)
+    }
+
     /// Every lane to the integer power `k`.
     #[inline(always)]
     pub fn powi(self, k: i32) -> Self {
@@ -287,6 +305,53 @@ mod tests {
     }
 
     #[test]
+    fn every_lane_is_the_scalar_function_bit_for_bit() {
+        let mut rng = Lcg(5);
+        let special = [
+            0.0,
+            -0.0,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            1e-310,
+            -1e-310,
+            709.8,
+            -745.2,
+            -1.0,
+            f64::MAX,
+            20.0,
+            -20.0,
+        ];
+        let functions: [(&str, fn(F64x4) -> F64x4, fn(f64) -> f64); 4] = [
+            ("sqrt", F64x4::sqrt, f64::sqrt),
+            ("exp", F64x4::exp, f64::exp),
+            ("ln", F64x4::ln, f64::ln),
+            ("tanh", F64x4::tanh, f64::tanh),
+        ];
+        for k in 0..20_000 {
+            let mut x: [f64; LANES] = std::array::from_fn(|_| rng.uniform(-40.0, 40.0));
+            if k % 2 == 0 {
+                x[k % LANES] = rng.uniform(0.0, 1e-3);
+            }
+            if k % 50 == 1 {
+                x[k % LANES] = special[(k / 50) % special.len()];
+            }
+            for (name, lanes, scalar) in functions {
+                let got = lanes(F64x4(x));
+                for (i, &x) in x.iter().enumerate() {
+                    let want = scalar(x);
+                    assert!(
+                        got.0[i].to_bits() == want.to_bits()
+                            || (got.0[i].is_nan() && want.is_nan()),
+                        "{name} {x}: {} vs {want}",
+                        got.0[i]
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
     fn operations_are_lane_by_lane() {
         let (a, b) = (
             F64x4([1.0, -2.0, 0.5, 3.0]),
@@ -303,6 +368,17 @@ mod tests {
         assert_eq!(if_nonneg(a, 1.0, b).0[..3], [1.0, 0.0, 1.0]);
         assert_eq!(a.powi(3).0, [1.0, -8.0, 0.125, 27.0]);
         assert_eq!(F64x4([4.0, 9.0, 0.25, 2.0]).sqrt().0[..3], [2.0, 3.0, 0.5]);
+        let e = std::f64::consts::E;
+        assert_eq!(F64x4([0.0, 1.0, -1.0, 2.0]).exp().0[..2], [1.0, e]);
+        assert_eq!(
+            F64x4([1.0, e, 0.0, -1.0]).ln().0[..3],
+            [0.0, 1.0, f64::NEG_INFINITY]
+        );
+        assert!(F64x4([1.0, e, 0.0, -1.0]).ln().0[3].is_nan());
+        assert_eq!(
+            F64x4([0.0, 30.0, -30.0, 0.5]).tanh().0[..3],
+            [0.0, 1.0, -1.0]
+        );
         assert!(!b.is_finite() && a.is_finite());
     }
 
