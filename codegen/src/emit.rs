@@ -501,8 +501,19 @@ mod tests {
                     panic!("unexpected callee")
                 };
                 let args: Vec<f64> = c.args.iter().map(|a| eval_expr(a, env, x).f()).collect();
-                let name = f.path.get_ident().expect("a function's name").to_string();
+                let name = f
+                    .path
+                    .segments
+                    .iter()
+                    .map(|s| s.ident.to_string())
+                    .collect::<Vec<_>>()
+                    .join("::");
                 match (name.as_str(), &args[..]) {
+                    // over lanes, one lane at a time: the runtime's lane functions are
+                    // the scalar ones lane by lane (its `lanes.rs` tests that)
+                    ("F64x4::splat", [v]) => Val::F(*v),
+                    ("if_nonneg", [c, p, q]) => Val::F(if *c >= 0.0 { *p } else { *q }),
+                    ("max", [a, b]) => Val::F(a.max(*b)),
                     ("sin", [v]) => Val::F(v.sin()),
                     ("cos", [v]) => Val::F(v.cos()),
                     ("sin_cos", [v]) => {
@@ -668,6 +679,60 @@ mod tests {
         assert_eq!(lets + pairs, ops);
     }
 
+    /// Over lanes, each lane of the emitted code computes the graph's value of its sample bit
+    /// for bit, the per-sample variables lane values and the other one a scalar.
+    #[test]
+    fn lane_code_computes_graph_values_in_every_lane() {
+        let mut g = Graph::new();
+        let (vars, outs, _) = random_exprs(&mut g, 21, 30, 5, 3);
+        let derivatives: Vec<Id> = outs
+            .iter()
+            .enumerate()
+            .map(|(i, &o)| g.diff(o, vars[i % 3]))
+            .collect();
+        let parameter = vars[2];
+        let phases = emit_lane_phases(
+            &g,
+            &[&outs, &derivatives],
+            &var_index(&g),
+            &|v| v != parameter,
+            "t",
+        );
+        let mut lets = TokenStream::new();
+        let mut exprs = Vec::new();
+        for (l, e) in phases {
+            lets.extend(l);
+            exprs.extend(e);
+        }
+        let text = format_file(wrap_fn(lets, &exprs)).unwrap();
+        for call in [
+            "exp()",
+            "ln()",
+            "tanh()",
+            "sqrt()",
+            "if_nonneg(",
+            "F64x4::splat(",
+        ] {
+            assert!(text.contains(call), "no {call} in\n{text}");
+        }
+        let file = syn::parse_file(&text).unwrap();
+        let all: Vec<Id> = outs.iter().chain(&derivatives).copied().collect();
+        let mut rng = Rng(12);
+        let p = rng.uniform(-2.0, 2.0);
+        for _ in 0..20 {
+            let x = [rng.uniform(-2.0, 2.0), rng.uniform(-2.0, 2.0), p];
+            let got = run(&file, &x);
+            let want = g.eval(&all, &|v| x[vars.iter().position(|&w| w == v).unwrap()]);
+            assert_eq!(got.len(), want.len());
+            for (k, (a, b)) in got.iter().zip(&want).enumerate() {
+                assert!(
+                    a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()),
+                    "output {k}: lane {a} vs graph {b}"
+                );
+            }
+        }
+    }
+
     #[test]
     fn emission_is_deterministic() {
         let (_, _, a) = random_file(5);
@@ -778,6 +843,13 @@ fn f() {
         assert!(text.contains("let t0 = 1.0_f64 / 0.0_f64;"), "{text}");
         assert!(text.contains("let t1 = t0.sin();"), "{text}");
         assert!(text.contains("let t2 = (-1.0_f64).sqrt();"), "{text}");
+        // the logarithm of a non-positive constant is not folded either
+        let l = g.ln(m1);
+        let e = g.exp(l);
+        let (lets, _) = emit_block(&g, &[e], &|_, _| unreachable!());
+        let text = format_file(quote! { fn f() { #lets } }).unwrap();
+        assert!(text.contains("let t0 = (-1.0_f64).ln();"), "{text}");
+        assert!(text.contains("let t1 = t0.exp();"), "{text}");
     }
 
     #[test]

@@ -93,3 +93,46 @@ pub fn hoist(eq: &mut Equations) -> Hoisting {
     }
     Hoisting { vars, exprs }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::hoist;
+    use crate::expr::{Id, Node};
+
+    /// An exponential, a logarithm and a hyperbolic tangent of the parameters alone are
+    /// hoisted like every other parameter-only operation; one of the state is not.
+    #[test]
+    fn parameter_only_exp_ln_tanh_are_hoisted() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../model-spec/models/four-segment.yaml");
+        let mut eq = crate::derive(&whiplash_spec::load(&path).unwrap());
+        let (p0, p1) = (eq.params[0].id, eq.params[1].id);
+        let g = &mut eq.graph;
+        let e = g.exp(p0);
+        let pp = g.mul(p0, p1);
+        let l = g.ln(pp);
+        let t = g.tanh(p1);
+        let q_t = g.tanh(eq.q[0]);
+        let sum = g.sum([e, l, t]);
+        let term = g.mul(sum, q_t);
+        let energy = g.add(eq.energy, term);
+        eq.energy = energy;
+        let hoisting = hoist(&mut eq);
+        let g = &eq.graph;
+        // the sum of the three is the largest parameter-only operation: hoisted whole
+        let at = hoisting
+            .exprs
+            .iter()
+            .position(|&x| x == sum)
+            .expect("the parameter-only sum hoisted");
+        let kinds = |x: Id| g.reachable(&[x]).into_iter().map(|n| g.node(n));
+        assert!(kinds(sum).any(|n| n == Node::Exp(p0)));
+        assert!(kinds(sum).any(|n| n == Node::Ln(pp)));
+        assert!(kinds(sum).any(|n| n == Node::Tanh(p1)));
+        // the energy reads it through its variable, and still takes tanh of the state
+        let reached: Vec<Node> = kinds(eq.energy).collect();
+        assert!(reached.contains(&g.node(hoisting.vars[at])));
+        assert!(reached.contains(&Node::Tanh(eq.q[0])));
+        assert!(!reached.contains(&Node::Exp(p0)) && !reached.contains(&Node::Tanh(p1)));
+    }
+}
