@@ -322,12 +322,6 @@ mod tests {
             20.0,
             -20.0,
         ];
-        let functions: [(&str, fn(F64x4) -> F64x4, fn(f64) -> f64); 4] = [
-            ("sqrt", F64x4::sqrt, f64::sqrt),
-            ("exp", F64x4::exp, f64::exp),
-            ("ln", F64x4::ln, f64::ln),
-            ("tanh", F64x4::tanh, f64::tanh),
-        ];
         for k in 0..20_000 {
             let mut x: [f64; LANES] = std::array::from_fn(|_| rng.uniform(-40.0, 40.0));
             if k % 2 == 0 {
@@ -336,8 +330,7 @@ mod tests {
             if k % 50 == 1 {
                 x[k % LANES] = special[(k / 50) % special.len()];
             }
-            for (name, lanes, scalar) in functions {
-                let got = lanes(F64x4(x));
+            let each = |name: &str, got: F64x4, scalar: fn(f64) -> f64| {
                 for (i, &x) in x.iter().enumerate() {
                     let want = scalar(x);
                     assert!(
@@ -347,7 +340,11 @@ mod tests {
                         got.0[i]
                     );
                 }
-            }
+            };
+            each("sqrt", F64x4(x).sqrt(), f64::sqrt);
+            each("exp", F64x4(x).exp(), f64::exp);
+            each("ln", F64x4(x).ln(), f64::ln);
+            each("tanh", F64x4(x).tanh(), f64::tanh);
         }
     }
 
