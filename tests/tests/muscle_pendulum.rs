@@ -305,3 +305,190 @@ fn a_reflex_lag_against_a_true_delay() {
         );
     }
 }
+
+/// The muscle-pendulum as the language reads it.
+fn pendulum() -> whiplash_spec::Model {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../model-spec/tests/muscle-pendulum.yaml");
+    whiplash_spec::load(&path).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// The derived equations of a one-link model through the tape: at (t, θ, ω, α, a, parameters)
+/// the mass, the force, ȧ, a(0) and the named channels.
+struct Derived {
+    equations: whiplash_codegen::Equations,
+    tape: whiplash_codegen::tape::Tape,
+    channels: Vec<String>,
+}
+
+impl Derived {
+    fn new(model: &whiplash_spec::Model, channels: &[&str]) -> Derived {
+        let equations = whiplash_codegen::derive(model);
+        assert_eq!(equations.n, 1);
+        let names: Vec<&str> = equations.states.iter().map(|s| s.name.as_str()).collect();
+        assert_eq!(names, ["activation_extensor"]);
+        let mut inputs = vec![
+            equations.time.expect("the excitation table reads time"),
+            equations.q[0],
+            equations.qd[0],
+            equations.qdd[0],
+            equations.states[0].var,
+            equations.pulse,
+        ];
+        inputs.extend(equations.params.iter().map(|p| p.id));
+        let mut outputs = vec![
+            equations.mass[0],
+            equations.force[0],
+            equations.states[0].rate,
+            equations.states[0].initial,
+            equations.energy,
+        ];
+        for name in channels {
+            let channel = equations
+                .channels
+                .iter()
+                .find(|c| c.name == *name)
+                .unwrap_or_else(|| panic!("no channel {name}"));
+            outputs.push(channel.expr);
+        }
+        let tape = whiplash_codegen::tape::Tape::new(&equations.graph, &inputs, &outputs).unwrap();
+        Derived {
+            equations,
+            tape,
+            channels: channels.iter().map(|c| c.to_string()).collect(),
+        }
+    }
+
+    /// `(mass, force, ȧ, a(0), energy, channels…)` at the state, with `set` parameters changed.
+    fn eval(&self, t: f64, y: oracle::State, alpha: f64, set: &[(&str, f64)]) -> Vec<f64> {
+        let mut inputs = vec![t, y[0], y[1], alpha, y[2], 0.0];
+        for p in &self.equations.params {
+            let value = set
+                .iter()
+                .find(|(path, _)| *path == p.path)
+                .map_or(p.value, |s| s.1);
+            inputs.push(value);
+        }
+        let mut scratch = Vec::new();
+        let mut outputs = vec![0.0; 5 + self.channels.len()];
+        self.tape.eval(&inputs, &mut scratch, &mut outputs);
+        outputs
+    }
+}
+
+/// A small deterministic generator, so failures reproduce.
+struct Lcg(u64);
+
+impl Lcg {
+    fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        lo + (hi - lo) * ((self.0 >> 11) as f64 / (1u64 << 53) as f64)
+    }
+}
+
+/// The derived equations (through the tape, not the oracle's code) equal the oracle's at random
+/// states: the generalised force with the muscle's exact moment arm, ȧ from the tabulated
+/// excitation, the channels, and a(0).
+#[test]
+fn the_derived_equations_are_the_oracles_at_random_states() {
+    let model = pendulum();
+    let channels = [
+        "muscle_force_extensor",
+        "activation_extensor",
+        "excitation_extensor",
+        "muscle_length_extensor",
+        "theta_rod",
+    ];
+    let derived = Derived::new(&model, &channels);
+    let about_pivot = oracle::INERTIA + oracle::MASS * oracle::CG * oracle::CG;
+    let mut rng = Lcg(27);
+    for _ in 0..200 {
+        let t = rng.range(0.0, 0.3);
+        let y = [
+            rng.range(-0.8, 0.5),
+            rng.range(-8.0, 8.0),
+            rng.range(0.0, 1.0),
+        ];
+        let out = derived.eval(t, y, 0.0, &[]);
+        let force = oracle::muscle_force(y[0], y[1], y[2]);
+        let close = |a: f64, b: f64, what: &str| {
+            assert!(
+                (a - b).abs() <= 1e-12 * (1.0 + b.abs()),
+                "{what} at t = {t}, y = {y:?}: {a} vs {b}"
+            );
+        };
+        close(out[0], about_pivot, "mass");
+        close(
+            out[1],
+            about_pivot * oracle::acceleration(y[0], y[1], force),
+            "force",
+        );
+        close(
+            out[2],
+            oracle::activation_rate(oracle::excitation(t), y[2]),
+            "activation rate",
+        );
+        close(out[3], oracle::DEFAULT_ACTIVATION, "initial activation");
+        close(out[5], force, "muscle force");
+        close(out[6], y[2], "activation");
+        close(out[7], oracle::excitation(t), "excitation");
+        close(out[8], oracle::path(y[0]).0, "muscle length");
+        close(out[9], y[0].to_degrees(), "theta");
+    }
+}
+
+/// `muscles.active` = 0 is a passive subject: a(0) = 0, the excitation zero, ȧ = 0 at a = 0,
+/// and the passive fibre force kept (the oracle's at zero activation).
+#[test]
+fn a_passive_subject_keeps_only_the_passive_fibre_force() {
+    let model = pendulum();
+    let derived = Derived::new(&model, &["excitation_extensor", "muscle_force_extensor"]);
+    let passive = [("muscles.active", 0.0)];
+    let mut rng = Lcg(5);
+    for _ in 0..50 {
+        let t = rng.range(0.0, 0.3);
+        let y = [rng.range(-0.8, 0.5), rng.range(-8.0, 8.0), 0.0];
+        let out = derived.eval(t, y, 0.0, &passive);
+        assert_eq!(out[2], 0.0, "ȧ");
+        assert_eq!(out[3], 0.0, "a(0)");
+        assert_eq!(out[5], 0.0, "excitation");
+        let force = oracle::muscle_force(y[0], y[1], 0.0);
+        assert!(
+            (out[6] - force).abs() <= 1e-12 * force.abs(),
+            "{} vs {force}",
+            out[6]
+        );
+        assert!(force > 0.0, "the fibre at l̃ ≈ 0.9 pulls passively: {force}");
+    }
+}
+
+/// The derived energy holds the passive fibre's potential: with zero activation and no fibre
+/// damping, d(energy)/dt along the motion is the pivot damper's loss −c·ω² alone (the
+/// muscle's passive force is conservative), by a central difference along the trajectory.
+#[test]
+fn the_passive_fibre_is_conservative_in_the_derived_energy() {
+    let model = pendulum();
+    let derived = Derived::new(&model, &[]);
+    let mut rng = Lcg(11);
+    for _ in 0..50 {
+        let y = [rng.range(-0.6, 0.4), rng.range(-5.0, 5.0), 0.0];
+        let at = |y: oracle::State| {
+            let force = oracle::muscle_force(y[0], y[1], 0.0);
+            let alpha = oracle::acceleration(y[0], y[1], force);
+            (derived.eval(0.1, y, alpha, &[])[4], alpha)
+        };
+        let (_, alpha) = at(y);
+        let h = 1e-6;
+        let ahead = [y[0] + h * y[1], y[1] + h * alpha, 0.0];
+        let behind = [y[0] - h * y[1], y[1] - h * alpha, 0.0];
+        let rate = (at(ahead).0 - at(behind).0) / (2.0 * h);
+        let loss = -oracle::DAMPING * y[1] * y[1];
+        assert!(
+            (rate - loss).abs() < 1e-5 * (1.0 + loss.abs()),
+            "{rate} vs {loss}"
+        );
+    }
+}

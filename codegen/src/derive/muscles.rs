@@ -8,7 +8,9 @@
 
 use super::{Builder, Chain, Channel, ChannelKind, FirstOrderState, V2};
 use crate::expr::Id;
-use whiplash_spec::model::{Excitation, FeedbackChannel, MuscleExcitation, MusclePoint, PointFrame};
+use whiplash_spec::model::{
+    Excitation, FeedbackChannel, MuscleExcitation, MusclePoint, PointFrame,
+};
 
 /// The active force–length curve's Gaussian-like terms `(b1, b2, b3, b4)`:
 /// `b1·exp(−½(x − b2)²/(b3 + b4·x)²)` (OpenSim's b11 … b43; b11 makes f_L(1) = 1).
@@ -30,12 +32,7 @@ const ACTIVE_FORCE_LENGTH: [(f64, f64, f64, f64); 3] = [
 
 /// The force–velocity curve's `d1 … d4`: `d1·ln(d2·v + d3 + √((d2·v + d3)² + 1)) + d4`, through
 /// (−1, 0) and (0, 1).
-const FORCE_VELOCITY: [f64; 4] = [
-    -0.3211346127989808,
-    -8.149,
-    -0.374,
-    0.8825327733249912,
-];
+const FORCE_VELOCITY: [f64; 4] = [-0.3211346127989808, -8.149, -0.374, 0.8825327733249912];
 
 /// The passive force–length curve's exponential shape factor kPE.
 const PASSIVE_SHAPE: f64 = 4.0;
@@ -129,7 +126,11 @@ impl Builder<'_> {
                 expr,
                 auxiliary: false,
             };
-            channels.push(channel(format!("muscle_force_{name}"), ChannelKind::Force, force));
+            channels.push(channel(
+                format!("muscle_force_{name}"),
+                ChannelKind::Force,
+                force,
+            ));
             channels.push(channel(
                 format!("activation_{name}"),
                 ChannelKind::Fraction,
@@ -347,7 +348,8 @@ impl Builder<'_> {
                 let field = |b: &mut Self, name: &str| b.p(&format!("{at}.feedback.{name}"));
                 let channel = match feedback.channel {
                     FeedbackChannel::HeadRotation => {
-                        let link = self.model.bodies[self.model.head().expect("checked: a head")].link;
+                        let link =
+                            self.model.bodies[self.model.head().expect("checked: a head")].link;
                         self.g.sub(chain.q[link], chain.initial[link])
                     }
                     FeedbackChannel::Pivot(0) => chain.q[0],
