@@ -16,6 +16,10 @@ pub fn equations_text(eq: &Equations) -> String {
     for (r, &f) in eq.force.iter().enumerate() {
         outputs.push((format!("f[{r}]"), f));
     }
+    for state in &eq.states {
+        outputs.push((format!("d/dt {}", state.name), state.rate));
+        outputs.push((format!("{}(0)", state.name), state.initial));
+    }
     for channel in &eq.channels {
         let aux = if channel.auxiliary { ", auxiliary" } else { "" };
         outputs.push((
@@ -38,6 +42,19 @@ pub fn equations_text(eq: &Equations) -> String {
             "  theta_{link} (rad), omega_{link} = d/dt theta_{link}, alpha_{link} = d/dt omega_{link}\n"
         ));
     }
+    if !eq.states.is_empty() {
+        let names: Vec<&str> = eq.states.iter().map(|s| s.name.as_str()).collect();
+        out.push_str(&format!(
+            "and {} first-order states: {}{}\n",
+            names.len(),
+            names.join(", "),
+            if eq.time.is_some() {
+                "; t: the time (s)"
+            } else {
+                ""
+            }
+        ));
+    }
     if eq.driven.is_some() {
         out.push_str("a_x, a_y: T1's acceleration relative to the ground, forward and up (m/s^2); rot, omega, alpha: the rotation of the links below T1 from their initial angles, its rate and acceleration (rad, rad/s, rad/s^2); every other name is a parameter (see `whiplash params`)\n");
     } else {
@@ -56,6 +73,14 @@ pub fn equations_text(eq: &Equations) -> String {
     out.push_str("\ngeneralised forces:\n");
     for line in sections.by_ref().take(n) {
         out.push_str(&format!("  {line}\n"));
+    }
+    if !eq.states.is_empty() {
+        out.push_str(
+            "\nfirst-order states (muscle activations, reflex lags), their rates and initial values:\n",
+        );
+        for line in sections.by_ref().take(2 * eq.states.len()) {
+            out.push_str(&format!("  {line}\n"));
+        }
     }
     out.push_str("\noutput channels:\n");
     for line in sections.by_ref().take(eq.channels.len()) {

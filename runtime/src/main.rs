@@ -198,9 +198,12 @@ fn run() -> Result<ExitCode> {
         }
         Command::Params { model } => {
             let model = resolve(&model)?.0;
-            for p in model.parameters() {
+            let parameters = model.parameters();
+            // 45 columns, or the longest path (a muscle's property names are OpenSim's, long)
+            let width = parameters.iter().map(|p| p.path.len()).fold(45, usize::max);
+            for p in parameters {
                 println!(
-                    "{:<45} {:>14} {}",
+                    "{:<width$} {:>14} {}",
                     p.path,
                     format!("{}", p.value),
                     p.dimension

@@ -492,3 +492,21 @@ fn the_passive_fibre_is_conservative_in_the_derived_energy() {
         );
     }
 }
+
+/// `whiplash eom`'s text names the activation state and prints its rate and initial value,
+/// and the muscle's channels.
+#[test]
+fn the_equations_text_prints_the_activation_state() {
+    let text = whiplash_codegen::equations(&pendulum());
+    for line in [
+        "and 1 first-order states: activation_extensor; t: the time (s)",
+        "first-order states (muscle activations, reflex lags), their rates and initial values:",
+        "d/dt activation_extensor = ",
+        "activation_extensor(0) = ",
+        "muscle_force_extensor [N] = ",
+        "activation_extensor [1] = ",
+        "root excitation_extensor_1 = ",
+    ] {
+        assert!(text.contains(line), "no `{line}` in\n{text}");
+    }
+}
