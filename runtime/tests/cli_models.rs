@@ -36,3 +36,55 @@ fn models_eom_and_codegen_print() {
     assert!(ok, "{stderr}");
     assert!(stdout.contains("model five-segment"));
 }
+
+/// `whiplash params` lists every muscle parameter path of a model with a muscle, with its
+/// value and unit, and `whiplash check` refuses a bad muscle with its file, line and field.
+#[test]
+fn params_lists_the_muscle_parameters_and_check_refuses_a_bad_muscle() {
+    let pendulum = "../model-spec/tests/muscle-pendulum.yaml";
+    let (ok, stdout, stderr) = whiplash(&["params", pendulum]);
+    assert!(ok, "{stderr}");
+    let row = |path: &str| {
+        stdout
+            .lines()
+            .find(|l| l.split_whitespace().next() == Some(path))
+            .unwrap_or_else(|| panic!("no {path} in\n{stdout}"))
+            .split_whitespace()
+            .skip(1)
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
+    assert_eq!(row("muscles.extensor.max_isometric_force"), "200 N");
+    assert_eq!(row("muscles.extensor.optimal_fiber_length"), "0.12 m");
+    assert_eq!(row("muscles.extensor.origin.x"), "-0.05 m");
+    assert_eq!(row("muscles.extensor.insertion.along"), "0.15 m");
+    assert_eq!(row("muscles.extensor.activation_time_constant"), "0.015 s");
+    assert_eq!(
+        row("muscles.extensor.passive_fiber_strain_at_one_norm_force"),
+        "0.6 1"
+    );
+    assert_eq!(row("muscles.extensor.excitation.table.1.value"), "1 1");
+    assert_eq!(row("muscles.active"), "1 1");
+    // the values end in one column however long the paths
+    let ends: std::collections::BTreeSet<usize> =
+        stdout.lines().map(|l| l.rfind(' ').unwrap()).collect();
+    assert_eq!(ends.len(), 1, "{stdout}");
+
+    let dir = common::temp_dir("bad-muscle");
+    std::fs::create_dir_all(&dir).unwrap();
+    let bad = dir.join("bad-muscle.yaml");
+    let text =
+        std::fs::read_to_string(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(pendulum))
+            .unwrap()
+            .replace("on: rod, along", "on: rdo, along");
+    std::fs::write(&bad, &text).unwrap();
+    let (ok, _, stderr) = whiplash(&["check", bad.to_str().unwrap()]);
+    let _ = std::fs::remove_dir_all(&dir);
+    assert!(!ok);
+    let line = text.lines().position(|l| l.contains("on: rdo")).unwrap() + 1;
+    assert!(
+        stderr.contains(&format!("bad-muscle.yaml:{line}:"))
+            && stderr.contains("muscles[0].insertion.on: no link or body named `rdo`"),
+        "{stderr}"
+    );
+}
