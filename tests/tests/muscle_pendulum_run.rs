@@ -1,0 +1,89 @@
+//! The muscle-pendulum run end to end by the product (its equations, interpreted and, once it
+//! ships in `model-spec/models/`, compiled; its solver) against the independent evaluation of
+//! `muscle_pendulum/oracle.rs`, integrated by its own fixed-step RK4.
+//!
+//! It needs the runtime to integrate the first-order states (the activation): until then the
+//! test is ignored.
+
+#[path = "muscle_pendulum/oracle.rs"]
+mod oracle;
+
+use whiplash::equations::Prepared;
+use whiplash::simulate;
+use whiplash::solve::SolverOptions;
+
+/// The muscle-pendulum as the language reads it.
+fn pendulum() -> whiplash_spec::Model {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../model-spec/tests/muscle-pendulum.yaml");
+    whiplash_spec::load(&path).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// The product's run at a tight tolerance equals the oracle's at every output sample: the rod's
+/// angle, the activation and the muscle's force, interpreted and (when it is compiled in)
+/// compiled.
+#[test]
+#[ignore = "needs the runtime's first-order states (issue 27, the state vector y = (q, q̇, z))"]
+fn the_muscle_pendulum_equals_its_independent_evaluation() {
+    let h = 1e-5;
+    let reference = oracle::run(h, 0.3);
+    let tight = SolverOptions {
+        rtol: 1e-10,
+        atol: 1e-12,
+        ..SolverOptions::default()
+    };
+    for prefer_compiled in [false, true] {
+        let prepared = Prepared::new(pendulum(), prefer_compiled).unwrap();
+        if prefer_compiled && prepared.interpreted {
+            continue; // not compiled in (yet)
+        }
+        let run = simulate::simulate(&prepared, &tight).unwrap();
+        let column = |name: &str| {
+            run.column(name)
+                .unwrap_or_else(|| panic!("no channel {name}"))
+        };
+        let (theta, activation, force) = (
+            column("theta_rod"),
+            column("activation_extensor"),
+            column("muscle_force_extensor"),
+        );
+        assert_eq!(run.t.len(), 3001, "300 ms at 10 kHz");
+        let mut worst = 0.0f64;
+        for (k, &t) in run.t.iter().enumerate() {
+            let y = match k {
+                0 => [0.0, 0.0, oracle::DEFAULT_ACTIVATION],
+                _ => reference[(t / h).round() as usize - 1],
+            };
+            let expected_force = oracle::muscle_force(y[0], y[1], y[2]);
+            assert!(
+                (theta[k] - y[0].to_degrees()).abs() < 1e-5,
+                "θ at {t} s: {} vs {}",
+                theta[k],
+                y[0].to_degrees()
+            );
+            assert!(
+                (activation[k] - y[2]).abs() < 1e-7,
+                "a at {t} s: {} vs {}",
+                activation[k],
+                y[2]
+            );
+            assert!(
+                (force[k] - expected_force).abs() < 1e-6 * (1.0 + expected_force.abs()),
+                "F at {t} s: {} vs {expected_force}",
+                force[k]
+            );
+            worst = worst.max((theta[k] - y[0].to_degrees()).abs());
+        }
+        // the issue's figure, from the product's run
+        let at_200 = theta[2000];
+        assert!((-35.0..-25.0).contains(&at_200), "θ(200 ms) = {at_200}°");
+        eprintln!(
+            "muscle-pendulum ({}): θ(200 ms) = {at_200:.4}°, worst |Δθ| {worst:e}°",
+            if prepared.interpreted {
+                "interpreted"
+            } else {
+                "compiled"
+            }
+        );
+    }
+}
