@@ -243,6 +243,8 @@ fn the_derived_equations_are_the_oracles_at_random_states() {
         "excitation_extensor",
         "muscle_length_extensor",
         "theta_rod",
+        "force_base_x",
+        "force_base_y",
     ];
     let derived = Derived::new(&model, &channels);
     let about_pivot = oracle::INERTIA + oracle::MASS * oracle::CG * oracle::CG;
@@ -254,8 +256,9 @@ fn the_derived_equations_are_the_oracles_at_random_states() {
             rng.range(-8.0, 8.0),
             rng.range(0.0, 1.0),
         ];
-        let out = derived.eval(t, y, 0.0, &[]);
         let force = oracle::muscle_force(y[0], y[1], y[2]);
+        let alpha = oracle::acceleration(y[0], y[1], force);
+        let out = derived.eval(t, y, alpha, &[]);
         let close = |a: f64, b: f64, what: &str| {
             assert!(
                 (a - b).abs() <= 1e-12 * (1.0 + b.abs()),
@@ -279,6 +282,23 @@ fn the_derived_equations_are_the_oracles_at_random_states() {
         close(out[7], oracle::excitation(t), "excitation");
         close(out[8], oracle::path(y[0]).0, "muscle length");
         close(out[9], y[0].to_degrees(), "theta");
+        // the pivot's reaction: the rod's m·a_CG + m·g·ŷ less the tension pulling its
+        // insertion towards the origin
+        let (s, c) = y[0].sin_cos();
+        let (w2, cg, m) = (y[1] * y[1], oracle::CG, oracle::MASS);
+        let (length, _) = oracle::path(y[0]);
+        let towards = (
+            oracle::ORIGIN.0 - oracle::INSERTION * s,
+            oracle::ORIGIN.1 - oracle::INSERTION * c,
+        );
+        let pull = (force * towards.0 / length, force * towards.1 / length);
+        let fx = m * cg * (alpha * c - w2 * s) - pull.0;
+        let fy = m * cg * (-alpha * s - w2 * c) + m * oracle::G - pull.1;
+        let near = |a: f64, b: f64, what: &str| {
+            assert!((a - b).abs() <= 1e-10 * (1.0 + b.abs()), "{what}: {a} vs {b}");
+        };
+        near(out[10], fx, "force_base_x");
+        near(out[11], fy, "force_base_y");
     }
 }
 

@@ -134,7 +134,8 @@ impl Builder<'_> {
         }
     }
 
-    /// Newton for everything above pivot j: F_j = Σ m·(a + a_v·x̂) + m·g·ŷ − F_HR·x̂, summed
+    /// Newton for everything above pivot j: F_j = Σ m·(a + a_v·x̂) + m·g·ŷ − F_HR·x̂ − Σ F_muscle,
+    /// the muscles' tensions where their paths are fixed above the pivot, summed
     /// from the top link down so that each pivot adds its link's points to the one above.
     fn pivot_forces(
         &mut self,
@@ -165,6 +166,13 @@ impl Builder<'_> {
                 && self.model.bodies[contact.body].link == j
             {
                 above.x = self.g.sub(above.x, contact.force);
+            }
+            for k in 0..self.applied.len() {
+                let (link, force) = self.applied[k];
+                if link == j {
+                    above.x = self.g.sub(above.x, force.x);
+                    above.y = self.g.sub(above.y, force.y);
+                }
             }
             pivot_forces[j] = above;
         }

@@ -202,6 +202,10 @@ struct Builder<'m> {
     /// Potential energies of elastic elements beside the pivots' springs: the muscles'
     /// passive fibres.
     elastic: Vec<Id>,
+    /// Forces applied at points of links by elements other than the head restraint (the
+    /// muscles' tensions where their paths are fixed), `(link, force)`, which the pivots'
+    /// reaction forces balance.
+    applied: Vec<(usize, V2)>,
 }
 
 impl<'m> Builder<'m> {
@@ -214,6 +218,7 @@ impl<'m> Builder<'m> {
             params: Vec::new(),
             time: None,
             elastic: Vec::new(),
+            applied: Vec::new(),
         };
         for parameter in model.parameters() {
             if !is_runtime_only(&parameter.path) {

@@ -86,18 +86,20 @@ impl Builder<'_> {
                 points.push(self.muscle_point(chain, &at(&format!("via.{i}")), via));
             }
             points.push(self.muscle_point(chain, &at("insertion"), &muscle.insertion));
-            let segments: Vec<Id> = points
+            let spans: Vec<(V2, Id)> = points
                 .windows(2)
                 .map(|ends| {
-                    let dx = self.g.sub(ends[1].x, ends[0].x);
-                    let dy = self.g.sub(ends[1].y, ends[0].y);
-                    let d2 = self.g.square(dx);
-                    let e2 = self.g.square(dy);
+                    let d = V2 {
+                        x: self.g.sub(ends[1].x, ends[0].x),
+                        y: self.g.sub(ends[1].y, ends[0].y),
+                    };
+                    let d2 = self.g.square(d.x);
+                    let e2 = self.g.square(d.y);
                     let s = self.g.add(d2, e2);
-                    self.g.sqrt(s)
+                    (d, self.g.sqrt(s))
                 })
                 .collect();
-            let length = self.g.sum(segments);
+            let length = self.g.sum(spans.iter().map(|s| s.1));
             let lengthening = self.rate(length, &chain.q, &chain.qd);
 
             let activation = self.g.var(&format!("activation_{name}"));
@@ -108,6 +110,29 @@ impl Builder<'_> {
                 let arm = self.g.diff(length, qr);
                 let load = self.g.mul(force, arm);
                 terms.push(self.g.neg(load));
+            }
+
+            // the tension at each point fixed on a link: F_T along each segment towards
+            // the other end, for the pivots' reaction forces
+            let frames: Vec<PointFrame> = muscle.points().map(|p| p.frame).collect();
+            for (k, frame) in frames.iter().enumerate() {
+                let link = match *frame {
+                    PointFrame::Seat => continue,
+                    PointFrame::Link(i) => i,
+                    PointFrame::Body(b) => model.bodies[b].link,
+                };
+                let mut pull = self.origin();
+                // towards the point before (segment k) and the point after (segment k + 1)
+                for (s, sign) in [(k.wrapping_sub(1), -1.0), (k, 1.0)] {
+                    if let Some(&(d, span)) = spans.get(s) {
+                        let signed = self.g.constant(sign);
+                        let per_length = self.g.div(force, span);
+                        let scale = self.g.mul(signed, per_length);
+                        let part = self.scale2(scale, d);
+                        pull = self.add2(pull, part);
+                    }
+                }
+                self.applied.push((link, pull));
             }
 
             let rate = self.activation_rate(&at(""), excitation, activation);
