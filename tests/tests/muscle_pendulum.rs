@@ -295,7 +295,10 @@ fn the_derived_equations_are_the_oracles_at_random_states() {
         let fx = m * cg * (alpha * c - w2 * s) - pull.0;
         let fy = m * cg * (-alpha * s - w2 * c) + m * oracle::G - pull.1;
         let near = |a: f64, b: f64, what: &str| {
-            assert!((a - b).abs() <= 1e-10 * (1.0 + b.abs()), "{what}: {a} vs {b}");
+            assert!(
+                (a - b).abs() <= 1e-10 * (1.0 + b.abs()),
+                "{what}: {a} vs {b}"
+            );
         };
         near(out[10], fx, "force_base_x");
         near(out[11], fy, "force_base_y");

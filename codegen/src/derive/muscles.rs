@@ -412,3 +412,154 @@ impl Builder<'_> {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::expr::Id;
+    use crate::tape::Tape;
+    use crate::{Equations, derive, derive_driven};
+
+    /// A three-link neck without gravity or springs, with a head, a muscle from the seat over a
+    /// via point on the middle link to the back of the head, and one from the T1 link to the
+    /// head fed back on C7-T1's rotation through a group's lag.
+    const NECK: &str = r#"
+gravity: 0 m/s^2
+links:
+  - { name: thoracic, mass: 8 kg, length: 10 cm, inertia: uniform rod, angle: 20 deg }
+  - { name: lower, mass: 1 kg, length: 8 cm, inertia: uniform rod, angle: 10 deg }
+  - { name: upper, mass: 1 kg, length: 8 cm, inertia: uniform rod, angle: -5 deg }
+pivots:
+  - { name: t4_t5, below: seat, above: thoracic, spring: { flexion: 0, extension: 0 } }
+  - { name: c7_t1, below: thoracic, above: lower, spring: { flexion: 0, extension: 0 } }
+  - { name: c3_c4, below: lower, above: upper, spring: { flexion: 0, extension: 0 } }
+bodies:
+  - { name: head, link: upper, mass: 4 kg, inertia: 0.02 kg*m^2, offset_normal: 1 cm }
+muscle_groups:
+  - name: deep
+    excitation:
+      feedback: { channel: phi_c7_t1, target: 5 deg, gain: 3, rate_gain: 0.05, baseline: 0.2, delay: 25 ms }
+muscles:
+  - name: long
+    origin: { on: seat, x: -6 cm, y: 2 cm }
+    via: [ { on: lower, along: 4 cm, normal: -2 cm } ]
+    insertion: { on: head, along: 1 cm, normal: -5 cm }
+    max_isometric_force: 300 N
+    optimal_fiber_length: 12 cm
+    tendon_slack_length: 8 cm
+    pennation_angle_at_optimal: 10 deg
+    fiber_damping: 0.1
+    default_activation: 0.3
+    excitation: { constant: 0.4 }
+  - name: short
+    origin: { on: thoracic, along: 9 cm, normal: -1 cm }
+    insertion: { on: upper, along: 6 cm, normal: -2 cm }
+    optimal_fiber_length: 6 cm
+    tendon_slack_length: 2 cm
+    group: deep
+pulse:
+  half_sine: { delta_v: 0 m/s, duration: 100 ms }
+posture: none
+"#;
+
+    fn neck() -> whiplash_spec::Model {
+        whiplash_spec::parse(NECK, "neck.yaml").unwrap()
+    }
+
+    /// The channel of `eq` named `name`.
+    fn channel(eq: &Equations, name: &str) -> Id {
+        eq.channels.iter().find(|c| c.name == name).unwrap().expr
+    }
+
+    #[test]
+    fn the_states_are_the_groups_lags_then_each_muscles_activation() {
+        let eq = derive(&neck());
+        let names: Vec<&str> = eq.states.iter().map(|s| s.name.as_str()).collect();
+        assert_eq!(
+            names,
+            ["reflex_deep", "activation_long", "activation_short"]
+        );
+        let roots: Vec<&str> = eq
+            .roots
+            .iter()
+            .map(|r| r.0.as_str())
+            .filter(|r| r.starts_with("excitation"))
+            .collect();
+        assert_eq!(roots, ["excitation_deep_low", "excitation_deep_high"]);
+        // nothing reads time: the excitations are a constant and feedback
+        assert_eq!(eq.time, None);
+        for name in ["muscle_force_long", "activation_short", "excitation_short"] {
+            assert!(eq.channels.iter().any(|c| c.name == name), "{name}");
+        }
+    }
+
+    /// The generalised forces are −F_T·∂l/∂q_r, the moment arms the path's exact derivatives:
+    /// at rest without gravity, springs or a pulse, f equals −F_T times central differences of
+    /// the muscles' lengths, over a seat point, a via point, points on links and on a body.
+    #[test]
+    fn the_generalised_forces_are_the_tension_times_the_path_jacobian() {
+        let eq = derive(&neck());
+        let n = eq.n;
+        let mut inputs: Vec<Id> = eq.q.iter().chain(&eq.qd).copied().collect();
+        inputs.extend(eq.states.iter().map(|s| s.var));
+        inputs.push(eq.pulse);
+        inputs.extend(eq.params.iter().map(|p| p.id));
+        let mut outputs = eq.force.clone();
+        for name in ["long", "short"] {
+            outputs.push(channel(&eq, &format!("muscle_force_{name}")));
+            outputs.push(channel(&eq, &format!("muscle_length_{name}")));
+        }
+        let tape = Tape::new(&eq.graph, &inputs, &outputs).unwrap();
+        let eval = |q: &[f64]| {
+            let mut values: Vec<f64> = q.to_vec();
+            values.extend(std::iter::repeat_n(0.0, n)); // at rest
+            values.extend([0.0, 0.6, 0.8]); // x_d, the activations
+            values.push(0.0);
+            values.extend(eq.params.iter().map(|p| p.value));
+            let mut out = vec![0.0; outputs.len()];
+            tape.eval(&values, &mut Vec::new(), &mut out);
+            out
+        };
+        let q = [0.3, 0.15, -0.05];
+        let at = eval(&q);
+        let (f_long, f_short) = (at[n], at[n + 2]);
+        assert!(f_long > 10.0 && f_short > 10.0, "{f_long} {f_short}");
+        for r in 0..n {
+            let h = 1e-6;
+            let (mut up, mut down) = (q, q);
+            up[r] += h;
+            down[r] -= h;
+            let (up, down) = (eval(&up), eval(&down));
+            let arm = |k: usize| (up[k] - down[k]) / (2.0 * h);
+            let expected = -f_long * arm(n + 1) - f_short * arm(n + 3);
+            assert!(
+                (at[r] - expected).abs() < 1e-6 * (1.0 + expected.abs()),
+                "f[{r}] = {} vs {expected}",
+                at[r]
+            );
+        }
+    }
+
+    /// Driven at T1 the thoracic link is prescribed: the muscles' forces and the states' rates
+    /// read the base inputs in its place, and no variable of the prescribed link is left.
+    #[test]
+    fn the_muscles_survive_the_t1_driven_substitution() {
+        let eq = derive_driven(&neck()).unwrap();
+        assert_eq!(eq.n, 2);
+        assert_eq!(eq.states.len(), 3);
+        let d = eq.driven.unwrap();
+        let mut inputs: Vec<Id> = eq.q.iter().chain(&eq.qd).chain(&eq.qdd).copied().collect();
+        inputs.extend(eq.states.iter().map(|s| s.var));
+        inputs.extend([d.a_x, d.a_y, d.rot, d.omega, d.alpha]);
+        inputs.extend(eq.params.iter().map(|p| p.id));
+        let mut outputs: Vec<Id> = eq.force.clone();
+        outputs.extend(eq.states.iter().flat_map(|s| [s.rate, s.initial]));
+        outputs.extend(eq.channels.iter().map(|c| c.expr));
+        // fails if an output still reads θ, ω or α of the thoracic link
+        Tape::new(&eq.graph, &inputs, &outputs).unwrap();
+        // the rotation of the T1 link moves the short muscle's origin: its length reads rot
+        let length = channel(&eq, "muscle_length_short");
+        let mut g = eq.graph;
+        let d_rot = g.diff(length, d.rot);
+        assert_ne!(d_rot, g.zero());
+    }
+}
