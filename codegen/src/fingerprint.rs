@@ -306,4 +306,54 @@ mod tests {
             table(&[(-1.0, -10.0), (0.0, 0.0), (0.5, 4.0), (1.0, 10.0)])
         );
     }
+
+    fn muscle_pendulum() -> Model {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../model-spec/tests/muscle-pendulum.yaml");
+        whiplash_spec::load(&path).unwrap()
+    }
+
+    #[test]
+    fn a_muscles_values_leave_the_fingerprint_and_its_structure_moves_it() {
+        let model = muscle_pendulum();
+        let mut changed = model.clone();
+        for p in model.parameters() {
+            let value = if p.flag {
+                1.0 - p.value
+            } else {
+                p.value * 1.25 + 0.01
+            };
+            changed.set_parameter(&p.path, value).unwrap();
+        }
+        assert_eq!(fingerprint(&changed), fingerprint(&model));
+        type Edit = (&'static str, fn(&mut Model));
+        let edits: [Edit; 5] = [
+            ("a muscle's name", |m| m.muscles[0].name = "flexor".into()),
+            ("what a point is on", |m| {
+                m.muscles[0].origin.frame = PointFrame::Link(0)
+            }),
+            ("a via point", |m| {
+                let via = m.muscles[0].insertion.clone();
+                m.muscles[0].via.push(via)
+            }),
+            ("a table's length", |m| {
+                m.muscles[0].excitation = MuscleExcitation::Own(Excitation::Table(vec![
+                    (0.0, 0.1),
+                    (0.1, 0.2),
+                    (0.2, 0.3),
+                ]))
+            }),
+            ("the excitation's kind", |m| {
+                m.muscles[0].excitation = MuscleExcitation::Own(Excitation::Constant(0.1))
+            }),
+        ];
+        let mut seen = vec![fingerprint(&model)];
+        for (what, edit) in edits {
+            let mut changed = model.clone();
+            edit(&mut changed);
+            let f = fingerprint(&changed);
+            assert!(!seen.contains(&f), "{what}: the fingerprint stayed");
+            seen.push(f);
+        }
+    }
 }

@@ -840,8 +840,12 @@ impl Model {
             ),
             _ => unreachable!("every non-table pulse is a half-sine"),
         };
+        let muscles = match self.muscles.len() {
+            0 => String::new(),
+            n => format!(", {}", plural(n, "muscle")),
+        };
         format!(
-            "{}: {}, {}{bodies}{restraint}, {pulse}",
+            "{}: {}, {}{bodies}{muscles}{restraint}, {pulse}",
             self.name,
             plural(self.links.len(), "link"),
             plural(self.pivots.len(), "pivot"),

@@ -1,10 +1,12 @@
 //! No input makes the model checker panic: arbitrary text, YAML-shaped token soup and
-//! mutations of the four-segment model all give a model or diagnostics.
+//! mutations of the four-segment model and of the muscle-pendulum all give a model or
+//! diagnostics.
 
 use proptest::prelude::*;
 use proptest::sample::Index;
 
 const FOUR_SEGMENT: &str = include_str!("../../model-spec/models/four-segment.yaml");
+const MUSCLE_PENDULUM: &str = include_str!("../../model-spec/tests/muscle-pendulum.yaml");
 
 /// Check `text`; a panic fails the test, any `Result` passes it.
 fn check(text: &str) {
@@ -242,6 +244,17 @@ const TOKENS: &[&str] = &[
     "body: h",
     "link: b",
     "backset: -1 cm",
+    "muscles:",
+    "muscle_groups:",
+    "origin: { on: seat }",
+    "insertion: { on: b, along: 5 cm }",
+    "on: a",
+    "group: a",
+    "excitation:",
+    "constant: 0.5",
+    "feedback: { channel: phi_a, gain: 1, delay: 10 ms }",
+    "channel: head_rotation",
+    "tendon_slack_length: 1 cm",
     "&x ",
     "*x",
     "<<: ",
@@ -275,6 +288,11 @@ proptest! {
     #[test]
     fn mutated_model_does_not_panic(mutations in prop::collection::vec(mutation(), 1..6)) {
         check(&apply(FOUR_SEGMENT, &mutations));
+    }
+
+    #[test]
+    fn mutated_muscle_model_does_not_panic(mutations in prop::collection::vec(mutation(), 1..6)) {
+        check(&apply(MUSCLE_PENDULUM, &mutations));
     }
 }
 

@@ -643,6 +643,10 @@ mod tests {
             MuscleExcitation::Own(Excitation::Table(vec![(0.02, 0.01), (0.03, 1.0)]))
         );
         assert!(model.scenario.muscles_active);
+        assert_eq!(
+            model.summary(),
+            "muscle-pendulum: 1 link, 1 pivot, 1 muscle, no head restraint, half-sine pulse of 0 km/h over 100 ms"
+        );
         assert_eq!(model.head_restraint, None);
         assert_eq!(model.pulse.acceleration(0.05), 0.0);
         // the path at the initial posture: from (−0.05, 0) to (0, 0.15)

@@ -28,8 +28,10 @@ struct Bound {
 ///   below 1 000 g;
 /// - a pure number (awareness, a ratio) 10⁶.
 ///
-/// Every other dimension (stiffness, damping, inertia, force, moment) may reach 10¹²: a
-/// neck's rotational stiffness is 10² N·m/rad, a bumper's 10⁶ N/m, a contact's at most 10⁷.
+/// Every other dimension (stiffness, damping, inertia, force, moment, a feedback law's gains)
+/// may reach 10¹²: a neck's rotational stiffness is 10² N·m/rad, a bumper's 10⁶ N/m, a
+/// contact's at most 10⁷, a muscle's maximum isometric force 10³ N and a reflex gain a few per
+/// radian.
 const BOUNDS: [Bound; 8] = [
     Bound {
         dimension: Dimension::LENGTH,
