@@ -539,6 +539,48 @@ posture: none
         }
     }
 
+    /// The group's feedback is e = clamp(0.2 + 3·(x_d − 5°) + 0.05·ẋ_d, 0, 1) with
+    /// ẋ_d = (φ_c7_t1 − x_d)/25 ms and x_d(0) = φ_c7_t1(0), and the short muscle takes it:
+    /// within the bounds, above 1 and below 0.
+    #[test]
+    fn the_feedback_is_a_clamped_pd_law_on_the_lagged_channel() {
+        let eq = derive(&neck());
+        let lag = &eq.states[0];
+        let mut inputs: Vec<Id> = eq.q.clone();
+        inputs.push(lag.var);
+        inputs.extend(eq.params.iter().map(|p| p.id));
+        let outputs = [
+            channel(&eq, "excitation_short"),
+            lag.rate,
+            lag.initial,
+            channel(&eq, "excitation_long"),
+        ];
+        let tape = Tape::new(&eq.graph, &inputs, &outputs).unwrap();
+        let target = 5f64.to_radians();
+        for (theta_t1, theta_lower, lagged) in [
+            (0.3, 0.35, 0.1),
+            (0.3, 0.2, 0.09),
+            (0.3, 0.8, 0.4),
+            (0.3, 0.25, -0.3),
+        ] {
+            let mut values = vec![theta_t1, theta_lower, 0.0, lagged];
+            values.extend(eq.params.iter().map(|p| p.value));
+            let mut out = [0.0; 4];
+            tape.eval(&values, &mut Vec::new(), &mut out);
+            let phi = theta_lower - theta_t1;
+            let rate = (phi - lagged) / 0.025;
+            let raw: f64 = 0.2 + 3.0 * (lagged - target) + 0.05 * rate;
+            assert!(
+                (out[0] - raw.clamp(0.0, 1.0)).abs() < 1e-14,
+                "{out:?} vs {raw}"
+            );
+            assert!((out[1] - rate).abs() < 1e-12, "{} vs {rate}", out[1]);
+            // x_d(0) = φ(0) = 10° − 20°
+            assert!((out[2] - (-10f64).to_radians()).abs() < 1e-15);
+            assert_eq!(out[3], 0.4);
+        }
+    }
+
     /// Driven at T1 the thoracic link is prescribed: the muscles' forces and the states' rates
     /// read the base inputs in its place, and no variable of the prescribed link is left.
     #[test]
