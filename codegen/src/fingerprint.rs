@@ -2,8 +2,10 @@
 //!
 //! The generated code of a model depends on its structure and takes its values at run time:
 //! - **Structure**, here: the model's name; every link's name, in chain order; every pivot's
-//!   name, its spring law (bilinear, or a table and its number of points: the code has one
-//!   segment per pair) and whether its neutral rotation is given or the initial one; every
+//!   name, its spring law (bilinear, stiffening past a range of motion, or a table, linear
+//!   or smooth, and its number of points: the code has one segment per pair), whether it has
+//!   a damping factor and its number of points, and whether its neutral rotation is given or
+//!   the initial one; every
 //!   body's name and the link it sits on, in order; whether there is a head restraint and the
 //!   body that touches it; the posture (equilibrium or none); and the parameter paths of the
 //!   generated `Params`, in order, which the rest implies.
@@ -22,7 +24,9 @@
 use crate::derive::is_runtime_only;
 use std::fmt::Write as _;
 use whiplash_spec::Parameter;
-use whiplash_spec::model::{Body, HeadRestraint, Link, Model, Pivot, Posture, Scenario, Spring};
+use whiplash_spec::model::{
+    Body, HeadRestraint, Link, Model, Pivot, Posture, Scenario, Spring, Stiffening,
+};
 
 /// The structure of `model`, every value blanked, as text: one line per element, in the
 /// model's order (the module's doc says what is structure).
@@ -67,6 +71,7 @@ fn structure_with(model: &Model, parameters: &[Parameter]) -> String {
             name,
             spring,
             damping: _,
+            damping_factor,
             neutral,
         } = pivot;
         let law = match spring {
@@ -75,12 +80,33 @@ fn structure_with(model: &Model, parameters: &[Parameter]) -> String {
                 extension: _,
             } => "bilinear".to_string(),
             Spring::Table { points } => format!("table of {} points", points.len()),
+            Spring::SmoothTable { points } => format!("smooth table of {} points", points.len()),
+            Spring::RangeOfMotion {
+                flexion: _,
+                extension: _,
+                past_flexion,
+                past_extension,
+            } => {
+                for stiffening in [past_flexion, past_extension] {
+                    let Stiffening {
+                        limit: _,
+                        moment: _,
+                        scale: _,
+                    } = stiffening;
+                }
+                "range of motion".to_string()
+            }
         };
         let neutral = match neutral {
             Some(_) => "given",
             None => "initial",
         };
-        let _ = writeln!(out, "pivot {name:?} spring {law} neutral {neutral}");
+        // nothing written without a factor, so the line of a plain damper stays as it was
+        let factor = match damping_factor {
+            Some(points) => format!(" damping factor of {} points", points.len()),
+            None => String::new(),
+        };
+        let _ = writeln!(out, "pivot {name:?} spring {law} neutral {neutral}{factor}");
     }
     for body in bodies {
         let Body {
@@ -183,12 +209,33 @@ mod tests {
     fn each_structural_detail_moves_the_fingerprint() {
         let model = default_model();
         type Edit = (&'static str, fn(&mut Model));
-        let edits: [Edit; 8] = [
+        let edits: [Edit; 11] = [
             ("a link's name", |m| m.links[1].name = "other".into()),
             ("a spring law", |m| {
                 m.pivots[0].spring = Spring::Table {
                     points: vec![(-1.0, -10.0), (0.0, 0.0), (1.0, 10.0)],
                 }
+            }),
+            ("a smooth table", |m| {
+                m.pivots[0].spring = Spring::SmoothTable {
+                    points: vec![(-1.0, -10.0), (0.0, 0.0), (1.0, 10.0)],
+                }
+            }),
+            ("a range of motion", |m| {
+                let past = Stiffening {
+                    limit: 0.3,
+                    moment: 1.0,
+                    scale: 0.1,
+                };
+                m.pivots[0].spring = Spring::RangeOfMotion {
+                    flexion: 10.0,
+                    extension: 20.0,
+                    past_flexion: past.clone(),
+                    past_extension: past,
+                }
+            }),
+            ("a damping factor", |m| {
+                m.pivots[1].damping_factor = Some(vec![(-1.0, 2.0), (0.0, 1.0), (1.0, 2.0)])
             }),
             ("a neutral given", |m| m.pivots[2].neutral = Some(0.0)),
             ("a body's link", |m| m.bodies[0].link = 2),
@@ -205,19 +252,26 @@ mod tests {
             assert!(!seen.contains(&f), "{what}: the fingerprint stayed");
             seen.push(f);
         }
-        // a table spring's number of points is structure, its values are not
-        let table = |points: &[(f64, f64)]| {
-            let mut m = model.clone();
-            m.pivots[0].spring = Spring::Table {
-                points: points.to_vec(),
+        // a table's number of points is structure, its values are not: a linear or a smooth
+        // spring table's, and a damping factor's
+        type Tabulate = fn(&mut Model, Vec<(f64, f64)>);
+        let tables: [Tabulate; 3] = [
+            |m, points| m.pivots[0].spring = Spring::Table { points },
+            |m, points| m.pivots[0].spring = Spring::SmoothTable { points },
+            |m, points| m.pivots[0].damping_factor = Some(points),
+        ];
+        for tabulate in tables {
+            let table = |points: &[(f64, f64)]| {
+                let mut m = model.clone();
+                tabulate(&mut m, points.to_vec());
+                fingerprint(&m)
             };
-            fingerprint(&m)
-        };
-        let three = table(&[(-1.0, -10.0), (0.0, 0.0), (1.0, 10.0)]);
-        assert_eq!(three, table(&[(-2.0, -5.0), (0.0, 0.0), (3.0, 12.0)]));
-        assert_ne!(
-            three,
-            table(&[(-1.0, -10.0), (0.0, 0.0), (0.5, 4.0), (1.0, 10.0)])
-        );
+            let three = table(&[(-1.0, -10.0), (0.0, 0.0), (1.0, 10.0)]);
+            assert_eq!(three, table(&[(-2.0, -5.0), (0.0, 0.0), (3.0, 12.0)]));
+            assert_ne!(
+                three,
+                table(&[(-1.0, -10.0), (0.0, 0.0), (0.5, 4.0), (1.0, 10.0)])
+            );
+        }
     }
 }

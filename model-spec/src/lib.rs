@@ -35,7 +35,8 @@ mod write;
 
 pub use check::{
     DEFAULT_DURATION, DEFAULT_GRAVITY, DEFAULT_SAMPLE_RATE, DEFAULT_T1_COLUMNS, T1Column, T1Files,
-    check_plausible, parse_model, parse_model_with, piecewise_linear, plausible_bound,
+    check_plausible, parse_model, parse_model_with, pchip, pchip_slopes, piecewise_linear,
+    plausible_bound,
 };
 pub use error::{Diagnostic, Diagnostics, SpecError};
 pub use model::{Model, Parameter, ParameterError, T1Axes, T1Motion, T1Signal};

@@ -51,8 +51,12 @@ pub struct Pivot {
     pub name: String,
     /// The rotational spring.
     pub spring: Spring,
-    /// Rotational damping (N·m·s/rad).
+    /// Rotational damping c (N·m·s/rad): the damping moment is c·f(Δφ)·dφ/dt.
     pub damping: f64,
+    /// The factor f(Δφ) on the damping, a pure number of the deflection: the monotone cubic
+    /// ([`crate::pchip`]) through `(Δφ rad, f)` points, strictly increasing in Δφ, extended linearly
+    /// by its end slopes; `None` is f = 1.
+    pub damping_factor: Option<Vec<(f64, f64)>>,
     /// Pivot rotation φ at which the spring is relaxed (rad); `None` is the initial rotation.
     pub neutral: Option<f64>,
 }
@@ -73,6 +77,41 @@ pub enum Spring {
         /// The points.
         points: Vec<(f64, f64)>,
     },
+    /// The C¹ monotone cubic ([`crate::pchip`]) through `(Δφ rad, M N·m)` points with strictly
+    /// increasing Δφ and non-decreasing M, extended beyond the ends linearly by its end
+    /// slopes.
+    SmoothTable {
+        /// The points.
+        points: Vec<(f64, f64)>,
+    },
+    /// Linear with separate stiffness on each side of neutral, stiffening exponentially past a
+    /// limit in each direction:
+    /// `M(Δφ) = k·Δφ + A_f·E((Δφ − φ_f)/θ_f) − A_e·E((−Δφ − φ_e)/θ_e)`, with k the flexion
+    /// stiffness for Δφ ≥ 0 and the extension one below, and `E(u) = exp(u) − 1 − u` for
+    /// u > 0, 0 otherwise: the stiffening's moment and its slope are 0 at the limits, so M is
+    /// C¹ there.
+    RangeOfMotion {
+        /// Stiffness for Δφ ≥ 0, flexion (N·m/rad).
+        flexion: f64,
+        /// Stiffness for Δφ < 0, extension (N·m/rad).
+        extension: f64,
+        /// The stiffening past the flexion limit, Δφ > φ_f.
+        past_flexion: Stiffening,
+        /// The stiffening past the extension limit, Δφ < −φ_e.
+        past_extension: Stiffening,
+    },
+}
+
+/// Exponential stiffening past a limit of a [`Spring::RangeOfMotion`]: beyond the limit by
+/// x ≥ 0 (rad) it adds the moment `A·(exp(x/θ) − 1 − x/θ)` resisting the motion.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Stiffening {
+    /// The limit φ ≥ 0, the deflection from neutral (in its direction) where it begins (rad).
+    pub limit: f64,
+    /// The moment scale A ≥ 0 (N·m).
+    pub moment: f64,
+    /// The angle scale θ > 0: past the limit the moment grows e-fold every θ (rad).
+    pub scale: f64,
 }
 
 /// A rigid body fixed to a link.
@@ -500,8 +539,37 @@ impl Model {
                         visit.value(at(&format!("spring.table.{i}.moment")), moment, D::MOMENT);
                     }
                 }
+                Spring::SmoothTable { points } => {
+                    for (i, (angle, moment)) in points.iter_mut().enumerate() {
+                        let row = |field: &str| at(&format!("spring.smooth_table.{i}.{field}"));
+                        visit.value(row("rotation"), angle, D::ANGLE);
+                        visit.value(row("moment"), moment, D::MOMENT);
+                    }
+                }
+                Spring::RangeOfMotion {
+                    flexion,
+                    extension,
+                    past_flexion,
+                    past_extension,
+                } => {
+                    visit.value(at("spring.flexion"), flexion, D::ROTATIONAL_STIFFNESS);
+                    visit.value(at("spring.extension"), extension, D::ROTATIONAL_STIFFNESS);
+                    for (side, s) in [("flexion", past_flexion), ("extension", past_extension)] {
+                        let of =
+                            |field: &str| at(&format!("spring.range_of_motion.{side}.{field}"));
+                        visit.value(of("limit"), &mut s.limit, D::ANGLE);
+                        visit.value(of("moment"), &mut s.moment, D::MOMENT);
+                        visit.value(of("scale"), &mut s.scale, D::ANGLE);
+                    }
+                }
             }
             visit.value(at("damping"), &mut pivot.damping, D::ROTATIONAL_DAMPING);
+            if let Some(points) = &mut pivot.damping_factor {
+                for (i, (angle, factor)) in points.iter_mut().enumerate() {
+                    visit.value(at(&format!("damping_factor.{i}.rotation")), angle, D::ANGLE);
+                    visit.value(at(&format!("damping_factor.{i}.factor")), factor, D::NONE);
+                }
+            }
             if let Some(neutral) = &mut pivot.neutral {
                 visit.value(at("neutral"), neutral, D::ANGLE);
             }

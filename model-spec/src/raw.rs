@@ -124,6 +124,10 @@ pub struct Pivot {
     /// Rotational damping (N·m·s/rad).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub damping: Option<Quantity>,
+    /// A factor on the damping that depends on the deflection: pairs `[rotation from
+    /// neutral, factor]`, rotations strictly increasing, joined by the monotone cubic.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub damping_factor: Option<Vec<(Quantity, Quantity)>>,
     /// Pivot rotation at which the spring is relaxed (default: the initial rotation).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub neutral: Option<Quantity>,
@@ -143,6 +147,35 @@ pub struct Spring {
     /// pairs `[rotation from neutral, bending moment]`, rotations strictly increasing.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub table: Option<Vec<(Quantity, Quantity)>>,
+    /// A smooth moment–rotation table instead: the same pairs, moments non-decreasing,
+    /// joined by the C¹ monotone cubic (PCHIP).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub smooth_table: Option<Vec<(Quantity, Quantity)>>,
+    /// Exponential stiffening of the two stiffnesses past a limit in each direction.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub range_of_motion: Option<RangeOfMotion>,
+}
+
+/// The limits of a spring's range of motion, one in each direction.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RangeOfMotion {
+    /// The stiffening past the flexion limit.
+    pub flexion: Stiffening,
+    /// The stiffening past the extension limit.
+    pub extension: Stiffening,
+}
+
+/// Exponential stiffening past a limit: `moment·(exp(x/scale) − 1 − x/scale)` at x past it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Stiffening {
+    /// The limit, a deflection from neutral in the side's direction, ≥ 0 (angle).
+    pub limit: Quantity,
+    /// The moment scale A ≥ 0 (moment).
+    pub moment: Quantity,
+    /// The angle scale θ > 0: the moment grows e-fold every θ past the limit (angle).
+    pub scale: Quantity,
 }
 
 /// A rigid body fixed to a link.

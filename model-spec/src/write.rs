@@ -11,6 +11,51 @@ fn pairs(points: &[(f64, f64)]) -> Vec<(Quantity, Quantity)> {
     points.iter().map(|&(x, y)| (q(x), q(y))).collect()
 }
 
+/// A spring law as the document writes it.
+fn spring(spring: &model::Spring) -> raw::Spring {
+    let none = raw::Spring {
+        flexion: None,
+        extension: None,
+        table: None,
+        smooth_table: None,
+        range_of_motion: None,
+    };
+    let stiffening = |s: &model::Stiffening| raw::Stiffening {
+        limit: q(s.limit),
+        moment: q(s.moment),
+        scale: q(s.scale),
+    };
+    match spring {
+        model::Spring::Bilinear { flexion, extension } => raw::Spring {
+            flexion: Some(q(*flexion)),
+            extension: Some(q(*extension)),
+            ..none
+        },
+        model::Spring::Table { points } => raw::Spring {
+            table: Some(pairs(points)),
+            ..none
+        },
+        model::Spring::SmoothTable { points } => raw::Spring {
+            smooth_table: Some(pairs(points)),
+            ..none
+        },
+        model::Spring::RangeOfMotion {
+            flexion,
+            extension,
+            past_flexion,
+            past_extension,
+        } => raw::Spring {
+            flexion: Some(q(*flexion)),
+            extension: Some(q(*extension)),
+            range_of_motion: Some(raw::RangeOfMotion {
+                flexion: stiffening(past_flexion),
+                extension: stiffening(past_extension),
+            }),
+            ..none
+        },
+    }
+}
+
 /// A T1 motion written inline, in SI, so the document stands alone: the units say each
 /// column's kind, and `source` and the column names keep what it was read from.
 fn t1_motion(motion: &model::T1Motion) -> raw::T1Motion {
@@ -102,19 +147,9 @@ impl Model {
                         link_name(j - 1)
                     },
                     above: link_name(j),
-                    spring: match &p.spring {
-                        model::Spring::Bilinear { flexion, extension } => raw::Spring {
-                            flexion: Some(q(*flexion)),
-                            extension: Some(q(*extension)),
-                            table: None,
-                        },
-                        model::Spring::Table { points } => raw::Spring {
-                            flexion: None,
-                            extension: None,
-                            table: Some(pairs(points)),
-                        },
-                    },
+                    spring: spring(&p.spring),
                     damping: Some(q(p.damping)),
+                    damping_factor: p.damping_factor.as_deref().map(pairs),
                     neutral: p.neutral.map(q),
                 })
                 .collect(),

@@ -24,7 +24,7 @@ mod tables;
 
 pub use ranges::{check_plausible, plausible_bound};
 pub use t1_motion::{DEFAULT_T1_COLUMNS, T1Column, T1Files};
-pub use tables::piecewise_linear;
+pub use tables::{pchip, pchip_slopes, piecewise_linear};
 
 use serde_errors::serde_diagnostic;
 

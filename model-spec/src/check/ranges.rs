@@ -22,14 +22,16 @@ struct Bound {
 ///   is tens of kilograms;
 /// - time 10 000 s: a crash lasts 0.1 s and a run 0.3 s;
 /// - frequency 1 GHz: crash data are sampled at 10 kHz;
-/// - angle 1 000 rad: 160 turns, where a posture or a spring's table stays within one;
+/// - angle 1 000 rad: 160 turns, where a posture, a spring's or a damping factor's table and
+///   a range of motion's limits and angle scales stay within one;
 /// - speed 1 km/s: three times the speed of sound, a rear impact's Δv is a few m/s;
 /// - acceleration 10⁶ m/s² (10⁵ g): a crash pulse peaks below 100 g, a head's acceleration
 ///   below 1 000 g;
-/// - a pure number (awareness, a ratio) 10⁶.
+/// - a pure number (awareness, a ratio, a damping factor) 10⁶.
 ///
 /// Every other dimension (stiffness, damping, inertia, force, moment) may reach 10¹²: a
-/// neck's rotational stiffness is 10² N·m/rad, a bumper's 10⁶ N/m, a contact's at most 10⁷.
+/// neck's rotational stiffness is 10² N·m/rad, a bumper's 10⁶ N/m, a contact's at most 10⁷,
+/// a spring table's or a range of motion's moments tens of N·m.
 const BOUNDS: [Bound; 8] = [
     Bound {
         dimension: Dimension::LENGTH,
