@@ -7,7 +7,7 @@
 
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
-use whiplash_spec::model::{Posture, Pulse, Spring};
+use whiplash_spec::model::{Posture, Pulse, Spring, Stiffening};
 use whiplash_spec::{Model, ParameterError};
 
 fn spec_dir() -> PathBuf {
@@ -518,4 +518,115 @@ fn a_measuring_point_reads_round_trips_and_is_checked() {
         .unwrap_err()
         .to_string();
     assert!(message.contains("bodies[0].measuring_point.x"), "{message}");
+}
+
+/// `tests/models/joint-laws.yaml`: one pivot of each joint law.
+fn joint_laws() -> Model {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/joint-laws.yaml");
+    whiplash_spec::load(&path).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// The joint laws read as written (in SI), list their points as parameters, round-trip
+/// through the written YAML, and a value set at run time that breaks a law's rule is refused
+/// by `Model::check`, naming the field.
+#[test]
+fn joint_laws_read_round_trip_and_are_checked_again_when_set() {
+    let model = joint_laws();
+    let deg = |d: f64| d.to_radians();
+    let lower = &model.pivots[1];
+    assert_eq!(
+        lower.spring,
+        Spring::SmoothTable {
+            points: vec![
+                (deg(-40.0), -30.0),
+                (deg(-15.0), -1.0),
+                (0.0, 0.0),
+                (deg(10.0), 0.5),
+                (deg(35.0), 20.0),
+            ]
+        }
+    );
+    assert_eq!(lower.damping, 0.8);
+    assert_eq!(
+        lower.damping_factor,
+        Some(vec![
+            (deg(-40.0), 4.0),
+            (0.0, 1.0),
+            (deg(20.0), 1.2),
+            (deg(35.0), 3.0)
+        ])
+    );
+    assert_eq!(model.pivots[0].damping_factor, None);
+    assert_eq!(
+        model.pivots[2].spring,
+        Spring::RangeOfMotion {
+            flexion: 20.0,
+            extension: 30.0,
+            past_flexion: Stiffening {
+                limit: deg(15.0),
+                moment: 0.5,
+                scale: deg(8.0)
+            },
+            past_extension: Stiffening {
+                limit: deg(20.0),
+                moment: 0.8,
+                scale: deg(6.0)
+            },
+        }
+    );
+    let paths: Vec<String> = model.parameters().into_iter().map(|p| p.path).collect();
+    for expected in [
+        "pivots.lower.spring.smooth_table.0.rotation",
+        "pivots.lower.spring.smooth_table.4.moment",
+        "pivots.lower.damping",
+        "pivots.lower.damping_factor.0.rotation",
+        "pivots.lower.damping_factor.3.factor",
+        "pivots.oc.spring.flexion",
+        "pivots.oc.spring.extension",
+        "pivots.oc.spring.range_of_motion.flexion.limit",
+        "pivots.oc.spring.range_of_motion.flexion.moment",
+        "pivots.oc.spring.range_of_motion.extension.scale",
+    ] {
+        assert!(
+            paths.iter().any(|p| p == expected),
+            "no parameter {expected}"
+        );
+    }
+    assert_eq!(
+        model.parameter_dimension("pivots.lower.damping_factor.3.factor"),
+        Some(whiplash_spec::Dimension::NONE)
+    );
+    // written and read back, the same model, and the same text a second time
+    let written = model.to_yaml();
+    let again = whiplash_spec::parse(&written, "joint-laws.yaml").unwrap();
+    assert_eq!(again, model);
+    assert_eq!(again.to_yaml(), written);
+    // values set at run time, checked by the file's rules
+    let refused = |path: &str, value: f64| {
+        let mut m = model.clone();
+        m.set_parameter(path, value).unwrap();
+        m.check().unwrap_err()
+    };
+    assert_eq!(
+        refused("pivots.lower.spring.smooth_table.3.moment", -2.0),
+        [
+            "pivots[1].spring.smooth_table[3][1]: the moment of a smooth table must not decrease from row to row: `-2.0` follows `0.0`"
+        ]
+    );
+    assert_eq!(
+        refused("pivots.lower.damping_factor.1.factor", -1.0),
+        ["pivots[1].damping_factor[1][1]: damping factor must not be negative, got -1"]
+    );
+    assert_eq!(
+        refused("pivots.oc.spring.range_of_motion.extension.scale", 0.0),
+        [
+            "pivots[2].spring.range_of_motion.extension.scale: angle scale must be positive, got 0 rad"
+        ]
+    );
+    assert_eq!(
+        refused("pivots.lower.damping_factor.0.factor", 0.5),
+        [
+            "pivots[1].damping_factor[0][1]: the damping factor must not fall towards the first row, as it goes on with its end slope below the table and would turn negative: `0.5` at the first row, `1.0` next to it"
+        ]
+    );
 }
