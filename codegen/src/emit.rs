@@ -852,6 +852,78 @@ fn f() {
         assert!(text.contains("let t1 = t0.exp();"), "{text}");
     }
 
+    /// The equations of a model with every joint law (`tests/models/joint-laws.yaml`: a
+    /// smooth table, a damping factor, a range of motion), hoisted and emitted as the generated
+    /// module computes them (the hoisted values first, then the functions' outputs from them),
+    /// compute what the tape, the interpreter's engine, computes from the equations unhoisted:
+    /// bit for bit, at states across the tables' points and past their ends.
+    #[test]
+    fn the_joint_laws_emitted_compute_the_tapes_values() {
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../tests/models/joint-laws.yaml"
+        );
+        let model = whiplash_spec::load(std::path::Path::new(path)).unwrap();
+        let outputs = |eq: &crate::Equations| -> Vec<Id> {
+            let mut out = [&eq.mass[..], &eq.force, &eq.jac_q, &eq.jac_qd].concat();
+            out.extend(eq.channels.iter().map(|c| c.expr));
+            out.extend(eq.roots.iter().map(|r| r.1));
+            out.push(eq.energy);
+            out.extend(&eq.tangents.residual);
+            out
+        };
+        let plain = crate::derive(&model);
+        let inputs: Vec<Id> = plain.graph.vars().map(|(id, _)| id).collect();
+        let tape = crate::tape::Tape::new(&plain.graph, &inputs, &outputs(&plain)).unwrap();
+        let mut eq = crate::derive(&model);
+        let hoisting = crate::hoist::hoist(&mut eq);
+        let g = &eq.graph;
+        let (lets, exprs) = emit_block(g, &hoisting.exprs, &var_index(g));
+        let hoisted = syn::parse_file(&format_file(wrap_fn(lets, &exprs)).unwrap()).unwrap();
+        let (lets, exprs) = emit_block(g, &outputs(&eq), &var_index(g));
+        let functions = syn::parse_file(&format_file(wrap_fn(lets, &exprs)).unwrap()).unwrap();
+        let vars: Vec<(Id, String)> = g.vars().map(|(id, name)| (id, name.to_string())).collect();
+        let mut rng = Rng(31);
+        for _ in 0..200 {
+            // the model's values, and a random state, input and direction
+            let mut value = |name: &str| -> f64 {
+                match eq.params.iter().find(|p| p.field == name) {
+                    Some(p) => p.value,
+                    None if name.starts_with("theta_") => rng.uniform(-1.5, 1.5),
+                    None => rng.uniform(-20.0, 20.0),
+                }
+            };
+            let plain_x: Vec<f64> = inputs
+                .iter()
+                .map(|&id| value(plain.graph.var_name(id).unwrap()))
+                .collect();
+            let mut want = vec![0.0; tape.n_outputs()];
+            tape.eval(&plain_x, &mut Vec::new(), &mut want);
+            // the same values by name, then the hoisted ones from the first function
+            let by_name = |name: &str| {
+                let k = inputs
+                    .iter()
+                    .position(|&id| plain.graph.var_name(id) == Some(name));
+                k.map(|k| plain_x[k])
+            };
+            let mut x: Vec<f64> = vars
+                .iter()
+                .map(|(_, n)| by_name(n).unwrap_or(0.0))
+                .collect();
+            for (&var, h) in hoisting.vars.iter().zip(run(&hoisted, &x)) {
+                x[vars.iter().position(|(id, _)| *id == var).unwrap()] = h;
+            }
+            let got = run(&functions, &x);
+            assert_eq!(got.len(), want.len());
+            for (k, (a, b)) in got.iter().zip(&want).enumerate() {
+                assert!(
+                    a.to_bits() == b.to_bits(),
+                    "output {k}: emitted {a} vs tape {b}"
+                );
+            }
+        }
+    }
+
     #[test]
     fn format_file_reports_syntax_errors() {
         let err = format_file(quote! { fn f() -> { } }).unwrap_err();

@@ -48,11 +48,12 @@ fn compiled_as(model: &Model, driven: bool) -> Box<dyn Dynamics> {
     build(&values)
 }
 
-/// One set of equations of a compiled model to check: seat-driven, or driven at T1.
+/// One set of equations of a model to check: seat-driven, or driven at T1; compiled, or for
+/// the joint laws' model (not compiled in) the interpreter's.
 struct Case {
     model: Model,
     driven: bool,
-    /// The compiled equations at parameter values in the order of the registry's.
+    /// The equations at parameter values in the order of their layout's.
     build: fn(&[f64]) -> Box<dyn Dynamics>,
     /// The first link integrated (past the prescribed ones when driven).
     first: usize,
@@ -65,8 +66,12 @@ impl Case {
             false => Interpreted::new(&self.model).unwrap(),
         }
     }
+    /// The equations at the model's values: compiled, when the model is.
     fn compiled(&self) -> Box<dyn Dynamics> {
-        compiled_as(&self.model, self.driven)
+        match registry::find(&self.model.name) {
+            Some(_) => compiled_as(&self.model, self.driven),
+            None => (self.build)(&self.interpreted().parameters()),
+        }
     }
     /// The number of coordinates.
     fn n(&self) -> usize {
@@ -101,6 +106,60 @@ fn cases() -> Vec<Case> {
         "the paper's models drive at T1"
     );
     cases
+}
+
+/// `tests/models/joint-laws.yaml`: one pivot of each joint law (a smooth table with a damping
+/// factor, a range of motion), not compiled in.
+fn joint_laws() -> Model {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/models/joint-laws.yaml");
+    whiplash_spec::load(std::path::Path::new(path)).unwrap()
+}
+
+/// The joint laws' model interpreted at `values`, in the order of its layout's parameters.
+fn joint_laws_at(values: &[f64], driven: bool) -> Box<dyn Dynamics> {
+    let mut model = joint_laws();
+    let paths = match driven {
+        false => Interpreted::new(&model)
+            .unwrap()
+            .layout()
+            .parameters
+            .clone(),
+        true => Interpreted::driven(&model)
+            .unwrap()
+            .unwrap()
+            .layout()
+            .parameters
+            .clone(),
+    };
+    for (path, &value) in paths.iter().zip(values) {
+        model.set_parameter(path, value).unwrap();
+    }
+    match driven {
+        false => Box::new(Interpreted::new(&model).unwrap()),
+        true => Box::new(Interpreted::driven(&model).unwrap().unwrap()),
+    }
+}
+
+/// Every compiled model's cases and the joint laws' model's, seat-driven and driven at T1.
+fn cases_and_joint_laws() -> Vec<Case> {
+    let model = joint_laws();
+    let first = model.anatomy().unwrap().lower_neck_pivot.unwrap();
+    let seat: fn(&[f64]) -> Box<dyn Dynamics> = |values| joint_laws_at(values, false);
+    let t1: fn(&[f64]) -> Box<dyn Dynamics> = |values| joint_laws_at(values, true);
+    let mut all = cases();
+    all.push(Case {
+        model: model.clone(),
+        driven: false,
+        build: seat,
+        first: 0,
+    });
+    all.push(Case {
+        model,
+        driven: true,
+        build: t1,
+        first,
+    });
+    all
 }
 
 /// The seat-driven base input of the pulse `a_v` (m/s²).
@@ -194,7 +253,7 @@ fn compiled_matches_interpreter() {
 #[test]
 fn mass_matrix_is_symmetric_positive_definite() {
     let mut rng = Lcg(2);
-    for case in cases() {
+    for case in cases_and_joint_laws() {
         let model = &case.model;
         let d = case.compiled();
         let n = case.n();
@@ -216,7 +275,7 @@ fn mass_matrix_is_symmetric_positive_definite() {
 #[test]
 fn jacobian_matches_finite_differences() {
     let mut rng = Lcg(3);
-    for case in cases() {
+    for case in cases_and_joint_laws() {
         let model = &case.model;
         let d = case.compiled();
         let n = case.n();
@@ -275,7 +334,7 @@ fn jacobian_matches_finite_differences() {
 #[test]
 fn preloaded_posture_is_at_rest() {
     // driven at T1, T1 at rest and the links below it unturned hold the posture too
-    for case in cases() {
+    for case in cases_and_joint_laws() {
         let model = &case.model;
         let d = case.compiled();
         let q: Vec<f64> = model.links[case.first..].iter().map(|l| l.angle).collect();
@@ -365,7 +424,7 @@ fn residual(d: &dyn Dynamics, a_v: &BaseInput, q: &[f64], qd: &[f64], qdd: &[f64
 #[test]
 fn tangents_match_finite_differences() {
     let mut rng = Lcg(11);
-    for case in cases() {
+    for case in cases_and_joint_laws() {
         let model = &case.model;
         let d = case.compiled();
         let interpreted = case.interpreted();

@@ -425,6 +425,88 @@ fn energy_is_conserved_without_damping() {
     }
 }
 
+/// The joint laws' model (`tests/models/joint-laws.yaml`: a smooth table, a damping factor
+/// and a range of motion, interpreted) swung from its posture with no pulse: without damping
+/// its energy (kinetic, gravity, each spring's exact integral of its moment, the preload's
+/// work) is conserved; with its damping (a factor of the deflection on one pivot) it never
+/// rises, and falls.
+#[test]
+fn energy_of_the_joint_laws_is_conserved_without_damping_and_falls_with_it() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/models/joint-laws.yaml");
+    let loaded = whiplash_spec::load(std::path::Path::new(path)).unwrap();
+    for damped in [false, true] {
+        let mut m = loaded.clone();
+        Quantity::DeltaV.apply(&mut m, 0.0).unwrap();
+        if !damped {
+            for pivot in m.pivots.clone() {
+                m.set_parameter(&format!("pivots.{}.damping", pivot.name), 0.0)
+                    .unwrap();
+            }
+        }
+        let prepared = Prepared::new(m, true).unwrap();
+        assert!(prepared.interpreted);
+        let d = &*prepared.dynamics;
+        let n = prepared.model.links.len();
+        let mut y0: Vec<f64> = prepared.model.links.iter().map(|l| l.angle).collect();
+        // a swing through both ends of the smooth table and past both limits of the range
+        y0.extend([-5.0, -25.0, -10.0]);
+        let t: Vec<f64> = (0..=400).map(|k| k as f64 * 1e-3).collect();
+        let options = SolverOptions {
+            rtol: 1e-11,
+            atol: 1e-13,
+            ..SolverOptions::default()
+        };
+        let trajectory =
+            solve::integrate(d, &|_| BaseInput::default(), &[], &y0, &t, &options).unwrap();
+        let energy = |k: usize| {
+            let y = trajectory.sample(k);
+            d.energy(&BaseInput::default(), &y[..n], &y[n..])
+        };
+        // the energy above the posture at rest, the preload's equilibrium
+        let rest = d.energy(&BaseInput::default(), &y0[..n], &[0.0; 3]);
+        let e0 = energy(0) - rest;
+        assert!(e0 > 1.0, "{e0} J");
+        // the deflections reached: past the smooth table's ends and the range's limits
+        let (mut lower, mut oc) = ((0.0f64, 0.0f64), (0.0f64, 0.0f64));
+        for (k, tk) in t.iter().enumerate() {
+            let y = trajectory.sample(k);
+            let (phi_lower, phi_oc) =
+                (y[1] - y[0] - (y0[1] - y0[0]), y[2] - y[1] - (y0[2] - y0[1]));
+            lower = (lower.0.min(phi_lower), lower.1.max(phi_lower));
+            oc = (oc.0.min(phi_oc), oc.1.max(phi_oc));
+            let e = energy(k) - rest;
+            if damped {
+                let before = energy(k.saturating_sub(1)) - rest;
+                assert!(
+                    e <= before + 1e-9 * e0,
+                    "energy rises to {e} J from {before} J at {tk}"
+                );
+            } else {
+                let drift = (e - e0).abs();
+                assert!(drift < 1e-6 * e0, "energy drifts {drift} J at t = {tk}");
+            }
+        }
+        let (lo, hi) = (40f64.to_radians(), 35f64.to_radians());
+        let (flexion, extension) = (15f64.to_radians(), 20f64.to_radians());
+        if !damped {
+            assert!(
+                lower.0 < -lo && lower.1 > hi,
+                "the smooth table's ends not passed: {lower:?}"
+            );
+            assert!(
+                oc.0 < -extension && oc.1 > flexion,
+                "the limits not passed: {oc:?}"
+            );
+        } else {
+            let left = energy(t.len() - 1) - rest;
+            assert!(
+                left < 0.5 * e0,
+                "the damping took little: {left} of {e0} J left"
+            );
+        }
+    }
+}
+
 /// The five-segment model tends to the four-segment one as its split pivot stiffens.
 #[test]
 fn split_link_converges_to_the_four_segment_model() {
