@@ -430,3 +430,62 @@ fn parameters_that_cannot_be_differentiated_are_refused() {
         "params links.neck.mass: model `four-segment` has no such parameter (see `whiplash params four-segment`)"
     );
 }
+
+/// The exact sensitivities to the joint laws' values (a smooth table's points, a range of
+/// motion's limit and angle scale, a damping factor's point) against central differences of
+/// whole runs of `tests/models/joint-laws.yaml` (interpreted), whose default run takes the
+/// smooth table past its first point and the range of motion past its extension limit.
+#[test]
+fn the_joint_laws_sensitivities_match_central_differences() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/models/joint-laws.yaml");
+    let model = whiplash_spec::load(std::path::Path::new(path)).unwrap();
+    let options = tight();
+    let prepared = Prepared::new(model.clone(), true).unwrap();
+    assert!(prepared.interpreted);
+    let requested: Vec<String> = [
+        "pivots.lower.spring.smooth_table.0.moment",
+        "pivots.lower.spring.smooth_table.1.rotation",
+        "pivots.oc.spring.range_of_motion.extension.limit",
+        "pivots.oc.spring.range_of_motion.extension.scale",
+        "pivots.lower.damping_factor.0.factor",
+    ]
+    .map(String::from)
+    .to_vec();
+    let parameters = local::parameters(&model, &requested).unwrap();
+    let result = local::local(&prepared, &options, &[], parameters).unwrap();
+    let outputs = [
+        "phi_lower.min",
+        "phi_oc.min",
+        "moment_lower.min",
+        "moment_oc.min",
+    ];
+    let h = 1e-5;
+    for (j, parameter) in result.parameters.iter().enumerate() {
+        let at = |factor: f64| {
+            summary(
+                &moved(&model, &parameter.path, parameter.value, factor),
+                &[],
+                &options,
+            )
+        };
+        let (plus, minus) = (at(1.0 + h), at(1.0 - h));
+        let mut moved_any = false;
+        for name in outputs {
+            let output = result.output(name).unwrap();
+            let d = &output.derivatives[j];
+            assert!(d.not_differentiable.is_none(), "{name}: {d:?}");
+            let fd = central_difference(&plus, &minus, name, h, parameter);
+            let scale = (output.value / parameter.value).abs();
+            let error = (d.derivative - fd).abs() / (d.derivative.abs() + 0.05 * scale);
+            assert!(
+                error <= 1e-3,
+                "d {name} / d {}: exact {} vs central difference {fd}",
+                parameter.path,
+                d.derivative
+            );
+            moved_any |= d.normalised.abs() > 1e-3;
+        }
+        // each value moves some output: none of the checks is of a zero
+        assert!(moved_any, "{} moves nothing", parameter.path);
+    }
+}
