@@ -1,10 +1,13 @@
 //! No input makes the model checker panic: arbitrary text, YAML-shaped token soup and
-//! mutations of the four-segment model all give a model or diagnostics.
+//! mutations of the four-segment model and of the joint laws' model all give a model or
+//! diagnostics.
 
 use proptest::prelude::*;
 use proptest::sample::Index;
 
 const FOUR_SEGMENT: &str = include_str!("../../model-spec/models/four-segment.yaml");
+/// One pivot of each joint law: a smooth table, a damping factor, a range of motion.
+const JOINT_LAWS: &str = include_str!("../models/joint-laws.yaml");
 
 /// Check `text`; a panic fails the test, any `Result` passes it.
 fn check(text: &str) {
@@ -236,6 +239,12 @@ const TOKENS: &[&str] = &[
     "spring:",
     "flexion: 10",
     "extension: 20",
+    "smooth_table:",
+    "damping_factor:",
+    "range_of_motion:",
+    "limit: 5 deg",
+    "moment: -1",
+    "scale: 0",
     "delta_v: 20 km/h",
     "duration: 100 ms",
     "head_restraint:",
@@ -276,6 +285,11 @@ proptest! {
     fn mutated_model_does_not_panic(mutations in prop::collection::vec(mutation(), 1..6)) {
         check(&apply(FOUR_SEGMENT, &mutations));
     }
+
+    #[test]
+    fn mutated_joint_laws_do_not_panic(mutations in prop::collection::vec(mutation(), 1..6)) {
+        check(&apply(JOINT_LAWS, &mutations));
+    }
 }
 
 /// The unmutated model passes, and the mutation helpers find its numbers and units.
@@ -289,6 +303,12 @@ fn mutations_find_numbers_and_units() {
     assert!(
         units.contains(&"kg*m^2") && units.contains(&"km/h"),
         "{units:?}"
+    );
+    assert!(whiplash_spec::parse(JOINT_LAWS, "joint-laws.yaml").is_ok());
+    let (numbers, units) = numbers_and_units(JOINT_LAWS);
+    assert!(
+        numbers.len() > 40 && units.len() > 30,
+        "{numbers:?} {units:?}"
     );
 }
 
