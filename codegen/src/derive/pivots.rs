@@ -984,4 +984,38 @@ mod tests {
             assert!(close(fd, m, 1e-7), "energy's slope at {x}: {fd} vs {m}");
         }
     }
+
+    /// A root marks a kink: the bilinear spring's and the range of motion's at zero
+    /// deflection (their two stiffnesses meet there), none for the smooth table, none at the
+    /// range's limits and none for a damping factor, all C¹.
+    #[test]
+    fn only_the_kinks_are_roots() {
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../tests/models/joint-laws.yaml"
+        );
+        let model = whiplash_spec::load(std::path::Path::new(path)).unwrap();
+        let equations = crate::derive(&model);
+        let names: Vec<&str> = equations.roots.iter().map(|r| r.0.as_str()).collect();
+        assert_eq!(names, ["deflection_base", "deflection_oc"]);
+        // a linear table of the same points has its kinks: zero deflection and each inner point
+        let mut linear = model.clone();
+        let Spring::SmoothTable { points } = &model.pivots[1].spring else {
+            panic!("the lower pivot's spring is a smooth table")
+        };
+        linear.pivots[1].spring = Spring::Table {
+            points: points.clone(),
+        };
+        let equations = crate::derive(&linear);
+        let names: Vec<&str> = equations.roots.iter().map(|r| r.0.as_str()).collect();
+        let expected = [
+            "deflection_base",
+            "deflection_lower",
+            "table_lower_1",
+            "table_lower_2",
+            "table_lower_3",
+            "deflection_oc",
+        ];
+        assert_eq!(names, expected);
+    }
 }
