@@ -83,14 +83,7 @@ impl Builder<'_> {
         match &pivot.spring {
             Spring::Bilinear { .. } => {
                 roots.push(kink);
-                let kf = self.p(&at("spring.flexion"));
-                let ke = self.p(&at("spring.extension"));
-                let k = self.g.select_nonneg(deflection, kf, ke);
-                let moment = self.g.mul(k, deflection);
-                let half = self.g.constant(0.5);
-                let sq = self.g.square(deflection);
-                let hk = self.g.mul(half, k);
-                (moment, self.g.mul(hk, sq))
+                self.bilinear(pivot, deflection)
             }
             Spring::Table { points } => {
                 roots.push(kink);
@@ -129,14 +122,9 @@ impl Builder<'_> {
     /// slope are continuous at the limits: no root.
     fn range_of_motion(&mut self, pivot: &Pivot, deflection: Id) -> (Id, Id) {
         let at = |field: &str| format!("pivots.{}.spring.{field}", pivot.name);
-        let kf = self.p(&at("flexion"));
-        let ke = self.p(&at("extension"));
-        let k = self.g.select_nonneg(deflection, kf, ke);
-        let mut moment = vec![self.g.mul(k, deflection)];
+        let (linear, linear_energy) = self.bilinear(pivot, deflection);
+        let (mut moment, mut energy) = (vec![linear], vec![linear_energy]);
         let half = self.g.constant(0.5);
-        let sq = self.g.square(deflection);
-        let hk = self.g.mul(half, k);
-        let mut energy = vec![self.g.mul(hk, sq)];
         let (zero, one) = (self.g.zero(), self.g.one());
         for side in ["flexion", "extension"] {
             let of = |field: &str| at(&format!("range_of_motion.{side}.{field}"));
@@ -165,6 +153,21 @@ impl Builder<'_> {
             energy.push(self.g.mul(a_theta, integral));
         }
         (self.g.sum(moment), self.g.sum(energy))
+    }
+
+    /// The bilinear spring of `pivot`'s stiffnesses at `deflection` Δφ: its moment `k·Δφ`,
+    /// k the flexion stiffness for Δφ ≥ 0 and the extension one below, and its energy
+    /// `½·k·Δφ²`.
+    fn bilinear(&mut self, pivot: &Pivot, deflection: Id) -> (Id, Id) {
+        let at = |field: &str| format!("pivots.{}.spring.{field}", pivot.name);
+        let kf = self.p(&at("flexion"));
+        let ke = self.p(&at("extension"));
+        let k = self.g.select_nonneg(deflection, kf, ke);
+        let moment = self.g.mul(k, deflection);
+        let half = self.g.constant(0.5);
+        let sq = self.g.square(deflection);
+        let hk = self.g.mul(half, k);
+        (moment, self.g.mul(hk, sq))
     }
 
     /// The parameters of a table's points: its rotations and its second column (`what`).
