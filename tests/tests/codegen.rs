@@ -190,7 +190,7 @@ fn growth_with_the_number_of_links() {
         let generated = generate(&model, &format!("chain-{n}.yaml")).unwrap();
         eprintln!("chain of {n} links generated in {:?}", started.elapsed());
         let lines = generated.source.lines().count();
-        type_check(&generated.source, n);
+        type_check(&generated.source, &format!("chain-{n}"));
         for (function, c) in &generated.op_counts {
             table.push_str(&format!(
                 "{n} | {function} | {} | {} | {} | {} | {} | {} | {lines}\n",
@@ -201,11 +201,135 @@ fn growth_with_the_number_of_links() {
     insta::assert_snapshot!(table);
 }
 
-/// Type-check a generated module with rustc (`--emit=metadata`: no code generation, so
-/// fast), against the runtime's real `Dynamics` interface.
-fn type_check(source: &str, n: usize) {
-    let dir = std::env::temp_dir().join(format!("whiplash-chain-{n}-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+/// The generated module of `tests/models/joint-laws.yaml` (one pivot of each joint law, not
+/// compiled in) type-checks against the runtime's interface, its lane functions (`exp` and
+/// the selects over lanes) among them; and compiled and run, it computes what the
+/// interpreter computes, as `equations.rs` holds the compiled-in models to.
+#[test]
+fn the_joint_laws_compiled_compute_what_the_interpreter_computes() {
+    use whiplash::equations::dynamics::{BaseInput, Dynamics};
+    let path = Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/models/joint-laws.yaml"
+    ));
+    let model = whiplash_spec::load(path).unwrap();
+    let generated = generate(&model, "tests/models/joint-laws.yaml").unwrap();
+    assert!(generated.source.contains("fn sample_lanes"));
+    assert!(
+        generated.source.contains("exp"),
+        "the range of motion's exponential"
+    );
+    type_check(&generated.source, "joint-laws");
+    // the states: each q, q̇, q̈ and a_x, around the posture, past the tables' ends and the limits
+    let interpreted = whiplash::equations::interpreted::Interpreted::new(&model).unwrap();
+    let n = model.links.len();
+    let mut seed = 7u64;
+    let mut uniform = |lo: f64, hi: f64| {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        lo + (hi - lo) * ((seed >> 11) as f64 / (1u64 << 53) as f64)
+    };
+    let states: Vec<Vec<f64>> = (0..100)
+        .map(|_| {
+            let mut state: Vec<f64> = model
+                .links
+                .iter()
+                .map(|l| l.angle + uniform(-1.2, 1.2))
+                .collect();
+            state.extend((0..2 * n + 1).map(|_| uniform(-50.0, 50.0)));
+            state
+        })
+        .collect();
+    let values = interpreted.parameters();
+    let input: String = values
+        .iter()
+        .chain(states.iter().flatten())
+        .map(|v| format!("{} ", v.to_bits()))
+        .collect();
+    let output = run_compiled(&generated.source, "joint-laws", JOINT_LAWS_MAIN, &input);
+    let compiled: Vec<f64> = output
+        .split_whitespace()
+        .map(|t| f64::from_bits(t.parse().unwrap()))
+        .collect();
+    let (nc, nr) = (
+        interpreted.layout().channels.len(),
+        interpreted.layout().roots.len(),
+    );
+    let each = 3 * n * n + n + nc + nr + 1;
+    assert_eq!(compiled.len(), states.len() * each);
+    for (state, compiled) in states.iter().zip(compiled.chunks(each)) {
+        let (q, qd, qdd) = (&state[..n], &state[n..2 * n], &state[2 * n..3 * n]);
+        let b = BaseInput {
+            a_x: state[3 * n],
+            ..BaseInput::default()
+        };
+        let d = &interpreted as &dyn Dynamics;
+        let (mut m, mut f, mut jq, mut jqd) = (
+            vec![0.0; n * n],
+            vec![0.0; n],
+            vec![0.0; n * n],
+            vec![0.0; n * n],
+        );
+        let (mut ch, mut r) = (vec![0.0; nc], vec![0.0; nr]);
+        d.mass_and_force(&b, q, qd, &mut m, &mut f);
+        d.jacobian(&b, q, qd, qdd, &mut jq, &mut jqd);
+        d.channels(&b, q, qd, qdd, &mut ch);
+        d.roots(&b, q, qd, &mut r);
+        let e = d.energy(&b, q, qd);
+        let want = [m, f, jq, jqd, ch, r, vec![e]].concat();
+        for (i, (a, b)) in compiled.iter().zip(&want).enumerate() {
+            let scale = a.abs().max(b.abs()).max(1.0);
+            assert!(
+                (a - b).abs() <= 1e-12 * scale,
+                "output {i}: compiled {a} vs interpreted {b}"
+            );
+        }
+    }
+}
+
+/// The main of the compiled joint laws: the parameter values, then states of (q, q̇, q̈, a_x),
+/// as the bits of each number, from stdin; for each state M, f, the Jacobian's two parts, the
+/// channels, the roots and the energy, as bits, on stdout.
+const JOINT_LAWS_MAIN: &str = r#"
+fn main() {
+    use crate::equations::compiled::{Compiled, Generated};
+    use crate::equations::dynamics::{BaseInput, Dynamics};
+    use std::io::Read;
+    let mut text = String::new();
+    std::io::stdin().read_to_string(&mut text).unwrap();
+    let numbers: Vec<f64> = text
+        .split_whitespace()
+        .map(|t| f64::from_bits(t.parse().unwrap()))
+        .collect();
+    let np = <model::Equations as Generated>::PARAMETER_PATHS.len();
+    let d = Compiled::<model::Equations>::new(&numbers[..np]);
+    let n = d.layout().links.len();
+    let (nc, nr) = (d.layout().channels.len(), d.layout().roots.len());
+    let mut out = String::new();
+    for state in numbers[np..].chunks(3 * n + 1) {
+        let (q, qd, qdd) = (&state[..n], &state[n..2 * n], &state[2 * n..3 * n]);
+        let b = BaseInput { a_x: state[3 * n], ..BaseInput::default() };
+        let (mut m, mut f, mut jq, mut jqd) = (vec![0.0; n * n], vec![0.0; n], vec![0.0; n * n], vec![0.0; n * n]);
+        let (mut ch, mut r) = (vec![0.0; nc], vec![0.0; nr]);
+        d.mass_and_force(&b, q, qd, &mut m, &mut f);
+        d.jacobian(&b, q, qd, qdd, &mut jq, &mut jqd);
+        d.channels(&b, q, qd, qdd, &mut ch);
+        d.roots(&b, q, qd, &mut r);
+        let e = d.energy(&b, q, qd);
+        for v in [m, f, jq, jqd, ch, r, vec![e]].concat() {
+            out.push_str(&format!("{} ", v.to_bits()));
+        }
+    }
+    print!("{out}");
+}
+"#;
+
+/// The crate a generated module is checked in, in `dir`: the module as `model`, beside the
+/// runtime's `Dynamics` interface and the modules the generated code calls, and `main` after
+/// them (empty for a library).
+fn write_crate(dir: &Path, source: &str, main: &str) {
+    std::fs::create_dir_all(dir).unwrap();
     std::fs::write(dir.join("model.rs"), source).unwrap();
     let dynamics = Path::new(concat!(
         env!("CARGO_MANIFEST_DIR"),
@@ -230,32 +354,71 @@ fn type_check(source: &str, n: usize) {
     let lib = format!(
         "extern crate self as whiplash_codegen;\n#[path = {channel_kind:?}]\nmod channel_kind;\npub use channel_kind::ChannelKind;\n\
          pub mod equations {{\n{}}}\n\
-         #[allow(clippy::all, unused, missing_docs)]\npub mod model {{\n    include!(\"model.rs\");\n}}\n",
+         #[allow(clippy::all, unused, missing_docs)]\npub mod model {{\n    include!(\"model.rs\");\n}}\n{main}",
         ["dynamics", "compiled", "cholesky", "lanes", "trig"]
             .map(module)
             .concat()
     );
     std::fs::write(dir.join("lib.rs"), lib).unwrap();
+}
+
+/// rustc on the crate in `dir` with `args`, failing the test with its messages.
+fn rustc(dir: &Path, args: &[&str], name: &str) {
     let rustc = std::env::var("RUSTC").unwrap_or_else(|_| "rustc".to_string());
     let output = std::process::Command::new(rustc)
-        .args([
-            "--edition",
-            "2024",
-            "--crate-type",
-            "lib",
-            "--emit=metadata",
-            "--crate-name",
-            "chain",
-        ])
-        .arg("-o")
-        .arg(dir.join("libchain.rmeta"))
+        .args(["--edition", "2024", "--crate-name", "chain"])
+        .args(args)
         .arg(dir.join("lib.rs"))
         .output()
         .unwrap();
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert!(
         output.status.success(),
-        "chain of {n} links does not compile:\n{stderr}"
+        "{name} does not compile:\n{stderr}"
+    );
+}
+
+/// Type-check a generated module with rustc (`--emit=metadata`: no code generation, so
+/// fast), against the runtime's real `Dynamics` interface; `name` names it in messages.
+fn type_check(source: &str, name: &str) {
+    let dir = std::env::temp_dir().join(format!("whiplash-{name}-{}", std::process::id()));
+    write_crate(&dir, source, "");
+    let out = dir.join("libchain.rmeta");
+    let out = out.to_str().unwrap();
+    rustc(
+        &dir,
+        &["--crate-type", "lib", "--emit=metadata", "-o", out],
+        name,
     );
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Compile a generated module with `main` into a program (unoptimised, as fast to build as
+/// it can be) and run it on `input`: its output.
+fn run_compiled(source: &str, name: &str, main: &str, input: &str) -> String {
+    use std::io::Write;
+    let dir = std::env::temp_dir().join(format!("whiplash-run-{name}-{}", std::process::id()));
+    write_crate(&dir, source, main);
+    let program = dir.join("program");
+    let out = program.to_str().unwrap();
+    rustc(
+        &dir,
+        &["--crate-type", "bin", "-C", "opt-level=0", "-o", out],
+        name,
+    );
+    let mut child = std::process::Command::new(&program)
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(input.as_bytes())
+        .unwrap();
+    let output = child.wait_with_output().unwrap();
+    assert!(output.status.success(), "{name} failed: {output:?}");
+    std::fs::remove_dir_all(&dir).unwrap();
+    String::from_utf8(output.stdout).unwrap()
 }
