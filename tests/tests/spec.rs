@@ -601,6 +601,38 @@ fn joint_laws_read_round_trip_and_are_checked_again_when_set() {
     let again = whiplash_spec::parse(&written, "joint-laws.yaml").unwrap();
     assert_eq!(again, model);
     assert_eq!(again.to_yaml(), written);
+    // every value of a law held to its dimension's plausible range, where it is written
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("models/joint-laws.yaml"),
+    )
+    .unwrap();
+    for (from, to, path) in [
+        (
+            "[35 deg, 20 N*m]",
+            "[35 deg, 2e13 N*m]",
+            "pivots[1].spring.smooth_table[4][1]",
+        ),
+        (
+            "[35 deg, 3]]",
+            "[35 deg, 3e6]]",
+            "pivots[1].damping_factor[3][1]",
+        ),
+        (
+            "scale: 6 deg",
+            "scale: 1e5 rad",
+            "pivots[2].spring.range_of_motion.extension.scale",
+        ),
+    ] {
+        assert_eq!(text.matches(from).count(), 1, "{from}");
+        let error = whiplash_spec::parse(&text.replace(from, to), "joint-laws.yaml").unwrap_err();
+        let diagnostics = error.diagnostics();
+        assert_eq!(diagnostics.len(), 1, "{error}");
+        assert_eq!(diagnostics[0].path, path, "{error}");
+        assert!(
+            diagnostics[0].message.contains("past the plausible range"),
+            "{error}"
+        );
+    }
     // values set at run time, checked by the file's rules
     let refused = |path: &str, value: f64| {
         let mut m = model.clone();
