@@ -1,11 +1,14 @@
 //! No input makes the model checker panic: arbitrary text, YAML-shaped token soup and
-//! mutations of the four-segment model and of the muscle-pendulum all give a model or
-//! diagnostics.
+//! mutations of the four-segment model, of the joint laws' model and of the muscle-pendulum
+//! all give a model or diagnostics.
 
 use proptest::prelude::*;
 use proptest::sample::Index;
 
 const FOUR_SEGMENT: &str = include_str!("../../model-spec/models/four-segment.yaml");
+/// One pivot of each joint law: a smooth table, a damping factor, a range of motion.
+const JOINT_LAWS: &str = include_str!("../models/joint-laws.yaml");
+/// One muscle from the seat to a rod.
 const MUSCLE_PENDULUM: &str = include_str!("../../model-spec/tests/muscle-pendulum.yaml");
 
 /// Check `text`; a panic fails the test, any `Result` passes it.
@@ -238,6 +241,12 @@ const TOKENS: &[&str] = &[
     "spring:",
     "flexion: 10",
     "extension: 20",
+    "smooth_table:",
+    "damping_factor:",
+    "range_of_motion:",
+    "limit: 5 deg",
+    "moment: -1",
+    "scale: 0",
     "delta_v: 20 km/h",
     "duration: 100 ms",
     "head_restraint:",
@@ -291,6 +300,11 @@ proptest! {
     }
 
     #[test]
+    fn mutated_joint_laws_do_not_panic(mutations in prop::collection::vec(mutation(), 1..6)) {
+        check(&apply(JOINT_LAWS, &mutations));
+    }
+
+    #[test]
     fn mutated_muscle_model_does_not_panic(mutations in prop::collection::vec(mutation(), 1..6)) {
         check(&apply(MUSCLE_PENDULUM, &mutations));
     }
@@ -307,6 +321,12 @@ fn mutations_find_numbers_and_units() {
     assert!(
         units.contains(&"kg*m^2") && units.contains(&"km/h"),
         "{units:?}"
+    );
+    assert!(whiplash_spec::parse(JOINT_LAWS, "joint-laws.yaml").is_ok());
+    let (numbers, units) = numbers_and_units(JOINT_LAWS);
+    assert!(
+        numbers.len() > 40 && units.len() > 30,
+        "{numbers:?} {units:?}"
     );
 }
 
