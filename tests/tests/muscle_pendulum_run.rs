@@ -14,8 +14,7 @@ use whiplash::solve::SolverOptions;
 
 /// The muscle-pendulum as the language reads it.
 fn pendulum() -> whiplash_spec::Model {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../model-spec/tests/muscle-pendulum.yaml");
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models/muscle-pendulum.yaml");
     whiplash_spec::load(&path).unwrap_or_else(|e| panic!("{e}"))
 }
 
