@@ -7,6 +7,7 @@ use super::error::{CommandError, Usage, Within};
 use super::fields::{Filters, each_from_text};
 use crate::compare::{self, ChannelPair};
 use crate::criteria;
+use crate::error::RunError;
 use crate::equations::Prepared;
 use crate::measured::{self, read_dataset};
 use crate::present::report;
@@ -67,6 +68,14 @@ pub fn report(request: &ReportRequest) -> Result<ReportOutcome, CommandError> {
         _ => {}
     }
     let loaded = request.scenario().load()?;
+    if loaded.model.anatomy().is_none() {
+        // refused before the run: the report is built around the head
+        return Err(RunError::NoHead {
+            model: loaded.model.name.clone(),
+            needs: "the report (its head animation, criteria and sensitivities) needs",
+        }
+        .into());
+    }
     let prepared = Prepared::new(loaded.model, true)?;
     let options = SolverOptions::default();
     let simulation = simulate::simulate_filtered(&prepared, &options, &request.cfc.0)?;

@@ -179,6 +179,14 @@ pub fn local_sensitivity_within(
         return Err(Usage::GlobalOnly { key }.into());
     }
     let loaded = request.scenario().load()?;
+    if loaded.model.anatomy().is_none() {
+        // refused before the runs, which the criteria's sensitivities would follow
+        return Err(crate::error::RunError::NoHead {
+            model: loaded.model.name.clone(),
+            needs: "the sensitivities of the criteria need",
+        }
+        .into());
+    }
     super::refuse_pulse_names(&loaded.model, "params", &request.params)?;
     let options = solver_options(request.solver, request.rtol, request.atol)?;
     let pool = pool(request.threads)?;

@@ -79,6 +79,10 @@ pub struct Summary {
     pub measures: Values,
     /// Solver facts.
     pub solver: SolverSummary,
+    /// Why `criteria`, `thresholds` and the measures are empty, when they are: the model has
+    /// no head (`Model::anatomy`), which every criterion and measure reads. Absent otherwise.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub criteria_omitted: Option<String>,
 }
 
 impl Summary {
@@ -118,7 +122,17 @@ pub fn scenario_summary(model: &Model) -> ScenarioSummary {
     }
 }
 
-/// Peaks, criteria and kinematic measures of a simulation.
+/// Why a model without a head has no criteria or measures, as the summary says it.
+pub fn criteria_omitted(model: &Model) -> String {
+    format!(
+        "{}: no neck criteria or head kinematic measures",
+        crate::error::no_head(&model.name)
+    )
+}
+
+/// Peaks, criteria and kinematic measures of a simulation; a model without a head (a
+/// pendulum, a test rig) has its peaks and none of the others, and says why
+/// ([`Summary::criteria_omitted`]).
 pub fn summarize(model: &Model, sim: &Simulation) -> Result<Summary, RunError> {
     let mut channels = BTreeMap::new();
     let mut units = BTreeMap::new();
@@ -133,9 +147,15 @@ pub fn summarize(model: &Model, sim: &Simulation) -> Result<Summary, RunError> {
         .iter()
         .map(|(name, class)| (name.clone(), class.number()))
         .collect();
-    let run = Run::new(model, sim)?;
-    let (criteria, measures) = catalogue::measure(&run)?;
-    let thresholds = catalogue::thresholds(&run, &[&criteria, &measures])?;
+    let (criteria, measures, thresholds, criteria_omitted) = if model.anatomy().is_some() {
+        let run = Run::new(model, sim)?;
+        let (criteria, measures) = catalogue::measure(&run)?;
+        let thresholds = catalogue::thresholds(&run, &[&criteria, &measures])?;
+        (criteria, measures, thresholds, None)
+    } else {
+        let none = Values::default();
+        (none.clone(), none, Vec::new(), Some(criteria_omitted(model)))
+    };
     Ok(Summary {
         model: model.name.clone(),
         scenario: scenario_summary(model),
@@ -154,5 +174,6 @@ pub fn summarize(model: &Model, sim: &Simulation) -> Result<Summary, RunError> {
             jacobian_evals: sim.stats.jacobian_evals,
             wall_ms: sim.wall_ms,
         },
+        criteria_omitted,
     })
 }

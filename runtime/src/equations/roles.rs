@@ -136,10 +136,7 @@ impl<'m> Roles<'m> {
     fn no_head(&self, what: &str) -> Missing {
         Missing {
             what: what.to_string(),
-            reason: format!(
-                "model `{}` has no head (no head restraint and no body named `head`)",
-                self.model.name
-            ),
+            reason: crate::error::no_head(&self.model.name),
         }
     }
 

@@ -10,14 +10,23 @@ pub mod key;
 
 pub use key::Key;
 
+/// That `model` has no head, in the words every message about it uses: `model `x` has no
+/// head (no head restraint and no body named `head`)`.
+pub fn no_head(model: &str) -> String {
+    format!("model `{model}` has no head (no head restraint and no body named `head`)")
+}
+
 /// Why a simulation could not be run.
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
-    /// The model has no head body, which the criteria and the T1 drive need.
-    #[error("model: model `{model}` has no head body")]
+    /// The model has no head, which something asked of the run needs (a criterion, a
+    /// sweep's criteria columns, the report's head animation).
+    #[error("model: {}, which {needs}", no_head(.model))]
     NoHead {
         /// The model's name.
         model: String,
+        /// What needs the head, with its verb (`the criteria need`).
+        needs: &'static str,
     },
     /// A T1 motion drives a model without the lower-neck pivot it would drive.
     #[error(
@@ -320,9 +329,14 @@ mod tests {
     fn a_worker_says_the_first_error_once() {
         let first = RunError::NoHead {
             model: "two-link".into(),
+            needs: "the criteria need",
         };
         let worker = RunError::Worker(std::sync::Arc::new(first));
-        assert_eq!(chain(&worker), "model: model `two-link` has no head body");
+        assert_eq!(
+            chain(&worker),
+            "model: model `two-link` has no head (no head restraint and no body named `head`), \
+             which the criteria need"
+        );
     }
 
     /// A failed run's message keeps its cause, which a sweep's table shows with it: a

@@ -60,6 +60,22 @@ pub fn summary_table(summary: &Summary, channels: &[ChannelInfo]) -> String {
         }
         let _ = writeln!(out, "  {unit}");
     }
+    if let Some(omitted) = &summary.criteria_omitted {
+        let _ = writeln!(out, "\ncriteria: none: {omitted}");
+    } else {
+        criteria_table(&mut out, summary);
+    }
+    let v = &summary.solver;
+    let _ = writeln!(
+        out,
+        "\nsolver {} rtol {:e} atol {:e}: {} steps, {} rhs, {} jacobians",
+        v.method, v.rtol, v.atol, v.steps, v.rhs_evals, v.jacobian_evals
+    );
+    out
+}
+
+/// The criteria and thresholds of the summary table.
+fn criteria_table(out: &mut String, summary: &Summary) {
     let _ = writeln!(out, "\ncriteria");
     // the summary does not name the model's pivots: labels say "head pivot"
     let pivot = "head pivot";
@@ -105,13 +121,6 @@ pub fn summary_table(summary: &Summary, channels: &[ChannelInfo]) -> String {
             if unit.is_empty() { "" } else { " " }
         );
     }
-    let v = &summary.solver;
-    let _ = writeln!(
-        out,
-        "\nsolver {} rtol {:e} atol {:e}: {} steps, {} rhs, {} jacobians",
-        v.method, v.rtol, v.atol, v.steps, v.rhs_evals, v.jacobian_evals
-    );
-    out
 }
 
 /// A threshold check in a word: `EXCEEDED` above the threshold, else `below`; on a sliding

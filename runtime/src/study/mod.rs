@@ -282,6 +282,15 @@ impl Sweep {
         grid: Grid,
         solver: SolverOptions,
     ) -> Result<Sweep, SweepError> {
+        if base.anatomy().is_none() {
+            // refused before any run: every row would be its peaks beside empty criteria
+            // columns, which read as criteria that did not occur
+            return Err(RunError::NoHead {
+                model: base.name.clone(),
+                needs: "a sweep's criteria columns need",
+            }
+            .into());
+        }
         let columns = Columns::new(&base, &grid)?;
         Ok(Sweep {
             base,

@@ -138,6 +138,7 @@ fn name_in(model: &Model, channel: ChannelRef) -> Result<String, RunError> {
 fn reads_s_shape(model: &Model) -> Result<Vec<String>, RunError> {
     let anatomy = model.anatomy().ok_or_else(|| RunError::NoHead {
         model: model.name.clone(),
+        needs: "the criteria need",
     })?;
     let mut names: Vec<String> = model.pivots[anatomy.lower_neck_pivots.clone()]
         .iter()

@@ -558,6 +558,7 @@ impl<'a> Run<'a> {
     pub fn new(model: &'a Model, simulation: &'a Simulation) -> Result<Run<'a>, RunError> {
         let anatomy = model.anatomy().ok_or_else(|| RunError::NoHead {
             model: model.name.clone(),
+            needs: "the criteria need",
         })?;
         Ok(Run {
             model,
