@@ -170,7 +170,7 @@ class Run:
     def __repr__(self) -> str:
         return (
             f"Run(model={self.model!r}, samples={len(self.t)}, "
-            f"channels={len(self.channels)}, nic_max={self.summary['criteria']['nic_max']!r})"
+            f"channels={len(self.channels)}, nic_max={self.summary['criteria'].get('nic_max')!r})"
         )
 
 

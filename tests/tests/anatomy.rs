@@ -230,3 +230,60 @@ fn a_model_without_a_head_is_refused_by_every_figure_but_the_posture() {
          `chain4` has no head (no head restraint and no body named `head`)"
     );
 }
+
+/// A model without a head runs as a first-class run: its summary has every channel's peaks,
+/// the very ones of the same model with its head (renaming the head's body changes no
+/// equation), and no criteria, thresholds or measures, with the note saying why.
+#[test]
+fn a_model_without_a_head_summarizes_its_channels_peaks_and_says_why_it_has_no_criteria() {
+    let options = SolverOptions::default();
+    let summarize = |model: &Model| {
+        let prepared = Prepared::new(model.clone(), true).unwrap();
+        let sim = whiplash::simulate::simulate(&prepared, &options).unwrap();
+        let summary =
+            whiplash::criteria::summarize(&prepared.model, &sim).unwrap_or_else(|e| panic!("{e}"));
+        let table = whiplash::present::files::summary_table(&summary, &sim.channels);
+        (summary, table)
+    };
+    let mut with_head = chain(4);
+    with_head.head_restraint = None;
+    let mut headless = with_head.clone();
+    headless.bodies[0].name = "skull".into();
+    assert!(headless.anatomy().is_none());
+    let (full, _) = summarize(&with_head);
+    let (summary, table) = summarize(&headless);
+    assert_eq!(full.criteria_omitted, None);
+    assert!(full.criteria.value("nic_max").is_some());
+    let note = "model `chain4` has no head (no head restraint and no body named `head`): no \
+                neck criteria or head kinematic measures";
+    assert_eq!(summary.criteria_omitted.as_deref(), Some(note));
+    assert!(summary.criteria.0.is_empty() && summary.measures.0.is_empty());
+    assert!(summary.thresholds.is_empty());
+    assert!(
+        table.contains(&format!("\ncriteria: none: {note}\n")),
+        "{table}"
+    );
+    assert!(
+        !table.contains("NICmax") && !table.contains("thresholds"),
+        "{table}"
+    );
+    // the pivots' channels are the same, peak for peak, to the bit
+    assert!(summary.channels.contains_key("moment_p1"));
+    for (name, peak) in &summary.channels {
+        let theirs = full.channels.get(name).unwrap_or_else(|| panic!("{name}"));
+        assert_eq!(
+            (peak.max, peak.t_max, peak.min, peak.t_min),
+            (theirs.max, theirs.t_max, theirs.min, theirs.t_min),
+            "{name}"
+        );
+    }
+    let json = serde_json::to_value(&summary).unwrap();
+    assert_eq!(json["criteria_omitted"], note);
+    // a model with a head writes no such field: its summary.json is as it was
+    assert!(
+        serde_json::to_value(&full)
+            .unwrap()
+            .get("criteria_omitted")
+            .is_none()
+    );
+}

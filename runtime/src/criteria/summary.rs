@@ -154,7 +154,12 @@ pub fn summarize(model: &Model, sim: &Simulation) -> Result<Summary, RunError> {
         (criteria, measures, thresholds, None)
     } else {
         let none = Values::default();
-        (none.clone(), none, Vec::new(), Some(criteria_omitted(model)))
+        (
+            none.clone(),
+            none,
+            Vec::new(),
+            Some(criteria_omitted(model)),
+        )
     };
     Ok(Summary {
         model: model.name.clone(),
