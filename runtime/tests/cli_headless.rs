@@ -106,7 +106,7 @@ fn the_commands_that_need_a_head_refuse_a_model_without_one() {
     let cases: &[(&[&str], &str)] = &[
         (
             &["report", "--model", MODEL, "--out", out],
-            "which the report (its head animation, criteria and sensitivities) needs",
+            "which the report (its criteria and their sensitivities) needs",
         ),
         (
             &[

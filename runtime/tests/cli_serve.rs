@@ -13,7 +13,7 @@ use common::{temp_dir, whiplash};
 use serde_json::Value as Json;
 use std::io::{Read, Write};
 use std::net::{SocketAddr, TcpStream};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 use std::time::{Duration, Instant};
 use whiplash::command::{self, Names};
@@ -1132,4 +1132,66 @@ fn runs_past_the_servers_limits_are_refused_before_they_start() {
     // the same against one parameter runs
     let one = r#"{"set": {"scenario.sample_rate": 100000}, "params": ["head_restraint.backset"]}"#;
     assert_eq!(post("/api/sensitivity", one).status, 200);
+}
+
+/// A model without a head from the data directory (`tests/models/two-link-chain.yaml`): the
+/// simulate route answers its channels and peaks, no criteria and the note saying why, as
+/// `whiplash simulate` writes them; the explorer's view of it draws what needs no head and
+/// lists the plots that do as missing.
+#[test]
+fn a_model_without_a_head_is_simulated_and_viewed() {
+    let data = data_dir();
+    let source = Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/models/two-link-chain.yaml");
+    std::fs::copy(&source, data.join("two-link-chain.yaml")).unwrap();
+    let request = r#"{"model": "two-link-chain.yaml"}"#;
+    let answer = post("/api/simulate", request);
+    assert_eq!(
+        answer.status,
+        200,
+        "{}",
+        String::from_utf8_lossy(&answer.body)
+    );
+    let json = answer.json();
+    let summary = &json["summary"];
+    assert_eq!(summary["criteria"], serde_json::json!({}));
+    assert_eq!(summary["thresholds"], serde_json::json!([]));
+    assert_eq!(
+        summary["criteria_omitted"],
+        "model `two-link-chain` has no head (no head restraint and no body named `head`): no \
+         neck criteria or head kinematic measures"
+    );
+    // 0 to 200 ms at 1 kHz, every published channel with its peaks
+    assert_eq!(json["channels"]["t"].as_array().unwrap().len(), 201);
+    let peaks = summary["channels"].as_object().unwrap();
+    assert!(peaks.contains_key("moment_root") && peaks.contains_key("phi_joint"));
+    for name in peaks.keys() {
+        assert!(json["channels"].get(name).is_some(), "no channel {name}");
+    }
+    let view = post("/api/view", &format!(r#"{{"request": {request}}}"#));
+    assert_eq!(view.status, 200, "{}", String::from_utf8_lossy(&view.body));
+    let view = view.json();
+    // the posture is animated, the links without a head; every plot needs the head or a
+    // neck pivot and is listed as missing, saying why
+    assert_eq!(
+        view["animation"]["links"],
+        serde_json::json!(["lower", "upper"])
+    );
+    assert_eq!(view["animation"]["head_cg_m"], Json::Null);
+    assert!(view["plots"].as_array().unwrap().is_empty(), "{view}");
+    let missing = view["missing"].as_array().unwrap();
+    assert!(
+        missing.iter().any(|m| m.as_str().unwrap().contains(
+            "Head angular acceleration, which needs the head, but model `two-link-chain` has no head"
+        )),
+        "{missing:?}"
+    );
+    // the criteria table is the one note, not a "none" per criterion
+    let criteria = view["criteria"].as_str().unwrap();
+    assert!(
+        criteria.contains(
+            "<th scope=\"row\">criteria</th><td>none: model `two-link-chain` has no head"
+        ),
+        "{criteria}"
+    );
+    assert!(!criteria.contains("NICmax"), "{criteria}");
 }

@@ -72,7 +72,7 @@ pub fn report(request: &ReportRequest) -> Result<ReportOutcome, CommandError> {
         // refused before the run: the report is built around the head
         return Err(RunError::NoHead {
             model: loaded.model.name.clone(),
-            needs: "the report (its head animation, criteria and sensitivities) needs",
+            needs: "the report (its criteria and their sensitivities) needs",
         }
         .into());
     }

@@ -339,6 +339,10 @@ fn scenario_rows(model: &Model, summary: &Summary) -> Vec<(String, String)> {
 /// The rows of the criteria and kinematic measures, from the catalogue; `oc` is the word for
 /// the head pivot.
 fn criteria_rows(summary: &Summary, oc: &str) -> Vec<(String, String)> {
+    // a model without a head has none: one row says why, not a "none" per criterion
+    if let Some(omitted) = &summary.criteria_omitted {
+        return vec![("criteria".to_string(), format!("none: {omitted}"))];
+    }
     CATALOGUE
         .iter()
         .map(|entry| {
@@ -517,7 +521,7 @@ pub fn thresholds_table(summary: &Summary) -> String {
 /// The criteria and kinematic measures of `summary` as an HTML table, from the catalogue.
 pub fn criteria_table(model: &Model, summary: &Summary) -> String {
     let roles = Roles::of(model);
-    // The summary exists, so the model has a head and a head pivot.
+    // without a head pivot (a model without a head) the rows say so and name no pivot
     let oc = roles
         .word(Role::HeadPivot)
         .unwrap_or_else(|_| "head pivot".into());
