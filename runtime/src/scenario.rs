@@ -28,7 +28,8 @@ pub fn names_pulse(name: &str) -> bool {
 }
 
 /// Whether the neck's muscles act: `passive` is a subject without active muscle force, as a
-/// post-mortem subject is modelled. No model has muscle elements yet, so both run alike.
+/// post-mortem subject is modelled: the flag parameter `muscles.active` of a model with
+/// muscles (every excitation and initial activation times 0); a model without them runs alike.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Muscles {
     /// The muscles develop active force (a volunteer).

@@ -57,6 +57,9 @@ pub struct ScenarioKey {
     pub kind: Kind,
 }
 
+/// The flag parameter that the scenario key `muscles` sets in a model with muscles.
+const MUSCLES_ACTIVE: &str = "muscles.active";
+
 /// A key's value as given.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Setting<'a> {
@@ -143,8 +146,8 @@ macro_rules! scenario_keys {
             /// command line's switch asks).
             head_restraint: Option<bool> = Kind::Switch,
             /// Whether the neck's muscles act: `active` (a volunteer, the default) or
-            /// `passive`, no active muscle force, as a post-mortem subject is modelled. No
-            /// model has muscles yet: both run alike.
+            /// `passive`, no active muscle force, as a post-mortem subject is modelled (the
+            /// flag `muscles.active` of a model with muscles; a model without them runs alike).
             #[serde(deserialize_with = "crate::command::fields::from_text")]
             muscles: Option<crate::scenario::Muscles> = Kind::Choice(offered::<Muscles>),
             /// Parameters set by path (the paths `whiplash params` lists), in order, with a
@@ -358,9 +361,9 @@ impl Scenario {
     }
 
     /// The changes the settings ask of `model`, in the order of [`Scenario::KEYS`]: each
-    /// quantity, the head restraint, then each parameter in order. A head restraint switched
-    /// off on a model without one changes nothing; `muscles` changes nothing yet, as no model
-    /// has muscles.
+    /// quantity, the head restraint, the muscles' state, then each parameter in order. A head
+    /// restraint switched off on a model without one changes nothing, nor does `muscles` on a
+    /// model without muscles; on one with them it sets the flag `muscles.active`.
     pub fn changes(&self, model: &Model) -> Result<Vec<Change>, CommandError> {
         let mut changes = Vec::new();
         for (key, setting) in self.given() {
@@ -391,7 +394,18 @@ impl Scenario {
                         changes.push(Change::new(quantity, if on { 1.0 } else { 0.0 }));
                     }
                 }
-                Setting::Choice(_) => {}
+                Setting::Choice(_) => {
+                    // `muscles`, the one choice: the flag parameter of a model with muscles
+                    if let Some(muscles) = self.muscles
+                        && model.parameter_dimension(MUSCLES_ACTIVE).is_some()
+                    {
+                        let active = matches!(muscles, Muscles::Active);
+                        changes.push(Change::new(
+                            Quantity::Parameter(MUSCLES_ACTIVE.to_string()),
+                            if active { 1.0 } else { 0.0 },
+                        ));
+                    }
+                }
                 Setting::Assignments(set) => {
                     for (path, value) in set.pairs()? {
                         changes.push(request::parameter_change(model, &path, &value)?);
@@ -411,6 +425,9 @@ impl Scenario {
         let mut notes = Vec::new();
         if self.head_restraint == Some(false) && model.head_restraint.is_none() {
             notes.push(format!("model `{}` has no head restraint", model.name));
+        }
+        if self.muscles == Some(Muscles::Passive) && model.muscles.is_empty() {
+            notes.push(format!("model `{}` has no muscles", model.name));
         }
         if let (Some(motion), Some((key, value))) =
             (&model.scenario.t1_motion, self.pulse_setting()?)
@@ -545,7 +562,30 @@ mod tests {
     }
 
     #[test]
-    fn passive_muscles_change_nothing_until_a_model_has_muscles() {
+    fn passive_muscles_set_the_flag_of_a_model_with_muscles() {
+        let file = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../tests/models/muscle-pendulum.yaml"
+        );
+        let model = whiplash_spec::load(std::path::Path::new(file)).unwrap();
+        assert!(model.scenario.muscles_active);
+        let changed = |muscles: Option<Muscles>| {
+            let scenario = Scenario {
+                muscles,
+                ..Scenario::default()
+            };
+            let mut model = model.clone();
+            let changes = scenario.changes(&model).unwrap();
+            scenario::apply(&mut model, &changes).unwrap();
+            model.scenario.muscles_active
+        };
+        assert!(!changed(Some(Muscles::Passive)));
+        assert!(changed(Some(Muscles::Active)));
+        assert!(changed(None));
+    }
+
+    #[test]
+    fn passive_muscles_change_nothing_on_a_model_without_them() {
         let run = |muscles: Muscles| {
             let scenario = Scenario {
                 muscles: Some(muscles),
