@@ -127,3 +127,21 @@ def test_models_and_params_are_the_command_lines(cli):
 def test_check_gives_the_summary(repo, cli):
     path = repo / "model-spec/models/four-segment.yaml"
     assert cli("check", str(path)).stdout.strip() == f"ok: {whiplash.check(path)}"
+
+
+def test_a_model_without_a_head_gives_its_channels_and_peaks(repo, cli_summary):
+    # two links on the seat, no bodies, no head restraint: a test rig, not a neck
+    model = repo / "tests/models/two-link-chain.yaml"
+    run = whiplash.simulate(model)
+    assert run.interpreted
+    assert run.summary["criteria"] == {} and run.summary["thresholds"] == []
+    assert run.summary["criteria_omitted"] == (
+        "model `two-link-chain` has no head (no head restraint and no body named `head`): "
+        "no neck criteria or head kinematic measures"
+    )
+    assert "nic_max=None" in repr(run)
+    # every channel's peak is its largest sample, as the command line's summary.json says
+    for name, peak in run.summary["channels"].items():
+        assert run.channels[name].max() == peak["max"], name
+    expected, _ = cli_summary("--model", str(model))
+    same_bits(without_wall_time(run.summary), without_wall_time(expected))
