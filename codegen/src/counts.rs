@@ -78,7 +78,7 @@ fn op_counts(eq: &Equations) -> Vec<(String, OpCount)> {
     let channels: Vec<Id> = eq.channels.iter().map(|c| c.expr).collect();
     let roots: Vec<Id> = eq.roots.iter().map(|r| r.1).collect();
     let sample: Vec<Id> = mass_force.iter().chain(&channels).copied().collect();
-    [
+    let mut counts: Vec<(&str, OpCount)> = vec![
         ("mass_and_force", per_call(g, &mass_force)),
         ("jacobian", per_call(g, &jacobian)),
         ("channels", per_call(g, &channels)),
@@ -91,10 +91,22 @@ fn op_counts(eq: &Equations) -> Vec<(String, OpCount)> {
             "sample (M, f and the channels; the Cholesky solve besides)",
             g.count_ops(&sample),
         ),
-    ]
-    .into_iter()
-    .map(|(name, count)| (name.to_string(), count))
-    .collect()
+    ];
+    if !eq.states.is_empty() {
+        let rates: Vec<Id> = eq.states.iter().map(|s| s.rate).collect();
+        let initial: Vec<Id> = eq.states.iter().map(|s| s.initial).collect();
+        counts.extend([
+            ("rates", per_call(g, &rates)),
+            ("rate_jacobian", per_call(g, &eq.jac_states.outputs())),
+            ("rate_tangent", per_call(g, &eq.tangents.rates)),
+            ("initial_states", g.count_ops(&initial)),
+            ("initial_state_tangent", g.count_ops(&eq.tangents.initial)),
+        ]);
+    }
+    counts
+        .into_iter()
+        .map(|(name, count)| (name.to_string(), count))
+        .collect()
 }
 
 /// The count lines of `counts`, each `{prefix}{function}: {count}`.

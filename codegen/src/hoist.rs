@@ -29,10 +29,12 @@ fn outputs(eq: &mut Equations) -> Vec<&mut Id> {
         force,
         jac_q,
         jac_qd,
+        jac_states,
         channels,
         roots,
         energy,
         tangents,
+        states,
         ..
     } = eq;
     let mut out: Vec<&mut Id> = Vec::new();
@@ -46,6 +48,14 @@ fn outputs(eq: &mut Equations) -> Vec<&mut Id> {
     out.extend(tangents.residual.iter_mut());
     out.extend(tangents.channels.iter_mut());
     out.extend(tangents.roots.iter_mut());
+    // the first-order states' functions last, so a model without any keeps its order
+    out.extend(states.iter_mut().flat_map(|s| [&mut s.rate, &mut s.initial]));
+    out.extend(jac_states.force_z.iter_mut());
+    out.extend(jac_states.rate_q.iter_mut());
+    out.extend(jac_states.rate_qd.iter_mut());
+    out.extend(jac_states.rate_z.iter_mut());
+    out.extend(tangents.rates.iter_mut());
+    out.extend(tangents.initial.iter_mut());
     out
 }
 

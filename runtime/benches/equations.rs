@@ -67,9 +67,9 @@ impl State {
             &a_v,
             &q,
             &qd,
+            &[],
             &mut qdd,
-            &mut Workspace::new(n),
-        )
+            &mut Workspace::new(n))
         .expect("positive definite mass matrix");
         State { a_v, q, qd, qdd }
     }
@@ -147,9 +147,9 @@ mod four_segment {
                 black_box(&s.a_v),
                 black_box(&s.q),
                 &s.qd,
+                &[],
                 &mut mass,
-                &mut force,
-            );
+                &mut force);
             black_box(&mass);
         });
     }
@@ -164,10 +164,10 @@ mod four_segment {
                 black_box(&s.a_v),
                 black_box(&s.q),
                 &s.qd,
+                &[],
                 &s.qdd,
                 &mut jq,
-                &mut jqd,
-            );
+                &mut jqd);
             black_box(&jq);
         });
     }
@@ -177,7 +177,7 @@ mod four_segment {
         let (d, s) = setup(kind);
         let mut out = vec![0.0; d.layout().channels.len()];
         bencher.bench_local(|| {
-            d.channels(black_box(&s.a_v), black_box(&s.q), &s.qd, &s.qdd, &mut out);
+            d.channels(black_box(&s.a_v), black_box(&s.q), &s.qd, &[], &s.qdd, &mut out);
             black_box(&out);
         });
     }
@@ -196,9 +196,9 @@ mod four_segment {
                 black_box(&s.a_v),
                 black_box(&s.q),
                 &s.qd,
+                &[],
                 &mut qdd,
-                &mut work,
-            )
+                &mut work)
             .unwrap();
             black_box(&qdd);
         });
@@ -222,10 +222,10 @@ mod five_segment {
                 black_box(&s.a_v),
                 black_box(&s.q),
                 &s.qd,
+                &[],
                 &mut mass,
-                &mut force,
-            );
-            d.jacobian(&s.a_v, &s.q, &s.qd, &s.qdd, &mut jq, &mut jqd);
+                &mut force);
+            d.jacobian(&s.a_v, &s.q, &s.qd, &[], &s.qdd, &mut jq, &mut jqd);
             black_box((&mass, &jq));
         });
     }
@@ -252,9 +252,9 @@ mod chain {
                 black_box(&s.a_v),
                 black_box(&s.q),
                 &s.qd,
+                &[],
                 &mut mass,
-                &mut force,
-            );
+                &mut force);
             black_box(&mass);
         });
     }
@@ -269,10 +269,10 @@ mod chain {
                 black_box(&s.a_v),
                 black_box(&s.q),
                 &s.qd,
+                &[],
                 &s.qdd,
                 &mut jq,
-                &mut jqd,
-            );
+                &mut jqd);
             black_box(&jq);
         });
     }
@@ -282,7 +282,7 @@ mod chain {
         let (d, s) = setup(links);
         let mut out = vec![0.0; d.layout().channels.len()];
         bencher.bench_local(|| {
-            d.channels(black_box(&s.a_v), black_box(&s.q), &s.qd, &s.qdd, &mut out);
+            d.channels(black_box(&s.a_v), black_box(&s.q), &s.qd, &[], &s.qdd, &mut out);
             black_box(&out);
         });
     }

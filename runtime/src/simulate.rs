@@ -264,6 +264,7 @@ impl Drive<'_> {
         match self {
             Drive::Pulse(pulse) => BaseInput {
                 a_x: pulse.acceleration(t),
+                t,
                 ..BaseInput::default()
             },
             Drive::T1(drive) => drive.at(t),
@@ -280,11 +281,12 @@ impl Drive<'_> {
     }
 
     /// The rate of the base input at t (s), which the tangents of the equations driven at T1
-    /// take along time (the seat-driven ones read [`Drive::jerk`]).
+    /// take along time (the seat-driven ones read [`Drive::jerk`]), its time's rate one.
     pub(crate) fn rate(&self, t: f64) -> BaseInput {
         match self {
             Drive::Pulse(pulse) => BaseInput {
                 a_x: pulse.jerk(t),
+                t: 1.0,
                 ..BaseInput::default()
             },
             Drive::T1(drive) => drive.rate(t),
@@ -313,14 +315,19 @@ pub(crate) fn first_free_link(model: &whiplash_spec::Model) -> usize {
 }
 
 /// The state a run starts from: the posture's angles (rad) of the links it integrates, at
-/// rest.
-pub(crate) fn initial_state(model: &whiplash_spec::Model) -> Vec<f64> {
+/// rest, then the first-order states' initial values z₀ at the run's parameters
+/// ([`crate::equations::Dynamics::initial_states`]); `dynamics` are the model's equations.
+pub(crate) fn initial_state(
+    model: &whiplash_spec::Model,
+    dynamics: &dyn crate::equations::Dynamics,
+) -> Vec<f64> {
     let free = &model.links[first_free_link(model)..];
     let n = free.len();
-    let mut y0 = vec![0.0; 2 * n];
+    let mut y0 = vec![0.0; dynamics.layout().state_len()];
     for (i, link) in free.iter().enumerate() {
         y0[i] = link.angle;
     }
+    dynamics.initial_states(&mut y0[2 * n..]);
     y0
 }
 
@@ -451,12 +458,12 @@ fn simulate_keeping(
     let model = &prepared.model;
     let dynamics = &*prepared.dynamics;
     let layout = dynamics.layout().clone();
-    let n = layout.n();
+    let len = layout.state_len();
     // a checked model is within the limit; one built in code is refused here, not allocated
     whiplash_spec::limits::check_output_grid(model.scenario.duration, model.scenario.sample_rate)
         .map_err(|reason| RunError::OutputGrid { reason })?;
     let t = sample_grid(model.scenario.duration, model.scenario.sample_rate);
-    let y0 = initial_state(model);
+    let y0 = initial_state(model, dynamics);
     let drive = Drive::of(model);
     let base = |t: f64| drive.at(t);
     let breakpoints = breakpoints(model, options);
@@ -474,7 +481,7 @@ fn simulate_keeping(
         keep[c] = true;
     }
     let mut fill = Fill::keeping(keep, t.len());
-    for (times, states) in t.chunks(BLOCK).zip(trajectory.y.chunks(BLOCK * 2 * n)) {
+    for (times, states) in t.chunks(BLOCK).zip(trajectory.y.chunks(BLOCK * len)) {
         // q̈ and the channels from one generated function, four samples at a time (as
         // `solve::accelerations`, then `channels`, would give them)
         solve::sample_rows(dynamics, times, &base, states, &mut rows)?;
@@ -607,15 +614,10 @@ fn at_crossing(
         on.sample(1).to_vec()
     };
     let (mut qdd, mut out) = (vec![0.0; n], vec![0.0; nc]);
-    solve::sample(
-        dynamics,
-        at,
-        &base(at),
-        &y[..n],
-        &y[n..2 * n],
-        &mut qdd,
-        &mut out,
-    )?;
+    let (q, rest) = y[..dynamics.layout().state_len()].split_at(n);
+    let (qd, z) = rest.split_at(n);
+    let b = crate::equations::dynamics::base_at(base, at);
+    solve::sample(dynamics, at, &b, q, qd, z, &mut qdd, &mut out)?;
     Ok(out)
 }
 
@@ -905,7 +907,7 @@ mod tests {
             let drive = Drive::of(&prepared.model);
             let base = |t: f64| drive.at(t);
             let stops = breakpoints(&prepared.model, &SolverOptions::default());
-            let y0 = initial_state(&prepared.model);
+            let y0 = initial_state(&prepared.model, dynamics);
             let grid = sample_grid(
                 prepared.model.scenario.duration,
                 prepared.model.scenario.sample_rate,
@@ -918,7 +920,8 @@ mod tests {
                     at,
                     &base(at),
                     &y[..n],
-                    &y[n..],
+                    &y[n..2 * n],
+                    &y[2 * n..],
                     &mut qdd,
                     &mut out,
                 )

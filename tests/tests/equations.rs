@@ -128,6 +128,7 @@ fn random_case_state(rng: &mut Lcg, case: &Case) -> (BaseInput, Vec<f64>, Vec<f6
             rot: rng.range(-0.5, 0.5),
             omega: rng.range(-20.0, 20.0),
             alpha: rng.range(-500.0, 500.0),
+            t: 0.0,
         },
     };
     (base, q, qd)
@@ -137,7 +138,7 @@ fn random_case_state(rng: &mut Lcg, case: &Case) -> (BaseInput, Vec<f64>, Vec<f6
 fn accelerations(d: &dyn Dynamics, a_v: &BaseInput, q: &[f64], qd: &[f64]) -> Vec<f64> {
     let n = q.len();
     let (mut m, mut f) = (vec![0.0; n * n], vec![0.0; n]);
-    d.mass_and_force(a_v, q, qd, &mut m, &mut f);
+    d.mass_and_force(a_v, q, qd, &[], &mut m, &mut f);
     let m = DMatrix::from_row_slice(n, n, &m);
     let qdd = m
         .cholesky()
@@ -172,11 +173,11 @@ fn compiled_matches_interpreter() {
                 let mut jqd = vec![0.0; n * n];
                 let mut ch = vec![0.0; nc];
                 let mut r = vec![0.0; nr];
-                d.mass_and_force(a_v, &q, &qd, &mut m, &mut f);
-                d.jacobian(a_v, &q, &qd, &qdd, &mut jq, &mut jqd);
-                d.channels(a_v, &q, &qd, &qdd, &mut ch);
-                d.roots(a_v, &q, &qd, &mut r);
-                let e = d.energy(a_v, &q, &qd);
+                d.mass_and_force(a_v, &q, &qd, &[], &mut m, &mut f);
+                d.jacobian(a_v, &q, &qd, &[], &qdd, &mut jq, &mut jqd);
+                d.channels(a_v, &q, &qd, &[], &qdd, &mut ch);
+                d.roots(a_v, &q, &qd, &[], &mut r);
+                let e = d.energy(a_v, &q, &qd, &[]);
                 outs.push([m, f, jq, jqd, ch, r, vec![e]].concat());
             }
             for (i, (a, b)) in outs[0].iter().zip(&outs[1]).enumerate() {
@@ -201,7 +202,7 @@ fn mass_matrix_is_symmetric_positive_definite() {
         for _ in 0..100 {
             let (a_v, q, qd) = random_case_state(&mut rng, &case);
             let (mut m, mut f) = (vec![0.0; n * n], vec![0.0; n]);
-            d.mass_and_force(&a_v, &q, &qd, &mut m, &mut f);
+            d.mass_and_force(&a_v, &q, &qd, &[], &mut m, &mut f);
             for r in 0..n {
                 for c in 0..n {
                     assert_eq!(m[r * n + c], m[c * n + r]);
@@ -226,17 +227,17 @@ fn jacobian_matches_finite_differences() {
             let a_v = &a_v;
             let qdd = accelerations(&*d, a_v, &q, &qd);
             let (mut jq, mut jqd) = (vec![0.0; n * n], vec![0.0; n * n]);
-            d.jacobian(a_v, &q, &qd, &qdd, &mut jq, &mut jqd);
+            d.jacobian(a_v, &q, &qd, &[], &qdd, &mut jq, &mut jqd);
             // ∂q̈/∂q = M⁻¹·jac_q and ∂q̈/∂q̇ = M⁻¹·jac_qd.
             let (mut m, mut f) = (vec![0.0; n * n], vec![0.0; n]);
-            d.mass_and_force(a_v, &q, &qd, &mut m, &mut f);
+            d.mass_and_force(a_v, &q, &qd, &[], &mut m, &mut f);
             let chol = DMatrix::from_row_slice(n, n, &m).cholesky().unwrap();
             let analytic_q = chol.solve(&DMatrix::from_row_slice(n, n, &jq));
             let analytic_qd = chol.solve(&DMatrix::from_row_slice(n, n, &jqd));
             // Skip states within a step of a kink, where a difference quotient is meaningless.
             let h = 1e-6;
             let mut roots = vec![0.0; d.layout().roots.len()];
-            d.roots(a_v, &q, &qd, &mut roots);
+            d.roots(a_v, &q, &qd, &[], &mut roots);
             if roots.iter().any(|r| r.abs() < 1e-3) {
                 continue;
             }
@@ -352,7 +353,7 @@ fn long_interpreted_chain_is_at_rest() {
 fn residual(d: &dyn Dynamics, a_v: &BaseInput, q: &[f64], qd: &[f64], qdd: &[f64]) -> Vec<f64> {
     let n = q.len();
     let (mut m, mut f) = (vec![0.0; n * n], vec![0.0; n]);
-    d.mass_and_force(a_v, q, qd, &mut m, &mut f);
+    d.mass_and_force(a_v, q, qd, &[], &mut m, &mut f);
     (0..n)
         .map(|r| f[r] - (0..n).map(|c| m[r * n + c] * qdd[c]).sum::<f64>())
         .collect()
@@ -383,7 +384,7 @@ fn tangents_match_finite_differences() {
             let a_v = &a_v;
             let qdd = accelerations(&*d, a_v, &q, &qd);
             let mut roots = vec![0.0; d.layout().roots.len()];
-            d.roots(a_v, &q, &qd, &mut roots);
+            d.roots(a_v, &q, &qd, &[], &mut roots);
             if roots.iter().any(|r| r.abs() < 1e-3) {
                 continue;
             }
@@ -401,6 +402,7 @@ fn tangents_match_finite_differences() {
                     rot: rng.range(-1.0, 1.0),
                     omega: rng.range(-10.0, 10.0),
                     alpha: rng.range(-100.0, 100.0),
+                    t: 0.0,
                 },
             };
             // the base input moved along the direction by `step`
@@ -412,6 +414,7 @@ fn tangents_match_finite_differences() {
                     rot: a_v.rot + step * db.rot,
                     omega: a_v.omega + step * db.omega,
                     alpha: a_v.alpha + step * db.alpha,
+                    t: 0.0,
                 },
             };
             // each parameter moved in proportion to its size (flags stay)
@@ -434,15 +437,16 @@ fn tangents_match_finite_differences() {
                 base: db,
                 q: &dq,
                 qd: &dqd,
+                z: &[],
                 qdd: &dqdd,
                 params: &dp,
             };
             let (mut tangent, mut channel_tangent) = (vec![0.0; n], vec![0.0; nc]);
-            d.force_tangent(a_v, &q, &qd, &qdd, &direction, &mut tangent);
-            d.channel_tangent(a_v, &q, &qd, &qdd, &direction, &mut channel_tangent);
+            d.force_tangent(a_v, &q, &qd, &[], &qdd, &direction, &mut tangent);
+            d.channel_tangent(a_v, &q, &qd, &[], &qdd, &direction, &mut channel_tangent);
             let (mut tangent_i, mut channel_tangent_i) = (vec![0.0; n], vec![0.0; nc]);
-            interpreted.force_tangent(a_v, &q, &qd, &qdd, &direction, &mut tangent_i);
-            interpreted.channel_tangent(a_v, &q, &qd, &qdd, &direction, &mut channel_tangent_i);
+            interpreted.force_tangent(a_v, &q, &qd, &[], &qdd, &direction, &mut tangent_i);
+            interpreted.channel_tangent(a_v, &q, &qd, &[], &qdd, &direction, &mut channel_tangent_i);
             for (c, i) in tangent
                 .iter()
                 .zip(&tangent_i)
@@ -460,22 +464,22 @@ fn tangents_match_finite_differences() {
                 let a = moved(sign * h);
                 let r = residual(&*dyn_p, &a, &qm, &qdm, &qdd);
                 let mut channels = vec![0.0; nc];
-                dyn_p.channels(&a, &qm, &qdm, &at(&qdd, &dqdd), &mut channels);
+                dyn_p.channels(&a, &qm, &qdm, &[], &at(&qdd, &dqdd), &mut channels);
                 (r, channels)
             };
             let ((r_plus, c_plus), (r_minus, c_minus)) = (fd_of(1.0), fd_of(-1.0));
             // the roots' tangents: along the same direction in (q, q̇, p)
             let nr = d.layout().roots.len();
             let (mut root_tangent, mut root_tangent_i) = (vec![0.0; nr], vec![0.0; nr]);
-            d.root_tangent(a_v, &q, &qd, &direction, &mut root_tangent);
-            interpreted.root_tangent(a_v, &q, &qd, &direction, &mut root_tangent_i);
+            d.root_tangent(a_v, &q, &qd, &[], &direction, &mut root_tangent);
+            interpreted.root_tangent(a_v, &q, &qd, &[], &direction, &mut root_tangent_i);
             let roots_at = |sign: f64| {
                 let at = |x: &[f64], dx: &[f64]| -> Vec<f64> {
                     x.iter().zip(dx).map(|(x, dx)| x + sign * h * dx).collect()
                 };
                 let dyn_p = (case.build)(&at(&p0, &dp));
                 let mut roots = vec![0.0; nr];
-                dyn_p.roots(&moved(sign * h), &at(&q, &dq), &at(&qd, &dqd), &mut roots);
+                dyn_p.roots(&moved(sign * h), &at(&q, &dq), &at(&qd, &dqd), &[], &mut roots);
                 roots
             };
             let (g_plus, g_minus) = (roots_at(1.0), roots_at(-1.0));
@@ -533,13 +537,13 @@ fn sample_is_accelerations_then_channels() {
                 let (a_v, q, qd) = random_case_state(&mut rng, &case);
                 let a_v = &a_v;
                 let mut qdd = vec![0.0; n];
-                whiplash::solve::accelerations(dynamics, 0.0, a_v, &q, &qd, &mut qdd, &mut work)
+                whiplash::solve::accelerations(dynamics, 0.0, a_v, &q, &qd, &[], &mut qdd, &mut work)
                     .unwrap();
                 let mut channels = vec![0.0; nc];
-                dynamics.channels(a_v, &q, &qd, &qdd, &mut channels);
+                dynamics.channels(a_v, &q, &qd, &[], &qdd, &mut channels);
                 let (mut sampled_qdd, mut sampled) = (vec![0.0; n], vec![0.0; nc]);
                 dynamics
-                    .sample(a_v, &q, &qd, &mut sampled_qdd, &mut sampled)
+                    .sample(a_v, &q, &qd, &[], &mut sampled_qdd, &mut sampled)
                     .unwrap();
                 if exact {
                     assert_eq!(sampled_qdd, qdd, "{}", model.name);
@@ -583,10 +587,10 @@ fn sample_lanes_is_sample_in_every_lane() {
             let (q, qd) = (lanes(false), lanes(true));
             let base = BaseLanes::new(std::array::from_fn(|l| samples[l].0));
             let (mut qdd, mut rows) = (vec![F64x4::default(); n], vec![0.0; LANES * nc]);
-            d.sample_lanes(&base, &q, &qd, &mut qdd, &mut rows).unwrap();
+            d.sample_lanes(&base, &q, &qd, &[], &mut qdd, &mut rows).unwrap();
             for (l, (b, q, qd)) in samples.iter().enumerate() {
                 let (mut qdd1, mut out1) = (vec![0.0; n], vec![0.0; nc]);
-                d.sample(b, q, qd, &mut qdd1, &mut out1).unwrap();
+                d.sample(b, q, qd, &[], &mut qdd1, &mut out1).unwrap();
                 let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
                 let lane = |v: &[F64x4]| v.iter().map(|x| x.0[l].to_bits()).collect::<Vec<_>>();
                 assert_eq!(lane(&qdd), bits(&qdd1), "{}", case.model.name);
@@ -623,7 +627,7 @@ fn sample_rows_are_the_samples_rows() {
         whiplash::solve::sample_rows(&*d, &times, &base, &states, &mut rows).unwrap();
         for (k, (b, q, qd)) in samples.iter().enumerate() {
             let (mut qdd, mut row) = (vec![0.0; n], vec![0.0; nc]);
-            whiplash::solve::sample(&*d, times[k], b, q, qd, &mut qdd, &mut row).unwrap();
+            whiplash::solve::sample(&*d, times[k], b, q, qd, &[], &mut qdd, &mut row).unwrap();
             let got = &rows[k * nc..(k + 1) * nc];
             assert!(
                 got.iter()

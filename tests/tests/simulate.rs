@@ -404,7 +404,7 @@ fn energy_is_conserved_without_damping() {
             solve::integrate(d, &|_| BaseInput::default(), &[], &y0, &t, &options).unwrap();
         let energy = |k: usize| {
             let y = trajectory.sample(k);
-            d.energy(&BaseInput::default(), &y[..n], &y[n..])
+            d.energy(&BaseInput::default(), &y[..n], &y[n..], &[])
         };
         let e0 = energy(0);
         let kinetic_scale = e0.abs().max(1e-3);

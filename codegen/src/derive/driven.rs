@@ -13,7 +13,7 @@
 //! that make the prescribed links move as given (Newton–Euler of those links): from the
 //! pivot below T1 down, `τ_j = τ_{j+1} + M[j]·θ̈ − (f_j − τ_j + τ_{j+1})`.
 
-use super::{Builder, Equations, Seeds, Tangents};
+use super::{Builder, Equations, Extension, FirstOrderState, Seeds, Tangents};
 use crate::expr::Id;
 use whiplash_spec::model::Model;
 
@@ -39,6 +39,16 @@ pub struct DrivenInputs {
 /// The equations of `model` driven at T1, or `None` when its anatomy has no lower-neck pivot
 /// (C7-T1).
 pub fn derive_driven(model: &Model) -> Option<Equations> {
+    derive_driven_with(model, &mut |_| {})
+}
+
+/// [`derive_driven`] with `extend` adding to the whole chain's equations as
+/// [`super::derive_with`]'s does; the states carry through the substitution of the
+/// prescribed links.
+pub fn derive_driven_with(
+    model: &Model,
+    extend: &mut dyn FnMut(&mut Extension),
+) -> Option<Equations> {
     let k = model.anatomy()?.lower_neck_pivot?;
     let n = model.links.len();
     let mut b = Builder::new(model);
@@ -50,6 +60,14 @@ pub fn derive_driven(model: &Model) -> Option<Equations> {
     let mut pivots = b.pivot_torques(&chain, &mut roots);
     let tau = b.preload(&chain, &mut loads, &mut pivots);
     let contact = b.head_restraint(&chain, &mut loads.force_terms, &mut roots);
+    let mut states = Vec::new();
+    extend(&mut Extension {
+        b: &mut b,
+        q: &chain.q,
+        qd: &chain.qd,
+        force_terms: &mut loads.force_terms,
+        states: &mut states,
+    });
     let force_full: Vec<Id> = loads
         .force_terms
         .iter()
@@ -117,6 +135,7 @@ pub fn derive_driven(model: &Model) -> Option<Equations> {
     outputs.extend(channels.iter().map(|c| c.expr));
     outputs.extend(roots.iter().map(|r| r.1));
     outputs.push(energy);
+    outputs.extend(states.iter().flat_map(|s| [s.rate, s.initial]));
     let substituted = b.g.substitute_all(&outputs, &map);
     let mut at = substituted.into_iter();
     let mass: Vec<Id> = at.by_ref().take(nf * nf).collect();
@@ -133,12 +152,21 @@ pub fn derive_driven(model: &Model) -> Option<Equations> {
         .map(|(name, _)| (name, at.next().expect("one per root")))
         .collect();
     let energy = at.next().expect("the energy");
+    let states: Vec<FirstOrderState> = states
+        .into_iter()
+        .map(|mut s| {
+            s.rate = at.next().expect("one rate per state");
+            s.initial = at.next().expect("one initial value per state");
+            s
+        })
+        .collect();
 
     let q = chain.q[k..].to_vec();
     let qd = chain.qd[k..].to_vec();
     let qdd = chain.qdd[k..].to_vec();
     let (jac_q, jac_qd) = free_jacobian(&mut b, (&q, &qd, &qdd), &mass, &force);
-    let tangents = driven_tangents(
+    let jac_states = b.state_jacobian((&q, &qd), &force, &states);
+    let mut tangents = driven_tangents(
         &mut b,
         model,
         &inputs,
@@ -147,7 +175,17 @@ pub fn derive_driven(model: &Model) -> Option<Equations> {
         &force,
         &channels,
         &roots,
+        &states,
     );
+    let d_base = tangents.driven.expect("the driven tangents' base input");
+    let base_pairs = [
+        (inputs.a_x, d_base.a_x),
+        (inputs.a_y, d_base.a_y),
+        (inputs.rot, d_base.rot),
+        (inputs.omega, d_base.omega),
+        (inputs.alpha, d_base.alpha),
+    ];
+    b.state_tangents(&mut tangents, (&q, &qd), &states, &base_pairs);
     Some(Equations {
         name: model.name.clone(),
         graph: b.g,
@@ -158,13 +196,14 @@ pub fn derive_driven(model: &Model) -> Option<Equations> {
         q,
         qd,
         qdd,
-        states: Vec::new(),
+        states,
         time: b.time,
         params: b.params,
         mass,
         force,
         jac_q,
         jac_qd,
+        jac_states,
         channels,
         roots,
         energy,
@@ -259,6 +298,7 @@ fn driven_tangents(
     force: &[Id],
     channels: &[super::Channel],
     roots: &[(String, Id)],
+    states: &[FirstOrderState],
 ) -> Tangents {
     let free = &model.links[inputs.prescribed..];
     let vars = |b: &mut Builder, prefix: &str| -> Vec<Id> {
@@ -287,6 +327,12 @@ fn driven_tangents(
     let dqdd = vars(b, "d_alpha");
     let fields: Vec<String> = b.params.iter().map(|p| format!("d_{}", p.field)).collect();
     let params: Vec<Id> = fields.iter().map(|f| b.g.var(f)).collect();
+    let (dz, dt) = b.state_directions(states);
+    let z_vars: Vec<Id> = states.iter().map(|s| s.var).collect();
+    let mut base_pairs = base_pairs.to_vec();
+    if let (Some(t), Some(dt)) = (b.time, dt) {
+        base_pairs.push((t, dt));
+    }
     let m_a = free_mass_times(b, mass, qdd);
     let residual_of: Vec<Id> = (0..q.len()).map(|r| b.g.sub(force[r], m_a[r])).collect();
     let param_ids: Vec<Id> = b.params.iter().map(|p| p.id).collect();
@@ -295,6 +341,7 @@ fn driven_tangents(
             inputs: &base_pairs,
             q: (q, &dq),
             qd: (qd, &dqd),
+            z: (&z_vars, &dz),
             qdd: with_qdd.then_some((qdd, &dqdd[..])),
             params: (&param_ids, &params),
         };
@@ -311,6 +358,10 @@ fn driven_tangents(
         qd: dqd,
         qdd: dqdd,
         params,
+        z: dz,
+        time: dt,
+        rates: Vec::new(),
+        initial: Vec::new(),
         residual,
         channels,
         roots,

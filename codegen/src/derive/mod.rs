@@ -20,7 +20,7 @@ mod head_restraint;
 mod pivots;
 
 pub use crate::channel_kind::ChannelKind;
-pub use driven::{DrivenInputs, derive_driven};
+pub use driven::{DrivenInputs, derive_driven, derive_driven_with};
 
 /// One run-time parameter of a generated model.
 #[derive(Clone, Debug, PartialEq)]
@@ -100,6 +100,9 @@ pub struct Equations {
     pub jac_q: Vec<Id>,
     /// `∂f/∂q̇`, row-major n×n.
     pub jac_qd: Vec<Id>,
+    /// The Jacobian blocks of the first-order states, each empty for a model without any
+    /// (k = 0): `∂f/∂z` (n×k), `∂ż/∂q` and `∂ż/∂q̇` (k×n) and `∂ż/∂z` (k×k), row-major.
+    pub jac_states: StateJacobian,
     /// Output channels.
     pub channels: Vec<Channel>,
     /// Functions of the state whose sign changes mark kinks of the right-hand side:
@@ -112,6 +115,28 @@ pub struct Equations {
     /// For the equations driven at T1 ([`derive_driven`]), their base inputs; `None` for the
     /// seat-driven equations, whose one input is [`Equations::pulse`].
     pub driven: Option<DrivenInputs>,
+}
+
+/// The Jacobian blocks of the first-order states z (k of them) with rates ż, all row-major
+/// and analytic; every block is empty when k = 0.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct StateJacobian {
+    /// `∂f/∂z`, n×k: how the states move the generalised forces.
+    pub force_z: Vec<Id>,
+    /// `∂ż/∂q`, k×n.
+    pub rate_q: Vec<Id>,
+    /// `∂ż/∂q̇`, k×n.
+    pub rate_qd: Vec<Id>,
+    /// `∂ż/∂z`, k×k.
+    pub rate_z: Vec<Id>,
+}
+
+impl StateJacobian {
+    /// The four blocks in one list, in the order of the fields.
+    pub fn outputs(&self) -> Vec<Id> {
+        let blocks = [&self.force_z, &self.rate_q, &self.rate_qd, &self.rate_z];
+        blocks.into_iter().flatten().copied().collect()
+    }
 }
 
 /// Directional derivatives of the equations, for forward sensitivities: along a direction
@@ -133,6 +158,15 @@ pub struct Tangents {
     pub qdd: Vec<Id>,
     /// δp, one per run-time parameter, in the order of [`Equations::params`].
     pub params: Vec<Id>,
+    /// δz, one per first-order state (none when k = 0).
+    pub z: Vec<Id>,
+    /// δt, when the equations read the time: zero along a parameter, one along time.
+    pub time: Option<Id>,
+    /// The tangent of each state's rate ż (k), along `(δt, δb, δq, δq̇, δz, δp)`.
+    pub rates: Vec<Id>,
+    /// The tangent of each state's initial value z₀ (k) along δp: the sensitivities' initial
+    /// `∂z₀/∂p`.
+    pub initial: Vec<Id>,
     /// The tangent of the residual `f − M·q̈` at fixed q̈ (n).
     pub residual: Vec<Id>,
     /// The tangent of each channel (in the order of [`Equations::channels`]).
@@ -154,6 +188,7 @@ struct Seeds<'a> {
     inputs: &'a [(Id, Id)],
     q: (&'a [Id], &'a [Id]),
     qd: (&'a [Id], &'a [Id]),
+    z: (&'a [Id], &'a [Id]),
     qdd: Option<(&'a [Id], &'a [Id])>,
     params: (&'a [Id], &'a [Id]),
 }
@@ -167,6 +202,7 @@ impl Seeds<'_> {
         }
         find(self.q)
             .or_else(|| find(self.qd))
+            .or_else(|| find(self.z))
             .or_else(|| self.qdd.and_then(find))
             .or_else(|| find(self.params))
     }
@@ -245,7 +281,6 @@ impl Builder<'_> {
 
     /// The time t (s), a variable made when first read, so that a model whose equations do
     /// not read time keeps the nodes (and the generated code) it had.
-    #[allow(dead_code)] // read by the muscles' excitation tables, which come next
     fn time(&mut self) -> Id {
         match self.time {
             Some(t) => t,
@@ -386,6 +421,43 @@ struct PointLoads {
 /// The steps run in this order because the order in which nodes are created names the
 /// emitted `let`s: the generated code depends on it.
 pub fn derive(model: &Model) -> Equations {
+    derive_with(model, &mut |_| {})
+}
+
+/// What [`derive_with`] lets its caller add to a model's equations before the forces are
+/// summed: first-order states, their rates and the generalised forces they exert, as the
+/// muscles do; for tests of the machinery of the states on a model that has none.
+pub struct Extension<'e, 'm> {
+    b: &'e mut Builder<'m>,
+    /// Link angles θ (rad).
+    pub q: &'e [Id],
+    /// Angular velocities θ̇ (rad/s).
+    pub qd: &'e [Id],
+    /// The terms of each generalised force (n), to push terms onto.
+    pub force_terms: &'e mut [Vec<Id>],
+    /// The first-order states, to push states onto.
+    pub states: &'e mut Vec<FirstOrderState>,
+}
+
+impl Extension<'_, '_> {
+    /// The expression graph.
+    pub fn graph(&mut self) -> &mut Graph {
+        &mut self.b.g
+    }
+
+    /// The variable of the model's parameter `path`.
+    pub fn parameter(&mut self, path: &str) -> Id {
+        self.b.p(path)
+    }
+
+    /// The time t (s), made on first use.
+    pub fn time(&mut self) -> Id {
+        self.b.time()
+    }
+}
+
+/// [`derive()`] with `extend` adding to the equations (see [`Extension`]).
+pub fn derive_with(model: &Model, extend: &mut dyn FnMut(&mut Extension)) -> Equations {
     let mut b = Builder::new(model);
     let chain = b.chain();
     let mass = b.mass_matrix(&chain);
@@ -394,11 +466,22 @@ pub fn derive(model: &Model) -> Equations {
     let mut pivots = b.pivot_torques(&chain, &mut roots);
     let tau = b.preload(&chain, &mut loads, &mut pivots);
     let contact = b.head_restraint(&chain, &mut loads.force_terms, &mut roots);
+    let mut states = Vec::new();
+    extend(&mut Extension {
+        b: &mut b,
+        q: &chain.q,
+        qd: &chain.qd,
+        force_terms: &mut loads.force_terms,
+        states: &mut states,
+    });
     let force: Vec<Id> = loads.force_terms.into_iter().map(|t| b.g.sum(t)).collect();
     let (jac_q, jac_qd) = b.jacobian_parts(&chain, &mass, &force);
     let energy = b.energy(&chain, &mass, loads.gravity_potential, pivots.potential);
     let channels = b.channels(&chain, &loads.velocity_product, &pivots.phi, &tau, contact);
-    let tangents = b.tangents(&chain, &mass, &force, &channels, &roots);
+    let jac_states = b.state_jacobian((&chain.q, &chain.qd), &force, &states);
+    let mut tangents = b.tangents(&chain, &mass, &force, &channels, &roots, &states);
+    let pulse = [(chain.pulse, tangents.pulse)];
+    b.state_tangents(&mut tangents, (&chain.q, &chain.qd), &states, &pulse);
     Equations {
         name: model.name.clone(),
         graph: b.g,
@@ -409,18 +492,109 @@ pub fn derive(model: &Model) -> Equations {
         q: chain.q,
         qd: chain.qd,
         qdd: chain.qdd,
-        states: Vec::new(),
+        states,
         time: b.time,
         params: b.params,
         mass,
         force,
         jac_q,
         jac_qd,
+        jac_states,
         channels,
         roots,
         energy,
         tangents,
         driven: None,
+    }
+}
+
+impl Builder<'_> {
+    /// The Jacobian blocks of the states (empty when there are none): ∂f/∂z, ∂ż/∂q, ∂ż/∂q̇
+    /// and ∂ż/∂z, differentiated exactly.
+    fn state_jacobian(
+        &mut self,
+        (q, qd): (&[Id], &[Id]),
+        force: &[Id],
+        states: &[FirstOrderState],
+    ) -> StateJacobian {
+        let mut jac = StateJacobian::default();
+        if states.is_empty() {
+            return jac;
+        }
+        for &f in force {
+            for s in states {
+                jac.force_z.push(self.g.diff(f, s.var));
+            }
+        }
+        for s in states {
+            for &qc in q {
+                jac.rate_q.push(self.g.diff(s.rate, qc));
+            }
+        }
+        for s in states {
+            for &qdc in qd {
+                jac.rate_qd.push(self.g.diff(s.rate, qdc));
+            }
+        }
+        for s in states {
+            for z in states {
+                jac.rate_z.push(self.g.diff(s.rate, z.var));
+            }
+        }
+        jac
+    }
+
+    /// The variables δz (one per state, `dz_{name}`) and δt (when the equations read the
+    /// time), made only when there are states or time, so that a model with neither keeps
+    /// its nodes.
+    fn state_directions(&mut self, states: &[FirstOrderState]) -> (Vec<Id>, Option<Id>) {
+        let z = states
+            .iter()
+            .map(|s| self.g.var(&format!("dz_{}", s.name)))
+            .collect();
+        let time = self.time.map(|_| self.g.var("d_t"));
+        (z, time)
+    }
+
+    /// The tangents of the states' rates along `(δt, δb, δq, δq̇, δz, δp)` and of their
+    /// initial values along δp, into `tangents` (whose directions are made); `base` the base
+    /// input's pairs of variable and direction. Nothing when there are no states.
+    fn state_tangents(
+        &mut self,
+        tangents: &mut Tangents,
+        (q, qd): (&[Id], &[Id]),
+        states: &[FirstOrderState],
+        base: &[(Id, Id)],
+    ) {
+        if states.is_empty() {
+            return;
+        }
+        let mut inputs = base.to_vec();
+        if let (Some(t), Some(dt)) = (self.time, tangents.time) {
+            inputs.push((t, dt));
+        }
+        let vars: Vec<Id> = states.iter().map(|s| s.var).collect();
+        let param_ids: Vec<Id> = self.params.iter().map(|p| p.id).collect();
+        let seeds = Seeds {
+            inputs: &inputs,
+            q: (q, &tangents.q),
+            qd: (qd, &tangents.qd),
+            z: (&vars, &tangents.z),
+            qdd: None,
+            params: (&param_ids, &tangents.params),
+        };
+        let rates: Vec<Id> = states.iter().map(|s| s.rate).collect();
+        tangents.rates = self.g.tangents(&rates, &|v| seeds.of(v));
+        let initial: Vec<Id> = states.iter().map(|s| s.initial).collect();
+        let params = Seeds {
+            inputs: &[],
+            q: (&[], &[]),
+            qd: (&[], &[]),
+            z: (&[], &[]),
+            qdd: None,
+            params: (&param_ids, &tangents.params),
+        };
+        tangents.initial = self.g.tangents(&initial, &|v| params.of(v));
     }
 }
 
@@ -700,6 +874,7 @@ impl Builder<'_> {
         force: &[Id],
         channels: &[Channel],
         roots: &[(String, Id)],
+        states: &[FirstOrderState],
     ) -> Tangents {
         let n = chain.q.len();
         let pulse = self.g.var("d_a_v");
@@ -712,15 +887,21 @@ impl Builder<'_> {
             .map(|p| format!("d_{}", p.field))
             .collect();
         let params: Vec<Id> = fields.iter().map(|f| self.g.var(f)).collect();
+        let (dz, dt) = self.state_directions(states);
+        let z_vars: Vec<Id> = states.iter().map(|s| s.var).collect();
         let m_a = self.mass_times_accelerations(chain, mass);
         let residual_of: Vec<Id> = (0..n).map(|r| self.g.sub(force[r], m_a[r])).collect();
         let param_ids: Vec<Id> = self.params.iter().map(|p| p.id).collect();
-        let inputs = [(chain.pulse, pulse)];
+        let mut inputs = vec![(chain.pulse, pulse)];
+        if let (Some(t), Some(dt)) = (self.time, dt) {
+            inputs.push((t, dt));
+        }
         let seed = |with_qdd: bool| {
             let seeds = Seeds {
                 inputs: &inputs,
                 q: (&chain.q, &q),
                 qd: (&chain.qd, &qd),
+                z: (&z_vars, &dz),
                 qdd: with_qdd.then_some((&chain.qdd[..], &qdd[..])),
                 params: (&param_ids, &params),
             };
@@ -737,6 +918,10 @@ impl Builder<'_> {
             qd,
             qdd,
             params,
+            z: dz,
+            time: dt,
+            rates: Vec::new(),
+            initial: Vec::new(),
             residual,
             channels,
             roots,

@@ -23,7 +23,20 @@ struct Preamble {
 }
 
 impl Preamble {
+    /// The preamble's bindings, the time's `time` and `dtime` with them when the equations
+    /// read it.
     fn of(eq: &Equations) -> Preamble {
+        let mut preamble = Self::base(eq);
+        if eq.time.is_some() {
+            preamble.pulse.extend(quote! { let time = b.t; });
+            preamble.pulse_lanes.extend(quote! { let time = b.t; });
+            preamble.tangent.extend(quote! { let dtime = d.base.t; });
+            preamble.root_tangent.extend(quote! { let dtime = d.base.t; });
+        }
+        preamble
+    }
+
+    fn base(eq: &Equations) -> Preamble {
         match eq.driven {
             Some(_) => Preamble {
                 pulse: TokenStream::new(),
@@ -56,24 +69,27 @@ fn array_mut(name: &str, len: TokenStream) -> TokenStream {
     quote! { let #name: &mut [f64; #len] = #name.try_into().expect(#what); }
 }
 
-/// The state's arrays: `q`, `qd`, and `qdd` with `accelerations`.
-fn state(accelerations: bool) -> TokenStream {
+/// The state's arrays: `q`, `qd`, `z` (with `states`) and `qdd` with `accelerations`.
+fn state(accelerations: bool, states: bool) -> TokenStream {
     let f64 = quote! { f64 };
     let n = quote! { N };
     let q = array("q", quote! { q }, n.clone(), f64.clone());
     let qd = array("qd", quote! { qd }, n.clone(), f64.clone());
+    let z = states.then(|| array("z", quote! { z }, quote! { K }, f64.clone()));
     let qdd = accelerations.then(|| array("qdd", quote! { qdd }, n, f64));
-    quote! { #q #qd #qdd }
+    quote! { #q #qd #z #qdd }
 }
 
-/// The direction's arrays `dq`, `dqd`, `dqdd` (with `accelerations`) and `dp`.
-fn direction(accelerations: bool) -> TokenStream {
+/// The direction's arrays `dq`, `dqd`, `dz` (with `states`), `dqdd` (with `accelerations`)
+/// and `dp`.
+fn direction(accelerations: bool, states: bool) -> TokenStream {
     let f64 = quote! { f64 };
     let dq = array("dq", quote! { d.q }, quote! { N }, f64.clone());
     let dqd = array("dqd", quote! { d.qd }, quote! { N }, f64.clone());
+    let dz = states.then(|| array("dz", quote! { d.z }, quote! { K }, f64.clone()));
     let dqdd = accelerations.then(|| array("dqdd", quote! { d.qdd }, quote! { N }, f64.clone()));
     let dp = array("dp", quote! { d.params }, quote! { NP }, f64);
-    quote! { #dq #dqd #dqdd #dp }
+    quote! { #dq #dqd #dz #dqdd #dp }
 }
 
 /// The module's `Equations` and its `Generated` implementation: the constants, the
@@ -96,12 +112,16 @@ pub(super) fn generated(eq: &Equations, bodies: &Bodies) -> TokenStream {
         root_tangent,
         sample,
         sample_lanes,
+        states,
         parts,
         ..
     } = bodies;
     let driven = eq.driven.is_some();
-    let (state2, state3) = (state(false), state(true));
-    let (direction2, direction3) = (direction(false), direction(true));
+    let k = !eq.states.is_empty();
+    // what the functions that take no pulse read of the base input: the time, if anything
+    let time = eq.time.map(|_| quote! { let time = b.t; });
+    let (state2, state3) = (state(false, k), state(true, k));
+    let (direction2, direction3) = (direction(false, k), direction(true, k));
     let (mass, force) = (
         array_mut("mass", quote! { N * N }),
         array_mut("force", quote! { N }),
@@ -121,13 +141,58 @@ pub(super) fn generated(eq: &Equations, bodies: &Bodies) -> TokenStream {
         let q = array("q", quote! { q }, quote! { N }, lanes.clone());
         let qd = array("qd", quote! { qd }, quote! { N }, lanes.clone());
         quote! {
-            fn sample_lanes(b: &BaseLanes, q: &[F64x4], qd: &[F64x4], p: &Params, h: &Hoisted, qdd: &mut [F64x4], rows: &mut [f64]) -> Result<(), usize> {
+            fn sample_lanes(b: &BaseLanes, q: &[F64x4], qd: &[F64x4], z: &[F64x4], p: &Params, h: &Hoisted, qdd: &mut [F64x4], rows: &mut [f64]) -> Result<(), usize> {
                 #pulse_lanes
                 #q #qd
                 let qdd: &mut [F64x4; N] = qdd.try_into().expect("qdd of N");
                 let mut lanes = [F64x4::default(); NC];
                 let out = &mut lanes;
                 #body
+            }
+        }
+    });
+    let states = states.as_ref().map(|bodies| {
+        let super::StateBodies {
+            rates,
+            rate_jacobian,
+            rate_tangent,
+            initial_states,
+            initial_state_tangent,
+        } = bodies;
+        let out_k = array_mut("out", quote! { K });
+        let blocks = [
+            array_mut("force_z", quote! { N * K }),
+            array_mut("rate_q", quote! { K * N }),
+            array_mut("rate_qd", quote! { K * N }),
+            array_mut("rate_z", quote! { K * K }),
+        ];
+        let dp = array("dp", quote! { dp }, quote! { NP }, quote! { f64 });
+        quote! {
+            const STATES: &'static [&'static str] = &STATE_NAMES;
+
+            fn rates(b: &BaseInput, q: &[f64], qd: &[f64], z: &[f64], p: &Params, h: &Hoisted, out: &mut [f64]) {
+                #pulse #state2 #out_k
+                #rates
+            }
+
+            fn rate_jacobian(b: &BaseInput, q: &[f64], qd: &[f64], z: &[f64], p: &Params, h: &Hoisted, force_z: &mut [f64], rate_q: &mut [f64], rate_qd: &mut [f64], rate_z: &mut [f64]) {
+                #pulse #state2 #(#blocks)*
+                #rate_jacobian
+            }
+
+            fn rate_tangent(b: &BaseInput, q: &[f64], qd: &[f64], z: &[f64], p: &Params, h: &Hoisted, d: &Direction<'_>, out: &mut [f64]) {
+                #pulse #tangent #state2 #direction2 #out_k
+                #rate_tangent
+            }
+
+            fn initial_states(p: &Params, h: &Hoisted, out: &mut [f64]) {
+                #out_k
+                #initial_states
+            }
+
+            fn initial_state_tangent(p: &Params, h: &Hoisted, dp: &[f64], out: &mut [f64]) {
+                #dp #out_k
+                #initial_state_tangent
             }
         }
     });
@@ -162,52 +227,54 @@ pub(super) fn generated(eq: &Equations, bodies: &Bodies) -> TokenStream {
                 Hoisted::new(p)
             }
 
-            fn mass_and_force(b: &BaseInput, q: &[f64], qd: &[f64], p: &Params, h: &Hoisted, mass: &mut [f64], force: &mut [f64]) {
+            fn mass_and_force(b: &BaseInput, q: &[f64], qd: &[f64], z: &[f64], p: &Params, h: &Hoisted, mass: &mut [f64], force: &mut [f64]) {
                 #pulse #state2 #mass #force
                 #mass_and_force
             }
 
-            fn jacobian(b: &BaseInput, q: &[f64], qd: &[f64], qdd: &[f64], p: &Params, h: &Hoisted, jac_q: &mut [f64], jac_qd: &mut [f64]) {
+            fn jacobian(b: &BaseInput, q: &[f64], qd: &[f64], z: &[f64], qdd: &[f64], p: &Params, h: &Hoisted, jac_q: &mut [f64], jac_qd: &mut [f64]) {
                 #pulse #state3 #jac_q #jac_qd
                 #jacobian
             }
 
-            fn channels(b: &BaseInput, q: &[f64], qd: &[f64], qdd: &[f64], p: &Params, h: &Hoisted, out: &mut [f64]) {
+            fn channels(b: &BaseInput, q: &[f64], qd: &[f64], z: &[f64], qdd: &[f64], p: &Params, h: &Hoisted, out: &mut [f64]) {
                 #pulse #state3 #out_nc
                 #channels
             }
 
-            fn roots(b: &BaseInput, q: &[f64], qd: &[f64], p: &Params, h: &Hoisted, out: &mut [f64]) {
-                #state2 #out_nr
+            fn roots(b: &BaseInput, q: &[f64], qd: &[f64], z: &[f64], p: &Params, h: &Hoisted, out: &mut [f64]) {
+                #time #state2 #out_nr
                 #roots
             }
 
-            fn energy(b: &BaseInput, q: &[f64], qd: &[f64], p: &Params, h: &Hoisted) -> f64 {
-                #state2
+            fn energy(b: &BaseInput, q: &[f64], qd: &[f64], z: &[f64], p: &Params, h: &Hoisted) -> f64 {
+                #time #state2
                 #energy
             }
 
-            fn force_tangent(b: &BaseInput, q: &[f64], qd: &[f64], qdd: &[f64], p: &Params, h: &Hoisted, d: &Direction<'_>, out: &mut [f64]) {
+            fn force_tangent(b: &BaseInput, q: &[f64], qd: &[f64], z: &[f64], qdd: &[f64], p: &Params, h: &Hoisted, d: &Direction<'_>, out: &mut [f64]) {
                 #pulse #tangent #state3 #direction2 #out_n
                 #force_tangent
             }
 
-            fn channel_tangent(b: &BaseInput, q: &[f64], qd: &[f64], qdd: &[f64], p: &Params, h: &Hoisted, d: &Direction<'_>, out: &mut [f64]) {
+            fn channel_tangent(b: &BaseInput, q: &[f64], qd: &[f64], z: &[f64], qdd: &[f64], p: &Params, h: &Hoisted, d: &Direction<'_>, out: &mut [f64]) {
                 #pulse #tangent #state3 #direction3 #out_nc
                 #channel_tangent
             }
 
-            fn root_tangent(b: &BaseInput, q: &[f64], qd: &[f64], p: &Params, h: &Hoisted, d: &Direction<'_>, out: &mut [f64]) {
-                #root_tangent_base #state2 #direction2 #out_nr
+            fn root_tangent(b: &BaseInput, q: &[f64], qd: &[f64], z: &[f64], p: &Params, h: &Hoisted, d: &Direction<'_>, out: &mut [f64]) {
+                #time #root_tangent_base #state2 #direction2 #out_nr
                 #root_tangent
             }
 
-            fn sample(b: &BaseInput, q: &[f64], qd: &[f64], p: &Params, h: &Hoisted, qdd: &mut [f64], out: &mut [f64]) -> Result<(), usize> {
+            fn sample(b: &BaseInput, q: &[f64], qd: &[f64], z: &[f64], p: &Params, h: &Hoisted, qdd: &mut [f64], out: &mut [f64]) -> Result<(), usize> {
                 #pulse #state2 #qdd_mut #out_nc
                 #sample
             }
 
             #sample_lanes
+
+            #states
         }
 
         #(#parts)*

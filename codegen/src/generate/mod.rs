@@ -151,7 +151,20 @@ struct BaseTokens {
 }
 
 impl BaseTokens {
+    /// The base input's tokens, and the time's `time: f64` (its tangent's `dtime`) after them
+    /// when the equations read it.
     fn of(eq: &Equations) -> BaseTokens {
+        let mut tokens = Self::base(eq);
+        if eq.time.is_some() {
+            tokens.param.extend(quote! { , time: f64 });
+            tokens.arg.extend(quote! { , time });
+            tokens.tangent_param.extend(quote! { , dtime: f64 });
+            tokens.tangent_arg.extend(quote! { , dtime });
+        }
+        tokens
+    }
+
+    fn base(eq: &Equations) -> BaseTokens {
         if eq.driven.is_some() {
             BaseTokens {
                 param: quote! { b: &BaseInput },
@@ -264,9 +277,9 @@ impl Emitter<'_> {
         if graph.count_ops(&all).total() > MAX_OPS_PER_FUNCTION {
             return quote! {
                 let (mut mass, mut force) = ([0.0; N * N], [0.0; N]);
-                Self::mass_and_force(b, q, qd, p, h, &mut mass, &mut force);
+                Self::mass_and_force(b, q, qd, z, p, h, &mut mass, &mut force);
                 #solve
-                Self::channels(b, q, qd, &*qdd, p, h, out);
+                Self::channels(b, q, qd, z, &*qdd, p, h, out);
                 Ok(())
             };
         }
@@ -303,7 +316,9 @@ impl Emitter<'_> {
     fn sample_lanes(&self, mass_force: &[Id], channels: &[Id]) -> Option<TokenStream> {
         let graph = &self.eq.graph;
         let all: Vec<Id> = mass_force.iter().chain(channels).copied().collect();
-        if graph.count_ops(&all).total() > MAX_OPS_PER_FUNCTION {
+        // the lanes carry the link angles and the base input, not first-order states or time
+        let states = !self.eq.states.is_empty() || self.eq.time.is_some();
+        if states || graph.count_ops(&all).total() > MAX_OPS_PER_FUNCTION {
             return None;
         }
         let phases = emit_lane_phases(
@@ -357,6 +372,8 @@ struct Bodies {
     sample: TokenStream,
     /// `sample_lanes`, for a model small enough for one function.
     sample_lanes: Option<TokenStream>,
+    /// The states' functions, for a model with first-order states.
+    states: Option<StateBodies>,
     /// The functions split off the large ones.
     parts: Vec<TokenStream>,
 }
@@ -373,6 +390,17 @@ impl Bodies {
             tangent_arg,
             ..
         } = BaseTokens::of(eq);
+        // the states' arrays, in the parts' signatures only when the model has states
+        let (zp, za, dzp, dza) = if eq.states.is_empty() {
+            Default::default()
+        } else {
+            (
+                quote! { z: &[f64; K], },
+                quote! { z, },
+                quote! { dz: &[f64; K], },
+                quote! { dz, },
+            )
+        };
         let mut emitter = Emitter {
             eq,
             hoisting,
@@ -381,24 +409,24 @@ impl Bodies {
         let mass_force_outputs: Vec<Id> = eq.mass.iter().chain(&eq.force).copied().collect();
         let mass_and_force = emitter.function(
             "mass_and_force",
-            quote! { #param, q: &[f64; N], qd: &[f64; N], p: &Params, h: &Hoisted, mass: &mut [f64; N * N], force: &mut [f64; N] },
-            quote! { #arg, q, qd, p, h, mass, force },
+            quote! { #param, q: &[f64; N], qd: &[f64; N], #zp p: &Params, h: &Hoisted, mass: &mut [f64; N * N], force: &mut [f64; N] },
+            quote! { #arg, q, qd, #za p, h, mass, force },
             &mass_force_outputs,
             &store_split(n * n, "mass", "force"),
         );
         let jac_outputs: Vec<Id> = eq.jac_q.iter().chain(&eq.jac_qd).copied().collect();
         let jacobian = emitter.function(
             "jacobian",
-            quote! { #param, q: &[f64; N], qd: &[f64; N], qdd: &[f64; N], p: &Params, h: &Hoisted, jac_q: &mut [f64; N * N], jac_qd: &mut [f64; N * N] },
-            quote! { #arg, q, qd, qdd, p, h, jac_q, jac_qd },
+            quote! { #param, q: &[f64; N], qd: &[f64; N], #zp qdd: &[f64; N], p: &Params, h: &Hoisted, jac_q: &mut [f64; N * N], jac_qd: &mut [f64; N * N] },
+            quote! { #arg, q, qd, #za qdd, p, h, jac_q, jac_qd },
             &jac_outputs,
             &store_split(n * n, "jac_q", "jac_qd"),
         );
         let channel_outputs: Vec<Id> = eq.channels.iter().map(|c| c.expr).collect();
         let channels = emitter.function(
             "channels",
-            quote! { #param, q: &[f64; N], qd: &[f64; N], qdd: &[f64; N], p: &Params, h: &Hoisted, out: &mut [f64; NC] },
-            quote! { #arg, q, qd, qdd, p, h, out },
+            quote! { #param, q: &[f64; N], qd: &[f64; N], #zp qdd: &[f64; N], p: &Params, h: &Hoisted, out: &mut [f64; NC] },
+            quote! { #arg, q, qd, #za qdd, p, h, out },
             &channel_outputs,
             &store("out"),
         );
@@ -407,21 +435,59 @@ impl Bodies {
         let energy = emitter.block(&[eq.energy], 0, &|_, e| quote! { #e });
         let force_tangent = emitter.function(
             "force_tangent",
-            quote! { #param, q: &[f64; N], qd: &[f64; N], qdd: &[f64; N], p: &Params, h: &Hoisted, #tangent_param, dq: &[f64; N], dqd: &[f64; N], dp: &[f64; NP], out: &mut [f64; N] },
-            quote! { #arg, q, qd, qdd, p, h, #tangent_arg, dq, dqd, dp, out },
+            quote! { #param, q: &[f64; N], qd: &[f64; N], #zp qdd: &[f64; N], p: &Params, h: &Hoisted, #tangent_param, dq: &[f64; N], dqd: &[f64; N], #dzp dp: &[f64; NP], out: &mut [f64; N] },
+            quote! { #arg, q, qd, #za qdd, p, h, #tangent_arg, dq, dqd, #dza dp, out },
             &eq.tangents.residual,
             &store("out"),
         );
         let channel_tangent = emitter.function(
             "channel_tangent",
-            quote! { #param, q: &[f64; N], qd: &[f64; N], qdd: &[f64; N], p: &Params, h: &Hoisted, #tangent_param, dq: &[f64; N], dqd: &[f64; N], dqdd: &[f64; N], dp: &[f64; NP], out: &mut [f64; NC] },
-            quote! { #arg, q, qd, qdd, p, h, #tangent_arg, dq, dqd, dqdd, dp, out },
+            quote! { #param, q: &[f64; N], qd: &[f64; N], #zp qdd: &[f64; N], p: &Params, h: &Hoisted, #tangent_param, dq: &[f64; N], dqd: &[f64; N], #dzp dqdd: &[f64; N], dp: &[f64; NP], out: &mut [f64; NC] },
+            quote! { #arg, q, qd, #za qdd, p, h, #tangent_arg, dq, dqd, #dza dqdd, dp, out },
             &eq.tangents.channels,
             &store("out"),
         );
         let root_tangent = emitter.block(&eq.tangents.roots, 0, &store("out"));
         let sample = emitter.sample(&mass_force_outputs, &channel_outputs);
         let sample_lanes = emitter.sample_lanes(&mass_force_outputs, &channel_outputs);
+        let states = (!eq.states.is_empty()).then(|| {
+            let rates: Vec<Id> = eq.states.iter().map(|s| s.rate).collect();
+            let initial: Vec<Id> = eq.states.iter().map(|s| s.initial).collect();
+            let k = eq.states.len();
+            StateBodies {
+                rates: emitter.function(
+                    "rates",
+                    quote! { #param, q: &[f64; N], qd: &[f64; N], #zp p: &Params, h: &Hoisted, out: &mut [f64; K] },
+                    quote! { #arg, q, qd, #za p, h, out },
+                    &rates,
+                    &store("out"),
+                ),
+                rate_jacobian: emitter.function(
+                    "rate_jacobian",
+                    quote! { #param, q: &[f64; N], qd: &[f64; N], #zp p: &Params, h: &Hoisted, force_z: &mut [f64; N * K], rate_q: &mut [f64; K * N], rate_qd: &mut [f64; K * N], rate_z: &mut [f64; K * K] },
+                    quote! { #arg, q, qd, #za p, h, force_z, rate_q, rate_qd, rate_z },
+                    &eq.jac_states.outputs(),
+                    &move |i: usize, e: &TokenStream| {
+                        let (nk, kk) = (n * k, k * k);
+                        match i {
+                            i if i < nk => quote! { force_z[#i] = #e; },
+                            i if i < 2 * nk => { let i = i - nk; quote! { rate_q[#i] = #e; } }
+                            i if i < 3 * nk => { let i = i - 2 * nk; quote! { rate_qd[#i] = #e; } }
+                            i => { let i = i - 3 * nk; debug_assert!(i < kk); quote! { rate_z[#i] = #e; } }
+                        }
+                    },
+                ),
+                rate_tangent: emitter.function(
+                    "rate_tangent",
+                    quote! { #param, q: &[f64; N], qd: &[f64; N], #zp p: &Params, h: &Hoisted, #tangent_param, dq: &[f64; N], dqd: &[f64; N], #dzp dp: &[f64; NP], out: &mut [f64; K] },
+                    quote! { #arg, q, qd, #za p, h, #tangent_arg, dq, dqd, #dza dp, out },
+                    &eq.tangents.rates,
+                    &store("out"),
+                ),
+                initial_states: emitter.block(&initial, 0, &store("out")),
+                initial_state_tangent: emitter.block(&eq.tangents.initial, 0, &store("out")),
+            }
+        });
 
         Bodies {
             mass_and_force,
@@ -434,9 +500,19 @@ impl Bodies {
             root_tangent,
             sample,
             sample_lanes,
+            states,
             parts: emitter.parts,
         }
     }
+}
+
+/// The bodies of the functions of the first-order states, for a model that has any.
+struct StateBodies {
+    rates: TokenStream,
+    rate_jacobian: TokenStream,
+    rate_tangent: TokenStream,
+    initial_states: TokenStream,
+    initial_state_tangent: TokenStream,
 }
 
 /// The constants of the module: sizes, names and the model's structural fingerprint.
@@ -464,7 +540,19 @@ fn constants(eq: &Equations, fingerprint: u64) -> TokenStream {
         })
         .collect();
     let root_names: Vec<&str> = eq.roots.iter().map(|r| r.0.as_str()).collect();
+    // a model without first-order states has no `K`, so its module is what it was
+    let states = (!eq.states.is_empty()).then(|| {
+        let k = eq.states.len();
+        let names: Vec<&str> = eq.states.iter().map(|s| s.name.as_str()).collect();
+        quote! {
+            /// Number of first-order states.
+            pub const K: usize = #k;
+            /// Names of the first-order states, in the order of the state vector after q, q̇.
+            pub const STATE_NAMES: [&str; K] = [#(#names),*];
+        }
+    });
     quote! {
+        #states
         /// Model name: the YAML file's stem.
         pub const NAME: &str = #name;
         /// The structural fingerprint of the model (`whiplash_codegen::fingerprint`): a model
@@ -605,6 +693,12 @@ fn variable(eq: &Equations, hoisting: &Hoisting, id: Id) -> TokenStream {
     if id == eq.pulse {
         return quote! { a_v };
     }
+    if Some(id) == eq.time {
+        return quote! { time };
+    }
+    if Some(id) == tangents.time {
+        return quote! { dtime };
+    }
     if id == tangents.pulse {
         return quote! { da_v };
     }
@@ -630,11 +724,15 @@ fn variable(eq: &Equations, hoisting: &Hoisting, id: Id) -> TokenStream {
         ("dqd", &tangents.qd),
         ("dqdd", &tangents.qdd),
         ("dp", &tangents.params),
+        ("dz", &tangents.z),
     ] {
         if let Some(i) = vars.iter().position(|&v| v == id) {
             let name = ident(name);
             return quote! { #name[#i] };
         }
+    }
+    if let Some(i) = eq.states.iter().position(|s| s.var == id) {
+        return quote! { z[#i] };
     }
     let param = eq
         .params

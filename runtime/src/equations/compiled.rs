@@ -57,6 +57,7 @@ pub trait Generated: 'static {
         b: &BaseInput,
         q: &[f64],
         qd: &[f64],
+        z: &[f64],
         p: &Self::Params,
         h: &Self::Hoisted,
         mass: &mut [f64],
@@ -67,6 +68,7 @@ pub trait Generated: 'static {
         b: &BaseInput,
         q: &[f64],
         qd: &[f64],
+        z: &[f64],
         qdd: &[f64],
         p: &Self::Params,
         h: &Self::Hoisted,
@@ -78,6 +80,7 @@ pub trait Generated: 'static {
         b: &BaseInput,
         q: &[f64],
         qd: &[f64],
+        z: &[f64],
         qdd: &[f64],
         p: &Self::Params,
         h: &Self::Hoisted,
@@ -88,17 +91,26 @@ pub trait Generated: 'static {
         b: &BaseInput,
         q: &[f64],
         qd: &[f64],
+        z: &[f64],
         p: &Self::Params,
         h: &Self::Hoisted,
         out: &mut [f64],
     );
     /// [`Dynamics::energy`].
-    fn energy(b: &BaseInput, q: &[f64], qd: &[f64], p: &Self::Params, h: &Self::Hoisted) -> f64;
+    fn energy(
+        b: &BaseInput,
+        q: &[f64],
+        qd: &[f64],
+        z: &[f64],
+        p: &Self::Params,
+        h: &Self::Hoisted,
+    ) -> f64;
     /// [`Dynamics::force_tangent`].
     fn force_tangent(
         b: &BaseInput,
         q: &[f64],
         qd: &[f64],
+        z: &[f64],
         qdd: &[f64],
         p: &Self::Params,
         h: &Self::Hoisted,
@@ -110,6 +122,7 @@ pub trait Generated: 'static {
         b: &BaseInput,
         q: &[f64],
         qd: &[f64],
+        z: &[f64],
         qdd: &[f64],
         p: &Self::Params,
         h: &Self::Hoisted,
@@ -121,6 +134,7 @@ pub trait Generated: 'static {
         b: &BaseInput,
         q: &[f64],
         qd: &[f64],
+        z: &[f64],
         p: &Self::Params,
         h: &Self::Hoisted,
         d: &Direction<'_>,
@@ -131,6 +145,7 @@ pub trait Generated: 'static {
         b: &BaseInput,
         q: &[f64],
         qd: &[f64],
+        z: &[f64],
         p: &Self::Params,
         h: &Self::Hoisted,
         qdd: &mut [f64],
@@ -142,15 +157,69 @@ pub trait Generated: 'static {
         b: &BaseLanes,
         q: &[F64x4],
         qd: &[F64x4],
+        z: &[F64x4],
         p: &Self::Params,
         h: &Self::Hoisted,
         qdd: &mut [F64x4],
         rows: &mut [f64],
     ) -> Result<(), usize> {
         let nc = Self::CHANNEL_NAMES.len();
-        super::dynamics::sample_each_lane(nc, b, q, qd, qdd, rows, |b, q, qd, qdd, row| {
-            Self::sample(b, q, qd, p, h, qdd, row)
+        super::dynamics::sample_each_lane(nc, b, q, qd, z, qdd, rows, |b, q, qd, z, qdd, row| {
+            Self::sample(b, q, qd, z, p, h, qdd, row)
         })
+    }
+
+    /// Names of the first-order states; none (this default) for a model without any.
+    const STATES: &'static [&'static str] = &[];
+
+    /// [`Dynamics::rates`]; nothing (this default) for a model without first-order states.
+    fn rates(
+        b: &BaseInput,
+        q: &[f64],
+        qd: &[f64],
+        z: &[f64],
+        p: &Self::Params,
+        h: &Self::Hoisted,
+        out: &mut [f64],
+    ) {
+        let _ = (b, q, qd, z, p, h, out);
+    }
+    /// [`Dynamics::rate_jacobian`]; nothing (this default) without first-order states.
+    fn rate_jacobian(
+        b: &BaseInput,
+        q: &[f64],
+        qd: &[f64],
+        z: &[f64],
+        p: &Self::Params,
+        h: &Self::Hoisted,
+        force_z: &mut [f64],
+        rate_q: &mut [f64],
+        rate_qd: &mut [f64],
+        rate_z: &mut [f64],
+    ) {
+        let _ = (b, q, qd, z, p, h, force_z, rate_q, rate_qd, rate_z);
+    }
+    /// [`Dynamics::rate_tangent`]; nothing (this default) without first-order states.
+    fn rate_tangent(
+        b: &BaseInput,
+        q: &[f64],
+        qd: &[f64],
+        z: &[f64],
+        p: &Self::Params,
+        h: &Self::Hoisted,
+        d: &Direction<'_>,
+        out: &mut [f64],
+    ) {
+        let _ = (b, q, qd, z, p, h, d, out);
+    }
+    /// [`Dynamics::initial_states`]; nothing (this default) without first-order states.
+    fn initial_states(p: &Self::Params, h: &Self::Hoisted, out: &mut [f64]) {
+        let _ = (p, h, out);
+    }
+    /// [`Dynamics::initial_state_tangent`]; nothing (this default) without first-order
+    /// states.
+    fn initial_state_tangent(p: &Self::Params, h: &Self::Hoisted, dp: &[f64], out: &mut [f64]) {
+        let _ = (p, h, dp, out);
     }
 }
 
@@ -184,6 +253,7 @@ impl<G: Generated> Compiled<G> {
             channels: channel_infos::<G>(),
             roots: strings(G::ROOT_NAMES),
             parameters: strings(G::PARAMETER_PATHS),
+            states: strings(G::STATES),
         };
         let params = G::params(values);
         Compiled {
@@ -213,10 +283,11 @@ impl<G: Generated> Dynamics for Compiled<G> {
         base: &BaseInput,
         q: &[f64],
         qd: &[f64],
+        z: &[f64],
         mass: &mut [f64],
         force: &mut [f64],
     ) {
-        G::mass_and_force(base, q, qd, &self.params, &self.hoisted, mass, force)
+        G::mass_and_force(base, q, qd, z, &self.params, &self.hoisted, mass, force)
     }
 
     fn jacobian(
@@ -224,16 +295,25 @@ impl<G: Generated> Dynamics for Compiled<G> {
         base: &BaseInput,
         q: &[f64],
         qd: &[f64],
+        z: &[f64],
         qdd: &[f64],
         jac_q: &mut [f64],
         jac_qd: &mut [f64],
     ) {
         let (p, h) = (&self.params, &self.hoisted);
-        G::jacobian(base, q, qd, qdd, p, h, jac_q, jac_qd)
+        G::jacobian(base, q, qd, z, qdd, p, h, jac_q, jac_qd)
     }
 
-    fn channels(&self, base: &BaseInput, q: &[f64], qd: &[f64], qdd: &[f64], out: &mut [f64]) {
-        G::channels(base, q, qd, qdd, &self.params, &self.hoisted, out)
+    fn channels(
+        &self,
+        base: &BaseInput,
+        q: &[f64],
+        qd: &[f64],
+        z: &[f64],
+        qdd: &[f64],
+        out: &mut [f64],
+    ) {
+        G::channels(base, q, qd, z, qdd, &self.params, &self.hoisted, out)
     }
 
     fn sample(
@@ -241,10 +321,11 @@ impl<G: Generated> Dynamics for Compiled<G> {
         base: &BaseInput,
         q: &[f64],
         qd: &[f64],
+        z: &[f64],
         qdd: &mut [f64],
         out: &mut [f64],
     ) -> Result<(), usize> {
-        G::sample(base, q, qd, &self.params, &self.hoisted, qdd, out)
+        G::sample(base, q, qd, z, &self.params, &self.hoisted, qdd, out)
     }
 
     fn sample_lanes(
@@ -252,18 +333,19 @@ impl<G: Generated> Dynamics for Compiled<G> {
         base: &BaseLanes,
         q: &[F64x4],
         qd: &[F64x4],
+        z: &[F64x4],
         qdd: &mut [F64x4],
         rows: &mut [f64],
     ) -> Result<(), usize> {
-        G::sample_lanes(base, q, qd, &self.params, &self.hoisted, qdd, rows)
+        G::sample_lanes(base, q, qd, z, &self.params, &self.hoisted, qdd, rows)
     }
 
-    fn roots(&self, base: &BaseInput, q: &[f64], qd: &[f64], out: &mut [f64]) {
-        G::roots(base, q, qd, &self.params, &self.hoisted, out)
+    fn roots(&self, base: &BaseInput, q: &[f64], qd: &[f64], z: &[f64], out: &mut [f64]) {
+        G::roots(base, q, qd, z, &self.params, &self.hoisted, out)
     }
 
-    fn energy(&self, base: &BaseInput, q: &[f64], qd: &[f64]) -> f64 {
-        G::energy(base, q, qd, &self.params, &self.hoisted)
+    fn energy(&self, base: &BaseInput, q: &[f64], qd: &[f64], z: &[f64]) -> f64 {
+        G::energy(base, q, qd, z, &self.params, &self.hoisted)
     }
 
     fn parameters(&self) -> Vec<f64> {
@@ -275,12 +357,13 @@ impl<G: Generated> Dynamics for Compiled<G> {
         base: &BaseInput,
         q: &[f64],
         qd: &[f64],
+        z: &[f64],
         qdd: &[f64],
         direction: &Direction<'_>,
         out: &mut [f64],
     ) {
         let (p, h) = (&self.params, &self.hoisted);
-        G::force_tangent(base, q, qd, qdd, p, h, direction, out)
+        G::force_tangent(base, q, qd, z, qdd, p, h, direction, out)
     }
 
     fn root_tangent(
@@ -288,10 +371,11 @@ impl<G: Generated> Dynamics for Compiled<G> {
         base: &BaseInput,
         q: &[f64],
         qd: &[f64],
+        z: &[f64],
         direction: &Direction<'_>,
         out: &mut [f64],
     ) {
-        G::root_tangent(base, q, qd, &self.params, &self.hoisted, direction, out)
+        G::root_tangent(base, q, qd, z, &self.params, &self.hoisted, direction, out)
     }
 
     fn channel_tangent(
@@ -299,11 +383,51 @@ impl<G: Generated> Dynamics for Compiled<G> {
         base: &BaseInput,
         q: &[f64],
         qd: &[f64],
+        z: &[f64],
         qdd: &[f64],
         direction: &Direction<'_>,
         out: &mut [f64],
     ) {
         let (p, h) = (&self.params, &self.hoisted);
-        G::channel_tangent(base, q, qd, qdd, p, h, direction, out)
+        G::channel_tangent(base, q, qd, z, qdd, p, h, direction, out)
+    }
+
+    fn rates(&self, base: &BaseInput, q: &[f64], qd: &[f64], z: &[f64], out: &mut [f64]) {
+        G::rates(base, q, qd, z, &self.params, &self.hoisted, out)
+    }
+
+    fn rate_jacobian(
+        &self,
+        base: &BaseInput,
+        q: &[f64],
+        qd: &[f64],
+        z: &[f64],
+        force_z: &mut [f64],
+        rate_q: &mut [f64],
+        rate_qd: &mut [f64],
+        rate_z: &mut [f64],
+    ) {
+        let (p, h) = (&self.params, &self.hoisted);
+        G::rate_jacobian(base, q, qd, z, p, h, force_z, rate_q, rate_qd, rate_z)
+    }
+
+    fn rate_tangent(
+        &self,
+        base: &BaseInput,
+        q: &[f64],
+        qd: &[f64],
+        z: &[f64],
+        direction: &Direction<'_>,
+        out: &mut [f64],
+    ) {
+        G::rate_tangent(base, q, qd, z, &self.params, &self.hoisted, direction, out)
+    }
+
+    fn initial_states(&self, out: &mut [f64]) {
+        G::initial_states(&self.params, &self.hoisted, out)
+    }
+
+    fn initial_state_tangent(&self, params: &[f64], out: &mut [f64]) {
+        G::initial_state_tangent(&self.params, &self.hoisted, params, out)
     }
 }

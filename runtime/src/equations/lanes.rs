@@ -177,6 +177,8 @@ pub struct BaseLanes {
     pub omega: F64x4,
     /// Their angular acceleration (rad/s²).
     pub alpha: F64x4,
+    /// The time (s).
+    pub t: F64x4,
 }
 
 impl BaseLanes {
@@ -189,6 +191,7 @@ impl BaseLanes {
             rot: field(|b| b.rot),
             omega: field(|b| b.omega),
             alpha: field(|b| b.alpha),
+            t: field(|b| b.t),
         }
     }
 
@@ -200,6 +203,7 @@ impl BaseLanes {
             rot: self.rot.0[i],
             omega: self.omega.0[i],
             alpha: self.alpha.0[i],
+            t: self.t.0[i],
         }
     }
 }

@@ -124,6 +124,7 @@ impl T1Drive {
             rot: at(&self.rot),
             omega: at(&self.omega),
             alpha: at(&self.alpha),
+            t,
         }
     }
 
@@ -134,7 +135,10 @@ impl T1Drive {
         let times = &self.t;
         let last = times.len() - 1;
         if last == 0 || t < times[0] || t >= times[last] {
-            return BaseInput::default();
+            return BaseInput {
+                t: 1.0,
+                ..BaseInput::default()
+            };
         }
         let i = times.partition_point(|&s| s <= t) - 1;
         let h = times[i + 1] - times[i];
@@ -145,6 +149,7 @@ impl T1Drive {
             rot: slope(&self.rot),
             omega: slope(&self.omega),
             alpha: slope(&self.alpha),
+            t: 1.0,
         }
     }
 

@@ -3,10 +3,14 @@
 //! written for the equations this product integrates rather than for any ODE.
 //!
 //! What it knows of them:
-//! - The state is y = (q, q̇) and the Jacobian `[[0, I], [M⁻¹A, M⁻¹B]]`, so the Newton matrix
-//!   `I − c·J` is solved through its n×n Schur complement `S = I − c·M⁻¹B − c²·M⁻¹A`: the
-//!   correction to q̇ solves `S·z = r₂ + c·M⁻¹A·r₁`, the one to q is `r₁ + c·z`. One n×n LU
-//!   replaces a 2n×2n one, and refactoring it when the step changes costs next to nothing.
+//! - The state is y = (q, q̇, z) and the Jacobian `[[0, I, 0], [M⁻¹A, M⁻¹B, M⁻¹F], [G_q,
+//!   G_q̇, G_z]]` (F = ∂f/∂z, G the rates' blocks ∂ż/∂·), so the Newton matrix `I − c·J` is
+//!   solved by eliminating the correction to q, `Δq = r₁ + c·Δq̇`, through its (n + k)×(n + k)
+//!   Schur complement `S = [[I − c·M⁻¹B − c²·M⁻¹A, −c·M⁻¹F], [−c·G_q̇ − c²·G_q, I − c·G_z]]`:
+//!   `S·(Δq̇, Δz) = (r₂ + c·M⁻¹A·r₁, r₃ + c·G_q·r₁)`. One (n + k)² LU replaces a (2n + k)²
+//!   one, and refactoring it when the step changes costs next to nothing. Without first-order
+//!   states (k = 0) it is the n×n `I − c·M⁻¹B − c²·M⁻¹A`, the same operations as before they
+//!   existed.
 //! - With forward sensitivities the Newton matrix is block diagonal (see
 //!   [`System::jacobian`]), so the one factor serves every block.
 //! - Every buffer is allocated once per solve; a step allocates nothing, and no call goes
@@ -116,7 +120,7 @@ pub(super) fn integrate(problem: &Problem<'_>) -> Result<Trajectory, SolveError>
     out.write_initial(problem.y0, &system);
     let stops = Stops::new(t0, t_end, problem.breakpoints, options);
     let last_t = Cell::new(t0);
-    let (n, m) = (system.n, system.nstates());
+    let (n, k, m) = (system.n, system.k, system.nstates());
     let (stats, restarts) = caught(&last_t, || {
         let work = Solve {
             system: &system,
@@ -125,7 +129,7 @@ pub(super) fn integrate(problem: &Problem<'_>) -> Result<Trajectory, SolveError>
             out: &mut out,
             last_t: &last_t,
         };
-        at_sizes(n, m, work)
+        at_sizes(n, k, m, work)
     })?;
     Ok(out.finish(&system, stats, restarts))
 }
@@ -184,15 +188,20 @@ struct Bdf<'s, 'm, D: Dims> {
     pending: Option<(usize, f64)>,
     /// D: the backward differences at `t`, `ROWS` rows of m, row j scaled by h^j; row 0 is y.
     diff: Vec<f64>,
-    /// M⁻¹A and M⁻¹B (n·n, row-major) at the last Jacobian evaluation.
+    /// M⁻¹A and M⁻¹B (n·n, row-major) at the last Jacobian evaluation; with first-order
+    /// states M⁻¹F (n·k), G_q and G_q̇ (k·n) and G_z (k·k) too, empty else.
     jac_q: Vec<f64>,
     jac_qd: Vec<f64>,
+    force_z: Vec<f64>,
+    rate_q: Vec<f64>,
+    rate_qd: Vec<f64>,
+    rate_z: Vec<f64>,
     /// The Jacobian was evaluated at the current step's prediction.
     jacobian_current: bool,
     /// Steps since the Jacobian was evaluated; `usize::MAX` asks for a new one.
     jacobian_age: usize,
-    /// LU of S (n·n, row-major, unit lower part below the diagonal) with its row swaps, and the
-    /// c it was factored for (NaN: none).
+    /// LU of S ((n + k)², row-major, unit lower part below the diagonal) with its row swaps,
+    /// and the c it was factored for (NaN: none).
     lu: Vec<f64>,
     pivots: Vec<usize>,
     lu_c: f64,
@@ -225,7 +234,8 @@ impl<'s, 'm, D: Dims> Bdf<'s, 'm, D> {
         t_end: f64,
         max_step: f64,
     ) -> Result<Self, SolveError> {
-        let (n, m) = (dims.n(), dims.m());
+        let (n, k, m) = (dims.n(), dims.k(), dims.m());
+        let nk = n + k;
         let mut bdf = Self {
             system,
             options,
@@ -239,10 +249,14 @@ impl<'s, 'm, D: Dims> Bdf<'s, 'm, D> {
             diff: vec![0.0; ROWS * m],
             jac_q: vec![0.0; n * n],
             jac_qd: vec![0.0; n * n],
+            force_z: vec![0.0; n * k],
+            rate_q: vec![0.0; k * n],
+            rate_qd: vec![0.0; k * n],
+            rate_z: vec![0.0; k * k],
             jacobian_current: false,
             jacobian_age: usize::MAX,
-            lu: vec![0.0; n * n],
-            pivots: vec![0; n],
+            lu: vec![0.0; nk * nk],
+            pivots: vec![0; nk],
             lu_c: f64::NAN,
             rate: 1.0,
             y_predict: vec![0.0; m],
@@ -521,10 +535,17 @@ impl<'s, 'm, D: Dims> Bdf<'s, 'm, D> {
             .jacobian_evals
             .set(self.system.jacobian_evals.get() + 1);
         let mut work = self.system.work.borrow_mut();
+        let len = 2 * self.dims.n() + self.dims.k();
         self.system
-            .jacobian_blocks(&self.y_predict[..2 * self.dims.n()], t_new, &mut work);
+            .jacobian_blocks(&self.y_predict[..len], t_new, &mut work);
         self.jac_q.copy_from_slice(&work.jac_q);
         self.jac_qd.copy_from_slice(&work.jac_qd);
+        if self.dims.k() > 0 {
+            self.force_z.copy_from_slice(&work.force_z);
+            self.rate_q.copy_from_slice(&work.rate_q);
+            self.rate_qd.copy_from_slice(&work.rate_qd);
+            self.rate_z.copy_from_slice(&work.rate_z);
+        }
         drop(work);
         self.jacobian_current = true;
         self.jacobian_age = 0;
@@ -534,36 +555,58 @@ impl<'s, 'm, D: Dims> Bdf<'s, 'm, D> {
         self.system.fault.get().is_none()
     }
 
-    /// Factors S = I − c·M⁻¹B − c²·M⁻¹A; false if it is singular.
+    /// Factors S (see the module's documentation: I − c·M⁻¹B − c²·M⁻¹A without first-order
+    /// states); false if it is singular.
     fn factor(&mut self, c: f64) -> bool {
         self.stats.linear_solver_setups += 1;
-        let n = self.dims.n();
+        let (n, k) = (self.dims.n(), self.dims.k());
+        let nk = n + k;
         for i in 0..n {
             for j in 0..n {
                 let identity = if i == j { 1.0 } else { 0.0 };
-                self.lu[i * n + j] =
+                self.lu[i * nk + j] =
                     identity - c * self.jac_qd[i * n + j] - c * c * self.jac_q[i * n + j];
+            }
+            for j in 0..k {
+                self.lu[i * nk + n + j] = -c * self.force_z[i * k + j];
+            }
+        }
+        for i in 0..k {
+            for j in 0..n {
+                self.lu[(n + i) * nk + j] =
+                    -c * self.rate_qd[i * n + j] - c * c * self.rate_q[i * n + j];
+            }
+            for j in 0..k {
+                let identity = if i == j { 1.0 } else { 0.0 };
+                self.lu[(n + i) * nk + n + j] = identity - c * self.rate_z[i * k + j];
             }
         }
         self.rate = 1.0;
-        let factored = lu_in_place(&mut self.lu, n, &mut self.pivots);
+        let factored = lu_in_place(&mut self.lu, nk, &mut self.pivots);
         self.lu_c = if factored { c } else { f64::NAN };
         factored
     }
 
-    /// Solves (I − c·J)·x = r in place in `residual`, block by block.
+    /// Solves (I − c·J)·x = r in place in `residual`, block by block: (Δq̇, Δz) through S,
+    /// then Δq = r₁ + c·Δq̇.
     fn solve_newton(&mut self, c: f64) {
-        let n = self.dims.n();
-        for block in self.residual.chunks_exact_mut(2 * n) {
-            let (r1, r2) = block.split_at_mut(n);
+        let (n, k) = (self.dims.n(), self.dims.k());
+        for block in self.residual.chunks_exact_mut(2 * n + k) {
+            // r₂ and r₃ are contiguous: (Δq̇, Δz) is solved in their place
+            let (r1, r23) = block.split_at_mut(n);
             for i in 0..n {
                 let row = &self.jac_q[i * n..(i + 1) * n];
                 let a_r1: f64 = row.iter().zip(r1.iter()).map(|(a, r)| a * r).sum();
-                r2[i] += c * a_r1;
+                r23[i] += c * a_r1;
             }
-            lu_solve(&self.lu, n, &self.pivots, r2);
+            for i in 0..k {
+                let row = &self.rate_q[i * n..(i + 1) * n];
+                let g_r1: f64 = row.iter().zip(r1.iter()).map(|(a, r)| a * r).sum();
+                r23[n + i] += c * g_r1;
+            }
+            lu_solve(&self.lu, n + k, &self.pivots, r23);
             for i in 0..n {
-                r1[i] += c * r2[i];
+                r1[i] += c * r23[i];
             }
         }
     }
@@ -677,7 +720,7 @@ mod tests {
         let compiled = crate::equations::registry::find("four-segment").unwrap();
         let model = crate::equations::compiled_model(compiled).unwrap();
         let prepared = crate::equations::Prepared::new(model.clone(), true).unwrap();
-        let y0 = crate::simulate::initial_state(&model);
+        let y0 = crate::simulate::initial_state(&model, &*prepared.dynamics);
         let t_eval = crate::simulate::sample_grid(0.3, 10_000.0);
         let pulse = |t: f64| crate::equations::BaseInput {
             a_x: model.pulse.acceleration(t),
@@ -695,7 +738,7 @@ mod tests {
                 solve(Fixed::<4, 8>, &system, &options, &stops, &mut out, &last_t)
             } else {
                 solve(
-                    Dynamic { n: 4, m: 8 },
+                    Dynamic { n: 4, k: 0, m: 8 },
                     &system,
                     &options,
                     &stops,
@@ -731,7 +774,7 @@ mod tests {
                 D::FIXED
             }
         }
-        let fixed = |n: usize, m: usize| at_sizes(n, m, KnownAtCompileTime);
+        let fixed = |n: usize, m: usize| at_sizes(n, 0, m, KnownAtCompileTime);
         let mut largest = 0;
         for compiled in crate::equations::registry::MODELS {
             let model = crate::equations::compiled_model(compiled).unwrap();
@@ -795,7 +838,7 @@ mod tests {
         let mut ydot = [0.0; 8];
         system.rhs(&y, t, &mut ydot);
         let mut rate = [0.0; 4];
-        system.acceleration_rate(&y, &ydot[4..], t, 1e-7, &zero_params, &mut rate);
+        system.acceleration_rate(&y, &ydot, t, 1e-7, &zero_params, &mut rate);
         let delta = 1e-6;
         let (mut plus, mut minus) = ([0.0; 8], [0.0; 8]);
         let shifted =
@@ -834,7 +877,7 @@ mod tests {
         let mut jerk = [0.0; 4];
         system.acceleration_rate(
             &y,
-            &ydot[4..],
+            &ydot,
             t,
             1e-7 * (t + bdf.h),
             &bdf.zero_params,

@@ -68,19 +68,20 @@ pub(super) fn constant(problem: &Problem<'_>) -> Trajectory {
     out.finish(&system, SolverStats::default(), 0)
 }
 
-/// Checks the arguments of a solve of n coordinates with `sensitivities` sensitivities.
+/// Checks the arguments of a solve of a state of `len` values (2n + k) with `sensitivities`
+/// sensitivities.
 pub(super) fn validate(
-    n: usize,
+    len: usize,
     sensitivities: usize,
     y0: &[f64],
     t_eval: &[f64],
     options: &SolverOptions,
 ) -> Result<(), SolveError> {
     let invalid = |msg: String| Err(SolveError::InvalidInput(msg));
-    let m = 2 * n * (1 + sensitivities);
+    let m = len * (1 + sensitivities);
     if y0.len() != m {
         return invalid(format!(
-            "y0 has {} values, expected 2n·(1 + sensitivities) = {m}",
+            "y0 has {} values, expected (2n + k)·(1 + sensitivities) = {m}",
             y0.len(),
         ));
     }

@@ -4,7 +4,7 @@
 
 use super::SolveError;
 use crate::equations::cholesky::{cholesky_solve, factor_and_solve};
-use crate::equations::dynamics::{BaseInput, Dynamics};
+use crate::equations::dynamics::{BaseInput, Dynamics, base_at};
 use crate::equations::lanes::{BaseLanes, F64x4, LANES};
 
 /// Preallocated buffers for one model of n coordinates: mass matrix and its Cholesky factor,
@@ -18,12 +18,23 @@ pub struct Workspace {
     pub(super) qdd: Vec<f64>,
     pub(super) jac_q: Vec<f64>,
     pub(super) jac_qd: Vec<f64>,
+    /// The first-order states' blocks: M⁻¹·∂f/∂z (n·k), ∂ż/∂q, ∂ż/∂q̇ (k·n), ∂ż/∂z (k·k);
+    /// empty for k = 0.
+    pub(super) force_z: Vec<f64>,
+    pub(super) rate_q: Vec<f64>,
+    pub(super) rate_qd: Vec<f64>,
+    pub(super) rate_z: Vec<f64>,
     pub(super) tmp: Vec<f64>,
 }
 
 impl Workspace {
-    /// Buffers for a model of `n` coordinates.
+    /// Buffers for a model of `n` coordinates and no first-order states.
     pub fn new(n: usize) -> Self {
+        Self::with_states(n, 0)
+    }
+
+    /// Buffers for a model of `n` coordinates and `k` first-order states.
+    pub fn with_states(n: usize, k: usize) -> Self {
         Self {
             n,
             mass: vec![0.0; n * n],
@@ -31,6 +42,10 @@ impl Workspace {
             qdd: vec![0.0; n],
             jac_q: vec![0.0; n * n],
             jac_qd: vec![0.0; n * n],
+            force_z: vec![0.0; n * k],
+            rate_q: vec![0.0; k * n],
+            rate_qd: vec![0.0; k * n],
+            rate_z: vec![0.0; k * k],
             tmp: vec![0.0; n],
         }
     }
@@ -48,27 +63,31 @@ impl Workspace {
         base: &BaseInput,
         q: &[f64],
         qd: &[f64],
+        z: &[f64],
     ) -> Result<(), usize> {
-        dynamics.mass_and_force(base, q, qd, &mut self.mass, &mut self.force);
+        dynamics.mass_and_force(base, q, qd, z, &mut self.mass, &mut self.force);
         self.qdd.copy_from_slice(&self.force);
         factor_and_solve(&mut self.mass, &mut self.qdd).inspect_err(|_| self.qdd.fill(f64::NAN))
     }
 }
 
-/// Accelerations q̈ (rad/s²) = M(q)⁻¹·f(b, q, q̇) at one instant, for the output channels.
+/// Accelerations q̈ (rad/s²) = M(q)⁻¹·f(b, q, q̇, z) at one instant, for the output channels.
 ///
 /// `base` is the base input (the pulse or T1's motion), `t` the time (s, used only in the error), `q` (rad),
-/// `qd` (rad/s) and `qdd` have length n = `work.n()`. Does not allocate.
+/// `qd` (rad/s) and `qdd` have length n = `work.n()`, `z` the k first-order states. Does not
+/// allocate.
+#[allow(clippy::too_many_arguments)]
 pub fn accelerations(
     dynamics: &dyn Dynamics,
     t: f64,
     base: &BaseInput,
     q: &[f64],
     qd: &[f64],
+    z: &[f64],
     qdd: &mut [f64],
     work: &mut Workspace,
 ) -> Result<(), SolveError> {
-    let result = work.eval_qdd(dynamics, base, q, qd);
+    let result = work.eval_qdd(dynamics, base, q, qd, z);
     qdd.copy_from_slice(&work.qdd);
     checked(result, t, qdd)
 }
@@ -82,19 +101,20 @@ pub fn sample(
     base: &BaseInput,
     q: &[f64],
     qd: &[f64],
+    z: &[f64],
     qdd: &mut [f64],
     out: &mut [f64],
 ) -> Result<(), SolveError> {
-    let result = dynamics.sample(base, q, qd, qdd, out);
+    let result = dynamics.sample(base, q, qd, z, qdd, out);
     checked(result, t, qdd)
 }
 
 /// Every channel at each of the samples at `times` (s) into `rows` (row-major, the model's nc
-/// channels a sample, from its start), from `states` (q then q̇ of each sample, 2n values a
-/// sample) and the base input `base(t)`: four samples at a time through
-/// [`Dynamics::sample_lanes`], the rest one at a time through [`sample`], every row bit for
-/// bit what [`sample`] gives. A sample whose M is not positive definite or whose q̈ is not
-/// finite gives the first such sample's error, as [`sample`] gives it.
+/// channels a sample, from its start), from `states` (q, q̇ then z of each sample, 2n + k
+/// values a sample) and the base input `base(t)` (with its time): four samples at a time
+/// through [`Dynamics::sample_lanes`], the rest one at a time through [`sample`], every row
+/// bit for bit what [`sample`] gives. A sample whose M is not positive definite or whose q̈ is
+/// not finite gives the first such sample's error, as [`sample`] gives it.
 pub fn sample_rows(
     dynamics: &dyn Dynamics,
     times: &[f64],
@@ -103,43 +123,49 @@ pub fn sample_rows(
     rows: &mut [f64],
 ) -> Result<(), SolveError> {
     let layout = dynamics.layout();
-    let (n, nc) = (layout.n(), layout.channels.len());
+    let (n, k, nc) = (layout.n(), layout.k(), layout.channels.len());
+    let len = layout.state_len();
     let rows = &mut rows[..times.len() * nc];
-    let states = &states[..times.len() * 2 * n];
+    let states = &states[..times.len() * len];
     let mut qdd = vec![0.0; n];
     let (mut q4, mut qd4) = (vec![F64x4::default(); n], vec![F64x4::default(); n]);
+    let mut z4 = vec![F64x4::default(); k];
     let mut qdd4 = vec![F64x4::default(); n];
     let whole = times.len() / LANES * LANES;
-    for k in (0..whole).step_by(LANES) {
-        let bases: [BaseInput; LANES] = std::array::from_fn(|l| base(times[k + l]));
+    let one = |k: usize| {
+        let y = &states[k * len..(k + 1) * len];
+        let (q, rest) = y.split_at(n);
+        let (qd, z) = rest.split_at(n);
+        (q, qd, z)
+    };
+    for s in (0..whole).step_by(LANES) {
+        let bases: [BaseInput; LANES] = std::array::from_fn(|l| base_at(base, times[s + l]));
         for l in 0..LANES {
-            let y = &states[(k + l) * 2 * n..(k + l + 1) * 2 * n];
+            let (q, qd, z) = one(s + l);
             for i in 0..n {
-                (q4[i].0[l], qd4[i].0[l]) = (y[i], y[n + i]);
+                (q4[i].0[l], qd4[i].0[l]) = (q[i], qd[i]);
+            }
+            for i in 0..k {
+                z4[i].0[l] = z[i];
             }
         }
-        let group = &mut rows[k * nc..(k + LANES) * nc];
-        let solved = dynamics.sample_lanes(&BaseLanes::new(bases), &q4, &qd4, &mut qdd4, group);
+        let group = &mut rows[s * nc..(s + LANES) * nc];
+        let lanes = BaseLanes::new(bases);
+        let solved = dynamics.sample_lanes(&lanes, &q4, &qd4, &z4, &mut qdd4, group);
         if solved.is_err() || !qdd4.iter().all(|v| v.is_finite()) {
             // which sample failed, and how, is the scalar function's to say
             for (l, row) in group.chunks_exact_mut(nc.max(1)).enumerate() {
-                let (q, qd) = states[(k + l) * 2 * n..(k + l + 1) * 2 * n].split_at(n);
-                sample(
-                    dynamics,
-                    times[k + l],
-                    &bases[l],
-                    q,
-                    qd,
-                    &mut qdd,
-                    &mut row[..nc],
-                )?;
+                let (q, qd, z) = one(s + l);
+                let (t, b) = (times[s + l], &bases[l]);
+                sample(dynamics, t, b, q, qd, z, &mut qdd, &mut row[..nc])?;
             }
         }
     }
-    for k in whole..times.len() {
-        let (q, qd) = states[k * 2 * n..(k + 1) * 2 * n].split_at(n);
-        let row = &mut rows[k * nc..(k + 1) * nc];
-        sample(dynamics, times[k], &base(times[k]), q, qd, &mut qdd, row)?;
+    for s in whole..times.len() {
+        let (q, qd, z) = one(s);
+        let row = &mut rows[s * nc..(s + 1) * nc];
+        let t = times[s];
+        sample(dynamics, t, &base_at(base, t), q, qd, z, &mut qdd, row)?;
     }
     Ok(())
 }
@@ -165,12 +191,13 @@ pub fn tangent_accelerations(
     base: &BaseInput,
     q: &[f64],
     qd: &[f64],
+    z: &[f64],
     qdd: &[f64],
     direction: &crate::equations::dynamics::Direction<'_>,
     sdd: &mut [f64],
     work: &Workspace,
 ) {
-    dynamics.force_tangent(base, q, qd, qdd, direction, sdd);
+    dynamics.force_tangent(base, q, qd, z, qdd, direction, sdd);
     cholesky_solve(&work.mass, work.n, sdd);
 }
 

@@ -81,8 +81,8 @@ pub fn integrate_with_sensitivities(
     options: &SolverOptions,
     sensitivities: &[Sensitivity<'_>],
 ) -> Result<Trajectory, SolveError> {
-    let n = dynamics.layout().n();
-    grid::validate(n, sensitivities.len(), y0, t_eval, options)?;
+    let len = dynamics.layout().state_len();
+    grid::validate(len, sensitivities.len(), y0, t_eval, options)?;
     let problem = grid::Problem {
         dynamics,
         base,
@@ -104,11 +104,12 @@ pub fn integrate_with_sensitivities(
 #[cfg(test)]
 mod tests;
 
-/// The state at `at` (s), a moment less than an output interval after the state `y` = (q, q̇)
-/// at `t` (s) with no kink of the equations between them: q's Taylor polynomial to third order
-/// and q̇'s to second, from q̈ and q⃛ at `t` (q⃛ from the generated force tangent along the
-/// motion, as a restart takes it). Over a sample interval h its error is of order h⁴·q⁽⁴⁾ in q
-/// and h³·q⁽⁴⁾ in q̇, below the solver's own; it spares a solve.
+/// The state at `at` (s), a moment less than an output interval after the state
+/// `y` = (q, q̇, z) at `t` (s) with no kink of the equations between them: q's Taylor
+/// polynomial to third order, q̇'s and z's to second, from q̈, q⃛, ż and z̈ at `t` (q⃛ and z̈
+/// from the generated tangents of the forces and the rates along the motion, as a restart
+/// takes them). Over a sample interval h its error is of order h⁴·q⁽⁴⁾ in q, h³·q⁽⁴⁾ in q̇ and
+/// h³·z⃛ in z, below the solver's own; it spares a solve.
 pub fn state_ahead(
     dynamics: &dyn Dynamics,
     base: &dyn Fn(f64) -> BaseInput,
@@ -116,23 +117,29 @@ pub fn state_ahead(
     y: &[f64],
     at: f64,
 ) -> Result<Vec<f64>, SolveError> {
-    let n = dynamics.layout().n();
+    let (n, k) = (dynamics.layout().n(), dynamics.layout().k());
+    let len = 2 * n + k;
+    let y = &y[..len];
     let system = system::System::new(dynamics, base, &[], false, y);
-    let mut ydot = vec![0.0; 2 * n];
+    let mut ydot = vec![0.0; len];
     system.rhs(y, t, &mut ydot);
-    let mut jerk = vec![0.0; n];
+    let mut second = vec![0.0; n + k];
     let s = at - t;
     let zero_params = vec![0.0; dynamics.layout().parameters.len()];
     let dt = 1e-7 * (t.abs() + s);
-    system.acceleration_rate(y, &ydot[n..], t, dt, &zero_params, &mut jerk);
+    system.acceleration_rate(y, &ydot, t, dt, &zero_params, &mut second);
     if let Some(fault) = system.take_fault() {
         return Err(fault);
     }
-    let mut ahead = vec![0.0; 2 * n];
+    let mut ahead = vec![0.0; len];
     for i in 0..n {
-        let (q, qd, qdd, qddd) = (y[i], y[n + i], ydot[n + i], jerk[i]);
+        let (q, qd, qdd, qddd) = (y[i], y[n + i], ydot[n + i], second[i]);
         ahead[i] = q + s * (qd + s * (qdd / 2.0 + s * qddd / 6.0));
         ahead[n + i] = qd + s * (qdd + s * qddd / 2.0);
+    }
+    for i in 0..k {
+        let (z, zd, zdd) = (y[2 * n + i], ydot[2 * n + i], second[n + i]);
+        ahead[2 * n + i] = z + s * (zd + s * zdd / 2.0);
     }
     if ahead.iter().any(|v| !v.is_finite()) {
         return Err(SolveError::NonFinite {

@@ -193,7 +193,8 @@ pub struct Trajectory {
     /// Output times (s), a copy of `t_eval`.
     pub t: Vec<f64>,
     /// States, row-major: sample k is `y[k*m .. (k+1)*m] = (q (rad), q̇ (rad/s))` with m = 2n,
-    /// followed by each sensitivity's `(s, ṡ)` when integrated with them (m = 2n·(1 + k)).
+    /// followed by each sensitivity's `(s, ṡ, s_z)` when integrated with them (m = (2n + k)·(1 +
+    /// sensitivities)).
     pub y: Vec<f64>,
     /// Every root crossing, in time order.
     pub events: Vec<RootEvent>,

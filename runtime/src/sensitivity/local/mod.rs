@@ -255,8 +255,11 @@ fn sensitivity_run(
         params,
         pulse: &pulse_derivative,
     };
-    let mut y0 = simulate::initial_state(model);
-    y0.resize(4 * n, 0.0);
+    let mut y0 = simulate::initial_state(model, dynamics);
+    let len = y0.len();
+    y0.resize(2 * len, 0.0);
+    // the first-order states start at z₀(p): their sensitivities at ∂z₀/∂p
+    dynamics.initial_state_tangent(&sensitivity.params, &mut y0[len + 2 * n..]);
     // the initial angles of the links integrated are parameters: their sensitivities start
     // at the unit vector (a prescribed link's enters through the equations)
     let first = simulate::first_free_link(model);
@@ -264,7 +267,7 @@ fn sensitivity_run(
         .iter()
         .position(|l| parameter.path == format!("links.{}.angle", l.name))
     {
-        y0[2 * n + i] = scale;
+        y0[len + i] = scale;
     }
     let t = &simulation.t;
     let sample = (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64;
@@ -293,25 +296,27 @@ fn sensitivity_run(
     .map_err(|error| simulate::named_pulse(model, error))?;
     let mut columns: Vec<Vec<f64>> = (0..nc).map(|_| vec![0.0; t.len()]).collect();
     let mut sides: Vec<Option<KinkSide>> = vec![None; KINK_POINTS.len() * kinks.len()];
-    let mut work = solve::Workspace::new(n);
+    let mut work = solve::Workspace::with_states(n, layout.k());
     let (mut qdd, mut sdd, mut out) = (vec![0.0; n], vec![0.0; n], vec![0.0; nc]);
     for (position, (&tk, &(_, index))) in grid.iter().zip(&times).enumerate() {
         let y = trajectory.sample(position);
-        let (q, qd, s, sd) = (&y[..n], &y[n..2 * n], &y[2 * n..3 * n], &y[3 * n..]);
+        let (q, qd, z) = (&y[..n], &y[n..2 * n], &y[2 * n..len]);
+        let (s, sd, sz) = (&y[len..len + n], &y[len + n..len + 2 * n], &y[len + 2 * n..]);
         let b = base(tk);
-        solve::accelerations(dynamics, tk, &b, q, qd, &mut qdd, &mut work)?;
+        solve::accelerations(dynamics, tk, &b, q, qd, z, &mut qdd, &mut work)?;
         let mut direction = Direction {
             a_v: pulse_derivative(tk),
-            // a T1 motion does not depend on the parameters
+            // a T1 motion does not depend on the parameters, nor does the time
             base: BaseInput::default(),
             q: s,
             qd: sd,
+            z: sz,
             qdd: &qdd,
             params: &sensitivity.params,
         };
-        solve::tangent_accelerations(dynamics, &b, q, qd, &qdd, &direction, &mut sdd, &work);
+        solve::tangent_accelerations(dynamics, &b, q, qd, z, &qdd, &direction, &mut sdd, &work);
         direction.qdd = &sdd;
-        dynamics.channel_tangent(&b, q, qd, &qdd, &direction, &mut out);
+        dynamics.channel_tangent(&b, q, qd, z, &qdd, &direction, &mut out);
         if index < t.len() {
             for (column, v) in columns.iter_mut().zip(&out) {
                 column[index] = v / scale;
@@ -324,6 +329,7 @@ fn sensitivity_run(
             base: b,
             q,
             qd,
+            z,
             qdd: &qdd,
         };
         let derivatives: Vec<f64> = out.iter().map(|v| v / scale).collect();
@@ -358,6 +364,7 @@ struct Instant<'a> {
     base: BaseInput,
     q: &'a [f64],
     qd: &'a [f64],
+    z: &'a [f64],
     qdd: &'a [f64],
 }
 
@@ -381,30 +388,34 @@ fn kink_side(
         base,
         q,
         qd,
+        z,
         qdd,
     } = *at;
     let mut roots = vec![0.0; layout.roots.len()];
-    dynamics.root_tangent(&base, q, qd, direction, &mut roots);
+    dynamics.root_tangent(&base, q, qd, z, direction, &mut roots);
     let root_derivative = roots[root] / scale;
-    // the rates: the derivative along time, (q̇, q̈, q⃛) and the pulse's jerk
+    // the rates: the derivative along time, (q̇, q̈, q⃛, ż) and the pulse's jerk
     let zero = vec![0.0; layout.parameters.len()];
     let mut jerk = vec![0.0; n];
+    let mut zd = vec![0.0; layout.k()];
+    dynamics.rates(&base, q, qd, z, &mut zd);
     let drive = simulate::Drive::of(&prepared.model);
     let mut along_time = Direction {
         a_v: drive.jerk(t),
         base: drive.rate(t),
         q: qd,
         qd: qdd,
+        z: &zd,
         qdd,
         params: &zero,
     };
-    solve::tangent_accelerations(dynamics, &base, q, qd, qdd, &along_time, &mut jerk, work);
+    solve::tangent_accelerations(dynamics, &base, q, qd, z, qdd, &along_time, &mut jerk, work);
     along_time.qdd = &jerk;
     let mut rates = vec![0.0; nc];
-    dynamics.channel_tangent(&base, q, qd, qdd, &along_time, &mut rates);
-    dynamics.root_tangent(&base, q, qd, &along_time, &mut roots);
+    dynamics.channel_tangent(&base, q, qd, z, qdd, &along_time, &mut rates);
+    dynamics.root_tangent(&base, q, qd, z, &along_time, &mut roots);
     let mut values = vec![0.0; nc];
-    dynamics.channels(&base, q, qd, qdd, &mut values);
+    dynamics.channels(&base, q, qd, z, qdd, &mut values);
     KinkSide {
         values,
         rates,

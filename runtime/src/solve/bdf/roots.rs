@@ -143,10 +143,11 @@ impl<D: Dims> Bdf<'_, '_, D> {
     }
 
     /// Starts again from (t, y), with ẏ and the Jacobian evaluated there: at order 2 when the
-    /// state is (q, q̇) alone, its second derivative (q̈, q⃛) the far side's, else at order 1
-    /// (the sensitivities' second derivative would need second-order tangents).
+    /// state is (q, q̇, z) alone, its second derivative (q̈, q⃛, z̈) the far side's, else at
+    /// order 1 (the sensitivities' second derivative would need second-order tangents).
     pub(super) fn restart(&mut self, t: f64, y: &[f64]) -> Result<(), SolveError> {
         let (n, m) = (self.dims.n(), self.dims.m());
+        let len = 2 * n + self.dims.k();
         self.t = t;
         self.equal_steps = 0;
         self.pending = None;
@@ -157,14 +158,14 @@ impl<D: Dims> Bdf<'_, '_, D> {
         let mut f = std::mem::take(&mut self.residual);
         let result = self.rhs(t, y, &mut f);
         let h = self.h;
-        if result.is_ok() && m == 2 * n {
-            // ÿ = (q̈, q⃛) into the scratch row; the differences of the quadratic through
+        if result.is_ok() && m == len {
+            // ÿ = (q̈, q⃛, z̈) into the scratch row; the differences of the quadratic through
             // y, ẏ and ÿ at spacing h are ∇y = h·ẏ − h²/2·ÿ and ∇²y = h²·ÿ
             let ydd = &mut self.scratch[..m];
             ydd[..n].copy_from_slice(&f[n..2 * n]);
             let dt = 1e-7 * (t.abs() + h);
             self.system
-                .acceleration_rate(y, &f[n..2 * n], t, dt, &self.zero_params, &mut ydd[n..]);
+                .acceleration_rate(y, &f, t, dt, &self.zero_params, &mut ydd[n..]);
             for s in 0..m {
                 self.diff[m + s] = h * f[s] - 0.5 * h * h * ydd[s];
                 self.diff[2 * m + s] = h * h * ydd[s];

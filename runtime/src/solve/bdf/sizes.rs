@@ -1,6 +1,7 @@
 //! The sizes a BDF solve runs at: known at compile time for every compiled model's number of
-//! coordinates, alone and with one sensitivity ([`Fixed`]), at run time for any other
-//! ([`Dynamic`]), chosen by [`at_sizes`] from the list whiplash-codegen writes.
+//! coordinates without first-order states, alone and with one sensitivity ([`Fixed`]), at
+//! run time for any other and for every model with first-order states ([`Dynamic`]), chosen
+//! by [`at_sizes`] from the list whiplash-codegen writes.
 
 /// A computation generic in the sizes of a solve, run at the sizes [`at_sizes`] chooses.
 pub(super) trait AtSizes {
@@ -15,17 +16,20 @@ include!(concat!(env!("OUT_DIR"), "/sizes.rs"));
 /// Defines [`at_sizes`] for the numbers of coordinates listed.
 macro_rules! define_at_sizes {
     ($($n:literal),*) => {
-        /// Runs `work` at the sizes (n, m): known to the compiler ([`Fixed`], the loops over
-        /// the states unroll) when n is a compiled model's number of coordinates and m is
-        /// 2n (the state alone) or 4n (with one sensitivity), known at run time only
-        /// ([`Dynamic`]) else.
-        pub(super) fn at_sizes<W: AtSizes>(n: usize, m: usize, work: W) -> W::Output {
+        /// Runs `work` at the sizes (n, k, m): known to the compiler ([`Fixed`], the loops
+        /// over the states unroll) when there are no first-order states (k = 0), n is a
+        /// compiled model's number of coordinates and m is 2n (the state alone) or 4n (with
+        /// one sensitivity), known at run time only ([`Dynamic`]) else.
+        pub(super) fn at_sizes<W: AtSizes>(n: usize, k: usize, m: usize, work: W) -> W::Output {
+            if k > 0 {
+                return work.at(Dynamic { n, k, m });
+            }
             match (n, m) {
                 $(
                     ($n, m) if m == 2 * $n => work.at(Fixed::<$n, { 2 * $n }>),
                     ($n, m) if m == 4 * $n => work.at(Fixed::<$n, { 4 * $n }>),
                 )*
-                _ => work.at(Dynamic { n, m }),
+                _ => work.at(Dynamic { n, k, m }),
             }
         }
     };
@@ -33,17 +37,19 @@ macro_rules! define_at_sizes {
 
 compiled_coordinates!(define_at_sizes);
 
-/// The sizes of a solve: n coordinates and m = 2n·(1 + sensitivities) states.
+/// The sizes of a solve: n coordinates, k first-order states and m = (2n + k)·(1 +
+/// sensitivities) states.
 pub(super) trait Dims: Copy {
     /// Whether the sizes are known at compile time (for the test that every compiled model's
     /// are).
     #[cfg(test)]
     const FIXED: bool;
     fn n(self) -> usize;
+    fn k(self) -> usize;
     fn m(self) -> usize;
 }
 
-/// Sizes known at compile time.
+/// Sizes known at compile time, of a model without first-order states.
 #[derive(Clone, Copy)]
 pub(super) struct Fixed<const N: usize, const M: usize>;
 
@@ -55,6 +61,10 @@ impl<const N: usize, const M: usize> Dims for Fixed<N, M> {
         N
     }
     #[inline(always)]
+    fn k(self) -> usize {
+        0
+    }
+    #[inline(always)]
     fn m(self) -> usize {
         M
     }
@@ -64,6 +74,7 @@ impl<const N: usize, const M: usize> Dims for Fixed<N, M> {
 #[derive(Clone, Copy)]
 pub(super) struct Dynamic {
     pub(super) n: usize,
+    pub(super) k: usize,
     pub(super) m: usize,
 }
 
@@ -72,6 +83,9 @@ impl Dims for Dynamic {
     const FIXED: bool = false;
     fn n(self) -> usize {
         self.n
+    }
+    fn k(self) -> usize {
+        self.k
     }
     fn m(self) -> usize {
         self.m

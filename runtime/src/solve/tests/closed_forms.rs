@@ -49,6 +49,7 @@ impl Dynamics for Linear {
         base: &BaseInput,
         q: &[f64],
         qd: &[f64],
+        _z: &[f64],
         mass: &mut [f64],
         force: &mut [f64],
     ) {
@@ -60,6 +61,7 @@ impl Dynamics for Linear {
         _a: &BaseInput,
         _q: &[f64],
         _qd: &[f64],
+        _z: &[f64],
         _qdd: &[f64],
         jq: &mut [f64],
         jqd: &mut [f64],
@@ -67,10 +69,10 @@ impl Dynamics for Linear {
         jq[0] = -self.k;
         jqd[0] = -self.c;
     }
-    fn channels(&self, _a: &BaseInput, _q: &[f64], _qd: &[f64], _qdd: &[f64], _out: &mut [f64]) {}
+    fn channels(&self, _a: &BaseInput, _q: &[f64], _qd: &[f64], _z: &[f64], _qdd: &[f64], _out: &mut [f64]) {}
     no_samples!();
-    fn roots(&self, _base: &BaseInput, _q: &[f64], _qd: &[f64], _out: &mut [f64]) {}
-    fn energy(&self, _base: &BaseInput, q: &[f64], qd: &[f64]) -> f64 {
+    fn roots(&self, _base: &BaseInput, _q: &[f64], _qd: &[f64], _z: &[f64], _out: &mut [f64]) {}
+    fn energy(&self, _base: &BaseInput, q: &[f64], qd: &[f64], _z: &[f64]) -> f64 {
         0.5 * self.inertia * qd[0] * qd[0] + 0.5 * self.k * q[0] * q[0]
     }
     fn parameters(&self) -> Vec<f64> {
@@ -81,6 +83,7 @@ impl Dynamics for Linear {
         base: &BaseInput,
         q: &[f64],
         qd: &[f64],
+        _z: &[f64],
         qdd: &[f64],
         d: &Direction<'_>,
         out: &mut [f64],
@@ -97,6 +100,7 @@ impl Dynamics for Linear {
         _a: &BaseInput,
         _q: &[f64],
         _qd: &[f64],
+        _z: &[f64],
         _qdd: &[f64],
         _d: &Direction<'_>,
         _out: &mut [f64],
@@ -107,6 +111,7 @@ impl Dynamics for Linear {
         _base: &BaseInput,
         _q: &[f64],
         _qd: &[f64],
+        _z: &[f64],
         _d: &Direction<'_>,
         _out: &mut [f64],
     ) {
@@ -148,6 +153,7 @@ impl Dynamics for DoublePendulum {
         base: &BaseInput,
         q: &[f64],
         qd: &[f64],
+        _z: &[f64],
         mass: &mut [f64],
         force: &mut [f64],
     ) {
@@ -179,6 +185,7 @@ impl Dynamics for DoublePendulum {
         base: &BaseInput,
         q: &[f64],
         qd: &[f64],
+        _z: &[f64],
         qdd: &[f64],
         jq: &mut [f64],
         jqd: &mut [f64],
@@ -207,10 +214,10 @@ impl Dynamics for DoublePendulum {
         jqd[2] = 2.0 * p * qd[0] * s;
         jqd[3] = -c;
     }
-    fn channels(&self, _a: &BaseInput, _q: &[f64], _qd: &[f64], _qdd: &[f64], _out: &mut [f64]) {}
+    fn channels(&self, _a: &BaseInput, _q: &[f64], _qd: &[f64], _z: &[f64], _qdd: &[f64], _out: &mut [f64]) {}
     no_samples!();
-    fn roots(&self, _base: &BaseInput, _q: &[f64], _qd: &[f64], _out: &mut [f64]) {}
-    fn energy(&self, _base: &BaseInput, q: &[f64], qd: &[f64]) -> f64 {
+    fn roots(&self, _base: &BaseInput, _q: &[f64], _qd: &[f64], _z: &[f64], _out: &mut [f64]) {}
+    fn energy(&self, _base: &BaseInput, q: &[f64], qd: &[f64], _z: &[f64]) -> f64 {
         let Self {
             m1, m2, l1, l2, g, ..
         } = *self;
@@ -257,6 +264,7 @@ impl Dynamics for Bilinear {
         _a: &BaseInput,
         q: &[f64],
         _qd: &[f64],
+        _z: &[f64],
         mass: &mut [f64],
         force: &mut [f64],
     ) {
@@ -268,6 +276,7 @@ impl Dynamics for Bilinear {
         _a: &BaseInput,
         q: &[f64],
         _qd: &[f64],
+        _z: &[f64],
         _qdd: &[f64],
         jq: &mut [f64],
         jqd: &mut [f64],
@@ -275,12 +284,12 @@ impl Dynamics for Bilinear {
         jq[0] = -self.k(q[0]);
         jqd[0] = 0.0;
     }
-    fn channels(&self, _a: &BaseInput, _q: &[f64], _qd: &[f64], _qdd: &[f64], _out: &mut [f64]) {}
+    fn channels(&self, _a: &BaseInput, _q: &[f64], _qd: &[f64], _z: &[f64], _qdd: &[f64], _out: &mut [f64]) {}
     no_samples!();
-    fn roots(&self, _base: &BaseInput, q: &[f64], _qd: &[f64], out: &mut [f64]) {
+    fn roots(&self, _base: &BaseInput, q: &[f64], _qd: &[f64], _z: &[f64], out: &mut [f64]) {
         out[0] = q[0];
     }
-    fn energy(&self, _base: &BaseInput, q: &[f64], qd: &[f64]) -> f64 {
+    fn energy(&self, _base: &BaseInput, q: &[f64], qd: &[f64], _z: &[f64]) -> f64 {
         0.5 * self.inertia * qd[0] * qd[0] + 0.5 * self.k(q[0]) * q[0] * q[0]
     }
     fn parameters(&self) -> Vec<f64> {
@@ -421,11 +430,11 @@ fn double_pendulum_conserves_energy() {
         &options(Method::Bdf, 1e-10, 1e-12),
     )
     .unwrap();
-    let e0 = model.energy(&BaseInput::default(), &y0[..2], &y0[2..]);
+    let e0 = model.energy(&BaseInput::default(), &y0[..2], &y0[2..], &[]);
     let drift = (0..t_eval.len())
         .map(|k| {
             let y = traj.sample(k);
-            (model.energy(&BaseInput::default(), &y[..2], &y[2..]) - e0).abs() / e0
+            (model.energy(&BaseInput::default(), &y[..2], &y[2..], &[]) - e0).abs() / e0
         })
         .fold(0.0, f64::max);
     assert!(drift < 1e-7, "relative energy drift {drift:e}");

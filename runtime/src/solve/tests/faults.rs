@@ -17,6 +17,7 @@ impl Dynamics for Broken {
         _a: &BaseInput,
         q: &[f64],
         _qd: &[f64],
+        _z: &[f64],
         mass: &mut [f64],
         force: &mut [f64],
     ) {
@@ -28,6 +29,7 @@ impl Dynamics for Broken {
         _a: &BaseInput,
         _q: &[f64],
         _qd: &[f64],
+        _z: &[f64],
         _qdd: &[f64],
         jq: &mut [f64],
         jqd: &mut [f64],
@@ -35,10 +37,10 @@ impl Dynamics for Broken {
         jq[0] = 0.0;
         jqd[0] = 0.0;
     }
-    fn channels(&self, _a: &BaseInput, _q: &[f64], _qd: &[f64], _qdd: &[f64], _out: &mut [f64]) {}
+    fn channels(&self, _a: &BaseInput, _q: &[f64], _qd: &[f64], _z: &[f64], _qdd: &[f64], _out: &mut [f64]) {}
     no_samples!();
-    fn roots(&self, _base: &BaseInput, _q: &[f64], _qd: &[f64], _out: &mut [f64]) {}
-    fn energy(&self, _base: &BaseInput, _q: &[f64], _qd: &[f64]) -> f64 {
+    fn roots(&self, _base: &BaseInput, _q: &[f64], _qd: &[f64], _z: &[f64], _out: &mut [f64]) {}
+    fn energy(&self, _base: &BaseInput, _q: &[f64], _qd: &[f64], _z: &[f64]) -> f64 {
         0.0
     }
     fn parameters(&self) -> Vec<f64> {
@@ -129,7 +131,15 @@ impl Dynamics for Sampled {
     fn layout(&self) -> &Layout {
         &self.layout
     }
-    fn mass_and_force(&self, _: &BaseInput, q: &[f64], _: &[f64], m: &mut [f64], f: &mut [f64]) {
+    fn mass_and_force(
+        &self,
+        _: &BaseInput,
+        q: &[f64],
+        _: &[f64],
+        _: &[f64],
+        m: &mut [f64],
+        f: &mut [f64],
+    ) {
         m[0] = 1.0 - q[0];
         f[0] = 1.0 / (q[0] + 2.0);
     }
@@ -139,12 +149,21 @@ impl Dynamics for Sampled {
         _: &[f64],
         _: &[f64],
         _: &[f64],
+        _: &[f64],
         _: &mut [f64],
         _: &mut [f64],
     ) {
         unreachable!("nothing is integrated")
     }
-    fn channels(&self, _: &BaseInput, _: &[f64], _: &[f64], qdd: &[f64], out: &mut [f64]) {
+    fn channels(
+        &self,
+        _: &BaseInput,
+        _: &[f64],
+        _: &[f64],
+        _: &[f64],
+        qdd: &[f64],
+        out: &mut [f64],
+    ) {
         out[0] = qdd[0];
     }
     fn sample(
@@ -152,18 +171,19 @@ impl Dynamics for Sampled {
         base: &BaseInput,
         q: &[f64],
         qd: &[f64],
+        _z: &[f64],
         qdd: &mut [f64],
         out: &mut [f64],
     ) -> Result<(), usize> {
         let (mut m, mut f) = ([0.0], [0.0]);
-        self.mass_and_force(base, q, qd, &mut m, &mut f);
+        self.mass_and_force(base, q, qd, &[], &mut m, &mut f);
         crate::equations::cholesky::factor_and_solve(&mut m, &mut f)?;
         qdd.copy_from_slice(&f);
-        self.channels(base, q, qd, qdd, out);
+        self.channels(base, q, qd, &[], qdd, out);
         Ok(())
     }
-    fn roots(&self, _: &BaseInput, _: &[f64], _: &[f64], _: &mut [f64]) {}
-    fn energy(&self, _: &BaseInput, _: &[f64], _: &[f64]) -> f64 {
+    fn roots(&self, _: &BaseInput, _: &[f64], _: &[f64], _: &[f64], _: &mut [f64]) {}
+    fn energy(&self, _: &BaseInput, _: &[f64], _: &[f64], _: &[f64]) -> f64 {
         0.0
     }
     fn parameters(&self) -> Vec<f64> {

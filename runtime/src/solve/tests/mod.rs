@@ -17,6 +17,7 @@ macro_rules! no_samples {
             _a: &BaseInput,
             _q: &[f64],
             _qd: &[f64],
+            _z: &[f64],
             _qdd: &mut [f64],
             _out: &mut [f64],
         ) -> Result<(), usize> {
@@ -36,13 +37,14 @@ macro_rules! no_tangents {
             a: &BaseInput,
             q: &[f64],
             qd: &[f64],
+            _z: &[f64],
             qdd: &[f64],
             d: &Direction<'_>,
             out: &mut [f64],
         ) {
             let n = q.len();
             let (mut jq, mut jqd) = (vec![0.0; n * n], vec![0.0; n * n]);
-            self.jacobian(a, q, qd, qdd, &mut jq, &mut jqd);
+            self.jacobian(a, q, qd, &[], qdd, &mut jq, &mut jqd);
             let (mut mass, mut up, mut down) = (vec![0.0; n * n], vec![0.0; n], vec![0.0; n]);
             self.mass_and_force(
                 &BaseInput {
@@ -51,6 +53,7 @@ macro_rules! no_tangents {
                 },
                 q,
                 qd,
+                &[],
                 &mut mass,
                 &mut up,
             );
@@ -61,6 +64,7 @@ macro_rules! no_tangents {
                 },
                 q,
                 qd,
+                &[],
                 &mut mass,
                 &mut down,
             );
@@ -76,6 +80,7 @@ macro_rules! no_tangents {
             _a: &BaseInput,
             _q: &[f64],
             _qd: &[f64],
+            _z: &[f64],
             _qdd: &[f64],
             _d: &Direction<'_>,
             _out: &mut [f64],
@@ -87,6 +92,7 @@ macro_rules! no_tangents {
             _base: &BaseInput,
             _q: &[f64],
             _qd: &[f64],
+            _z: &[f64],
             _d: &Direction<'_>,
             _out: &mut [f64],
         ) {
@@ -103,6 +109,7 @@ fn layout(name: &str, n: usize, roots: &[&str]) -> Layout {
         channels: Vec::new(),
         roots: roots.iter().map(|r| r.to_string()).collect(),
         parameters: Vec::new(),
+        states: Vec::new(),
     }
 }
 
@@ -227,6 +234,7 @@ fn jacobian_matches_finite_differences() {
         &pulse(t),
         &y0[..2],
         &y0[2..],
+        &[],
         &mut qdd,
         &mut work,
     )
