@@ -133,6 +133,7 @@ fn pulse_of(a_v: f64) -> BaseInput {
 
 mod closed_forms;
 mod faults;
+mod states;
 
 use closed_forms::{DoublePendulum, Linear};
 
