@@ -33,8 +33,30 @@ fn main() -> Result<()> {
     }
     let files = whiplash_codegen::compile_with(&models, &chains, &out)
         .with_context(|| format!("generating the models of {}", models.display()))?;
+    lagged(&models.join("four-segment.yaml"), &out)?;
     for file in files {
         println!("cargo:rerun-if-changed={}", file.display());
+    }
+    Ok(())
+}
+
+/// The default model with a synthetic first-order state
+/// (`whiplash_codegen::derive::testing::lag_feedback`), generated into `lagged.rs` for the
+/// library's tests alone (`equations/compiled.rs`): the generated functions of first-order
+/// states compiled and checked against the interpreter before any model has such states.
+/// Nothing else includes it.
+fn lagged(file: &std::path::Path, out: &std::path::Path) -> Result<()> {
+    let model = whiplash_spec::load(file).with_context(|| format!("reading {}", file.display()))?;
+    let generated = whiplash_codegen::generate_with(
+        &model,
+        "four-segment.yaml with whiplash_codegen::derive::testing::lag_feedback",
+        &mut whiplash_codegen::derive::testing::lag_feedback,
+    )
+    .context("generating the lagged four-segment model")?;
+    let path = out.join("lagged.rs");
+    if std::fs::read_to_string(&path).ok().as_deref() != Some(generated.source.as_str()) {
+        std::fs::write(&path, &generated.source)
+            .with_context(|| format!("writing {}", path.display()))?;
     }
     Ok(())
 }

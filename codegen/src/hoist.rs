@@ -49,7 +49,11 @@ fn outputs(eq: &mut Equations) -> Vec<&mut Id> {
     out.extend(tangents.channels.iter_mut());
     out.extend(tangents.roots.iter_mut());
     // the first-order states' functions last, so a model without any keeps its order
-    out.extend(states.iter_mut().flat_map(|s| [&mut s.rate, &mut s.initial]));
+    out.extend(
+        states
+            .iter_mut()
+            .flat_map(|s| [&mut s.rate, &mut s.initial]),
+    );
     out.extend(jac_states.force_z.iter_mut());
     out.extend(jac_states.rate_q.iter_mut());
     out.extend(jac_states.rate_qd.iter_mut());

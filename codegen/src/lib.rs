@@ -15,7 +15,7 @@ pub mod tape;
 pub use counts::equations;
 pub use derive::{ChannelKind, Equations, derive, derive_driven};
 pub use fingerprint::{fingerprint, fingerprint_with};
-pub use generate::{GeneratedModel, generate, module_name};
+pub use generate::{GeneratedModel, generate, generate_with, module_name};
 
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};

@@ -69,7 +69,8 @@ impl State {
             &qd,
             &[],
             &mut qdd,
-            &mut Workspace::new(n))
+            &mut Workspace::new(n),
+        )
         .expect("positive definite mass matrix");
         State { a_v, q, qd, qdd }
     }
@@ -149,7 +150,8 @@ mod four_segment {
                 &s.qd,
                 &[],
                 &mut mass,
-                &mut force);
+                &mut force,
+            );
             black_box(&mass);
         });
     }
@@ -167,7 +169,8 @@ mod four_segment {
                 &[],
                 &s.qdd,
                 &mut jq,
-                &mut jqd);
+                &mut jqd,
+            );
             black_box(&jq);
         });
     }
@@ -177,7 +180,14 @@ mod four_segment {
         let (d, s) = setup(kind);
         let mut out = vec![0.0; d.layout().channels.len()];
         bencher.bench_local(|| {
-            d.channels(black_box(&s.a_v), black_box(&s.q), &s.qd, &[], &s.qdd, &mut out);
+            d.channels(
+                black_box(&s.a_v),
+                black_box(&s.q),
+                &s.qd,
+                &[],
+                &s.qdd,
+                &mut out,
+            );
             black_box(&out);
         });
     }
@@ -198,7 +208,8 @@ mod four_segment {
                 &s.qd,
                 &[],
                 &mut qdd,
-                &mut work)
+                &mut work,
+            )
             .unwrap();
             black_box(&qdd);
         });
@@ -224,7 +235,8 @@ mod five_segment {
                 &s.qd,
                 &[],
                 &mut mass,
-                &mut force);
+                &mut force,
+            );
             d.jacobian(&s.a_v, &s.q, &s.qd, &[], &s.qdd, &mut jq, &mut jqd);
             black_box((&mass, &jq));
         });
@@ -254,7 +266,8 @@ mod chain {
                 &s.qd,
                 &[],
                 &mut mass,
-                &mut force);
+                &mut force,
+            );
             black_box(&mass);
         });
     }
@@ -272,7 +285,8 @@ mod chain {
                 &[],
                 &s.qdd,
                 &mut jq,
-                &mut jqd);
+                &mut jqd,
+            );
             black_box(&jq);
         });
     }
@@ -282,7 +296,14 @@ mod chain {
         let (d, s) = setup(links);
         let mut out = vec![0.0; d.layout().channels.len()];
         bencher.bench_local(|| {
-            d.channels(black_box(&s.a_v), black_box(&s.q), &s.qd, &[], &s.qdd, &mut out);
+            d.channels(
+                black_box(&s.a_v),
+                black_box(&s.q),
+                &s.qd,
+                &[],
+                &s.qdd,
+                &mut out,
+            );
             black_box(&out);
         });
     }

@@ -212,8 +212,17 @@ fn the_paper_model_driven_by_its_own_t1_motion_reproduces_its_seat_driven_run() 
     for (k, &tk) in t.iter().enumerate() {
         let y = trajectory.sample(k);
         let (q, qd) = (&y[..n], &y[n..]);
-        solve::accelerations(&*seat.dynamics, tk, &pulse(tk), q, qd, &[], &mut qdd, &mut work)
-            .unwrap();
+        solve::accelerations(
+            &*seat.dynamics,
+            tk,
+            &pulse(tk),
+            q,
+            qd,
+            &[],
+            &mut qdd,
+            &mut work,
+        )
+        .unwrap();
         let (s, c) = q[0].sin_cos();
         // T1 = L·(sin θ, cos θ) from T4-T5, which moves with the seat
         let ax = pulse(tk).a_x + length * (c * qdd[0] - s * qd[0] * qd[0]);

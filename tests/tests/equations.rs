@@ -446,7 +446,15 @@ fn tangents_match_finite_differences() {
             d.channel_tangent(a_v, &q, &qd, &[], &qdd, &direction, &mut channel_tangent);
             let (mut tangent_i, mut channel_tangent_i) = (vec![0.0; n], vec![0.0; nc]);
             interpreted.force_tangent(a_v, &q, &qd, &[], &qdd, &direction, &mut tangent_i);
-            interpreted.channel_tangent(a_v, &q, &qd, &[], &qdd, &direction, &mut channel_tangent_i);
+            interpreted.channel_tangent(
+                a_v,
+                &q,
+                &qd,
+                &[],
+                &qdd,
+                &direction,
+                &mut channel_tangent_i,
+            );
             for (c, i) in tangent
                 .iter()
                 .zip(&tangent_i)
@@ -479,7 +487,13 @@ fn tangents_match_finite_differences() {
                 };
                 let dyn_p = (case.build)(&at(&p0, &dp));
                 let mut roots = vec![0.0; nr];
-                dyn_p.roots(&moved(sign * h), &at(&q, &dq), &at(&qd, &dqd), &[], &mut roots);
+                dyn_p.roots(
+                    &moved(sign * h),
+                    &at(&q, &dq),
+                    &at(&qd, &dqd),
+                    &[],
+                    &mut roots,
+                );
                 roots
             };
             let (g_plus, g_minus) = (roots_at(1.0), roots_at(-1.0));
@@ -537,8 +551,17 @@ fn sample_is_accelerations_then_channels() {
                 let (a_v, q, qd) = random_case_state(&mut rng, &case);
                 let a_v = &a_v;
                 let mut qdd = vec![0.0; n];
-                whiplash::solve::accelerations(dynamics, 0.0, a_v, &q, &qd, &[], &mut qdd, &mut work)
-                    .unwrap();
+                whiplash::solve::accelerations(
+                    dynamics,
+                    0.0,
+                    a_v,
+                    &q,
+                    &qd,
+                    &[],
+                    &mut qdd,
+                    &mut work,
+                )
+                .unwrap();
                 let mut channels = vec![0.0; nc];
                 dynamics.channels(a_v, &q, &qd, &[], &qdd, &mut channels);
                 let (mut sampled_qdd, mut sampled) = (vec![0.0; n], vec![0.0; nc]);
@@ -587,7 +610,8 @@ fn sample_lanes_is_sample_in_every_lane() {
             let (q, qd) = (lanes(false), lanes(true));
             let base = BaseLanes::new(std::array::from_fn(|l| samples[l].0));
             let (mut qdd, mut rows) = (vec![F64x4::default(); n], vec![0.0; LANES * nc]);
-            d.sample_lanes(&base, &q, &qd, &[], &mut qdd, &mut rows).unwrap();
+            d.sample_lanes(&base, &q, &qd, &[], &mut qdd, &mut rows)
+                .unwrap();
             for (l, (b, q, qd)) in samples.iter().enumerate() {
                 let (mut qdd1, mut out1) = (vec![0.0; n], vec![0.0; nc]);
                 d.sample(b, q, qd, &[], &mut qdd1, &mut out1).unwrap();

@@ -18,6 +18,7 @@ mod channels;
 mod driven;
 mod head_restraint;
 mod pivots;
+pub mod testing;
 
 pub use crate::channel_kind::ChannelKind;
 pub use driven::{DrivenInputs, derive_driven, derive_driven_with};
@@ -453,6 +454,11 @@ impl Extension<'_, '_> {
     /// The time t (s), made on first use.
     pub fn time(&mut self) -> Id {
         self.b.time()
+    }
+
+    /// The model whose equations these are.
+    pub fn model(&self) -> &Model {
+        self.b.model
     }
 }
 

@@ -31,7 +31,9 @@ impl Preamble {
             preamble.pulse.extend(quote! { let time = b.t; });
             preamble.pulse_lanes.extend(quote! { let time = b.t; });
             preamble.tangent.extend(quote! { let dtime = d.base.t; });
-            preamble.root_tangent.extend(quote! { let dtime = d.base.t; });
+            preamble
+                .root_tangent
+                .extend(quote! { let dtime = d.base.t; });
         }
         preamble
     }

@@ -2,7 +2,7 @@
 
 pub use crate::counts::MAX_OPS_PER_FUNCTION;
 use crate::counts::{Derived, count_lines, document};
-use crate::derive::{Equations, derive, derive_driven};
+use crate::derive::{Equations, Extension, derive_driven_with, derive_with};
 use crate::emit::{Trig, emit_block, emit_lane_phases, emit_phases, f64_literal, format_file};
 use crate::error::CodegenError;
 use crate::expr::{Id, OpCount};
@@ -60,6 +60,16 @@ fn ident(name: &str) -> Ident {
 
 /// Generate the Rust module of `model`; `source_path` names its YAML in the header.
 pub fn generate(model: &Model, source_path: &str) -> Result<GeneratedModel, CodegenError> {
+    generate_with(model, source_path, &mut |_| {})
+}
+
+/// [`generate`] of the equations `extend` adds to (see [`crate::derive::derive_with`]), the
+/// seat-driven ones and those driven at T1 alike.
+pub fn generate_with(
+    model: &Model,
+    source_path: &str,
+    extend: &mut dyn FnMut(&mut Extension),
+) -> Result<GeneratedModel, CodegenError> {
     // the sine and cosine of `sample` and `sample_lanes`, and the latter's lane values (the
     // solver's functions take libm's, cheaper one value at a time)
     let imports = quote! {
@@ -69,8 +79,8 @@ pub fn generate(model: &Model, source_path: &str) -> Result<GeneratedModel, Code
         use crate::equations::trig::{cos, sin, sin_cos};
     };
     let fingerprint = crate::fingerprint(model);
-    let seat = Derived::new(derive(model));
-    let driven = derive_driven(model).map(Derived::new);
+    let seat = Derived::new(derive_with(model, extend));
+    let driven = derive_driven_with(model, extend).map(Derived::new);
     let equations = document(&seat, driven.as_ref());
     let eq = &seat.eq;
     let bodies = Bodies::emit(eq, &seat.hoisting);

@@ -292,7 +292,14 @@ pub fn sample_each_lane(
     z: &[F64x4],
     qdd: &mut [F64x4],
     rows: &mut [f64],
-    mut sample: impl FnMut(&BaseInput, &[f64], &[f64], &[f64], &mut [f64], &mut [f64]) -> Result<(), usize>,
+    mut sample: impl FnMut(
+        &BaseInput,
+        &[f64],
+        &[f64],
+        &[f64],
+        &mut [f64],
+        &mut [f64],
+    ) -> Result<(), usize>,
 ) -> Result<(), usize> {
     let (n, k) = (q.len(), z.len());
     let (mut q1, mut qd1, mut qdd1) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);

@@ -417,7 +417,15 @@ impl Dynamics for Interpreted {
         let zeros = vec![0.0; 2 * n + self.layout.k()];
         let (q, rest) = zeros.split_at(n);
         let (qd, z) = rest.split_at(n);
-        self.eval(&self.initial_states, &BaseInput::default(), q, qd, z, None, out);
+        self.eval(
+            &self.initial_states,
+            &BaseInput::default(),
+            q,
+            qd,
+            z,
+            None,
+            out,
+        );
     }
 
     fn initial_state_tangent(&self, params: &[f64], out: &mut [f64]) {

@@ -4,6 +4,8 @@
 pub mod cholesky;
 pub mod compiled;
 pub mod dynamics;
+#[cfg(test)]
+mod first_order;
 pub mod interpreted;
 pub mod lanes;
 pub mod prepare;

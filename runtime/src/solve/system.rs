@@ -307,8 +307,7 @@ impl System<'_> {
     /// The root functions at the state `y` at time `t` (s), whose base input they may read.
     pub(super) fn roots(&self, y: &[f64], t: f64, out: &mut [f64]) {
         let (q, qd, z) = self.parts(y);
-        self.dynamics
-            .roots(&base_at(self.base, t), q, qd, z, out);
+        self.dynamics.roots(&base_at(self.base, t), q, qd, z, out);
     }
 }
 

@@ -301,7 +301,11 @@ fn sensitivity_run(
     for (position, (&tk, &(_, index))) in grid.iter().zip(&times).enumerate() {
         let y = trajectory.sample(position);
         let (q, qd, z) = (&y[..n], &y[n..2 * n], &y[2 * n..len]);
-        let (s, sd, sz) = (&y[len..len + n], &y[len + n..len + 2 * n], &y[len + 2 * n..]);
+        let (s, sd, sz) = (
+            &y[len..len + n],
+            &y[len + n..len + 2 * n],
+            &y[len + 2 * n..],
+        );
         let b = base(tk);
         solve::accelerations(dynamics, tk, &b, q, qd, z, &mut qdd, &mut work)?;
         let mut direction = Direction {

@@ -69,7 +69,16 @@ impl Dynamics for Linear {
         jq[0] = -self.k;
         jqd[0] = -self.c;
     }
-    fn channels(&self, _a: &BaseInput, _q: &[f64], _qd: &[f64], _z: &[f64], _qdd: &[f64], _out: &mut [f64]) {}
+    fn channels(
+        &self,
+        _a: &BaseInput,
+        _q: &[f64],
+        _qd: &[f64],
+        _z: &[f64],
+        _qdd: &[f64],
+        _out: &mut [f64],
+    ) {
+    }
     no_samples!();
     fn roots(&self, _base: &BaseInput, _q: &[f64], _qd: &[f64], _z: &[f64], _out: &mut [f64]) {}
     fn energy(&self, _base: &BaseInput, q: &[f64], qd: &[f64], _z: &[f64]) -> f64 {
@@ -214,7 +223,16 @@ impl Dynamics for DoublePendulum {
         jqd[2] = 2.0 * p * qd[0] * s;
         jqd[3] = -c;
     }
-    fn channels(&self, _a: &BaseInput, _q: &[f64], _qd: &[f64], _z: &[f64], _qdd: &[f64], _out: &mut [f64]) {}
+    fn channels(
+        &self,
+        _a: &BaseInput,
+        _q: &[f64],
+        _qd: &[f64],
+        _z: &[f64],
+        _qdd: &[f64],
+        _out: &mut [f64],
+    ) {
+    }
     no_samples!();
     fn roots(&self, _base: &BaseInput, _q: &[f64], _qd: &[f64], _z: &[f64], _out: &mut [f64]) {}
     fn energy(&self, _base: &BaseInput, q: &[f64], qd: &[f64], _z: &[f64]) -> f64 {
@@ -284,7 +302,16 @@ impl Dynamics for Bilinear {
         jq[0] = -self.k(q[0]);
         jqd[0] = 0.0;
     }
-    fn channels(&self, _a: &BaseInput, _q: &[f64], _qd: &[f64], _z: &[f64], _qdd: &[f64], _out: &mut [f64]) {}
+    fn channels(
+        &self,
+        _a: &BaseInput,
+        _q: &[f64],
+        _qd: &[f64],
+        _z: &[f64],
+        _qdd: &[f64],
+        _out: &mut [f64],
+    ) {
+    }
     no_samples!();
     fn roots(&self, _base: &BaseInput, q: &[f64], _qd: &[f64], _z: &[f64], out: &mut [f64]) {
         out[0] = q[0];

@@ -37,7 +37,16 @@ impl Dynamics for Broken {
         jq[0] = 0.0;
         jqd[0] = 0.0;
     }
-    fn channels(&self, _a: &BaseInput, _q: &[f64], _qd: &[f64], _z: &[f64], _qdd: &[f64], _out: &mut [f64]) {}
+    fn channels(
+        &self,
+        _a: &BaseInput,
+        _q: &[f64],
+        _qd: &[f64],
+        _z: &[f64],
+        _qdd: &[f64],
+        _out: &mut [f64],
+    ) {
+    }
     no_samples!();
     fn roots(&self, _base: &BaseInput, _q: &[f64], _qd: &[f64], _z: &[f64], _out: &mut [f64]) {}
     fn energy(&self, _base: &BaseInput, _q: &[f64], _qd: &[f64], _z: &[f64]) -> f64 {

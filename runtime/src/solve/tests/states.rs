@@ -200,7 +200,10 @@ impl Dynamics for Lagged {
     ) {
         // R = −k·q − c·q̇ − g·z − I·q̈
         let p = d.params;
-        out[0] = -p[1] * q[0] - self.k * d.q[0] - p[2] * qd[0] - self.c * d.qd[0]
+        out[0] = -p[1] * q[0]
+            - self.k * d.q[0]
+            - p[2] * qd[0]
+            - self.c * d.qd[0]
             - p[3] * z[0]
             - self.g * d.z[0]
             - p[0] * qdd[0];
@@ -361,7 +364,10 @@ fn the_jacobian_with_a_first_order_state_matches_finite_differences() {
         for r in 0..3 {
             let fd = (up[r] - down[r]) / (2.0 * h);
             let got = jac[c * 3 + r];
-            assert!((got - fd).abs() < 1e-6 * (1.0 + fd.abs()), "∂ẏ{r}/∂y{c}: {got} vs {fd}");
+            assert!(
+                (got - fd).abs() < 1e-6 * (1.0 + fd.abs()),
+                "∂ẏ{r}/∂y{c}: {got} vs {fd}"
+            );
         }
     }
     let v = [0.3, -0.7, 1.1];
