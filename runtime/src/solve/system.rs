@@ -286,8 +286,8 @@ impl System<'_> {
                 for j in 0..n {
                     s += work.jac_q[i * n + j] * vq[j] + work.jac_qd[i * n + j] * vqd[j];
                 }
-                for j in 0..k {
-                    s += work.force_z[i * k + j] * vz[j];
+                for (j, v) in vz.iter().enumerate() {
+                    s += work.force_z[i * k + j] * v;
                 }
                 out[n + i] = s;
             }
@@ -296,8 +296,8 @@ impl System<'_> {
                 for j in 0..n {
                     s += work.rate_q[i * n + j] * vq[j] + work.rate_qd[i * n + j] * vqd[j];
                 }
-                for j in 0..k {
-                    s += work.rate_z[i * k + j] * vz[j];
+                for (j, v) in vz.iter().enumerate() {
+                    s += work.rate_z[i * k + j] * v;
                 }
                 out[2 * n + i] = s;
             }
