@@ -50,6 +50,7 @@ mod tests {
     use super::lag_feedback;
     use crate::derive::{Equations, derive_driven_with, derive_with};
     use crate::expr::Id;
+    use crate::expr::testgen::Rng;
     use crate::tape::Tape;
     use std::collections::HashMap;
     use whiplash_spec::Model;
@@ -72,23 +73,11 @@ mod tests {
         all
     }
 
-    /// A small deterministic generator of values in a range.
-    struct Rng(u64);
-    impl Rng {
-        fn range(&mut self, lo: f64, hi: f64) -> f64 {
-            self.0 = self
-                .0
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            lo + (hi - lo) * ((self.0 >> 11) as f64 / (1u64 << 53) as f64)
-        }
-    }
-
     /// Every variable of `eq` (inputs, state, parameters, directions) at a random value.
     fn point(eq: &Equations, rng: &mut Rng) -> HashMap<Id, f64> {
         let mut at = HashMap::new();
         for (i, &q) in eq.q.iter().enumerate() {
-            at.insert(q, 0.2 + 0.1 * i as f64 + rng.range(-0.3, 0.3));
+            at.insert(q, 0.2 + 0.1 * i as f64 + rng.uniform(-0.3, 0.3));
         }
         let t = &eq.tangents;
         for &v in eq
@@ -99,32 +88,35 @@ mod tests {
             .chain(&t.qd)
             .chain(&t.qdd)
         {
-            at.insert(v, rng.range(-2.0, 2.0));
+            at.insert(v, rng.uniform(-2.0, 2.0));
         }
         for s in &eq.states {
-            at.insert(s.var, rng.range(-0.5, 0.5));
+            at.insert(s.var, rng.uniform(-0.5, 0.5));
         }
         for &v in &t.z {
-            at.insert(v, rng.range(-1.0, 1.0));
+            at.insert(v, rng.uniform(-1.0, 1.0));
         }
         at.insert(
             eq.time.expect("the lag reads the time"),
-            rng.range(0.0, 0.3),
+            rng.uniform(0.0, 0.3),
         );
-        at.insert(t.time.expect("and so its direction"), rng.range(-1.0, 1.0));
-        at.insert(eq.pulse, rng.range(-50.0, 50.0));
-        at.insert(t.pulse, rng.range(-5.0, 5.0));
+        at.insert(
+            t.time.expect("and so its direction"),
+            rng.uniform(-1.0, 1.0),
+        );
+        at.insert(eq.pulse, rng.uniform(-50.0, 50.0));
+        at.insert(t.pulse, rng.uniform(-5.0, 5.0));
         if let (Some(d), Some(dd)) = (&eq.driven, &t.driven) {
             for v in [d.a_x, d.a_y, d.rot, d.omega, d.alpha] {
-                at.insert(v, rng.range(-5.0, 5.0));
+                at.insert(v, rng.uniform(-5.0, 5.0));
             }
             for v in [dd.a_x, dd.a_y, dd.rot, dd.omega, dd.alpha] {
-                at.insert(v, rng.range(-1.0, 1.0));
+                at.insert(v, rng.uniform(-1.0, 1.0));
             }
         }
         for (p, &dp) in eq.params.iter().zip(&t.params) {
             at.insert(p.id, p.value);
-            at.insert(dp, rng.range(-1.0, 1.0) * p.value.abs().max(1e-3));
+            at.insert(dp, rng.uniform(-1.0, 1.0) * p.value.abs().max(1e-3));
         }
         at
     }

@@ -775,12 +775,21 @@ mod tests {
             }
         }
         let fixed = |n: usize, m: usize| at_sizes(n, 0, m, KnownAtCompileTime);
+        // a model with first-order states runs at sizes known at run time, whatever its n
+        assert!(!at_sizes(4, 1, 9, KnownAtCompileTime), "k > 0");
         let mut largest = 0;
         for compiled in crate::equations::registry::MODELS {
             let model = crate::equations::compiled_model(compiled).unwrap();
             let prepared = crate::equations::Prepared::new(model, true).unwrap();
             assert!(!prepared.interpreted, "{} runs compiled", compiled.name);
-            let n = prepared.dynamics.layout().n();
+            let (n, k) = (
+                prepared.dynamics.layout().n(),
+                prepared.dynamics.layout().k(),
+            );
+            if k > 0 {
+                // with first-order states (muscles) the sizes are known at run time (above)
+                continue;
+            }
             assert!(fixed(n, 2 * n), "{}, alone", compiled.name);
             assert!(fixed(n, 4 * n), "{}, with one sensitivity", compiled.name);
             assert!(
