@@ -3,8 +3,9 @@
 use crate::derive::Equations;
 use crate::expr::{Graph, Id};
 
-/// The equations in readable form: M, f, the channels and the roots, with every large
-/// subexpression that is used more than once written out once as `s<k> = ...`.
+/// The equations in readable form: M, f, the channels, the roots and the first-order states'
+/// rates and initial values (for a model that has any), with every large subexpression that
+/// is used more than once written out once as `s<k> = ...`.
 pub fn equations_text(eq: &Equations) -> String {
     let n = eq.n;
     let mut outputs: Vec<(String, Id)> = Vec::new();
@@ -25,6 +26,10 @@ pub fn equations_text(eq: &Equations) -> String {
     }
     for (name, root) in &eq.roots {
         outputs.push((format!("root {name}"), *root));
+    }
+    for state in &eq.states {
+        outputs.push((format!("d/dt {}", state.name), state.rate));
+        outputs.push((format!("{}(0)", state.name), state.initial));
     }
     let (shared, lines) = readable(&eq.graph, &outputs);
 
@@ -62,8 +67,16 @@ pub fn equations_text(eq: &Equations) -> String {
         out.push_str(&format!("  {line}\n"));
     }
     out.push_str("\nroot functions (their sign changes are kinks of the right-hand side):\n");
-    for line in sections {
+    for line in sections.by_ref().take(eq.roots.len()) {
         out.push_str(&format!("  {line}\n"));
+    }
+    if !eq.states.is_empty() {
+        out.push_str(
+            "\nfirst-order states (their rates and initial values; t is the time in s):\n",
+        );
+        for line in sections {
+            out.push_str(&format!("  {line}\n"));
+        }
     }
     out
 }

@@ -320,5 +320,9 @@ mod tests {
         }
         // the per-sample lanes carry no first-order state: the runtime's default takes them
         assert!(!generated.source.contains("fn sample_lanes("));
+        // `whiplash eom` writes the state's rate and initial value
+        assert!(generated.equations.contains("first-order states"));
+        assert!(generated.equations.contains("d/dt lag = "));
+        assert!(generated.equations.contains("lag(0) = "));
     }
 }
