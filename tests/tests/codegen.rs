@@ -272,11 +272,11 @@ fn the_joint_laws_compiled_compute_what_the_interpreter_computes() {
             vec![0.0; n * n],
         );
         let (mut ch, mut r) = (vec![0.0; nc], vec![0.0; nr]);
-        d.mass_and_force(&b, q, qd, &mut m, &mut f);
-        d.jacobian(&b, q, qd, qdd, &mut jq, &mut jqd);
-        d.channels(&b, q, qd, qdd, &mut ch);
-        d.roots(&b, q, qd, &mut r);
-        let e = d.energy(&b, q, qd);
+        d.mass_and_force(&b, q, qd, &[], &mut m, &mut f);
+        d.jacobian(&b, q, qd, &[], qdd, &mut jq, &mut jqd);
+        d.channels(&b, q, qd, &[], qdd, &mut ch);
+        d.roots(&b, q, qd, &[], &mut r);
+        let e = d.energy(&b, q, qd, &[]);
         let want = [m, f, jq, jqd, ch, r, vec![e]].concat();
         for (i, (a, b)) in compiled.iter().zip(&want).enumerate() {
             let scale = a.abs().max(b.abs()).max(1.0);
@@ -312,11 +312,11 @@ fn main() {
         let b = BaseInput { a_x: state[3 * n], ..BaseInput::default() };
         let (mut m, mut f, mut jq, mut jqd) = (vec![0.0; n * n], vec![0.0; n], vec![0.0; n * n], vec![0.0; n * n]);
         let (mut ch, mut r) = (vec![0.0; nc], vec![0.0; nr]);
-        d.mass_and_force(&b, q, qd, &mut m, &mut f);
-        d.jacobian(&b, q, qd, qdd, &mut jq, &mut jqd);
-        d.channels(&b, q, qd, qdd, &mut ch);
-        d.roots(&b, q, qd, &mut r);
-        let e = d.energy(&b, q, qd);
+        d.mass_and_force(&b, q, qd, &[], &mut m, &mut f);
+        d.jacobian(&b, q, qd, &[], qdd, &mut jq, &mut jqd);
+        d.channels(&b, q, qd, &[], qdd, &mut ch);
+        d.roots(&b, q, qd, &[], &mut r);
+        let e = d.energy(&b, q, qd, &[]);
         for v in [m, f, jq, jqd, ch, r, vec![e]].concat() {
             out.push_str(&format!("{} ", v.to_bits()));
         }

@@ -460,10 +460,10 @@ fn energy_of_the_joint_laws_is_conserved_without_damping_and_falls_with_it() {
             solve::integrate(d, &|_| BaseInput::default(), &[], &y0, &t, &options).unwrap();
         let energy = |k: usize| {
             let y = trajectory.sample(k);
-            d.energy(&BaseInput::default(), &y[..n], &y[n..])
+            d.energy(&BaseInput::default(), &y[..n], &y[n..], &[])
         };
         // the energy above the posture at rest, the preload's equilibrium
-        let rest = d.energy(&BaseInput::default(), &y0[..n], &[0.0; 3]);
+        let rest = d.energy(&BaseInput::default(), &y0[..n], &[0.0; 3], &[]);
         let e0 = energy(0) - rest;
         assert!(e0 > 1.0, "{e0} J");
         // the deflections reached: past the smooth table's ends and the range's limits
