@@ -3,9 +3,8 @@
 use crate::derive::Equations;
 use crate::expr::{Graph, Id};
 
-/// The equations in readable form: M, f, the channels, the roots and the first-order states'
-/// rates and initial values (for a model that has any), with every large subexpression that
-/// is used more than once written out once as `s<k> = ...`.
+/// The equations in readable form: M, f, the channels and the roots, with every large
+/// subexpression that is used more than once written out once as `s<k> = ...`.
 pub fn equations_text(eq: &Equations) -> String {
     let n = eq.n;
     let mut outputs: Vec<(String, Id)> = Vec::new();
@@ -17,6 +16,10 @@ pub fn equations_text(eq: &Equations) -> String {
     for (r, &f) in eq.force.iter().enumerate() {
         outputs.push((format!("f[{r}]"), f));
     }
+    for state in &eq.states {
+        outputs.push((format!("d/dt {}", state.name), state.rate));
+        outputs.push((format!("{}(0)", state.name), state.initial));
+    }
     for channel in &eq.channels {
         let aux = if channel.auxiliary { ", auxiliary" } else { "" };
         outputs.push((
@@ -26,10 +29,6 @@ pub fn equations_text(eq: &Equations) -> String {
     }
     for (name, root) in &eq.roots {
         outputs.push((format!("root {name}"), *root));
-    }
-    for state in &eq.states {
-        outputs.push((format!("d/dt {}", state.name), state.rate));
-        outputs.push((format!("{}(0)", state.name), state.initial));
     }
     let (shared, lines) = readable(&eq.graph, &outputs);
 
@@ -41,6 +40,19 @@ pub fn equations_text(eq: &Equations) -> String {
     for link in &eq.links {
         out.push_str(&format!(
             "  theta_{link} (rad), omega_{link} = d/dt theta_{link}, alpha_{link} = d/dt omega_{link}\n"
+        ));
+    }
+    if !eq.states.is_empty() {
+        let names: Vec<&str> = eq.states.iter().map(|s| s.name.as_str()).collect();
+        out.push_str(&format!(
+            "and {} first-order states: {}{}\n",
+            names.len(),
+            names.join(", "),
+            if eq.time.is_some() {
+                "; t: the time (s)"
+            } else {
+                ""
+            }
         ));
     }
     if eq.driven.is_some() {
@@ -62,21 +74,21 @@ pub fn equations_text(eq: &Equations) -> String {
     for line in sections.by_ref().take(n) {
         out.push_str(&format!("  {line}\n"));
     }
+    if !eq.states.is_empty() {
+        out.push_str(
+            "\nfirst-order states (muscle activations, reflex lags), their rates and initial values:\n",
+        );
+        for line in sections.by_ref().take(2 * eq.states.len()) {
+            out.push_str(&format!("  {line}\n"));
+        }
+    }
     out.push_str("\noutput channels:\n");
     for line in sections.by_ref().take(eq.channels.len()) {
         out.push_str(&format!("  {line}\n"));
     }
     out.push_str("\nroot functions (their sign changes are kinks of the right-hand side):\n");
-    for line in sections.by_ref().take(eq.roots.len()) {
+    for line in sections {
         out.push_str(&format!("  {line}\n"));
-    }
-    if !eq.states.is_empty() {
-        out.push_str(
-            "\nfirst-order states (their rates and initial values; t is the time in s):\n",
-        );
-        for line in sections {
-            out.push_str(&format!("  {line}\n"));
-        }
     }
     out
 }

@@ -61,6 +61,7 @@ pub fn derive_driven_with(
     let tau = b.preload(&chain, &mut loads, &mut pivots);
     let contact = b.head_restraint(&chain, &mut loads.force_terms, &mut roots);
     let mut states = Vec::new();
+    let muscles = b.muscles(&chain, &mut loads.force_terms, &mut states, &mut roots);
     extend(&mut Extension {
         b: &mut b,
         q: &chain.q,
@@ -82,13 +83,15 @@ pub fn derive_driven_with(
         residuals = b.g.add(residuals, r);
         tau_required[j] = b.g.add(tau[j], residuals);
     }
-    let channels = b.channels(
+    let mut channels = b.channels(
         &chain,
         &loads.velocity_product,
         &pivots.phi,
         &tau_required,
         contact,
     );
+    channels.extend(muscles);
+    pivots.potential.append(&mut b.elastic);
     let energy = b.energy(
         &chain,
         &mass_full,
@@ -135,6 +138,7 @@ pub fn derive_driven_with(
     outputs.extend(channels.iter().map(|c| c.expr));
     outputs.extend(roots.iter().map(|r| r.1));
     outputs.push(energy);
+    // the states' rates read the prescribed links too (a path on T1, a feedback on a level)
     outputs.extend(states.iter().flat_map(|s| [s.rate, s.initial]));
     let substituted = b.g.substitute_all(&outputs, &map);
     let mut at = substituted.into_iter();

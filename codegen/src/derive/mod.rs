@@ -17,6 +17,7 @@ use whiplash_spec::model::Model;
 mod channels;
 mod driven;
 mod head_restraint;
+mod muscles;
 mod pivots;
 pub mod testing;
 
@@ -235,6 +236,13 @@ struct Builder<'m> {
     params: Vec<ParamSymbol>,
     /// The time's variable, made on first use.
     time: Option<Id>,
+    /// Potential energies of elastic elements beside the pivots' springs: the muscles'
+    /// passive fibres.
+    elastic: Vec<Id>,
+    /// Forces applied at points of links by elements other than the head restraint (the
+    /// muscles' tensions where their paths are fixed), `(link, force)`, which the pivots'
+    /// reaction forces balance.
+    applied: Vec<(usize, V2)>,
 }
 
 impl<'m> Builder<'m> {
@@ -246,6 +254,8 @@ impl<'m> Builder<'m> {
             model,
             params: Vec::new(),
             time: None,
+            elastic: Vec::new(),
+            applied: Vec::new(),
         };
         for parameter in model.parameters() {
             if !is_runtime_only(&parameter.path) {
@@ -473,6 +483,7 @@ pub fn derive_with(model: &Model, extend: &mut dyn FnMut(&mut Extension)) -> Equ
     let tau = b.preload(&chain, &mut loads, &mut pivots);
     let contact = b.head_restraint(&chain, &mut loads.force_terms, &mut roots);
     let mut states = Vec::new();
+    let muscles = b.muscles(&chain, &mut loads.force_terms, &mut states, &mut roots);
     extend(&mut Extension {
         b: &mut b,
         q: &chain.q,
@@ -482,8 +493,10 @@ pub fn derive_with(model: &Model, extend: &mut dyn FnMut(&mut Extension)) -> Equ
     });
     let force: Vec<Id> = loads.force_terms.into_iter().map(|t| b.g.sum(t)).collect();
     let (jac_q, jac_qd) = b.jacobian_parts(&chain, &mass, &force);
+    pivots.potential.append(&mut b.elastic);
     let energy = b.energy(&chain, &mass, loads.gravity_potential, pivots.potential);
-    let channels = b.channels(&chain, &loads.velocity_product, &pivots.phi, &tau, contact);
+    let mut channels = b.channels(&chain, &loads.velocity_product, &pivots.phi, &tau, contact);
+    channels.extend(muscles);
     let jac_states = b.state_jacobian((&chain.q, &chain.qd), &force, &states);
     let mut tangents = b.tangents(&chain, &mass, &force, &channels, &roots, &states);
     let pulse = [(chain.pulse, tangents.pulse)];
