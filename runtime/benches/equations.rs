@@ -67,6 +67,7 @@ impl State {
             &a_v,
             &q,
             &qd,
+            &[],
             &mut qdd,
             &mut Workspace::new(n),
         )
@@ -147,6 +148,7 @@ mod four_segment {
                 black_box(&s.a_v),
                 black_box(&s.q),
                 &s.qd,
+                &[],
                 &mut mass,
                 &mut force,
             );
@@ -164,6 +166,7 @@ mod four_segment {
                 black_box(&s.a_v),
                 black_box(&s.q),
                 &s.qd,
+                &[],
                 &s.qdd,
                 &mut jq,
                 &mut jqd,
@@ -177,7 +180,14 @@ mod four_segment {
         let (d, s) = setup(kind);
         let mut out = vec![0.0; d.layout().channels.len()];
         bencher.bench_local(|| {
-            d.channels(black_box(&s.a_v), black_box(&s.q), &s.qd, &s.qdd, &mut out);
+            d.channels(
+                black_box(&s.a_v),
+                black_box(&s.q),
+                &s.qd,
+                &[],
+                &s.qdd,
+                &mut out,
+            );
             black_box(&out);
         });
     }
@@ -196,6 +206,7 @@ mod four_segment {
                 black_box(&s.a_v),
                 black_box(&s.q),
                 &s.qd,
+                &[],
                 &mut qdd,
                 &mut work,
             )
@@ -222,10 +233,11 @@ mod five_segment {
                 black_box(&s.a_v),
                 black_box(&s.q),
                 &s.qd,
+                &[],
                 &mut mass,
                 &mut force,
             );
-            d.jacobian(&s.a_v, &s.q, &s.qd, &s.qdd, &mut jq, &mut jqd);
+            d.jacobian(&s.a_v, &s.q, &s.qd, &[], &s.qdd, &mut jq, &mut jqd);
             black_box((&mass, &jq));
         });
     }
@@ -252,6 +264,7 @@ mod chain {
                 black_box(&s.a_v),
                 black_box(&s.q),
                 &s.qd,
+                &[],
                 &mut mass,
                 &mut force,
             );
@@ -269,6 +282,7 @@ mod chain {
                 black_box(&s.a_v),
                 black_box(&s.q),
                 &s.qd,
+                &[],
                 &s.qdd,
                 &mut jq,
                 &mut jqd,
@@ -282,7 +296,14 @@ mod chain {
         let (d, s) = setup(links);
         let mut out = vec![0.0; d.layout().channels.len()];
         bencher.bench_local(|| {
-            d.channels(black_box(&s.a_v), black_box(&s.q), &s.qd, &s.qdd, &mut out);
+            d.channels(
+                black_box(&s.a_v),
+                black_box(&s.q),
+                &s.qd,
+                &[],
+                &s.qdd,
+                &mut out,
+            );
             black_box(&out);
         });
     }

@@ -195,6 +195,8 @@ pub struct BaseLanes {
     pub omega: F64x4,
     /// Their angular acceleration (rad/s²).
     pub alpha: F64x4,
+    /// The time (s).
+    pub t: F64x4,
 }
 
 impl BaseLanes {
@@ -207,6 +209,7 @@ impl BaseLanes {
             rot: field(|b| b.rot),
             omega: field(|b| b.omega),
             alpha: field(|b| b.alpha),
+            t: field(|b| b.t),
         }
     }
 
@@ -218,6 +221,7 @@ impl BaseLanes {
             rot: self.rot.0[i],
             omega: self.omega.0[i],
             alpha: self.alpha.0[i],
+            t: self.t.0[i],
         }
     }
 }
