@@ -361,7 +361,7 @@ mod tests {
 
     fn muscle_pendulum() -> Model {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("../tests/models/muscle-pendulum.yaml");
+            .join("../model-spec/models/muscle-pendulum.yaml");
         whiplash_spec::load(&path).unwrap()
     }
 

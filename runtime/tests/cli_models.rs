@@ -41,7 +41,7 @@ fn models_eom_and_codegen_print() {
 /// value and unit, and `whiplash check` refuses a bad muscle with its file, line and field.
 #[test]
 fn params_lists_the_muscle_parameters_and_check_refuses_a_bad_muscle() {
-    let pendulum = "../tests/models/muscle-pendulum.yaml";
+    let pendulum = "../model-spec/models/muscle-pendulum.yaml";
     let (ok, stdout, stderr) = whiplash(&["params", pendulum]);
     assert!(ok, "{stderr}");
     let row = |path: &str| {

@@ -9,7 +9,7 @@ const FOUR_SEGMENT: &str = include_str!("../../model-spec/models/four-segment.ya
 /// One pivot of each joint law: a smooth table, a damping factor, a range of motion.
 const JOINT_LAWS: &str = include_str!("../models/joint-laws.yaml");
 /// One muscle from the seat to a rod.
-const MUSCLE_PENDULUM: &str = include_str!("../models/muscle-pendulum.yaml");
+const MUSCLE_PENDULUM: &str = include_str!("../../model-spec/models/muscle-pendulum.yaml");
 
 /// Check `text`; a panic fails the test, any `Result` passes it.
 fn check(text: &str) {

@@ -1,4 +1,4 @@
-//! The muscle-pendulum (`tests/models/muscle-pendulum.yaml`) against an independent
+//! The muscle-pendulum (`model-spec/models/muscle-pendulum.yaml`) against an independent
 //! evaluation written here, in plain f64 and not through the product's expression graph: the
 //! scalar ODE of the one-link system, the DeGroote–Fregly curves coded from their formulas
 //! (OpenSim 4.6's `DeGrooteFregly2016Muscle`, as `model-spec/README.md` gives them), integrated
@@ -150,7 +150,8 @@ fn a_reflex_lag_against_a_true_delay() {
 
 /// The muscle-pendulum as the language reads it.
 fn pendulum() -> whiplash_spec::Model {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models/muscle-pendulum.yaml");
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../model-spec/models/muscle-pendulum.yaml");
     whiplash_spec::load(&path).unwrap_or_else(|e| panic!("{e}"))
 }
 

@@ -1,5 +1,5 @@
-//! The muscle-pendulum run end to end by the product (its equations, interpreted and, once it
-//! ships in `model-spec/models/`, compiled; its solver) against the independent evaluation of
+//! The muscle-pendulum run end to end by the product (its equations, interpreted and
+//! compiled; its solver) against the independent evaluation of
 //! `muscle_pendulum/oracle.rs`, integrated by its own fixed-step RK4; the runtime integrates
 //! the activation as a first-order state of y = (q, q̇, z).
 
@@ -12,13 +12,13 @@ use whiplash::solve::SolverOptions;
 
 /// The muscle-pendulum as the language reads it.
 fn pendulum() -> whiplash_spec::Model {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models/muscle-pendulum.yaml");
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../model-spec/models/muscle-pendulum.yaml");
     whiplash_spec::load(&path).unwrap_or_else(|e| panic!("{e}"))
 }
 
 /// The product's run at a tight tolerance equals the oracle's at every output sample: the rod's
-/// angle, the activation and the muscle's force, interpreted and (when it is compiled in)
-/// compiled.
+/// angle, the activation and the muscle's force, interpreted and compiled.
 #[test]
 fn the_muscle_pendulum_equals_its_independent_evaluation() {
     let h = 1e-5;
@@ -30,9 +30,7 @@ fn the_muscle_pendulum_equals_its_independent_evaluation() {
     };
     for prefer_compiled in [false, true] {
         let prepared = Prepared::new(pendulum(), prefer_compiled).unwrap();
-        if prefer_compiled && prepared.interpreted {
-            continue; // not compiled in (yet)
-        }
+        assert_eq!(prepared.interpreted, !prefer_compiled, "compiled in");
         let run = simulate::simulate(&prepared, &tight).unwrap();
         let column = |name: &str| {
             run.column(name)

@@ -580,7 +580,7 @@ mod tests {
     use crate::parse;
 
     /// The muscle-pendulum, the canonical model with a muscle.
-    const PENDULUM: &str = include_str!("../../../tests/models/muscle-pendulum.yaml");
+    const PENDULUM: &str = include_str!("../../models/muscle-pendulum.yaml");
 
     /// The pendulum's text with `from` replaced by `to` (which must be there).
     fn edited(from: &str, to: &str) -> String {

@@ -565,7 +565,7 @@ mod tests {
     fn passive_muscles_set_the_flag_of_a_model_with_muscles() {
         let file = concat!(
             env!("CARGO_MANIFEST_DIR"),
-            "/../tests/models/muscle-pendulum.yaml"
+            "/../model-spec/models/muscle-pendulum.yaml"
         );
         let model = whiplash_spec::load(std::path::Path::new(file)).unwrap();
         assert!(model.scenario.muscles_active);

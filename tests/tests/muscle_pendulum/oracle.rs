@@ -1,4 +1,4 @@
-//! The independent evaluation of the muscle-pendulum (`tests/models/muscle-pendulum.yaml`),
+//! The independent evaluation of the muscle-pendulum (`model-spec/models/muscle-pendulum.yaml`),
 //! shared by `muscle_pendulum.rs` and `muscle_pendulum_run.rs`: the rod's angle θ from the
 //! vertical (positive forward), its rate ω and the extensor's activation a, in plain f64 and
 //! not through the product's expression graph, the DeGroote–Fregly curves coded from their
