@@ -1,9 +1,7 @@
-//! The muscle-pendulum run end to end by the product (its equations, interpreted and, once it
-//! ships in `model-spec/models/`, compiled; its solver) against the independent evaluation of
-//! `muscle_pendulum/oracle.rs`, integrated by its own fixed-step RK4.
-//!
-//! It needs the runtime to integrate the first-order states (the activation): until then the
-//! test is ignored.
+//! The muscle-pendulum run end to end by the product (its equations, interpreted and
+//! compiled; its solver) against the independent evaluation of
+//! `muscle_pendulum/oracle.rs`, integrated by its own fixed-step RK4; the runtime integrates
+//! the activation as a first-order state of y = (q, q̇, z).
 
 #[path = "muscle_pendulum/oracle.rs"]
 mod oracle;
@@ -14,15 +12,14 @@ use whiplash::solve::SolverOptions;
 
 /// The muscle-pendulum as the language reads it.
 fn pendulum() -> whiplash_spec::Model {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models/muscle-pendulum.yaml");
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../model-spec/models/muscle-pendulum.yaml");
     whiplash_spec::load(&path).unwrap_or_else(|e| panic!("{e}"))
 }
 
 /// The product's run at a tight tolerance equals the oracle's at every output sample: the rod's
-/// angle, the activation and the muscle's force, interpreted and (when it is compiled in)
-/// compiled.
+/// angle, the activation and the muscle's force, interpreted and compiled.
 #[test]
-#[ignore = "needs the runtime's first-order states (issue 27, the state vector y = (q, q̇, z))"]
 fn the_muscle_pendulum_equals_its_independent_evaluation() {
     let h = 1e-5;
     let reference = oracle::run(h, 0.3);
@@ -33,9 +30,7 @@ fn the_muscle_pendulum_equals_its_independent_evaluation() {
     };
     for prefer_compiled in [false, true] {
         let prepared = Prepared::new(pendulum(), prefer_compiled).unwrap();
-        if prefer_compiled && prepared.interpreted {
-            continue; // not compiled in (yet)
-        }
+        assert_eq!(prepared.interpreted, !prefer_compiled, "compiled in");
         let run = simulate::simulate(&prepared, &tight).unwrap();
         let column = |name: &str| {
             run.column(name)
@@ -84,5 +79,64 @@ fn the_muscle_pendulum_equals_its_independent_evaluation() {
                 "compiled"
             }
         );
+    }
+}
+
+/// The exact sensitivities of the rod's angle and the activation to the muscle's
+/// `max_isometric_force` and `optimal_fiber_length` (forward sensitivities through the
+/// activation state, s_z with s and ṡ) against central differences of whole runs.
+#[test]
+fn the_muscle_pendulums_sensitivities_match_differences_of_whole_runs() {
+    let options = SolverOptions {
+        rtol: 1e-10,
+        atol: 1e-12,
+        ..SolverOptions::default()
+    };
+    for path in [
+        "muscles.extensor.max_isometric_force",
+        "muscles.extensor.optimal_fiber_length",
+    ] {
+        let model = pendulum();
+        let value = model
+            .parameters()
+            .into_iter()
+            .find(|p| p.path == path)
+            .unwrap_or_else(|| panic!("no parameter {path}"))
+            .value;
+        let at = |v: f64| {
+            let mut m = pendulum();
+            m.set_parameter(path, v).unwrap();
+            Prepared::new(m, true).unwrap()
+        };
+        let centre = at(value);
+        let run = simulate::simulate(&centre, &options).unwrap();
+        let parameter = whiplash::sensitivity::local::Parameter {
+            path: path.to_string(),
+            value,
+            unit: String::new(),
+        };
+        let derivatives =
+            whiplash::sensitivity::local::channel_derivatives(&centre, &options, &run, &parameter)
+                .unwrap();
+        let h = 1e-4 * value;
+        let (up, down) = (
+            simulate::simulate(&at(value + h), &options).unwrap(),
+            simulate::simulate(&at(value - h), &options).unwrap(),
+        );
+        for name in ["theta_rod", "muscle_force_extensor"] {
+            let c = run.channels.iter().position(|c| c.name == name).unwrap();
+            let fd: Vec<f64> = (0..run.t.len())
+                .map(|k| (up.columns[c][k] - down.columns[c][k]) / (2.0 * h))
+                .collect();
+            let largest = fd.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            assert!(largest > 0.0, "d {name} / d {path} is not zero");
+            for (k, (d, fd)) in derivatives[c].iter().zip(&fd).enumerate() {
+                assert!(
+                    (d - fd).abs() <= 1e-3 * (fd.abs() + 0.05 * largest),
+                    "d {name} / d {path} at {} s: {d} vs {fd}",
+                    run.t[k]
+                );
+            }
+        }
     }
 }
