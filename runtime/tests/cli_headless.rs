@@ -143,3 +143,32 @@ fn the_commands_that_need_a_head_refuse_a_model_without_one() {
         assert!(files(&dir).is_empty(), "{args:?} left {:?}", files(&dir));
     }
 }
+
+/// The canonical muscle-pendulum, compiled in and without a head, runs through `simulate`:
+/// its muscle's channels and peaks, and the note in place of the criteria.
+#[test]
+fn the_muscle_pendulum_simulates() {
+    let (ok, stdout, stderr) = whiplash(&["simulate", "--model", "muscle-pendulum"]);
+    assert!(ok, "{stderr}");
+    for channel in [
+        "muscle_force_extensor",
+        "activation_extensor",
+        "excitation_extensor",
+        "muscle_length_extensor",
+        "phi_base",
+    ] {
+        assert!(
+            stdout
+                .lines()
+                .any(|l| l.split_whitespace().next() == Some(channel)),
+            "no row {channel}: {stdout}"
+        );
+    }
+    assert!(
+        stdout.contains(
+            "criteria: none: model `muscle-pendulum` has no head (no head restraint and no body \
+             named `head`): no neck criteria or head kinematic measures"
+        ),
+        "{stdout}"
+    );
+}
