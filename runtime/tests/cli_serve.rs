@@ -419,7 +419,7 @@ fn a_bad_request_is_answered_400_with_the_commands_message_and_the_server_goes_o
     assert_eq!(
         answer.json()["error"],
         "model: `no-such-model` is neither a compiled model (five-segment, four-segment-nbdl, \
-         four-segment) nor a file under the server's data directories"
+         four-segment, muscle-pendulum) nor a file under the server's data directories"
     );
     // the server writes no files
     for (body, key) in [
