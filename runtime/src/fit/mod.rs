@@ -1003,6 +1003,46 @@ mod tests {
         assert_eq!(keys, ["dv10.phi_oc", "dv20.phi_oc"]);
     }
 
+    /// The muscle's strength fitted to the rod's angle of a run made at 200 N, starting
+    /// from 150 N: the fit's exact Jacobian comes through the activation's sensitivity too.
+    #[test]
+    fn a_muscle_parameter_is_fitted_through_the_activation_state() {
+        let path = "muscles.extensor.max_isometric_force";
+        let pendulum = crate::equations::compiled_model(
+            crate::equations::registry::find("muscle-pendulum").unwrap(),
+        )
+        .unwrap();
+        let at = |value: f64| {
+            let changes = [
+                Change::new(Quantity::Parameter("scenario.duration".into()), 0.15),
+                Change::new(Quantity::Parameter(path.into()), value),
+            ];
+            scenario::changed(&pendulum, &changes).unwrap()
+        };
+        let settings = FitSettings::default();
+        let curves = run_curves(at(200.0), &settings).unwrap();
+        let curve = curves.into_iter().find(|c| c.name == "theta_rod").unwrap();
+        let case = FitCase {
+            name: "pendulum".into(),
+            model: at(150.0),
+            references: vec![(
+                ChannelPair {
+                    channel: "theta_rod".into(),
+                    column: "theta_rod".into(),
+                },
+                Reference {
+                    curve,
+                    plus_pulse: false,
+                },
+            )],
+        };
+        let free = [parse_free(path, &case.model).unwrap()];
+        let result = fit_cases(&case.model, std::slice::from_ref(&case), &free, &settings).unwrap();
+        let fitted = result.parameters[path];
+        assert!((fitted - 200.0).abs() < 1e-3, "fitted {fitted}");
+        assert!(result.converged, "{:?}", result.stop_reason);
+    }
+
     #[test]
     fn a_test_given_twice_doubles_the_objective_and_moves_nothing() {
         let path = "pivots.oc.spring.flexion";
