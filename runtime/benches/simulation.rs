@@ -407,3 +407,39 @@ fn sweep_1000_all_cores_csv(bencher: Bencher) {
     });
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// The muscle-pendulum (one rod, one muscle, its activation a first-order state) as compiled:
+/// prepare, solve and channels over its 300 ms at 10 kHz; against `whole_simulation`, the cost
+/// of a model with a muscle (it has no head, so no criteria).
+#[divan::bench]
+fn muscle_pendulum_simulation(bencher: Bencher) {
+    let model = muscle_pendulum();
+    let options = SolverOptions::default();
+    bencher
+        .with_inputs(|| model.clone())
+        .bench_local_values(|model| {
+            let prepared = Prepared::new(model, true).unwrap();
+            simulate::simulate(&prepared, &options).unwrap()
+        });
+}
+
+/// The muscle-pendulum's sensitivity to the muscle's `max_isometric_force`: the state, the
+/// activation and their sensitivities integrated, every channel's derivative at every sample.
+#[divan::bench]
+fn muscle_pendulum_sensitivity_one_parameter(bencher: Bencher) {
+    use whiplash::sensitivity::local;
+    let model = muscle_pendulum();
+    let options = SolverOptions::default();
+    let prepared = Prepared::new(model.clone(), true).unwrap();
+    let simulation = simulate::simulate(&prepared, &options).unwrap();
+    let parameter = local::parameters(&model, &["muscles.extensor.max_isometric_force".into()])
+        .unwrap()
+        .remove(0);
+    bencher.bench_local(|| {
+        local::channel_derivatives(&prepared, &options, &simulation, &parameter).unwrap()
+    });
+}
+
+fn muscle_pendulum() -> Model {
+    whiplash::equations::compiled_model(registry::find("muscle-pendulum").unwrap()).unwrap()
+}
