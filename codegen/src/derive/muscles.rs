@@ -340,10 +340,9 @@ impl Builder<'_> {
         match excitation {
             Excitation::Constant(_) => self.p(&format!("{at}.constant")),
             Excitation::Table(points) => {
-                // e(t) = e_0 + Σ_i s_i·(max(t − t_{i−1}, 0) − max(t − t_i, 0)): linear between
-                // the points and held outside them
+                // linear between the points and held outside them, the interval chosen by
+                // selects on t − t_i so that a held value is the point's value exactly
                 let t = self.time();
-                let zero = self.g.zero();
                 let times: Vec<Id> = (0..points.len())
                     .map(|i| self.p(&format!("{at}.table.{i}.time")))
                     .collect();
@@ -356,18 +355,20 @@ impl Builder<'_> {
                     .map(|(i, &ti)| {
                         let from = self.g.sub(t, ti);
                         roots.push((format!("excitation_{owner}_{i}"), from));
-                        self.g.max(from, zero)
+                        from
                     })
                     .collect();
-                let mut terms = vec![values[0]];
-                for i in 1..points.len() {
+                let last = points.len() - 1;
+                let mut e = values[last];
+                for i in (1..=last).rev() {
                     let rise = self.g.sub(values[i], values[i - 1]);
                     let run = self.g.sub(times[i], times[i - 1]);
-                    let slope = self.g.div(rise, run);
-                    let within = self.g.sub(since[i - 1], since[i]);
-                    terms.push(self.g.mul(slope, within));
+                    let fraction = self.g.div(since[i - 1], run);
+                    let change = self.g.mul(rise, fraction);
+                    let between = self.g.add(values[i - 1], change);
+                    e = self.g.select_nonneg(since[i], e, between);
                 }
-                self.g.sum(terms)
+                self.g.select_nonneg(since[0], e, values[0])
             }
             Excitation::Feedback(feedback) => {
                 let field = |b: &mut Self, name: &str| b.p(&format!("{at}.feedback.{name}"));
@@ -542,6 +543,47 @@ posture: none
     /// The group's feedback is e = clamp(0.2 + 3·(x_d − 5°) + 0.05·ẋ_d, 0, 1) with
     /// ẋ_d = (φ_c7_t1 − x_d)/25 ms and x_d(0) = φ_c7_t1(0), and the short muscle takes it:
     /// within the bounds, above 1 and below 0.
+    /// A tabulated excitation is linear between its points and held outside them at the end
+    /// points' values exactly (a held value that drifted by an ulp would move the peak's time).
+    #[test]
+    fn a_table_excitation_holds_its_end_values_exactly() {
+        let text = NECK.replace(
+            "excitation: { constant: 0.4 }",
+            "excitation: { table: [[10 ms, 0.05], [20 ms, 0.7], [35 ms, 0.3]] }",
+        );
+        let model = whiplash_spec::parse(&text, "neck.yaml").unwrap();
+        let eq = derive(&model);
+        let t = eq.time.expect("the table reads time");
+        let mut inputs = vec![t];
+        inputs.extend(eq.params.iter().map(|p| p.id));
+        let outputs = [channel(&eq, "excitation_long")];
+        let tape = Tape::new(&eq.graph, &inputs, &outputs).unwrap();
+        let at = |time: f64| {
+            let mut values = vec![time];
+            values.extend(eq.params.iter().map(|p| p.value));
+            let mut out = [0.0];
+            tape.eval(&values, &mut Vec::new(), &mut out);
+            out[0]
+        };
+        for (time, expected) in [
+            (0.0, 0.05),
+            (0.01, 0.05),
+            (0.02, 0.7),
+            (0.035, 0.3),
+            (0.04, 0.3),
+            (10.0, 0.3),
+        ] {
+            assert_eq!(at(time), expected, "e({time} s)");
+        }
+        for (time, expected) in [(0.015, 0.375), (0.0275, 0.5)] {
+            assert!(
+                (at(time) - expected).abs() < 1e-15,
+                "e({time} s) = {}",
+                at(time)
+            );
+        }
+    }
+
     #[test]
     fn the_feedback_is_a_clamped_pd_law_on_the_lagged_channel() {
         let eq = derive(&neck());
