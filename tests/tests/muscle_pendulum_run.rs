@@ -140,3 +140,62 @@ fn the_muscle_pendulums_sensitivities_match_differences_of_whole_runs() {
         }
     }
 }
+
+/// With the muscle passive (`muscles.active` 0: the activation 0 throughout) and no damping,
+/// the swinging rod keeps its total energy, kinetic + gravity + spring + the passive fibre's
+/// potential, compiled and interpreted; the muscle's passive force does work on it (the fibre
+/// is stretched past its optimal length as the rod flexes), so the test also holds that
+/// potential to its force.
+#[test]
+fn the_passive_muscle_pendulum_keeps_its_energy_without_damping() {
+    use whiplash::equations::dynamics::BaseInput;
+    for prefer_compiled in [true, false] {
+        let mut model = pendulum();
+        model.set_parameter("muscles.active", 0.0).unwrap();
+        model.set_parameter("pivots.base.damping", 0.0).unwrap();
+        let prepared = Prepared::new(model, prefer_compiled).unwrap();
+        assert_eq!(prepared.interpreted, !prefer_compiled);
+        let d = &*prepared.dynamics;
+        assert_eq!(d.layout().k(), 1);
+        let mut z0 = [f64::NAN];
+        d.initial_states(&mut z0);
+        assert_eq!(z0, [0.0], "a passive muscle starts inactive");
+        // swing forward (flexion stretches the extensor) and back
+        let y0 = [0.0, 10.0, z0[0]];
+        let t: Vec<f64> = (0..=300).map(|k| k as f64 * 1e-3).collect();
+        let options = SolverOptions {
+            rtol: 1e-11,
+            atol: 1e-13,
+            ..SolverOptions::default()
+        };
+        let rest = |t: f64| BaseInput {
+            t,
+            ..BaseInput::default()
+        };
+        let trajectory = whiplash::solve::integrate(d, &rest, &[], &y0, &t, &options).unwrap();
+        let energy = |k: usize| {
+            let y = trajectory.sample(k);
+            d.energy(&rest(t[k]), &y[..1], &y[1..2], &y[2..])
+        };
+        let e0 = energy(0);
+        let (mut swing, mut stretched) = (0.0f64, 0.0f64);
+        for k in 0..t.len() {
+            let drift = (energy(k) - e0).abs();
+            assert!(
+                drift < 1e-7 * e0.abs().max(1.0),
+                "energy drifts {drift} J at {} s",
+                t[k]
+            );
+            let y = trajectory.sample(k);
+            assert_eq!(y[2], 0.0, "the activation stays 0");
+            swing = swing.max(y[0].abs());
+            stretched = stretched.max(oracle::muscle_force(y[0], y[1], 0.0));
+        }
+        assert!(swing > 0.3, "the rod barely moved ({swing} rad)");
+        // the passive fibre pulls with some force: its potential is in the balance
+        assert!(
+            stretched > 5.0,
+            "the passive fibre hardly pulls ({stretched} N)"
+        );
+    }
+}
