@@ -1,10 +1,11 @@
 //! The generated equations checked by physics and by an independent evaluation.
 
 use nalgebra::{DMatrix, DVector};
-use whiplash::equations::dynamics::{BaseInput, Dynamics};
+use whiplash::equations::dynamics::{BaseInput, Direction, Dynamics};
 use whiplash::equations::interpreted::Interpreted;
 use whiplash::equations::registry::{self, MODELS};
 use whiplash_spec::Model;
+use whiplash_spec::model::Posture;
 
 /// A small deterministic generator, so failures reproduce.
 struct Lcg(u64);
@@ -57,9 +58,32 @@ struct Case {
     build: fn(&[f64]) -> Box<dyn Dynamics>,
     /// The first link integrated (past the prescribed ones when driven).
     first: usize,
+    /// The names of its first-order states z (none for a model without muscles).
+    states: Vec<String>,
 }
 
 impl Case {
+    /// The case of `model`'s equations `build`, its first-order states read from its layout.
+    fn new(
+        model: Model,
+        driven: bool,
+        build: fn(&[f64]) -> Box<dyn Dynamics>,
+        first: usize,
+    ) -> Case {
+        let mut case = Case {
+            model,
+            driven,
+            build,
+            first,
+            states: Vec::new(),
+        };
+        case.states = case.compiled().layout().states.clone();
+        case
+    }
+    /// The number of first-order states.
+    fn k(&self) -> usize {
+        self.states.len()
+    }
     fn interpreted(&self) -> Interpreted {
         match self.driven {
             true => Interpreted::driven(&self.model).unwrap().unwrap(),
@@ -85,20 +109,10 @@ fn cases() -> Vec<Case> {
     let mut cases = Vec::new();
     for compiled_model in MODELS {
         let model = load(compiled_model.name);
-        cases.push(Case {
-            model: model.clone(),
-            driven: false,
-            build: compiled_model.build,
-            first: 0,
-        });
+        cases.push(Case::new(model.clone(), false, compiled_model.build, 0));
         if let Some(build) = compiled_model.driven {
             let first = model.anatomy().unwrap().lower_neck_pivot.unwrap();
-            cases.push(Case {
-                model,
-                driven: true,
-                build,
-                first,
-            });
+            cases.push(Case::new(model, true, build, first));
         }
     }
     assert!(
@@ -147,18 +161,8 @@ fn cases_and_joint_laws() -> Vec<Case> {
     let seat: fn(&[f64]) -> Box<dyn Dynamics> = |values| joint_laws_at(values, false);
     let t1: fn(&[f64]) -> Box<dyn Dynamics> = |values| joint_laws_at(values, true);
     let mut all = cases();
-    all.push(Case {
-        model: model.clone(),
-        driven: false,
-        build: seat,
-        first: 0,
-    });
-    all.push(Case {
-        model,
-        driven: true,
-        build: t1,
-        first,
-    });
+    all.push(Case::new(model.clone(), false, seat, 0));
+    all.push(Case::new(model, true, t1, first));
     all
 }
 
@@ -171,33 +175,53 @@ fn pulse(a_v: f64) -> BaseInput {
 }
 
 /// A random state of the links `case` integrates near the posture, with contact and both
-/// spring sides reachable, and a random base input (the pulse, or T1's motion).
-fn random_case_state(rng: &mut Lcg, case: &Case) -> (BaseInput, Vec<f64>, Vec<f64>) {
+/// spring sides reachable, its first-order states in their plausible ranges, and a random base
+/// input (the pulse, or T1's motion) at a random time within the first 50 ms (both sides of
+/// the muscle-pendulum's excitation table, 20–30 ms).
+fn random_case_state(rng: &mut Lcg, case: &Case) -> (BaseInput, Vec<f64>, Vec<f64>, Vec<f64>) {
     let links = &case.model.links[case.first..];
     let q = links
         .iter()
         .map(|l| l.angle + rng.range(-0.6, 0.6))
         .collect();
     let qd = links.iter().map(|_| rng.range(-20.0, 20.0)).collect();
+    let z = case
+        .states
+        .iter()
+        .map(|name| match name {
+            // an activation, in (0, 1]
+            _ if name.starts_with("activation_") => rng.range(0.01, 1.0),
+            // a reflex's lag of the head's or a level's rotation, an angle like the links'
+            _ if name.starts_with("reflex_") => rng.range(-0.6, 0.6),
+            _ => panic!(
+                "{}: no plausible range for the state {name}",
+                case.model.name
+            ),
+        })
+        .collect();
+    let t = rng.range(0.0, 0.05);
     let base = match case.driven {
-        false => pulse(rng.range(-100.0, 100.0)),
+        false => BaseInput {
+            t,
+            ..pulse(rng.range(-100.0, 100.0))
+        },
         true => BaseInput {
             a_x: rng.range(-100.0, 100.0),
             a_y: rng.range(-100.0, 100.0),
             rot: rng.range(-0.5, 0.5),
             omega: rng.range(-20.0, 20.0),
             alpha: rng.range(-500.0, 500.0),
-            t: 0.0,
+            t,
         },
     };
-    (base, q, qd)
+    (base, q, qd, z)
 }
 
 /// q̈ = M⁻¹ f.
-fn accelerations(d: &dyn Dynamics, a_v: &BaseInput, q: &[f64], qd: &[f64]) -> Vec<f64> {
+fn accelerations(d: &dyn Dynamics, a_v: &BaseInput, q: &[f64], qd: &[f64], z: &[f64]) -> Vec<f64> {
     let n = q.len();
     let (mut m, mut f) = (vec![0.0; n * n], vec![0.0; n]);
-    d.mass_and_force(a_v, q, qd, &[], &mut m, &mut f);
+    d.mass_and_force(a_v, q, qd, z, &mut m, &mut f);
     let m = DMatrix::from_row_slice(n, n, &m);
     let qdd = m
         .cholesky()
@@ -206,10 +230,120 @@ fn accelerations(d: &dyn Dynamics, a_v: &BaseInput, q: &[f64], qd: &[f64]) -> Ve
     qdd.iter().copied().collect()
 }
 
+/// A random direction in the inputs of `case`'s equations at a state of base input `base`:
+/// δq, δq̇, δz, δq̈ and δp (each parameter in proportion to its size, the flags held), δa_v,
+/// and δb with δt (the base input's change, which the equations driven at T1 read whole and
+/// the seat-driven ones for its δt).
+struct RandomDirection {
+    a_v: f64,
+    base: BaseInput,
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    z: Vec<f64>,
+    qdd: Vec<f64>,
+    params: Vec<f64>,
+}
+
+impl RandomDirection {
+    fn new(rng: &mut Lcg, case: &Case, d: &dyn Dynamics) -> RandomDirection {
+        let (n, k) = (case.n(), case.k());
+        let flags: Vec<String> = case
+            .model
+            .parameters()
+            .into_iter()
+            .filter(|p| p.flag)
+            .map(|p| p.path)
+            .collect();
+        let q = (0..n).map(|_| rng.range(-1.0, 1.0)).collect();
+        let qd = (0..n).map(|_| rng.range(-10.0, 10.0)).collect();
+        let z = (0..k).map(|_| rng.range(-0.5, 0.5)).collect();
+        let qdd = (0..n).map(|_| rng.range(-100.0, 100.0)).collect();
+        let a_v = rng.range(-50.0, 50.0);
+        let t = rng.range(-1.0, 1.0);
+        let base = match case.driven {
+            false => BaseInput {
+                t,
+                ..BaseInput::default()
+            },
+            true => BaseInput {
+                a_x: rng.range(-50.0, 50.0),
+                a_y: rng.range(-50.0, 50.0),
+                rot: rng.range(-1.0, 1.0),
+                omega: rng.range(-10.0, 10.0),
+                alpha: rng.range(-100.0, 100.0),
+                t,
+            },
+        };
+        let params = d
+            .layout()
+            .parameters
+            .iter()
+            .zip(d.parameters())
+            .map(|(path, v)| {
+                let scale = if flags.contains(path) {
+                    0.0
+                } else {
+                    v.abs().max(1e-3)
+                };
+                scale * rng.range(-1.0, 1.0)
+            })
+            .collect();
+        RandomDirection {
+            a_v,
+            base,
+            q,
+            qd,
+            z,
+            qdd,
+            params,
+        }
+    }
+
+    fn direction(&self) -> Direction<'_> {
+        Direction {
+            a_v: self.a_v,
+            base: self.base,
+            q: &self.q,
+            qd: &self.qd,
+            z: &self.z,
+            qdd: &self.qdd,
+            params: &self.params,
+        }
+    }
+
+    /// The base input `at` moved along the direction by `step`: the pulse and the time for the
+    /// seat-driven equations, the whole base input for those driven at T1.
+    fn moved(&self, driven: bool, at: &BaseInput, step: f64) -> BaseInput {
+        let db = &self.base;
+        match driven {
+            false => BaseInput {
+                t: at.t + step * db.t,
+                ..pulse(at.a_x + step * self.a_v)
+            },
+            true => BaseInput {
+                a_x: at.a_x + step * db.a_x,
+                a_y: at.a_y + step * db.a_y,
+                rot: at.rot + step * db.rot,
+                omega: at.omega + step * db.omega,
+                alpha: at.alpha + step * db.alpha,
+                t: at.t + step * db.t,
+            },
+        }
+    }
+}
+
+/// Every function of the compiled equations gives what the interpreter's gives, the
+/// first-order states' (rates, their Jacobian blocks and tangent, the initial states and their
+/// tangent) included for the models that have them.
 #[test]
 fn compiled_matches_interpreter() {
     let mut rng = Lcg(1);
-    for case in cases() {
+    let all = cases();
+    assert!(
+        all.iter().any(|c| c.k() > 0),
+        "a compiled model has first-order states"
+    );
+    for case in all {
         let model = &case.model;
         let generated = case.compiled();
         let tape = case.interpreted();
@@ -217,13 +351,16 @@ fn compiled_matches_interpreter() {
         assert_eq!(generated.parameters(), tape.parameters());
         assert_eq!(generated.driven(), case.driven);
         assert_eq!(tape.driven(), case.driven);
-        let n = case.n();
+        assert_eq!(generated.layout().states, case.states);
+        let (n, k) = (case.n(), case.k());
         let nc = generated.layout().channels.len();
         let nr = generated.layout().roots.len();
         for _ in 0..50 {
-            let (a_v, q, qd) = random_case_state(&mut rng, &case);
+            let (a_v, q, qd, z) = random_case_state(&mut rng, &case);
             let a_v = &a_v;
             let qdd: Vec<f64> = (0..n).map(|_| rng.range(-500.0, 500.0)).collect();
+            let along = RandomDirection::new(&mut rng, &case, &*generated);
+            let direction = along.direction();
             let mut outs = Vec::new();
             for d in [&*generated, &tape as &dyn Dynamics] {
                 let mut m = vec![0.0; n * n];
@@ -232,12 +369,41 @@ fn compiled_matches_interpreter() {
                 let mut jqd = vec![0.0; n * n];
                 let mut ch = vec![0.0; nc];
                 let mut r = vec![0.0; nr];
-                d.mass_and_force(a_v, &q, &qd, &[], &mut m, &mut f);
-                d.jacobian(a_v, &q, &qd, &[], &qdd, &mut jq, &mut jqd);
-                d.channels(a_v, &q, &qd, &[], &qdd, &mut ch);
-                d.roots(a_v, &q, &qd, &[], &mut r);
-                let e = d.energy(a_v, &q, &qd, &[]);
-                outs.push([m, f, jq, jqd, ch, r, vec![e]].concat());
+                d.mass_and_force(a_v, &q, &qd, &z, &mut m, &mut f);
+                d.jacobian(a_v, &q, &qd, &z, &qdd, &mut jq, &mut jqd);
+                d.channels(a_v, &q, &qd, &z, &qdd, &mut ch);
+                d.roots(a_v, &q, &qd, &z, &mut r);
+                let e = d.energy(a_v, &q, &qd, &z);
+                let mut rates = vec![0.0; k];
+                let (mut fz, mut gq) = (vec![0.0; n * k], vec![0.0; k * n]);
+                let (mut gqd, mut gz) = (vec![0.0; k * n], vec![0.0; k * k]);
+                let mut rate_tangent = vec![0.0; k];
+                let (mut z0, mut dz0) = (vec![0.0; k], vec![0.0; k]);
+                d.rates(a_v, &q, &qd, &z, &mut rates);
+                d.rate_jacobian(a_v, &q, &qd, &z, &mut fz, &mut gq, &mut gqd, &mut gz);
+                d.rate_tangent(a_v, &q, &qd, &z, &direction, &mut rate_tangent);
+                d.initial_states(&mut z0);
+                d.initial_state_tangent(&along.params, &mut dz0);
+                outs.push(
+                    [
+                        m,
+                        f,
+                        jq,
+                        jqd,
+                        ch,
+                        r,
+                        vec![e],
+                        rates,
+                        fz,
+                        gq,
+                        gqd,
+                        gz,
+                        rate_tangent,
+                        z0,
+                        dz0,
+                    ]
+                    .concat(),
+                );
             }
             for (i, (a, b)) in outs[0].iter().zip(&outs[1]).enumerate() {
                 let scale = a.abs().max(b.abs()).max(1.0);
@@ -259,9 +425,9 @@ fn mass_matrix_is_symmetric_positive_definite() {
         let d = case.compiled();
         let n = case.n();
         for _ in 0..100 {
-            let (a_v, q, qd) = random_case_state(&mut rng, &case);
+            let (a_v, q, qd, z) = random_case_state(&mut rng, &case);
             let (mut m, mut f) = (vec![0.0; n * n], vec![0.0; n]);
-            d.mass_and_force(&a_v, &q, &qd, &[], &mut m, &mut f);
+            d.mass_and_force(&a_v, &q, &qd, &z, &mut m, &mut f);
             for r in 0..n {
                 for c in 0..n {
                     assert_eq!(m[r * n + c], m[c * n + r]);
@@ -273,57 +439,157 @@ fn mass_matrix_is_symmetric_positive_definite() {
     }
 }
 
+/// The analytic Jacobians against central differences at random states away from kinks:
+/// `∂q̈/∂q` and `∂q̈/∂q̇` through `jacobian`, and for a model with first-order states the four
+/// blocks of `rate_jacobian` (`∂f/∂z` against differences of `mass_and_force` in z, `∂ż/∂q`,
+/// `∂ż/∂q̇` and `∂ż/∂z` against differences of `rates`).
 #[test]
 fn jacobian_matches_finite_differences() {
     let mut rng = Lcg(3);
     for case in cases_and_joint_laws() {
         let model = &case.model;
         let d = case.compiled();
-        let n = case.n();
+        let (n, k) = (case.n(), case.k());
         let mut checked = 0;
         while checked < 30 {
-            let (a_v, q, qd) = random_case_state(&mut rng, &case);
+            let (a_v, q, qd, z) = random_case_state(&mut rng, &case);
             let a_v = &a_v;
-            let qdd = accelerations(&*d, a_v, &q, &qd);
+            let qdd = accelerations(&*d, a_v, &q, &qd, &z);
             let (mut jq, mut jqd) = (vec![0.0; n * n], vec![0.0; n * n]);
-            d.jacobian(a_v, &q, &qd, &[], &qdd, &mut jq, &mut jqd);
+            d.jacobian(a_v, &q, &qd, &z, &qdd, &mut jq, &mut jqd);
             // ∂q̈/∂q = M⁻¹·jac_q and ∂q̈/∂q̇ = M⁻¹·jac_qd.
             let (mut m, mut f) = (vec![0.0; n * n], vec![0.0; n]);
-            d.mass_and_force(a_v, &q, &qd, &[], &mut m, &mut f);
+            d.mass_and_force(a_v, &q, &qd, &z, &mut m, &mut f);
             let chol = DMatrix::from_row_slice(n, n, &m).cholesky().unwrap();
             let analytic_q = chol.solve(&DMatrix::from_row_slice(n, n, &jq));
             let analytic_qd = chol.solve(&DMatrix::from_row_slice(n, n, &jqd));
             // Skip states within a step of a kink, where a difference quotient is meaningless.
-            let h = 1e-6;
+            // The step is about the cube root of the rounding error, where a central
+            // difference is most accurate: q̈ through an M of condition number up to 10⁴
+            // carries rounding that a step of 10⁻⁶ amplifies past the tolerance (the
+            // five-segment model's ∂q̈₃/∂q₀ at some states: 10⁻² off at 10⁻⁶, 10⁻⁷ at 10⁻⁵).
+            let h = 1e-5;
             let mut roots = vec![0.0; d.layout().roots.len()];
-            d.roots(a_v, &q, &qd, &[], &mut roots);
+            d.roots(a_v, &q, &qd, &z, &mut roots);
             if roots.iter().any(|r| r.abs() < 1e-3) {
                 continue;
             }
             checked += 1;
-            for k in 0..n {
+            for j in 0..n {
                 for (which, analytic) in [(0, &analytic_q), (1, &analytic_qd)] {
                     let (mut qp, mut qm, mut qdp, mut qdm) =
                         (q.clone(), q.clone(), qd.clone(), qd.clone());
                     let step = if which == 0 { h } else { h * 100.0 };
                     if which == 0 {
-                        qp[k] += step;
-                        qm[k] -= step;
+                        qp[j] += step;
+                        qm[j] -= step;
                     } else {
-                        qdp[k] += step;
-                        qdm[k] -= step;
+                        qdp[j] += step;
+                        qdm[j] -= step;
                     }
-                    let plus = accelerations(&*d, a_v, &qp, &qdp);
-                    let minus = accelerations(&*d, a_v, &qm, &qdm);
+                    let plus = accelerations(&*d, a_v, &qp, &qdp, &z);
+                    let minus = accelerations(&*d, a_v, &qm, &qdm, &z);
                     for r in 0..n {
                         let fd = (plus[r] - minus[r]) / (2.0 * step);
-                        let exact = analytic[(r, k)];
+                        let exact = analytic[(r, j)];
                         let tol = 1e-5 * exact.abs().max(1.0);
                         assert!(
                             (fd - exact).abs() < tol,
-                            "{}: d qdd[{r}]/d {}[{k}]: fd {fd} vs {exact}",
+                            "{}: d qdd[{r}]/d {}[{j}]: fd {fd} vs {exact}",
                             model.name,
                             ["q", "qd"][which]
+                        );
+                    }
+                }
+            }
+            if k == 0 {
+                continue;
+            }
+            let (mut force_z, mut rate_q) = (vec![0.0; n * k], vec![0.0; k * n]);
+            let (mut rate_qd, mut rate_z) = (vec![0.0; k * n], vec![0.0; k * k]);
+            d.rate_jacobian(
+                a_v,
+                &q,
+                &qd,
+                &z,
+                &mut force_z,
+                &mut rate_q,
+                &mut rate_qd,
+                &mut rate_z,
+            );
+            let force = |z: &[f64]| {
+                let (mut m, mut f) = (vec![0.0; n * n], vec![0.0; n]);
+                d.mass_and_force(a_v, &q, &qd, z, &mut m, &mut f);
+                f
+            };
+            let rates = |q: &[f64], qd: &[f64], z: &[f64]| {
+                let mut out = vec![0.0; k];
+                d.rates(a_v, q, qd, z, &mut out);
+                out
+            };
+            // (what, its analytic block (rows × columns, row-major), the differences of the
+            // function of it along each column)
+            let mut blocks: Vec<(&str, &[f64], Vec<Vec<f64>>)> = Vec::new();
+            let moved = |x: &[f64], j: usize, step: f64| {
+                let mut x = x.to_vec();
+                x[j] += step;
+                x
+            };
+            let fd = |plus: Vec<f64>, minus: Vec<f64>, step: f64| -> Vec<f64> {
+                plus.iter()
+                    .zip(&minus)
+                    .map(|(p, m)| (p - m) / (2.0 * step))
+                    .collect()
+            };
+            blocks.push((
+                "df/dz",
+                &force_z,
+                (0..k)
+                    .map(|j| fd(force(&moved(&z, j, h)), force(&moved(&z, j, -h)), h))
+                    .collect(),
+            ));
+            blocks.push((
+                "dzdot/dq",
+                &rate_q,
+                (0..n)
+                    .map(|j| {
+                        let (plus, minus) = (moved(&q, j, h), moved(&q, j, -h));
+                        fd(rates(&plus, &qd, &z), rates(&minus, &qd, &z), h)
+                    })
+                    .collect(),
+            ));
+            let step = h * 100.0;
+            blocks.push((
+                "dzdot/dqd",
+                &rate_qd,
+                (0..n)
+                    .map(|j| {
+                        let (plus, minus) = (moved(&qd, j, step), moved(&qd, j, -step));
+                        fd(rates(&q, &plus, &z), rates(&q, &minus, &z), step)
+                    })
+                    .collect(),
+            ));
+            blocks.push((
+                "dzdot/dz",
+                &rate_z,
+                (0..k)
+                    .map(|j| {
+                        let (plus, minus) = (moved(&z, j, h), moved(&z, j, -h));
+                        fd(rates(&q, &qd, &plus), rates(&q, &qd, &minus), h)
+                    })
+                    .collect(),
+            ));
+            for (what, analytic, columns) in blocks {
+                let width = columns.len();
+                assert_eq!(analytic.len(), width * columns[0].len(), "{what}");
+                for (j, column) in columns.iter().enumerate() {
+                    for (r, fd) in column.iter().enumerate() {
+                        let exact = analytic[r * width + j];
+                        let tol = 1e-5 * exact.abs().max(1.0);
+                        assert!(
+                            (fd - exact).abs() < tol,
+                            "{}: {what}[{r}][{j}]: fd {fd} vs {exact}",
+                            model.name
                         );
                     }
                 }
@@ -332,23 +598,82 @@ fn jacobian_matches_finite_differences() {
     }
 }
 
+/// Each model at its initial state: the links at their angles and still, the first-order
+/// states at their initial values, the base at rest at t = 0.
+/// A model whose posture is `equilibrium` is preloaded into a static equilibrium: it does not
+/// accelerate (driven at T1, T1 at rest and the links below it unturned hold the posture too).
+/// A model whose posture is `none` is not preloaded and need not be at rest (the
+/// muscle-pendulum's muscle pulls from the start): what is at rest there is its pivots, whose
+/// springs are relaxed at the posture as given and whose dampers are still, so that doubling
+/// every pivot's stiffness and damping leaves its accelerations as they are (while it changes
+/// them one step away from the posture).
 #[test]
 fn preloaded_posture_is_at_rest() {
-    // driven at T1, T1 at rest and the links below it unturned hold the posture too
+    let (mut held, mut free) = (0, 0);
     for case in cases_and_joint_laws() {
         let model = &case.model;
         let d = case.compiled();
         let q: Vec<f64> = model.links[case.first..].iter().map(|l| l.angle).collect();
         let qd = vec![0.0; q.len()];
-        let qdd = accelerations(&*d, &BaseInput::default(), &q, &qd);
-        for (i, a) in qdd.iter().enumerate() {
-            assert!(
-                a.abs() < 1e-10,
-                "{}: link {i} accelerates at {a} rad/s^2",
-                model.name
-            );
+        let mut z = vec![0.0; case.k()];
+        d.initial_states(&mut z);
+        let qdd = accelerations(&*d, &BaseInput::default(), &q, &qd, &z);
+        if model.posture == Posture::Equilibrium {
+            held += 1;
+            for (i, a) in qdd.iter().enumerate() {
+                assert!(
+                    a.abs() < 1e-10,
+                    "{}: link {i} accelerates at {a} rad/s^2",
+                    model.name
+                );
+            }
+            continue;
         }
+        free += 1;
+        let pivots = |path: &str| {
+            path.starts_with("pivots.")
+                && [".spring.flexion", ".spring.extension", ".damping"]
+                    .iter()
+                    .any(|end| path.ends_with(end))
+        };
+        let mut stiffer = d.parameters();
+        let mut doubled = 0;
+        for (path, value) in d.layout().parameters.iter().zip(&mut stiffer) {
+            if pivots(path) {
+                *value *= 2.0;
+                doubled += 1;
+            }
+        }
+        assert!(doubled > 0, "{}: no pivot stiffness or damping", model.name);
+        let stiff = (case.build)(&stiffer);
+        let same = |a: &[f64], b: &[f64]| {
+            a.iter()
+                .zip(b)
+                .all(|(a, b)| (a - b).abs() <= 1e-12 * a.abs().max(1.0))
+        };
+        let stiff_qdd = accelerations(&*stiff, &BaseInput::default(), &q, &qd, &z);
+        assert!(
+            same(&qdd, &stiff_qdd),
+            "{}: the pivots act at the posture: {qdd:?} vs {stiff_qdd:?}",
+            model.name
+        );
+        let (away, moving) = (
+            q.iter().map(|q| q + 0.1).collect::<Vec<_>>(),
+            vec![1.0; q.len()],
+        );
+        assert!(
+            !same(
+                &accelerations(&*d, &BaseInput::default(), &away, &moving, &z),
+                &accelerations(&*stiff, &BaseInput::default(), &away, &moving, &z),
+            ),
+            "{}: the pivots' springs and dampers act nowhere",
+            model.name
+        );
     }
+    assert!(
+        held > 0 && free > 0,
+        "{held} held postures, {free} free ones"
+    );
 }
 
 /// A hanging double pendulum of point masses on massless rods against its textbook equations.
@@ -376,7 +701,7 @@ posture: none
     for _ in 0..20 {
         let (t1, t2) = (rng.range(-3.0, 3.0), rng.range(-3.0, 3.0));
         let (w1, w2) = (rng.range(-5.0, 5.0), rng.range(-5.0, 5.0));
-        let qdd = accelerations(&d, &BaseInput::default(), &[t1, t2], &[w1, w2]);
+        let qdd = accelerations(&d, &BaseInput::default(), &[t1, t2], &[w1, w2], &[]);
         // (m1+m2)·l1·θ1'' + m2·l2·θ2''·cos(θ1−θ2) = −m2·l2·θ2'²·sin(θ1−θ2) − (m1+m2)·g·sin θ1
         // m2·l1·θ1''·cos(θ1−θ2) + m2·l2·θ2''    =  m2·l1·θ1'²·sin(θ1−θ2) − m2·g·sin θ2
         let c = (t1 - t2).cos();
@@ -404,24 +729,32 @@ fn long_interpreted_chain_is_at_rest() {
     let model = whiplash_spec::parse(&yaml, "chain-34.yaml").unwrap();
     let d = Interpreted::new(&model).unwrap();
     let q: Vec<f64> = model.links.iter().map(|l| l.angle).collect();
-    let qdd = accelerations(&d, &BaseInput::default(), &q, &vec![0.0; q.len()]);
+    let qdd = accelerations(&d, &BaseInput::default(), &q, &vec![0.0; q.len()], &[]);
     assert!(qdd.iter().all(|a| a.abs() < 1e-8), "{qdd:?}");
 }
 
 /// `f − M·q̈` at fixed accelerations.
-fn residual(d: &dyn Dynamics, a_v: &BaseInput, q: &[f64], qd: &[f64], qdd: &[f64]) -> Vec<f64> {
+fn residual(
+    d: &dyn Dynamics,
+    a_v: &BaseInput,
+    q: &[f64],
+    qd: &[f64],
+    z: &[f64],
+    qdd: &[f64],
+) -> Vec<f64> {
     let n = q.len();
     let (mut m, mut f) = (vec![0.0; n * n], vec![0.0; n]);
-    d.mass_and_force(a_v, q, qd, &[], &mut m, &mut f);
+    d.mass_and_force(a_v, q, qd, z, &mut m, &mut f);
     (0..n)
         .map(|r| f[r] - (0..n).map(|c| m[r * n + c] * qdd[c]).sum::<f64>())
         .collect()
 }
 
-/// The generated tangents (the forcing of the sensitivity equations and the channels'
-/// derivatives) against central differences of the generated functions along random
-/// directions in the state, the accelerations, the pulse and every parameter, and the
-/// interpreter's tangents against the compiled ones.
+/// The generated tangents (the forcing of the sensitivity equations, the channels' and the
+/// roots' derivatives, and for a model with first-order states the rates' and the initial
+/// states') against central differences of the generated functions along random directions in
+/// the state (z included), the accelerations, the base input (the time included) and every
+/// parameter, and the interpreter's tangents against the compiled ones.
 #[test]
 fn tangents_match_finite_differences() {
     let mut rng = Lcg(11);
@@ -429,135 +762,83 @@ fn tangents_match_finite_differences() {
         let model = &case.model;
         let d = case.compiled();
         let interpreted = case.interpreted();
-        let (n, nc) = (case.n(), d.layout().channels.len());
+        let (n, k, nc) = (case.n(), case.k(), d.layout().channels.len());
         let p0 = d.parameters();
-        let flags: Vec<String> = model
-            .parameters()
-            .into_iter()
-            .filter(|p| p.flag)
-            .map(|p| p.path)
-            .collect();
         let mut checked = 0;
         while checked < 20 {
-            let (a_v, q, qd) = random_case_state(&mut rng, &case);
+            let (a_v, q, qd, z) = random_case_state(&mut rng, &case);
             let a_v = &a_v;
-            let qdd = accelerations(&*d, a_v, &q, &qd);
+            let qdd = accelerations(&*d, a_v, &q, &qd, &z);
             let mut roots = vec![0.0; d.layout().roots.len()];
-            d.roots(a_v, &q, &qd, &[], &mut roots);
+            d.roots(a_v, &q, &qd, &z, &mut roots);
             if roots.iter().any(|r| r.abs() < 1e-3) {
                 continue;
             }
             checked += 1;
-            let dq: Vec<f64> = (0..n).map(|_| rng.range(-1.0, 1.0)).collect();
-            let dqd: Vec<f64> = (0..n).map(|_| rng.range(-10.0, 10.0)).collect();
-            let dqdd: Vec<f64> = (0..n).map(|_| rng.range(-100.0, 100.0)).collect();
-            let da_v = rng.range(-50.0, 50.0);
-            // the base input's tangent, which the equations driven at T1 read instead of δa_v
-            let db = match case.driven {
-                false => BaseInput::default(),
-                true => BaseInput {
-                    a_x: rng.range(-50.0, 50.0),
-                    a_y: rng.range(-50.0, 50.0),
-                    rot: rng.range(-1.0, 1.0),
-                    omega: rng.range(-10.0, 10.0),
-                    alpha: rng.range(-100.0, 100.0),
-                    t: 0.0,
-                },
-            };
-            // the base input moved along the direction by `step`
-            let moved = |step: f64| match case.driven {
-                false => pulse(a_v.a_x + step * da_v),
-                true => BaseInput {
-                    a_x: a_v.a_x + step * db.a_x,
-                    a_y: a_v.a_y + step * db.a_y,
-                    rot: a_v.rot + step * db.rot,
-                    omega: a_v.omega + step * db.omega,
-                    alpha: a_v.alpha + step * db.alpha,
-                    t: 0.0,
-                },
-            };
-            // each parameter moved in proportion to its size (flags stay)
-            let dp: Vec<f64> = d
-                .layout()
-                .parameters
-                .iter()
-                .zip(&p0)
-                .map(|(path, &v)| {
-                    let scale = if flags.contains(path) {
-                        0.0
-                    } else {
-                        v.abs().max(1e-3)
-                    };
-                    scale * rng.range(-1.0, 1.0)
-                })
-                .collect();
-            let direction = whiplash::equations::dynamics::Direction {
-                a_v: da_v,
-                base: db,
-                q: &dq,
-                qd: &dqd,
-                z: &[],
-                qdd: &dqdd,
-                params: &dp,
-            };
+            let along = RandomDirection::new(&mut rng, &case, &*d);
+            let direction = along.direction();
+            let (dq, dqd, dz, dqdd, dp) =
+                (&along.q, &along.qd, &along.z, &along.qdd, &along.params);
             let (mut tangent, mut channel_tangent) = (vec![0.0; n], vec![0.0; nc]);
-            d.force_tangent(a_v, &q, &qd, &[], &qdd, &direction, &mut tangent);
-            d.channel_tangent(a_v, &q, &qd, &[], &qdd, &direction, &mut channel_tangent);
+            d.force_tangent(a_v, &q, &qd, &z, &qdd, &direction, &mut tangent);
+            d.channel_tangent(a_v, &q, &qd, &z, &qdd, &direction, &mut channel_tangent);
+            let mut rate_tangent = vec![0.0; k];
+            d.rate_tangent(a_v, &q, &qd, &z, &direction, &mut rate_tangent);
             let (mut tangent_i, mut channel_tangent_i) = (vec![0.0; n], vec![0.0; nc]);
-            interpreted.force_tangent(a_v, &q, &qd, &[], &qdd, &direction, &mut tangent_i);
-            interpreted.channel_tangent(
-                a_v,
-                &q,
-                &qd,
-                &[],
-                &qdd,
-                &direction,
-                &mut channel_tangent_i,
-            );
+            interpreted.force_tangent(a_v, &q, &qd, &z, &qdd, &direction, &mut tangent_i);
+            interpreted.channel_tangent(a_v, &q, &qd, &z, &qdd, &direction, &mut channel_tangent_i);
+            let mut rate_tangent_i = vec![0.0; k];
+            interpreted.rate_tangent(a_v, &q, &qd, &z, &direction, &mut rate_tangent_i);
             for (c, i) in tangent
                 .iter()
                 .zip(&tangent_i)
                 .chain(channel_tangent.iter().zip(&channel_tangent_i))
+                .chain(rate_tangent.iter().zip(&rate_tangent_i))
             {
                 assert!((c - i).abs() <= 1e-9 * c.abs().max(1.0), "{c} vs {i}");
             }
             let h = 1e-6;
-            let fd_of = |sign: f64| {
-                let at = |x: &[f64], dx: &[f64]| -> Vec<f64> {
-                    x.iter().zip(dx).map(|(x, dx)| x + sign * h * dx).collect()
-                };
-                let dyn_p = (case.build)(&at(&p0, &dp));
-                let (qm, qdm) = (at(&q, &dq), at(&qd, &dqd));
-                let a = moved(sign * h);
-                let r = residual(&*dyn_p, &a, &qm, &qdm, &qdd);
-                let mut channels = vec![0.0; nc];
-                dyn_p.channels(&a, &qm, &qdm, &[], &at(&qdd, &dqdd), &mut channels);
-                (r, channels)
+            // the equations at the parameters, the base input and the state moved along the
+            // direction by `sign`·h
+            let at = |sign: f64, x: &[f64], dx: &[f64]| -> Vec<f64> {
+                x.iter().zip(dx).map(|(x, dx)| x + sign * h * dx).collect()
             };
-            let ((r_plus, c_plus), (r_minus, c_minus)) = (fd_of(1.0), fd_of(-1.0));
-            // the roots' tangents: along the same direction in (q, q̇, p)
+            let moved = |sign: f64| {
+                (
+                    (case.build)(&at(sign, &p0, dp)),
+                    along.moved(case.driven, a_v, sign * h),
+                    at(sign, &q, dq),
+                    at(sign, &qd, dqd),
+                    at(sign, &z, dz),
+                )
+            };
+            let fd_of = |sign: f64| {
+                let (dyn_p, a, qm, qdm, zm) = moved(sign);
+                let r = residual(&*dyn_p, &a, &qm, &qdm, &zm, &qdd);
+                let mut channels = vec![0.0; nc];
+                dyn_p.channels(&a, &qm, &qdm, &zm, &at(sign, &qdd, dqdd), &mut channels);
+                let mut rates = vec![0.0; k];
+                dyn_p.rates(&a, &qm, &qdm, &zm, &mut rates);
+                let mut z0 = vec![0.0; k];
+                dyn_p.initial_states(&mut z0);
+                (r, channels, rates, z0)
+            };
+            let ((r_plus, c_plus, g_plus, z0_plus), (r_minus, c_minus, g_minus, z0_minus)) =
+                (fd_of(1.0), fd_of(-1.0));
+            // the roots' tangents: along the same direction in (t, b, q, q̇, z, p)
             let nr = d.layout().roots.len();
             let (mut root_tangent, mut root_tangent_i) = (vec![0.0; nr], vec![0.0; nr]);
-            d.root_tangent(a_v, &q, &qd, &[], &direction, &mut root_tangent);
-            interpreted.root_tangent(a_v, &q, &qd, &[], &direction, &mut root_tangent_i);
+            d.root_tangent(a_v, &q, &qd, &z, &direction, &mut root_tangent);
+            interpreted.root_tangent(a_v, &q, &qd, &z, &direction, &mut root_tangent_i);
             let roots_at = |sign: f64| {
-                let at = |x: &[f64], dx: &[f64]| -> Vec<f64> {
-                    x.iter().zip(dx).map(|(x, dx)| x + sign * h * dx).collect()
-                };
-                let dyn_p = (case.build)(&at(&p0, &dp));
+                let (dyn_p, a, qm, qdm, zm) = moved(sign);
                 let mut roots = vec![0.0; nr];
-                dyn_p.roots(
-                    &moved(sign * h),
-                    &at(&q, &dq),
-                    &at(&qd, &dqd),
-                    &[],
-                    &mut roots,
-                );
+                dyn_p.roots(&a, &qm, &qdm, &zm, &mut roots);
                 roots
             };
-            let (g_plus, g_minus) = (roots_at(1.0), roots_at(-1.0));
+            let (root_plus, root_minus) = (roots_at(1.0), roots_at(-1.0));
             for r in 0..nr {
-                let fd = (g_plus[r] - g_minus[r]) / (2.0 * h);
+                let fd = (root_plus[r] - root_minus[r]) / (2.0 * h);
                 let size = root_tangent[r].abs().max(1.0);
                 assert!(
                     (fd - root_tangent[r]).abs() <= 1e-6 * size,
@@ -568,7 +849,15 @@ fn tangents_match_finite_differences() {
                 );
                 assert!((root_tangent[r] - root_tangent_i[r]).abs() <= 1e-12 * size);
             }
+            // the initial states' tangent along the direction's parameters
+            let (mut z0_tangent, mut z0_tangent_i) = (vec![0.0; k], vec![0.0; k]);
+            d.initial_state_tangent(dp, &mut z0_tangent);
+            interpreted.initial_state_tangent(dp, &mut z0_tangent_i);
+            for (c, i) in z0_tangent.iter().zip(&z0_tangent_i) {
+                assert!((c - i).abs() <= 1e-12 * c.abs().max(1.0), "{c} vs {i}");
+            }
             let names = &d.layout().channels;
+            let states = &d.layout().states;
             let rows = (0..n)
                 .map(|r| (format!("residual[{r}]"), tangent[r], r_plus[r], r_minus[r]))
                 .chain((0..nc).map(|c| {
@@ -577,6 +866,22 @@ fn tangents_match_finite_differences() {
                         channel_tangent[c],
                         c_plus[c],
                         c_minus[c],
+                    )
+                }))
+                .chain((0..k).map(|s| {
+                    (
+                        format!("the rate of {}", states[s]),
+                        rate_tangent[s],
+                        g_plus[s],
+                        g_minus[s],
+                    )
+                }))
+                .chain((0..k).map(|s| {
+                    (
+                        format!("the initial {}", states[s]),
+                        z0_tangent[s],
+                        z0_plus[s],
+                        z0_minus[s],
                     )
                 }));
             for (what, exact, plus, minus) in rows {
@@ -607,25 +912,18 @@ fn sample_is_accelerations_then_channels() {
             let (n, nc) = (case.n(), dynamics.layout().channels.len());
             let mut work = whiplash::solve::Workspace::new(n);
             for _ in 0..20 {
-                let (a_v, q, qd) = random_case_state(&mut rng, &case);
+                let (a_v, q, qd, z) = random_case_state(&mut rng, &case);
                 let a_v = &a_v;
                 let mut qdd = vec![0.0; n];
                 whiplash::solve::accelerations(
-                    dynamics,
-                    0.0,
-                    a_v,
-                    &q,
-                    &qd,
-                    &[],
-                    &mut qdd,
-                    &mut work,
+                    dynamics, a_v.t, a_v, &q, &qd, &z, &mut qdd, &mut work,
                 )
                 .unwrap();
                 let mut channels = vec![0.0; nc];
-                dynamics.channels(a_v, &q, &qd, &[], &qdd, &mut channels);
+                dynamics.channels(a_v, &q, &qd, &z, &qdd, &mut channels);
                 let (mut sampled_qdd, mut sampled) = (vec![0.0; n], vec![0.0; nc]);
                 dynamics
-                    .sample(a_v, &q, &qd, &[], &mut sampled_qdd, &mut sampled)
+                    .sample(a_v, &q, &qd, &z, &mut sampled_qdd, &mut sampled)
                     .unwrap();
                 if exact {
                     assert_eq!(sampled_qdd, qdd, "{}", model.name);
@@ -659,21 +957,20 @@ fn sample_lanes_is_sample_in_every_lane() {
             let samples: Vec<_> = (0..LANES)
                 .map(|_| random_case_state(&mut rng, &case))
                 .collect();
-            // the angles or the rates of the four samples as lanes
-            let lanes = |rates: bool| -> Vec<F64x4> {
-                let of = |l: usize| if rates { &samples[l].2 } else { &samples[l].1 };
-                (0..n)
-                    .map(|i| F64x4(std::array::from_fn(|l| of(l)[i])))
-                    .collect()
+            // the angles, the rates or the first-order states of the four samples as lanes
+            let lanes = |of: fn(&(BaseInput, Vec<f64>, Vec<f64>, Vec<f64>)) -> &[f64]| {
+                (0..of(&samples[0]).len())
+                    .map(|i| F64x4(std::array::from_fn(|l| of(&samples[l])[i])))
+                    .collect::<Vec<_>>()
             };
-            let (q, qd) = (lanes(false), lanes(true));
+            let (q, qd, z) = (lanes(|s| &s.1), lanes(|s| &s.2), lanes(|s| &s.3));
             let base = BaseLanes::new(std::array::from_fn(|l| samples[l].0));
             let (mut qdd, mut rows) = (vec![F64x4::default(); n], vec![0.0; LANES * nc]);
-            d.sample_lanes(&base, &q, &qd, &[], &mut qdd, &mut rows)
+            d.sample_lanes(&base, &q, &qd, &z, &mut qdd, &mut rows)
                 .unwrap();
-            for (l, (b, q, qd)) in samples.iter().enumerate() {
+            for (l, (b, q, qd, z)) in samples.iter().enumerate() {
                 let (mut qdd1, mut out1) = (vec![0.0; n], vec![0.0; nc]);
-                d.sample(b, q, qd, &[], &mut qdd1, &mut out1).unwrap();
+                d.sample(b, q, qd, z, &mut qdd1, &mut out1).unwrap();
                 let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
                 let lane = |v: &[F64x4]| v.iter().map(|x| x.0[l].to_bits()).collect::<Vec<_>>();
                 assert_eq!(lane(&qdd), bits(&qdd1), "{}", case.model.name);
@@ -696,21 +993,28 @@ fn sample_rows_are_the_samples_rows() {
     for case in cases() {
         let d = case.compiled();
         let (n, nc) = (case.n(), d.layout().channels.len());
-        // 4·4 + 3 samples: whole groups of lanes and a remainder
-        let samples: Vec<_> = (0..19)
-            .map(|_| random_case_state(&mut rng, &case))
+        // 4·4 + 3 samples: whole groups of lanes and a remainder, 3 ms apart (across the
+        // muscle-pendulum's excitation table, 20–30 ms), each at its own time
+        let times: Vec<f64> = (0..19).map(|k| k as f64 * 3e-3).collect();
+        let samples: Vec<_> = times
+            .iter()
+            .map(|&t| {
+                let (base, q, qd, z) = random_case_state(&mut rng, &case);
+                (BaseInput { t, ..base }, q, qd, z)
+            })
             .collect();
-        let times: Vec<f64> = (0..samples.len()).map(|k| k as f64 * 1e-3).collect();
+        // the states y = (q, q̇, z), sample after sample
         let states: Vec<f64> = samples
             .iter()
-            .flat_map(|(_, q, qd)| q.iter().chain(qd).copied())
+            .flat_map(|(_, q, qd, z)| q.iter().chain(qd).chain(z).copied())
             .collect();
-        let base = |t: f64| samples[(t * 1e3).round() as usize].0;
+        assert_eq!(states.len(), samples.len() * d.layout().state_len());
+        let base = |t: f64| samples[(t / 3e-3).round() as usize].0;
         let mut rows = vec![f64::NAN; (samples.len() + 5) * nc];
         whiplash::solve::sample_rows(&*d, &times, &base, &states, &mut rows).unwrap();
-        for (k, (b, q, qd)) in samples.iter().enumerate() {
+        for (k, (b, q, qd, z)) in samples.iter().enumerate() {
             let (mut qdd, mut row) = (vec![0.0; n], vec![0.0; nc]);
-            whiplash::solve::sample(&*d, times[k], b, q, qd, &[], &mut qdd, &mut row).unwrap();
+            whiplash::solve::sample(&*d, times[k], b, q, qd, z, &mut qdd, &mut row).unwrap();
             let got = &rows[k * nc..(k + 1) * nc];
             assert!(
                 got.iter()
