@@ -256,12 +256,43 @@ fn parameters_can_be_set() {
             model.set_parameter("links.thoracic.mass", f64::NAN),
             Err(ParameterError::NotFinite { .. })
         ));
-        model.set_parameter("head_restraint.enabled", 0.0).unwrap();
-        assert!(!model.head_restraint.as_ref().unwrap().enabled);
-        assert!(matches!(
-            model.set_parameter("head_restraint.enabled", 0.5),
-            Err(ParameterError::NotAFlag { .. })
-        ));
+        // each model's flags: the head restraint's and the muscles', where it has them
+        let unknown = |model: &Model, path: &str| ParameterError::Unknown {
+            path: path.to_string(),
+            model: model.name.clone(),
+        };
+        match model.head_restraint {
+            Some(_) => {
+                model.set_parameter("head_restraint.enabled", 0.0).unwrap();
+                assert!(!model.head_restraint.as_ref().unwrap().enabled);
+                assert!(matches!(
+                    model.set_parameter("head_restraint.enabled", 0.5),
+                    Err(ParameterError::NotAFlag { .. })
+                ));
+            }
+            None => assert_eq!(
+                model.clone().set_parameter("head_restraint.enabled", 0.0),
+                Err(unknown(&model, "head_restraint.enabled"))
+            ),
+        }
+        match model.muscles.first().map(|m| m.name.clone()) {
+            Some(name) => {
+                assert!(model.scenario.muscles_active, "{}", model.name);
+                model.set_parameter("muscles.active", 0.0).unwrap();
+                assert!(!model.scenario.muscles_active);
+                assert!(matches!(
+                    model.set_parameter("muscles.active", 0.5),
+                    Err(ParameterError::NotAFlag { .. })
+                ));
+                let path = format!("muscles.{name}.max_isometric_force");
+                model.set_parameter(&path, 321.0).unwrap();
+                assert_eq!(model.muscles[0].properties.max_isometric_force, 321.0);
+            }
+            None => assert_eq!(
+                model.clone().set_parameter("muscles.active", 0.0),
+                Err(unknown(&model, "muscles.active"))
+            ),
+        }
     }
 
     // The paths of the four-segment model, as `--set` takes them.
