@@ -174,11 +174,14 @@ fn pulse(a_v: f64) -> BaseInput {
     }
 }
 
+/// A base input, q, q̇ and z.
+type CaseState = (BaseInput, Vec<f64>, Vec<f64>, Vec<f64>);
+
 /// A random state of the links `case` integrates near the posture, with contact and both
 /// spring sides reachable, its first-order states in their plausible ranges, and a random base
 /// input (the pulse, or T1's motion) at a random time within the first 50 ms (both sides of
 /// the muscle-pendulum's excitation table, 20–30 ms).
-fn random_case_state(rng: &mut Lcg, case: &Case) -> (BaseInput, Vec<f64>, Vec<f64>, Vec<f64>) {
+fn random_case_state(rng: &mut Lcg, case: &Case) -> CaseState {
     let links = &case.model.links[case.first..];
     let q = links
         .iter()
@@ -527,59 +530,9 @@ fn jacobian_matches_finite_differences() {
                 d.rates(a_v, q, qd, z, &mut out);
                 out
             };
-            // (what, its analytic block (rows × columns, row-major), the differences of the
-            // function of it along each column)
-            let mut blocks: Vec<(&str, &[f64], Vec<Vec<f64>>)> = Vec::new();
-            let moved = |x: &[f64], j: usize, step: f64| {
-                let mut x = x.to_vec();
-                x[j] += step;
-                x
-            };
-            let fd = |plus: Vec<f64>, minus: Vec<f64>, step: f64| -> Vec<f64> {
-                plus.iter()
-                    .zip(&minus)
-                    .map(|(p, m)| (p - m) / (2.0 * step))
-                    .collect()
-            };
-            blocks.push((
-                "df/dz",
-                &force_z,
-                (0..k)
-                    .map(|j| fd(force(&moved(&z, j, h)), force(&moved(&z, j, -h)), h))
-                    .collect(),
-            ));
-            blocks.push((
-                "dzdot/dq",
-                &rate_q,
-                (0..n)
-                    .map(|j| {
-                        let (plus, minus) = (moved(&q, j, h), moved(&q, j, -h));
-                        fd(rates(&plus, &qd, &z), rates(&minus, &qd, &z), h)
-                    })
-                    .collect(),
-            ));
-            let step = h * 100.0;
-            blocks.push((
-                "dzdot/dqd",
-                &rate_qd,
-                (0..n)
-                    .map(|j| {
-                        let (plus, minus) = (moved(&qd, j, step), moved(&qd, j, -step));
-                        fd(rates(&q, &plus, &z), rates(&q, &minus, &z), step)
-                    })
-                    .collect(),
-            ));
-            blocks.push((
-                "dzdot/dz",
-                &rate_z,
-                (0..k)
-                    .map(|j| {
-                        let (plus, minus) = (moved(&z, j, h), moved(&z, j, -h));
-                        fd(rates(&q, &qd, &plus), rates(&q, &qd, &minus), h)
-                    })
-                    .collect(),
-            ));
-            for (what, analytic, columns) in blocks {
+            // a block `what` (rows × columns, row-major) against the differences of its
+            // function along each column
+            let check = |what: &str, analytic: &[f64], columns: Vec<Vec<f64>>| {
                 let width = columns.len();
                 assert_eq!(analytic.len(), width * columns[0].len(), "{what}");
                 for (j, column) in columns.iter().enumerate() {
@@ -593,7 +546,56 @@ fn jacobian_matches_finite_differences() {
                         );
                     }
                 }
-            }
+            };
+            let moved = |x: &[f64], j: usize, step: f64| {
+                let mut x = x.to_vec();
+                x[j] += step;
+                x
+            };
+            let fd = |plus: Vec<f64>, minus: Vec<f64>, step: f64| -> Vec<f64> {
+                plus.iter()
+                    .zip(&minus)
+                    .map(|(p, m)| (p - m) / (2.0 * step))
+                    .collect()
+            };
+            check(
+                "df/dz",
+                &force_z,
+                (0..k)
+                    .map(|j| fd(force(&moved(&z, j, h)), force(&moved(&z, j, -h)), h))
+                    .collect(),
+            );
+            check(
+                "dzdot/dq",
+                &rate_q,
+                (0..n)
+                    .map(|j| {
+                        let (plus, minus) = (moved(&q, j, h), moved(&q, j, -h));
+                        fd(rates(&plus, &qd, &z), rates(&minus, &qd, &z), h)
+                    })
+                    .collect(),
+            );
+            let step = h * 100.0;
+            check(
+                "dzdot/dqd",
+                &rate_qd,
+                (0..n)
+                    .map(|j| {
+                        let (plus, minus) = (moved(&qd, j, step), moved(&qd, j, -step));
+                        fd(rates(&q, &plus, &z), rates(&q, &minus, &z), step)
+                    })
+                    .collect(),
+            );
+            check(
+                "dzdot/dz",
+                &rate_z,
+                (0..k)
+                    .map(|j| {
+                        let (plus, minus) = (moved(&z, j, h), moved(&z, j, -h));
+                        fd(rates(&q, &qd, &plus), rates(&q, &qd, &minus), h)
+                    })
+                    .collect(),
+            );
         }
     }
 }
@@ -958,7 +960,7 @@ fn sample_lanes_is_sample_in_every_lane() {
                 .map(|_| random_case_state(&mut rng, &case))
                 .collect();
             // the angles, the rates or the first-order states of the four samples as lanes
-            let lanes = |of: fn(&(BaseInput, Vec<f64>, Vec<f64>, Vec<f64>)) -> &[f64]| {
+            let lanes = |of: fn(&CaseState) -> &[f64]| {
                 (0..of(&samples[0]).len())
                     .map(|i| F64x4(std::array::from_fn(|l| of(&samples[l])[i])))
                     .collect::<Vec<_>>()
