@@ -179,12 +179,11 @@ fn the_passive_muscle_pendulum_keeps_its_energy_without_damping() {
         };
         let e0 = energy(0);
         let (mut swing, mut stretched) = (0.0f64, 0.0f64);
-        for k in 0..t.len() {
+        for (k, tk) in t.iter().enumerate() {
             let drift = (energy(k) - e0).abs();
             assert!(
                 drift < 1e-7 * e0.abs().max(1.0),
-                "energy drifts {drift} J at {} s",
-                t[k]
+                "energy drifts {drift} J at {tk} s"
             );
             let y = trajectory.sample(k);
             assert_eq!(y[2], 0.0, "the activation stays 0");
