@@ -29,6 +29,7 @@ pub mod examples;
 pub mod limits;
 pub mod model;
 pub mod muscles;
+mod parameters;
 pub mod raw;
 pub mod source_map;
 pub mod units;
