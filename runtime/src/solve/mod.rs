@@ -1,10 +1,12 @@
 //! Integration: a [`Dynamics`] model solved by the product's own BDF (the default) or by one
 //! of diffsol's methods.
 //!
-//! A model is `M(q)·q̈ = f(b(t), q, q̇)` with n link angles q (rad) and the base input b(t)
-//! ([`BaseInput`]: the pulse, or T1's motion). It is integrated as the
-//! first-order system y = (q, q̇), ẏ = (q̇, M⁻¹f), with a dense analytic Jacobian
-//! `∂ẏ/∂y = [[0, I], [M⁻¹·A, M⁻¹·B]]` where A and B come from [`Dynamics::jacobian`].
+//! A model is `M(q)·q̈ = f(b(t), q, q̇, z)`, `ż = g(b(t), q, q̇, z)` with n link angles q (rad),
+//! k first-order states z (activations, reflex lags; none for most models) and the base input
+//! b(t) ([`BaseInput`]: the pulse, or T1's motion). It is integrated as the first-order system
+//! y = (q, q̇, z), ẏ = (q̇, M⁻¹f, g), with a dense analytic Jacobian, for k = 0
+//! `∂ẏ/∂y = [[0, I], [M⁻¹·A, M⁻¹·B]]` where A and B come from [`Dynamics::jacobian`], and the
+//! blocks of z from [`Dynamics::rate_jacobian`].
 //!
 //! [`Method::Bdf`] (`bdf.rs`) is written for these equations: it solves its Newton systems
 //! through their n×n Schur complement and allocates nothing per step. For diffsol's methods
@@ -68,7 +70,8 @@ pub fn integrate(
 /// direction of `sensitivities`, integrated with the state as `M·s̈ = δR` (see
 /// [`Dynamics::force_tangent`]) under the same error control.
 ///
-/// `y0` is the state `(q, q̇)` followed by each sensitivity's initial `(s, ṡ)` (2n each), and
+/// `y0` is the state `(q, q̇, z)` followed by each sensitivity's initial `(s, ṡ, s_z)` (2n + k
+/// each), and
 /// each sample of the trajectory is laid out the same way. The right-hand side is continuous
 /// at the roots and the breakpoints, so the sensitivities are too: a restart re-evaluates
 /// their derivatives like the state's.

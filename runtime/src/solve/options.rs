@@ -192,9 +192,9 @@ impl std::fmt::Debug for Sensitivity<'_> {
 pub struct Trajectory {
     /// Output times (s), a copy of `t_eval`.
     pub t: Vec<f64>,
-    /// States, row-major: sample k is `y[k*m .. (k+1)*m] = (q (rad), q̇ (rad/s))` with m = 2n,
-    /// followed by each sensitivity's `(s, ṡ, s_z)` when integrated with them (m = (2n + k)·(1 +
-    /// sensitivities)).
+    /// States, row-major: sample k is `y[k*m .. (k+1)*m] = (q (rad), q̇ (rad/s), z)`, 2n + k
+    /// values, followed by each sensitivity's `(s, ṡ, s_z)` when integrated with them
+    /// (m = (2n + k)·(1 + sensitivities)).
     pub y: Vec<f64>,
     /// Every root crossing, in time order.
     pub events: Vec<RootEvent>,
@@ -203,12 +203,12 @@ pub struct Trajectory {
 }
 
 impl Trajectory {
-    /// Number of states 2n per sample.
+    /// Number of states per sample: 2n + k, and as many more per sensitivity.
     pub fn nstates(&self) -> usize {
         self.y.len().checked_div(self.t.len()).unwrap_or(0)
     }
 
-    /// State (q, q̇) of sample k.
+    /// State (q, q̇, z) of sample k, its sensitivities after it.
     pub fn sample(&self, k: usize) -> &[f64] {
         let m = self.nstates();
         &self.y[k * m..(k + 1) * m]
